@@ -1,4 +1,4 @@
-"""Pin the sweep, random and direct-run outputs of the three thesis drivers, as made at commit b6b5888, before the one-source redesign (issue 9); kept as the record of how tests/data/regression_before_redesign.json was made (it uses the pre-redesign API).
+"""Pin the sweep, random and direct-run outputs of the three thesis drivers, as made at commit b6b5888, before the one-source redesign (issue 9); kept as the record of how tests/data/regression_before_redesign.json was made (it uses the pre-redesign API)."""
 import json, math, sys
 import numpy as np
 import seatfmu
