@@ -27,8 +27,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # build_fmu, fo
 
 import seatfmu  # noqa: E402
 from seatfmu import linearized, presets, reference  # noqa: E402
-from seatfmu.random_test import floor_input  # noqa: E402
-from seatfmu.sweep import DEFAULT_AMPLITUDES_PP, DEFAULT_FREQUENCIES, sweep  # noqa: E402
+from seatfmu.lab.random_test import floor_input  # noqa: E402
+from seatfmu.lab.sweep import DEFAULT_AMPLITUDES_PP, DEFAULT_FREQUENCIES, sweep  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 
@@ -166,7 +166,7 @@ def bench_linearized(sweep_result, sweep_s):
 def bench_study(quick, smoke=False):
     from dask.distributed import Client, LocalCluster
 
-    from seatfmu.study import StudySettings, one_at_a_time, parse_values, run_serial, run_study
+    from seatfmu.workflows.study import StudySettings, one_at_a_time, parse_values, run_serial, run_study
 
     base = presets.parameters("isri")
     names = ("FCD",) if smoke else ("FCD", "K1A", "C1B")

@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from seatfmu import presets, report
-from seatfmu.random_test import SUMMARY_KEYS, random_test, write_random
+from seatfmu.lab.random_test import SUMMARY_KEYS, random_test, write_random
 
 
 def main(out_dir="results/class2_random", duration=300.0, seed=1):

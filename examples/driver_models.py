@@ -14,7 +14,7 @@ import matplotlib
 import numpy as np
 
 from seatfmu import presets, report
-from seatfmu.sweep import sweep
+from seatfmu.lab.sweep import sweep
 
 FREQUENCIES = np.round(np.arange(0.5, 8.0001, 0.1), 3)
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import seatfmu
 from seatfmu import presets, report
-from seatfmu.sweep import sweep, write_sweep
+from seatfmu.lab.sweep import sweep, write_sweep
 
 # Measured peak transmissibility (frequency, Hz) and value at 2.6 Hz, per
 # peak-to-peak floor displacement.

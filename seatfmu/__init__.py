@@ -6,13 +6,19 @@ with the laboratory test harnesses that exercise it.
     seatfmu.random_test(params, ...)  random floor vibration -> PSDs, ISO 2631-1 metrics
     seatfmu.presets.parameters(seat, driver)  parameter sets
 
-Physics: ../shared/MODEL.md (after Y. Afework, Concordia University, 1991).
+The package's folders are its layers, each using only those above it:
+``fmu`` (the FMU, its loop and parameter sets), ``lab`` (excitations, tests,
+ISO 2631 metrics), ``analysis`` (linearisation, reference model,
+cross-check), ``workflows`` (studies), then ``report`` and ``cli``.
 """
 
-from . import presets
-from .fmu import FMIError, SeatFMU, fmu_path
-from .random_test import random_test  # the function; the module stays importable as seatfmu.random_test
-from .sweep import sweep  # likewise
+from .analysis import crosscheck, linearized, reference
+from .fmu import FMIError, SeatFMU, fmu_path, presets
+from .lab import excitation, iso2631
+from .lab.random_test import random_test
+from .lab.sweep import sweep
+from .workflows import study
 
-__all__ = ["FMIError", "SeatFMU", "fmu_path", "presets", "random_test", "sweep"]
+__all__ = ["FMIError", "SeatFMU", "crosscheck", "excitation", "fmu_path", "iso2631", "linearized", "presets",
+           "random_test", "reference", "study", "sweep"]
 __version__ = "0.1.0"

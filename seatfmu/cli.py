@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import presets
+from .fmu import presets
 
 EXIT_USAGE = 2
 
@@ -99,7 +99,7 @@ def _common(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_sweep(args) -> int:
-    from .sweep import sweep, summary_table, write_sweep
+    from .lab.sweep import sweep, summary_table, write_sweep
 
     params = _params(args)
     amplitudes = _floats(args.amplitudes_pp, "--amplitudes-pp")
@@ -119,8 +119,8 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_random(args) -> int:
-    from .excitation import spectrum_names
-    from .random_test import random_test, summary_lines, write_random
+    from .lab.excitation import spectrum_names
+    from .lab.random_test import random_test, summary_lines, write_random
 
     params = _params(args)
     spectrum = args.spectrum
@@ -146,7 +146,7 @@ def cmd_random(args) -> int:
 
 
 def _vary(pairs: list[str], base: dict) -> dict:
-    from .study import TIED, parse_values
+    from .workflows.study import TIED, parse_values
 
     vary = {}
     for pair in pairs:
@@ -166,8 +166,8 @@ def _vary(pairs: list[str], base: dict) -> dict:
 
 
 def cmd_study(args) -> int:
-    from .excitation import spectrum_names
-    from .study import StudySettings, grid, one_at_a_time, run_study, write_study
+    from .lab.excitation import spectrum_names
+    from .workflows.study import StudySettings, grid, one_at_a_time, run_study, write_study
 
     base = _params(args)
     if args.spectrum.lower() not in [n.lower() for n in spectrum_names()]:
@@ -201,7 +201,7 @@ def cmd_study(args) -> int:
 
 def cmd_crosscheck(args) -> int:
     from . import report
-    from .crosscheck import crosscheck, summarise
+    from .analysis.crosscheck import crosscheck, summarise
 
     params = _params(args)
     rows = crosscheck(params, args.amplitude_pp, parse_frequencies(args.frequencies), workers=args.workers,

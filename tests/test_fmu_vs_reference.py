@@ -11,7 +11,7 @@ import pytest
 
 from conftest import fundamental_amplitude, sine_input
 from seatfmu import presets, reference
-from seatfmu.excitation import gaussian_noise
+from seatfmu.lab.excitation import gaussian_noise
 
 OUTPUTS = ("a_seat", "a_suspension", "travel", "F_friction", "stop_impacts", "friction_locked")
 CASES = [(d, s) for d in ("rigid", "one_dof", "two_dof") for s in ("isri", "sifra")]  # isri: variable angle

@@ -359,7 +359,7 @@ def test_random_band_amplitude_fixes_coefficients():
 
 
 def test_random_weighted_with_iso2631_if_available():
-    iso = pytest.importorskip("seatfmu.iso2631")
+    iso = pytest.importorskip("seatfmu.lab.iso2631")
     if not hasattr(iso, "weighting_response"):
         pytest.skip("iso2631.weighting_response not there yet")
     p = presets.parameters("isri", "rigid")

@@ -5,8 +5,8 @@ import pytest
 
 from conftest import linear_transmissibility
 from seatfmu import iso2631, presets
-from seatfmu.excitation import thesis_class_psd
-from seatfmu.random_test import random_test
+from seatfmu.lab.excitation import thesis_class_psd
+from seatfmu.lab.random_test import random_test
 
 LINEAR = {"FCD": 0.0, "C1B": 710.0, "damper_mount": "fixed_angle", "beta": 10.0}
 
@@ -63,7 +63,7 @@ def test_streamed_assessment_equals_whole_record_definitions():
     and the PSD of one scipy Welch call over the whole record."""
     from scipy import signal
 
-    from seatfmu.random_test import Assessor
+    from seatfmu.lab.random_test import Assessor
 
     fs, n, k0 = 200.0, 20000, 300
     rng = np.random.default_rng(0)

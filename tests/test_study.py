@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from seatfmu import presets
-from seatfmu.crosscheck import crosscheck, summarise
-from seatfmu.study import (DEFAULT_FACTORS, DEFAULT_VARY, StudySettings, grid, one_at_a_time, parse_values,
+from seatfmu.analysis.crosscheck import crosscheck, summarise
+from seatfmu.workflows.study import (DEFAULT_FACTORS, DEFAULT_VARY, StudySettings, grid, one_at_a_time, parse_values,
                            run_serial, run_study, sensitivity)
 
 QUICK_FMU = StudySettings(method="fmu", frequencies_hz=(1.0, 1.4, 2.6), random_duration_s=20.0)
@@ -84,8 +84,8 @@ def test_statistical_linearisation_agrees_with_fmu_random_test(seat, seat_name):
     vs 0.734 (SIFRA), travel rms within 0.5 %; the thesis's band method is
     far off (about 0.95) and depends on the band width."""
     from seatfmu import linearized
-    from seatfmu.excitation import thesis_class_psd
-    from seatfmu.random_test import random_test
+    from seatfmu.lab.excitation import thesis_class_psd
+    from seatfmu.lab.random_test import random_test
 
     p = presets.parameters(seat_name)
     fmu = random_test(p, "class2", duration=150.0, seed=0, fmu=seat).metrics

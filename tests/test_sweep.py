@@ -6,7 +6,7 @@ import pytest
 
 from conftest import linear_transmissibility
 from seatfmu import presets
-from seatfmu.sweep import SweepSettings, run_frequency, sweep
+from seatfmu.lab.sweep import SweepSettings, run_frequency, sweep
 
 LINEAR = {"FCD": 0.0, "C1B": 710.0, "damper_mount": "fixed_angle", "beta": 10.0}
 

@@ -17,7 +17,7 @@ for seat in ("isri", "sifra"):
 json.dump(out, open(sys.argv[1], "w"), indent=1)
 # every output of a direct run, sampled, for each driver (body outputs included)
 from seatfmu.fmu import SeatFMU
-from seatfmu.random_test import floor_input
+from seatfmu.lab.random_test import floor_input
 t, a, slope, _ = floor_input("class2", 8.0, 1000.0, 3, None, "sines", None)
 names = tuple(v.name for v in SeatFMU().model_description.modelVariables if v.causality == "output")
 out["direct"] = {}

@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import linearized, presets
-from .sweep import DEFAULT_FREQUENCIES, sweep
+from ..fmu import presets
+from . import linearized
+from ..lab.sweep import DEFAULT_FREQUENCIES, sweep
 
 
 def crosscheck(params: dict | None = None, amplitude_pp: float = 0.025, frequencies_hz=DEFAULT_FREQUENCIES,

@@ -16,7 +16,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import signal
 
-from . import excitation, iso2631, presets
+from ..fmu import presets
+from . import excitation, iso2631
 
 # Read at every step (one fmi2GetReal); the stop-impact counter once a chunk.
 RANDOM_OUTPUTS = ("a_seat", "a_suspension", "travel")
@@ -199,8 +200,8 @@ def random_test(params: dict | None = None, spectrum="class2", duration: float =
 
     ``settle_s`` defaults to min(5 s, 10 % of the record).
     """
-    from .fmu import SeatFMU
-    from .report import progress_bar
+    from ..fmu import SeatFMU
+    from ..report import progress_bar
 
     params = dict(params or presets.parameters())
     t, a, slope, label = floor_input(spectrum, duration, fs, seed, floor_csv, method, phi_max)
@@ -264,7 +265,7 @@ def write_random(result: RandomResult, out_dir, title: str = "") -> dict:
     """summary.json, psd.csv, third_octave.csv, time_history.csv (excerpt) and plots."""
     from pathlib import Path
 
-    from . import report
+    from .. import report
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

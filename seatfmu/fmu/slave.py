@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 FMU_NAME = "SeatSuspension.fmu"
-_PACKAGE_DIR = Path(__file__).resolve().parent
+_PACKAGE_DIR = Path(__file__).resolve().parents[1]  # seatfmu/: the wheel puts the FMU here
 _CHECKOUT = _PACKAGE_DIR.parent
 
 DEFAULT_OUTPUTS = ("a_seat", "a_suspension", "travel")

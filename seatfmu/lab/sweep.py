@@ -32,7 +32,7 @@ from multiprocessing import get_context
 
 import numpy as np
 
-from . import presets
+from ..fmu import presets
 from .excitation import sine_floor
 
 DEFAULT_AMPLITUDES_PP = (0.0125, 0.025, 0.0375)
@@ -141,7 +141,7 @@ _worker_fmu = None
 
 def _worker_init(fmu_file: str) -> None:
     global _worker_fmu
-    from .fmu import SeatFMU
+    from ..fmu import SeatFMU
 
     _worker_fmu = SeatFMU(fmu_file, instance_name=f"sweep-{os.getpid()}")
 
@@ -176,7 +176,7 @@ class _Runner:
             self.pool.shutdown()
 
     def map(self, tasks: list[tuple], progress: bool = False) -> list[dict]:
-        from .report import progress_bar
+        from ..report import progress_bar
 
         results = self.pool.map(_worker_run, tasks, chunksize=1) if self.pool else map(_worker_run, tasks)
         with progress_bar(len(tasks), "sweep", "run", progress) as bar:
@@ -235,7 +235,7 @@ def sweep(
     friction) is refined by bisection between grid points to
     ``breakaway_resolution_hz``; the vehicle frequency is run exactly.
     """
-    from .fmu import fmu_path
+    from ..fmu import fmu_path
 
     params = dict(params or presets.parameters())
     fmu_file = str(fmu_file or fmu_path())
@@ -319,7 +319,7 @@ def write_sweep(result: SweepResult, out_dir, title: str = "") -> dict:
     """transmissibility.csv, summary.json and transmissibility.png in out_dir."""
     from pathlib import Path
 
-    from . import report
+    from .. import report
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -336,6 +336,6 @@ def write_sweep(result: SweepResult, out_dir, title: str = "") -> dict:
 
 
 def summary_table(result: SweepResult) -> str:
-    from . import report
+    from .. import report
 
     return report.format_table(list(result.summary.values()), SUMMARY_COLUMNS)

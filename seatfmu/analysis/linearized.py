@@ -198,12 +198,13 @@ coefficient exactly ``sqrt(2/pi) FCD / sigma_v`` of the returned ``sigma_v``.
 
 from __future__ import annotations
 
-import importlib
 import math
 import warnings
 from dataclasses import dataclass, field, fields
 
 import numpy as np
+
+from ..lab.iso2631 import weighting_response
 
 __all__ = [
     "damper_equivalent",
@@ -865,18 +866,13 @@ class RandomResult:
 
 def _weighting_function(weighting):
     """Resolve the weighting: a callable f -> complex response, "Wk"/"auto"
-    (via ``seatfmu.iso2631.weighting_response``), or None."""
+    (via ``seatfmu.lab.iso2631.weighting_response``), or None."""
     if weighting is None:
         return None, "none requested"
     if callable(weighting):
         return weighting, getattr(weighting, "__name__", "user callable")
     name = "Wk" if weighting == "auto" else weighting
-    try:
-        iso = importlib.import_module(f"{__package__ or 'seatfmu'}.iso2631")
-        fn = iso.weighting_response
-    except (ImportError, AttributeError) as exc:  # hook: iso2631 not available yet
-        return None, f"seatfmu.iso2631.weighting_response unavailable ({exc.__class__.__name__})"
-    return (lambda f: fn(f, weighting=name)), f"seatfmu.iso2631.weighting_response({name!r})"
+    return (lambda f: weighting_response(f, weighting=name)), f"seatfmu.lab.iso2631.weighting_response({name!r})"
 
 
 def _rel_change(new: float, old: float) -> float:
@@ -1078,7 +1074,7 @@ def random_response(
     weighting : "auto", "Wk", a callable f -> complex, or None
         Frequency weighting for the weighted rms and the SEAT value (spectral
         form, ``SEAT^2 = sum |W|^2 |T|^2 S df / sum |W|^2 S df``).  "auto" uses
-        ``seatfmu.iso2631.weighting_response(f, weighting="Wk")`` if importable.
+        ``seatfmu.lab.iso2631.weighting_response(f, weighting="Wk")``.
     spring_method : {"energy", "harmonic"}
         Bands method only (the Gaussian stiffness has a single definition).
     method : {"statistical", "bands"}

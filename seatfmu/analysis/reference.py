@@ -44,7 +44,7 @@ from typing import Mapping, NamedTuple
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .presets import damper_horizontal_distance
+from ..fmu.presets import damper_horizontal_distance
 
 __all__ = [
     "Modes",

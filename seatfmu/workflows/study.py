@@ -24,7 +24,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from . import excitation, linearized
+from ..analysis import linearized
+from ..lab import excitation
 
 DEFAULT_VARY = ("Kc", "Cc", "K1A", "C1A", "C1B", "Vs", "FCD", "ms", "beta")
 DEFAULT_FACTORS = (0.5, 0.75, 1.25, 1.5)
@@ -119,7 +120,7 @@ _local = threading.local()
 
 def _worker_fmu(fmu_file: str):
     """One SeatFMU per worker thread and FMU file, loaded on first use."""
-    from .fmu import SeatFMU
+    from ..fmu import SeatFMU
 
     cache = getattr(_local, "fmus", None)
     if cache is None:
@@ -148,8 +149,8 @@ def _metrics_linearized(p: dict, s: StudySettings) -> dict:
 
 
 def _metrics_fmu(p: dict, s: StudySettings, fmu_file: str) -> dict:
-    from .random_test import random_test
-    from .sweep import run_frequency
+    from ..lab.random_test import random_test
+    from ..lab.sweep import run_frequency
 
     fmu = _worker_fmu(fmu_file)
     rows = [run_frequency(fmu, p, f, s.amplitude_pp) for f in s.frequencies_hz]
@@ -203,7 +204,7 @@ def run_study(cases: list[Case], settings: StudySettings = StudySettings(), sche
 
     fmu_file = None
     if settings.method == "fmu":
-        from .fmu import fmu_path
+        from ..fmu import fmu_path
 
         fmu_file = str(fmu_path())
     own_cluster = own_client = None
@@ -217,7 +218,7 @@ def run_study(cases: list[Case], settings: StudySettings = StudySettings(), sche
                                        processes=True, dashboard_address=None)
             client = own_client = Client(own_cluster)
     try:
-        from .report import progress_bar
+        from ..report import progress_bar
 
         futures = [client.submit(run_case, c, settings, fmu_file, pure=False) for c in cases]
         order = {f.key: i for i, f in enumerate(futures)}
@@ -242,7 +243,7 @@ def run_serial(cases: list[Case], settings: StudySettings = StudySettings()) -> 
     """The same cases in this process, one after another (for comparison)."""
     fmu_file = None
     if settings.method == "fmu":
-        from .fmu import fmu_path
+        from ..fmu import fmu_path
 
         fmu_file = str(fmu_path())
     return [run_case(c, settings, fmu_file) for c in cases]
@@ -272,7 +273,7 @@ def sensitivity(rows: list[dict]) -> list[dict]:
 
 
 def plot_sensitivity(rows: list[dict], path) -> None:
-    from .report import pyplot, save_figure
+    from ..report import pyplot, save_figure
 
     plt = pyplot()
     base = next((r for r in rows if r["parameter"] == "baseline" and not r["error"]), None)
@@ -300,7 +301,7 @@ def plot_sensitivity(rows: list[dict], path) -> None:
 def write_study(rows: list[dict], out_dir, settings: StudySettings) -> dict:
     from pathlib import Path
 
-    from . import report
+    from .. import report
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

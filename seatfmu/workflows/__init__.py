@@ -1,0 +1,1 @@
+"""Workflows built on the laboratory tests: parametric studies (Dask)."""
