@@ -5,10 +5,10 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="SeatSuspension"
-  guid="{5b6fb531-6487-49d5-9c08-9bf159349fa5}"
-  description="Nonlinear driver seat suspension (spring with elastic bump stops, bleed/blow-off shock absorber on an inclined axis, stick-slip linkage friction, cushion) carrying a rigid, 1-DOF or 2-DOF seated driver, excited by the cab-floor vertical acceleration. After Y. Afework, Concordia University, 1991."
+  guid="{678a60ee-2b63-4d9d-aabc-49747febb017}"
+  description="Nonlinear driver seat suspension (spring with elastic bump stops, bleed/blow-off shock absorber on an inclined axis, stick-slip linkage friction, cushion) carrying a rigid, 1-DOF or 2-DOF seated driver or a tree of up to six body masses, excited by the cab-floor vertical acceleration. After Y. Afework, Concordia University, 1991."
   author="seatfmu developers"
-  version="0.1.0"
+  version="0.2.0"
   license="MIT"
   generationTool="seatfmu build_fmu.py"
   variableNamingConvention="flat"
@@ -45,21 +45,6 @@
     <Unit name="1"><BaseUnit/></Unit>
   </UnitDefinitions>
 
-  <TypeDefinitions>
-    <SimpleType name="DriverModel" description="Seated-driver model carried by the cushion">
-      <Enumeration>
-        <Item name="rigid" value="1" description="rigid mass m0 (laboratory load)"/>
-        <Item name="one_dof" value="2" description="frame m0 plus upper body m1 on K1, C1"/>
-        <Item name="two_dof" value="3" description="frame m0 plus m1 on K1, C1 and m2 on K2, C2"/>
-      </Enumeration>
-    </SimpleType>
-    <SimpleType name="DamperMount" description="How the shock-absorber axis is mounted">
-      <Enumeration>
-        <Item name="fixed_angle" value="1" description="behind-the-seat: damper angle theta constant"/>
-        <Item name="variable_angle" value="2" description="under-the-seat: theta = atan((MH + travel)/HD)"/>
-      </Enumeration>
-    </SimpleType>
-  </TypeDefinitions>
 
   <LogCategories>
     <Category name="logStatusWarning" description="Warnings (always logged)"/>
@@ -156,110 +141,237 @@
       <Boolean/>
     </ScalarVariable>
 
+    <!-- outputs of the body tree and contact element (added in 0.2) -->
+    <ScalarVariable name="body3_deflection" valueReference="16" causality="output" variability="continuous" initial="calculated"
+      description="Deflection of body mass 3 from its parent (body_tree only; 0 otherwise)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="body4_deflection" valueReference="17" causality="output" variability="continuous" initial="calculated"
+      description="Deflection of body mass 4 from its parent (body_tree only; 0 otherwise)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="body5_deflection" valueReference="18" causality="output" variability="continuous" initial="calculated"
+      description="Deflection of body mass 5 from its parent (body_tree only; 0 otherwise)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="a_body3" valueReference="19" causality="output" variability="continuous" initial="calculated"
+      description="Absolute acceleration of body mass 3 (body_tree only; 0 otherwise)">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="a_body4" valueReference="20" causality="output" variability="continuous" initial="calculated"
+      description="Absolute acceleration of body mass 4 (body_tree only; 0 otherwise)">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="a_body5" valueReference="21" causality="output" variability="continuous" initial="calculated"
+      description="Absolute acceleration of body mass 5 (body_tree only; 0 otherwise)">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="a_body0" valueReference="22" causality="output" variability="continuous" initial="calculated"
+      description="Absolute acceleration of the mass m0 on the cushion; equals a_seat unless a contact element is set">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="contact_deflection" valueReference="23" causality="output" variability="continuous" initial="calculated"
+      description="Deflection of the contact element, z(m0) minus the driver-seat interface point; 0 without a contact element">
+      <Real unit="m"/>
+    </ScalarVariable>
+
     <!-- parameters: start values = ISRI seat (thesis Table 4.3), rigid driver -->
     <ScalarVariable name="driver" valueReference="210" causality="parameter" variability="fixed" initial="exact"
-      description="Driver model; set the masses and body parameters to match (seatfmu.presets)">
-      <Enumeration declaredType="DriverModel" start="1"/>
+      description="Seated-body model on the cushion. Codes: 1 = rigid (the rigid mass m0), 2 = one_dof (m0 with m1 on K1, C1), 3 = two_dof (m0 with m1 on K1, C1 and m2 on K2, C2, both hanging from m0), 4 = body_tree (m0 with body_count masses body_mass_i, each on body_k_i, body_c_i from its parent body_parent_i, and the contact element contact_k, contact_c)">
+      <Integer start="1" min="1" max="4"/>
     </ScalarVariable>
     <ScalarVariable name="damper_mount" valueReference="211" causality="parameter" variability="fixed" initial="exact"
-      description="Shock-absorber mount: fixed_angle (behind-the-seat) or variable_angle (under-the-seat)">
-      <Enumeration declaredType="DamperMount" start="2"/>
+      description="How the shock-absorber axis is mounted. Codes: 1 = fixed_angle (behind-the-seat: damper angle theta constant), 2 = variable_angle (under-the-seat: theta = atan((MH + travel)/HD))">
+      <Integer start="2" min="1" max="2"/>
     </ScalarVariable>
     <ScalarVariable name="m0" valueReference="100" causality="parameter" variability="fixed" initial="exact"
       description="Mass on the cushion: the whole rigid driver load, or the frame (buttocks, legs) of a body model">
-      <Real unit="kg" start="56.2"/>
+      <Real unit="kg" start="56.2" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="ms" valueReference="101" causality="parameter" variability="fixed" initial="exact"
       description="Suspension (seat-frame) mass">
-      <Real unit="kg" start="15"/>
+      <Real unit="kg" start="15" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="m1" valueReference="102" causality="parameter" variability="fixed" initial="exact"
       description="Body mass m1 (upper body in one_dof, pelvis and abdomen in two_dof)">
-      <Real unit="kg" start="29.25"/>
+      <Real unit="kg" start="29.25" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="m2" valueReference="103" causality="parameter" variability="fixed" initial="exact"
       description="Body mass m2 (head and chest, two_dof only)">
-      <Real unit="kg" start="5.85"/>
+      <Real unit="kg" start="5.85" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="K1" valueReference="104" causality="parameter" variability="fixed" initial="exact"
       description="Body stiffness between m0 and m1">
-      <Real unit="N/m" start="23297.7"/>
+      <Real unit="N/m" start="23297.7" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="C1" valueReference="105" causality="parameter" variability="fixed" initial="exact"
       description="Body damping between m0 and m1">
-      <Real unit="N.s/m" start="364.7"/>
+      <Real unit="N.s/m" start="364.7" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="K2" valueReference="106" causality="parameter" variability="fixed" initial="exact"
       description="Body stiffness between m0 and m2 (two_dof only)">
-      <Real unit="N/m" start="14728.4"/>
+      <Real unit="N/m" start="14728.4" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="C2" valueReference="107" causality="parameter" variability="fixed" initial="exact"
       description="Body damping between m0 and m2 (two_dof only)">
-      <Real unit="N.s/m" start="145.9"/>
+      <Real unit="N.s/m" start="145.9" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Kc" valueReference="108" causality="parameter" variability="fixed" initial="exact"
       description="Cushion stiffness">
-      <Real unit="N/m" start="70000"/>
+      <Real unit="N/m" start="70000" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Cc" valueReference="109" causality="parameter" variability="fixed" initial="exact"
       description="Cushion damping">
-      <Real unit="N.s/m" start="150"/>
+      <Real unit="N.s/m" start="150" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="K1A" valueReference="110" causality="parameter" variability="fixed" initial="exact"
       description="Suspension spring rate within the free travel">
-      <Real unit="N/m" start="4900"/>
+      <Real unit="N/m" start="4900" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="K1B_ext" valueReference="111" causality="parameter" variability="fixed" initial="exact"
       description="Total suspension rate beyond the extension stop (travel &gt; beta)">
-      <Real unit="N/m" start="10000"/>
+      <Real unit="N/m" start="10000" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="K1B_comp" valueReference="112" causality="parameter" variability="fixed" initial="exact"
       description="Total suspension rate beyond the compression stop (travel &lt; -beta)">
-      <Real unit="N/m" start="10000"/>
+      <Real unit="N/m" start="10000" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="beta" valueReference="113" causality="parameter" variability="fixed" initial="exact"
       description="Half the free travel: the stops sit at travel = +beta and -beta">
-      <Real unit="m" start="0.0375"/>
+      <Real unit="m" start="0.0375" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="theta" valueReference="114" causality="parameter" variability="fixed" initial="exact"
       description="Shock-absorber angle to the seat base (at mid-ride for the variable_angle mount)">
-      <Real unit="rad" start="1.1"/>
+      <Real unit="rad" start="1.1" min="0" max="1.5707963267948966"/>
     </ScalarVariable>
     <ScalarVariable name="MH" valueReference="115" causality="parameter" variability="fixed" initial="exact"
       description="Vertical span of the shock absorber at mid-ride (variable_angle mount); our choice, not from the thesis">
-      <Real unit="m" start="0.15"/>
+      <Real unit="m" start="0.15" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="C1A" valueReference="116" causality="parameter" variability="fixed" initial="exact"
       description="Shock-absorber bleed damping (axial, |Vr| &lt;= Vs)">
-      <Real unit="N.s/m" start="710"/>
+      <Real unit="N.s/m" start="710" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="C1B" valueReference="117" causality="parameter" variability="fixed" initial="exact"
       description="Shock-absorber blow-off damping (axial, |Vr| &gt; Vs)">
-      <Real unit="N.s/m" start="592"/>
+      <Real unit="N.s/m" start="592" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="Vs" valueReference="118" causality="parameter" variability="fixed" initial="exact"
       description="Axial damper velocity at the bleed/blow-off transition">
-      <Real unit="m/s" start="0.032"/>
+      <Real unit="m/s" start="0.032" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="FCD" valueReference="119" causality="parameter" variability="fixed" initial="exact"
       description="Sliding (Coulomb) friction force of the linkage">
-      <Real unit="N" start="20"/>
+      <Real unit="N" start="20" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="stiction_ratio" valueReference="120" causality="parameter" variability="fixed" initial="exact"
       description="Static over sliding friction, at least 1: the suspension stays locked while the holding force is within stiction_ratio*FCD">
-      <Real unit="1" start="1"/>
+      <Real unit="1" start="1" min="1"/>
     </ScalarVariable>
     <ScalarVariable name="rtol" valueReference="121" causality="parameter" variability="fixed" initial="exact"
       description="Relative error tolerance of the internal adaptive Runge-Kutta integrator">
-      <Real unit="1" start="1e-6"/>
+      <Real unit="1" start="1e-6" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="atol" valueReference="122" causality="parameter" variability="fixed" initial="exact"
       description="Absolute error tolerance of the internal integrator, applied to every state (m and m/s)">
-      <Real unit="1" start="1e-9"/>
+      <Real unit="1" start="1e-9" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="max_internal_steps" valueReference="212" causality="parameter" variability="fixed" initial="exact"
       description="Cap on internal integrator steps (accepted and rejected) in one fmi2DoStep; exceeding it ends the step with fmi2Error">
-      <Integer start="100000"/>
+      <Integer start="100000" min="1"/>
+    </ScalarVariable>
+    <!-- the body tree (driver = 4) and its contact element (added in 0.2) -->
+    <ScalarVariable name="body_count" valueReference="213" causality="parameter" variability="fixed" initial="exact"
+      description="Number of body masses hanging in the tree above m0 (driver = 4, body_tree, only)">
+      <Integer start="0" min="0" max="5"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_mass_1" valueReference="130" causality="parameter" variability="fixed" initial="exact"
+      description="Body mass 1 of the tree (used when driver = 4 and body_count >= 1)">
+      <Real unit="kg" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_parent_1" valueReference="214" causality="parameter" variability="fixed" initial="exact"
+      description="Parent of body mass 1: 0 = m0">
+      <Integer start="0" min="0" max="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_k_1" valueReference="135" causality="parameter" variability="fixed" initial="exact"
+      description="Stiffness of the spring between body mass 1 and its parent">
+      <Real unit="N/m" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_c_1" valueReference="140" causality="parameter" variability="fixed" initial="exact"
+      description="Damping between body mass 1 and its parent">
+      <Real unit="N.s/m" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_mass_2" valueReference="131" causality="parameter" variability="fixed" initial="exact"
+      description="Body mass 2 of the tree (used when driver = 4 and body_count >= 2)">
+      <Real unit="kg" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_parent_2" valueReference="215" causality="parameter" variability="fixed" initial="exact"
+      description="Parent of body mass 2: 0 = m0, or an earlier body mass 1..1">
+      <Integer start="0" min="0" max="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_k_2" valueReference="136" causality="parameter" variability="fixed" initial="exact"
+      description="Stiffness of the spring between body mass 2 and its parent">
+      <Real unit="N/m" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_c_2" valueReference="141" causality="parameter" variability="fixed" initial="exact"
+      description="Damping between body mass 2 and its parent">
+      <Real unit="N.s/m" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_mass_3" valueReference="132" causality="parameter" variability="fixed" initial="exact"
+      description="Body mass 3 of the tree (used when driver = 4 and body_count >= 3)">
+      <Real unit="kg" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_parent_3" valueReference="216" causality="parameter" variability="fixed" initial="exact"
+      description="Parent of body mass 3: 0 = m0, or an earlier body mass 1..2">
+      <Integer start="0" min="0" max="2"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_k_3" valueReference="137" causality="parameter" variability="fixed" initial="exact"
+      description="Stiffness of the spring between body mass 3 and its parent">
+      <Real unit="N/m" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_c_3" valueReference="142" causality="parameter" variability="fixed" initial="exact"
+      description="Damping between body mass 3 and its parent">
+      <Real unit="N.s/m" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_mass_4" valueReference="133" causality="parameter" variability="fixed" initial="exact"
+      description="Body mass 4 of the tree (used when driver = 4 and body_count >= 4)">
+      <Real unit="kg" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_parent_4" valueReference="217" causality="parameter" variability="fixed" initial="exact"
+      description="Parent of body mass 4: 0 = m0, or an earlier body mass 1..3">
+      <Integer start="0" min="0" max="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_k_4" valueReference="138" causality="parameter" variability="fixed" initial="exact"
+      description="Stiffness of the spring between body mass 4 and its parent">
+      <Real unit="N/m" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_c_4" valueReference="143" causality="parameter" variability="fixed" initial="exact"
+      description="Damping between body mass 4 and its parent">
+      <Real unit="N.s/m" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_mass_5" valueReference="134" causality="parameter" variability="fixed" initial="exact"
+      description="Body mass 5 of the tree (used when driver = 4 and body_count >= 5)">
+      <Real unit="kg" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_parent_5" valueReference="218" causality="parameter" variability="fixed" initial="exact"
+      description="Parent of body mass 5: 0 = m0, or an earlier body mass 1..4">
+      <Integer start="0" min="0" max="4"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_k_5" valueReference="139" causality="parameter" variability="fixed" initial="exact"
+      description="Stiffness of the spring between body mass 5 and its parent">
+      <Real unit="N/m" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="body_c_5" valueReference="144" causality="parameter" variability="fixed" initial="exact"
+      description="Damping between body mass 5 and its parent">
+      <Real unit="N.s/m" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="contact_k" valueReference="124" causality="parameter" variability="fixed" initial="exact"
+      description="Stiffness of the contact element (buttock tissue) in series with the cushion, between the driver-seat interface point and m0 (body_tree only); 0 = none: the cushion acts on m0 directly">
+      <Real unit="N/m" start="0" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="contact_c" valueReference="125" causality="parameter" variability="fixed" initial="exact"
+      description="Damping of the contact element in series with the cushion (body_tree only; used when contact_k > 0)">
+      <Real unit="N.s/m" start="0" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="HD" valueReference="123" causality="calculatedParameter" variability="fixed" initial="calculated"
       description="Horizontal distance between the shock-absorber mounts, MH / tan(theta)">
@@ -272,9 +384,12 @@
          direct feedthrough from a_floor. The exception is the locked
          (sticking) friction mode: the suspension then moves with the floor, so
          a_suspension = a_floor, and the holding friction force, the total
-         suspension force and the lock flag itself depend on a_floor. -->
+         suspension force and the lock flag itself depend on a_floor. With a
+         contact element (body_tree) a_seat is the massless interface point's
+         acceleration, which follows the suspension's through the cushion
+         damping, so it too depends on a_floor while locked. -->
     <Outputs>
-      <Unknown index="2" dependencies=""/>
+      <Unknown index="2" dependencies="1" dependenciesKind="dependent"/>
       <Unknown index="3" dependencies="1" dependenciesKind="dependent"/>
       <Unknown index="4" dependencies=""/>
       <Unknown index="5" dependencies=""/>
@@ -293,6 +408,14 @@
       <Unknown index="18" dependencies=""/>
       <Unknown index="19" dependencies=""/>
       <Unknown index="20" dependencies="1" dependenciesKind="dependent"/>
+      <Unknown index="21" dependencies=""/>
+      <Unknown index="22" dependencies=""/>
+      <Unknown index="23" dependencies=""/>
+      <Unknown index="24" dependencies=""/>
+      <Unknown index="25" dependencies=""/>
+      <Unknown index="26" dependencies=""/>
+      <Unknown index="27" dependencies=""/>
+      <Unknown index="28" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -314,7 +437,15 @@
       <Unknown index="18"/>
       <Unknown index="19"/>
       <Unknown index="20"/>
-      <Unknown index="47"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+      <Unknown index="24"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
+      <Unknown index="28"/>
+      <Unknown index="78"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -252,7 +252,13 @@ static double *real_parameter(Instance *inst, fmi2ValueReference vr)
     case VR_stiction_ratio: return &p->stiction_ratio;
     case VR_rtol: return &inst->rtol;
     case VR_atol: return &inst->atol;
-    default: return NULL;
+    case VR_contact_k: return &p->contact_k;
+    case VR_contact_c: return &p->contact_c;
+    default:
+        if (vr >= VR_body_mass_1 && vr <= VR_body_mass_5) return &p->body_mass[vr - VR_body_mass_1];
+        if (vr >= VR_body_k_1 && vr <= VR_body_k_5) return &p->body_k[vr - VR_body_k_1];
+        if (vr >= VR_body_c_1 && vr <= VR_body_c_5) return &p->body_c[vr - VR_body_c_1];
+        return NULL;
     }
 }
 
@@ -262,7 +268,10 @@ static int *integer_parameter(Instance *inst, fmi2ValueReference vr)
     case VR_driver: return &inst->mc.p.driver;
     case VR_damper_mount: return &inst->mc.p.damper_mount;
     case VR_max_internal_steps: return &inst->max_internal_steps;
-    default: return NULL;
+    case VR_body_count: return &inst->mc.p.body_count;
+    default:
+        if (vr >= VR_body_parent_1 && vr <= VR_body_parent_5) return &inst->mc.p.body_parent[vr - VR_body_parent_1];
+        return NULL;
     }
 }
 
@@ -472,6 +481,9 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
         case VR_body2_deflection: value[i] = y && n > 6 ? y[S_X4] : 0.0; break;
         case VR_a_body1: value[i] = e.a3; break;
         case VR_a_body2: value[i] = e.a4; break;
+        case VR_a_body0: value[i] = e.a2; break;
+        case VR_a_body3: case VR_a_body4: case VR_a_body5: case VR_body3_deflection: case VR_body4_deflection:
+        case VR_body5_deflection: case VR_contact_deflection: value[i] = 0.0; break;
         case VR_F_spring: value[i] = e.Fk; break;
         case VR_F_damper: value[i] = e.Fd; break;
         case VR_F_friction: value[i] = e.Ff; break;

@@ -34,6 +34,9 @@ typedef struct {
     double m0, ms, m1, m2, K1, C1, K2, C2;
     double Kc, Cc, K1A, K1B_ext, K1B_comp, beta, theta, MH;
     double C1A, C1B, Vs, FCD, stiction_ratio;
+    /* body tree (driver 4): stored, not yet simulated */
+    int body_count, body_parent[5];
+    double body_mass[5], body_k[5], body_c[5], contact_k, contact_c;
     int driver;       /* DRIVER_* */
     int damper_mount; /* MOUNT_* */
     /* derived by model_prepare(), not parameters: the integrator's hot path

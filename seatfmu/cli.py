@@ -51,33 +51,25 @@ def parse_frequencies(text: str) -> list[float]:
 
 
 def parse_overrides(pairs: list[str]) -> dict:
-    """``NAME=VALUE`` pairs checked against the FMU's parameters."""
-    from .fmu import fmu_path
-    from fmpy import read_model_description
+    """``NAME=VALUE`` pairs checked against the FMU's model description
+    (read, not built or loaded)."""
+    from .fmu.parameters import ParameterError, convert, variables
 
-    variables = {v.name: v for v in read_model_description(str(fmu_path())).modelVariables
-                 if v.causality == "parameter"}
+    known = variables()
     out = {}
     for pair in pairs:
         name, sep, text = pair.partition("=")
         name, text = name.strip(), text.strip()
         if not sep or not name or not text:
             raise UsageError(f"--set expects NAME=VALUE, not {pair!r}")
-        v = variables.get(name)
-        if v is None:
-            raise UsageError(f"--set {name}: unknown parameter (known: {', '.join(sorted(variables))})")
+        if name not in known:
+            raise UsageError(f"--set {name}: unknown parameter (known: {', '.join(sorted(known))})")
         if name == "driver":  # a driver model comes with its masses and body parameters
             raise UsageError("--set driver: use --driver, which also sets the body model's parameters")
-        if v.type == "Enumeration":
-            items = [i.name for i in v.declaredType.items]
-            if text not in items:
-                raise UsageError(f"--set {name}: must be one of {', '.join(items)}, not {text!r}")
-            out[name] = text
-            continue
         try:
-            out[name] = int(text) if v.type == "Integer" else float(text)
-        except ValueError:
-            raise UsageError(f"--set {name}: {text!r} is not a valid {v.type} value") from None
+            out[name] = convert(name, text)
+        except ParameterError as exc:
+            raise UsageError(f"--set {exc}") from None
     return out
 
 
@@ -156,8 +148,8 @@ def _vary(pairs: list[str], base: dict) -> dict:
             raise UsageError(f"--vary expects NAME=v1,v2,... or NAME=x0.5,x1.5, not {pair!r}")
         if name not in base and name not in TIED:
             raise UsageError(f"--vary {name}: unknown parameter")
-        if isinstance(base.get(name, 0.0), str):
-            raise UsageError(f"--vary {name}: only numeric parameters can be varied")
+        if not isinstance(base.get(name, 0.0), float):
+            raise UsageError(f"--vary {name}: only numeric (Real) parameters can be varied")
         try:
             vary[name] = parse_values(text, float(base[TIED[name][0]] if name in TIED else base[name]))
         except ValueError:

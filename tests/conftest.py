@@ -47,10 +47,10 @@ def linear_transmissibility(p, f, body=1):
     masses = [p["ms"], p["m0"]]
     # (i, j, k, c): element between bodies i and j, index -1 = floor
     links = [(-1, 0, p["K1A"], p["C1A"] * s2), (0, 1, p["Kc"], p["Cc"])]
-    if p["driver"] in ("one_dof", "two_dof"):
+    if p["driver"] in (2, 3):  # one_dof, two_dof
         masses.append(p["m1"])
         links.append((1, 2, p["K1"], p["C1"]))
-    if p["driver"] == "two_dof":
+    if p["driver"] == 3:  # two_dof
         masses.append(p["m2"])
         links.append((1, 3, p["K2"], p["C2"]))
     n = len(masses)

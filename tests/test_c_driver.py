@@ -70,7 +70,7 @@ LINKER_DEFINED = {"_edata", "_end", "__bss_start", "_init", "_fini"}
 
 # The outputs fmi_driver.c treats as directly dependent on a_floor
 # (declared_feedthrough); must match ModelStructure.
-DRIVER_FEEDTHROUGH = {"a_suspension", "F_friction", "F_suspension", "friction_locked"}
+DRIVER_FEEDTHROUGH = {"a_seat", "a_suspension", "F_friction", "F_suspension", "friction_locked"}
 
 SANITIZER_PATTERNS = ("ERROR: AddressSanitizer", "ERROR: LeakSanitizer", "runtime error:", "SUMMARY: UndefinedBehavior",
                       "AddressSanitizer:DEADLYSIGNAL")  # fmt: skip

@@ -31,7 +31,7 @@ def test_sweep_writes_table_summary_and_plot(tmp_path):
     assert [float(r["frequency_hz"]) for r in rows if r["on_grid"] == "True"] == [1.0, 1.5, 2.0]
     summary = json.loads((out / "summary.json").read_text())
     assert SWEEP_SUMMARY <= set(summary["amplitudes"]["0.025"])
-    assert summary["parameters"]["FCD"] == 25.0 and summary["parameters"]["driver"] == "one_dof"
+    assert summary["parameters"]["FCD"] == 25.0 and summary["parameters"]["driver"] == 2  # one_dof
     assert (out / "transmissibility.png").stat().st_size > 10000
 
 
@@ -62,9 +62,9 @@ def test_random_from_a_measured_floor_record(tmp_path):
     "argv,needle",
     [
         (["sweep", "--set", "K1Z=3", "--out", "x"], "K1Z: unknown parameter"),
-        (["sweep", "--set", "K1A=soft", "--out", "x"], "'soft' is not a valid Real value"),
+        (["sweep", "--set", "K1A=soft", "--out", "x"], "'soft' is not a number"),
         (["sweep", "--set", "K1A", "--out", "x"], "expects NAME=VALUE"),
-        (["sweep", "--set", "damper_mount=sideways", "--out", "x"], "must be one of fixed_angle, variable_angle"),
+        (["sweep", "--set", "damper_mount=sideways", "--out", "x"], "must be one of 1 (fixed_angle), 2 (variable_angle)"),
         (["sweep", "--set", "driver=one_dof", "--out", "x"], "use --driver"),
         (["sweep", "--preset", "recaro", "--out", "x"], "invalid choice: 'recaro'"),
         (["sweep", "--frequencies", "8:1:0.1", "--out", "x"], "--frequencies"),

@@ -28,7 +28,7 @@ def assert_histories_agree(ref, out, rel=1e-6):
 @pytest.mark.parametrize("driver,seat_name", CASES)
 def test_sines_agree_with_reference(seat, driver, seat_name):
     p = presets.parameters(seat_name, driver)
-    assert p["damper_mount"] == ("variable_angle" if seat_name == "isri" else "fixed_angle")
+    assert p["damper_mount"] == (2 if seat_name == "isri" else 1)  # variable_angle, fixed_angle
     for f, pp in SINES:
         t, a, da = sine_input(f, pp, 3.0, 1e-3)
         ref = reference.simulate(p, t, a, da)

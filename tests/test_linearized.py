@@ -148,7 +148,7 @@ def absolute_transfer(p, f):
     (-w^2 M + j w D + K) Z = (j w Df + Kf) z0, Z = [z1, z2, (z3), (z4)]."""
     ks, cs = p["K1A"], p["C1A"] * math.sin(p["theta"]) ** 2
     kc, cc = p["Kc"], p["Cc"]
-    drv = p["driver"]
+    drv = {1: "rigid", 2: "one_dof", 3: "two_dof"}[p["driver"]]
     out1, out2 = [], []
     for w in 2 * np.pi * np.atleast_1d(f):
         if drv == "rigid":

@@ -24,7 +24,7 @@ DRIVERS = ("rigid", "one_dof", "two_dof")
 def linear_matrices(p):
     """M, D, K in absolute coordinates [z1, z2, (z3), (z4)] and the floor
     coupling (Df, Kf), MODEL.md section 5 with a linear damper and no friction."""
-    n = {"rigid": 2, "one_dof": 3, "two_dof": 4}[p["driver"]]
+    n = {1: 2, 2: 3, 3: 4}[p["driver"]]  # degrees of freedom of rigid, one_dof, two_dof
     cs = p["C1A"] * math.sin(p["theta"]) ** 2  # vertical damper rate
     masses = [p["ms"], p["m0"], p["m1"], p["m2"]][:n]
     M = np.diag(masses)
@@ -86,7 +86,7 @@ def mechanical_energy(p, r):
     vz2 = vz1 + r["cushion_velocity"]
     vz3 = vz2 + r["body1_velocity"]
     vz4 = vz2 + r["body2_velocity"]
-    n = {"rigid": 2, "one_dof": 3, "two_dof": 4}[p["driver"]]
+    n = {1: 2, 2: 3, 3: 4}[p["driver"]]
     kin = 0.5 * p["ms"] * vz1**2 + 0.5 * p["m0"] * vz2**2
     pot = spring_energy(p, r["travel"]) + 0.5 * p["Kc"] * r["cushion_deflection"] ** 2
     if n >= 3:
@@ -326,7 +326,7 @@ def test_friction_energy_balance(driver, stops):
 # --------------------------------------------------------------------------
 def test_variable_angle_geometry():
     p = presets.parameters("isri", "rigid")
-    assert p["damper_mount"] == "variable_angle"
+    assert p["damper_mount"] == 2  # variable_angle
     hd = presets.damper_horizontal_distance(p)
     r = ref.simulate_sine(p, 1.5, 0.0375, 2.0, 2e-3)
     assert np.ptp(r["travel"]) > 0.02

@@ -204,6 +204,7 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from ..fmu.parameters import code_name
 from ..lab.iso2631 import weighting_response
 
 __all__ = [
@@ -311,7 +312,7 @@ def _theta(params: dict) -> float:
     For ``damper_mount = variable_angle`` the angle really varies as
     ``atan((MH + x1)/HD)``; the linearisation uses its mid-ride value.
     """
-    mount = params.get("damper_mount", "fixed_angle")
+    mount = code_name("damper_mount", params.get("damper_mount", "fixed_angle"))
     if mount not in ("fixed_angle", "variable_angle"):
         raise ValueError(f"damper_mount must be fixed_angle or variable_angle, not {mount!r}")
     return float(params["theta"])
@@ -482,7 +483,7 @@ def _system(params: dict):
 
     Entry 0 of the diagonals (the suspension) is left 0: it depends on X.
     """
-    driver = params.get("driver", "rigid")
+    driver = code_name("driver", params.get("driver", "rigid"))
     if driver not in _NDOF:
         raise ValueError(f"driver must be one of {', '.join(_NDOF)}, not {driver!r}")
     n = _NDOF[driver]

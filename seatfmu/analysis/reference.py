@@ -44,6 +44,7 @@ from typing import Mapping, NamedTuple
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..fmu.parameters import code_name
 from ..fmu.presets import damper_horizontal_distance
 
 __all__ = [
@@ -110,6 +111,8 @@ class _Model:
         missing = [k for k in _REQUIRED if k not in p]
         if missing:
             raise ValueError(f"missing parameters: {', '.join(missing)}")
+        # coded parameters by name or code, as the model description defines them
+        p = {**p, "driver": code_name("driver", p["driver"]), "damper_mount": code_name("damper_mount", p["damper_mount"])}
         if p["driver"] not in _N_DOF:
             raise ValueError(f"driver must be one of {', '.join(_N_DOF)}, not {p['driver']!r}")
         if p["damper_mount"] not in ("fixed_angle", "variable_angle"):

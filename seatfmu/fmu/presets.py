@@ -2,8 +2,8 @@
 
 Values are those of Y. Afework (1991), restated in ../shared/MODEL.md:
 suspension sets from thesis Table 4.3, driver models from thesis Table 2.3.
-Names are the FMU's parameter names (modelDescription.xml). Enumerations
-(``driver``, ``damper_mount``) are given by their item names.
+Names are the FMU's parameter names (modelDescription.xml); coded
+parameters (``driver``, ``damper_mount``) are given here by their names.
 
 A preset is applied to the FMU as start values; nothing here is hidden
 inside the FMU.
@@ -53,7 +53,7 @@ SEATS: dict[str, dict[str, float | str]] = {
 
 # Seated-driver models (thesis Table 2.3, 50th-percentile male). The rigid
 # mass is the laboratory load of thesis Table 4.3 (see MODEL.md section 3).
-# Masses a model does not use keep their FMU start values.
+# Parameters a model does not use keep their FMU start values.
 DRIVERS: dict[str, dict[str, float | str]] = {
     "rigid": {"driver": "rigid", "m0": 56.2},
     "one_dof": {
@@ -75,35 +75,20 @@ DRIVERS: dict[str, dict[str, float | str]] = {
     },
 }
 
-# Values of the parameters a driver model does not use, so that every set is
-# complete (these are the FMU's start values for them).
-_UNUSED_BODY = {"m1": 29.25, "m2": 5.85, "C1": 364.7, "C2": 145.9, "K1": 23297.7, "K2": 14728.4}
-
-ENUMERATIONS: dict[str, tuple[str, ...]] = {
-    "driver": ("rigid", "one_dof", "two_dof"),
-    "damper_mount": ("fixed_angle", "variable_angle"),
-}
-
-
 def parameters(seat: str = "isri", driver: str = "rigid", overrides: dict | None = None) -> dict:
-    """Complete parameter set: a seat, a driver model, then overrides.
+    """Complete parameter set: the FMU's start values, a seat, a driver
+    model, then overrides; coded Integer parameters (``driver``,
+    ``damper_mount``) as their codes, as the FMU takes them.
 
-    Raises ValueError naming an unknown seat, driver or parameter name.
+    Raises ValueError naming an unknown seat, driver, parameter or value.
     """
+    from .parameters import resolve
+
     if seat not in SEATS:
         raise ValueError(f"unknown preset {seat!r}; choose one of {', '.join(SEATS)}")
     if driver not in DRIVERS:
         raise ValueError(f"unknown driver {driver!r}; choose one of {', '.join(DRIVERS)}")
-    p: dict = dict(_UNUSED_BODY)
-    p.update(SEATS[seat])
-    p.update(DRIVERS[driver])
-    for name, value in (overrides or {}).items():
-        if name not in p:
-            raise ValueError(f"unknown parameter {name!r}")
-        if name in ENUMERATIONS and value not in ENUMERATIONS[name]:
-            raise ValueError(f"{name} must be one of {', '.join(ENUMERATIONS[name])}, not {value!r}")
-        p[name] = value
-    return p
+    return resolve({**SEATS[seat], **DRIVERS[driver], **(overrides or {})})
 
 
 def damper_horizontal_distance(p: dict) -> float:

@@ -142,28 +142,23 @@ class SeatFMU:
         except KeyError:
             raise ValueError(f"unknown FMU variable {name!r}") from None
 
-    def _enum_value(self, v, value) -> int:
-        items = {item.name: int(item.value) for item in v.declaredType.items}
-        if isinstance(value, str):
-            if value not in items:
-                raise ValueError(f"{v.name} must be one of {', '.join(items)}, not {value!r}")
-            return items[value]
-        return int(value)
-
     def set_parameters(self, params: dict) -> None:
-        """Set parameters by name (enumerations by item name or number)."""
+        """Set parameters by name (a coded Integer such as ``driver`` also by
+        its name, e.g. ``"two_dof"``)."""
         from fmpy.fmi2 import fmi2Integer, fmi2Real, fmi2ValueReference
+
+        from .parameters import convert
 
         for name, value in params.items():
             v = self._variable(name)
             if v.causality != "parameter":
                 raise ValueError(f"{name} is not a parameter of the FMU")
+            value = convert(name, value, self.path)
             vr = (fmi2ValueReference * 1)(v.valueReference)
             if v.type == "Real":
-                self._check("fmi2SetReal", self.dll.fmi2SetReal(self.component, vr, 1, (fmi2Real * 1)(float(value))))
+                self._check("fmi2SetReal", self.dll.fmi2SetReal(self.component, vr, 1, (fmi2Real * 1)(value)))
             elif v.type in ("Integer", "Enumeration"):
-                iv = self._enum_value(v, value) if v.type == "Enumeration" else int(value)
-                self._check("fmi2SetInteger", self.dll.fmi2SetInteger(self.component, vr, 1, (fmi2Integer * 1)(iv)))
+                self._check("fmi2SetInteger", self.dll.fmi2SetInteger(self.component, vr, 1, (fmi2Integer * 1)(value)))
             else:
                 raise ValueError(f"parameter {name} of type {v.type} is not supported")
 

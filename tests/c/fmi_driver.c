@@ -1311,7 +1311,8 @@ done:
  * test_c_driver.py checks this list against modelDescription.xml. */
 static int declared_feedthrough(int k)
 {
-    const fmi2ValueReference dependent[] = {VR_a_suspension, VR_F_friction, VR_F_suspension};
+    /* a_seat only with a contact element (body_tree) while locked */
+    const fmi2ValueReference dependent[] = {VR_a_seat, VR_a_suspension, VR_F_friction, VR_F_suspension};
     if (k == N_REAL_OUT + N_INT_OUT) return 1; /* friction_locked */
     if (k >= N_REAL_OUT) return 0;
     for (size_t j = 0; j < sizeof dependent / sizeof dependent[0]; j++)

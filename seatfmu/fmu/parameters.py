@@ -1,0 +1,161 @@
+"""The FMU's parameters as the model description states them.
+
+modelDescription.xml is the one source of every parameter's name, type,
+start value, bounds and, for the coded Integer parameters (``driver``,
+``damper_mount``), the meaning of each code (written in the description as
+``Codes: 1 = rigid (...), 2 = one_dof (...)``). Nothing here repeats that
+list; rules the XML cannot state (``m0 > 0`` strictly, ``MH > beta`` with the
+variable-angle mount, ...) live once, in the FMU's C core, and
+:func:`check` asks the FMU itself.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from functools import lru_cache
+from pathlib import Path
+
+_CODE = re.compile(r"(\d+) = (\w+)")
+
+
+class ParameterError(ValueError):
+    """A parameter name or value the FMU does not accept; the message names it."""
+
+
+@lru_cache(maxsize=None)
+def _description(path: str):
+    from fmpy import read_model_description
+
+    return read_model_description(path)
+
+
+def model_description(fmu=None):
+    """The model description of ``fmu`` (a path), else of this project's FMU:
+    the checkout's modelDescription.xml, or the one inside the installed FMU
+    (read without building or loading anything)."""
+    if fmu is None:
+        from .slave import _CHECKOUT, _PACKAGE_DIR, FMU_NAME, _in_checkout
+
+        fmu = _CHECKOUT / "modelDescription.xml" if _in_checkout() else _PACKAGE_DIR / FMU_NAME
+    return _description(str(Path(fmu)))
+
+
+def variables(fmu=None) -> dict:
+    """Every parameter (causality ``parameter``) by name, in XML order."""
+    return {v.name: v for v in model_description(fmu).modelVariables if v.causality == "parameter"}
+
+
+@lru_cache(maxsize=None)
+def _codes(name: str, description: str) -> dict[str, int]:
+    found = {label: int(code) for code, label in _CODE.findall(description.partition("Codes:")[2])}
+    if not found:
+        raise ParameterError(f"{name} has no codes in its description")
+    return found
+
+
+def codes(name: str, fmu=None) -> dict[str, int]:
+    """Code of each named choice of a coded Integer parameter, e.g.
+    ``codes("driver") == {"rigid": 1, "one_dof": 2, "two_dof": 3, "body_tree": 4}``."""
+    v = variables(fmu).get(name)
+    if v is None or "Codes:" not in (v.description or ""):
+        raise ParameterError(f"{name} is not a coded parameter of the FMU")
+    return _codes(name, v.description)
+
+
+def code_name(name: str, value, fmu=None) -> str:
+    """The name of a code (``code_name("driver", 3) == "two_dof"``); a name is returned as it is."""
+    table = codes(name, fmu)
+    if isinstance(value, str) and value in table:
+        return value
+    for label, code in table.items():
+        if code == value:
+            return label
+    raise ParameterError(f"{name} must be one of {_choices(table)}, not {value!r}")
+
+
+def _choices(table: dict[str, int]) -> str:
+    return ", ".join(f"{c} ({n})" for n, c in table.items())
+
+
+def defaults(fmu=None) -> dict:
+    """Start value of every parameter (Integer parameters as int)."""
+    out = {}
+    for name, v in variables(fmu).items():
+        out[name] = int(v.start) if v.type in ("Integer", "Enumeration") else float(v.start)
+    return out
+
+
+def bounds(name: str, fmu=None) -> tuple[float, float]:
+    """``(min, max)`` of a parameter from the model description (-inf / inf where none is stated)."""
+    v = variables(fmu).get(name)
+    if v is None:
+        raise ParameterError(f"unknown parameter {name!r}")
+    lo = -math.inf if v.min is None else float(v.min)
+    hi = math.inf if v.max is None else float(v.max)
+    return lo, hi
+
+
+def convert(name: str, value, fmu=None):
+    """One value as the FMU takes it: float for Real, int for Integer (a
+    coded parameter also by its name). Checks type, finiteness and the XML
+    bounds; raises ParameterError naming the parameter and value."""
+    v = variables(fmu).get(name)
+    if v is None:
+        raise ParameterError(f"unknown parameter {name!r}")
+    lo, hi = bounds(name, fmu)
+    if v.type in ("Integer", "Enumeration"):
+        if isinstance(value, str) and "Codes:" in (v.description or ""):
+            table = codes(name, fmu)
+            if value not in table:
+                raise ParameterError(f"{name} must be one of {_choices(table)}, not {value!r}")
+            value = table[value]
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{name} = {value!r} is not an integer") from None
+        if not (math.isfinite(number) and number == int(number)):
+            raise ParameterError(f"{name} = {value!r} is not an integer")
+        out = int(number)
+    else:
+        try:
+            out = float(value)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{name} = {value!r} is not a number") from None
+        if not math.isfinite(out):
+            raise ParameterError(f"{name} = {value!r} must be finite")
+    if not lo <= out <= hi:
+        raise ParameterError(f"{name} = {value!r} is outside [{lo:g}, {hi:g}] (modelDescription.xml)")
+    return out
+
+
+def resolve(params: dict, fmu=None, complete: bool = True) -> dict:
+    """A parameter set as the FMU takes it (see :func:`convert`); with
+    ``complete`` the start values fill in every parameter not given."""
+    out = defaults(fmu) if complete else {}
+    for name, value in params.items():
+        out[name] = convert(name, value, fmu)
+    return out
+
+
+_checker = None
+
+
+def check(params: dict) -> dict:
+    """Ask the FMU whether it accepts ``params`` (every rule, those of the
+    XML and those of the C core): returns the resolved set, or raises
+    ParameterError with the FMU's own message. Loads the FMU once per process."""
+    global _checker
+    import atexit
+
+    from .slave import FMIError, SeatFMU
+
+    full = resolve(params)
+    if _checker is None:
+        _checker = SeatFMU(instance_name="parameter-check")
+        atexit.register(_checker.close)
+    try:
+        _checker.start(full)
+    except FMIError as exc:
+        raise ParameterError(exc.messages[-1].partition(": ")[2] if exc.messages else str(exc)) from None
+    return full
