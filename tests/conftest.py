@@ -1,9 +1,31 @@
-"""Shared fixtures: the FMU is built (or found) once per test session."""
+"""Shared fixtures: the FMU is built (or found) once per test session;
+``require_tool`` for tests that need an optional system tool."""
+
+import os
+import shutil
 
 import numpy as np
 import pytest
 
 import seatfmu
+
+
+# CI (.ci/run) installs every optional tool and sets this, so that a missing
+# tool fails the run instead of skipping the tests that need it.
+REQUIRE_TOOLS = os.environ.get("SEATFMU_REQUIRE_TOOLS") == "1"
+
+
+def require_tool(name: str, package: str) -> str:
+    """Path of the system tool ``name``; skips the test (naming the Debian
+    package that provides it) when it is missing, or fails under
+    SEATFMU_REQUIRE_TOOLS=1."""
+    path = shutil.which(name)
+    if path:
+        return path
+    reason = f"needs {name} (Debian package {package})"
+    if REQUIRE_TOOLS:
+        pytest.fail(f"{reason}, and SEATFMU_REQUIRE_TOOLS=1 forbids skipping")
+    pytest.skip(reason)
 
 
 @pytest.fixture(scope="session")
