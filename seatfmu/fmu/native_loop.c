@@ -1,0 +1,81 @@
+/* The harness's stepping loop in C, for any FMI 2.0 Co-Simulation FMU.
+ *
+ * It is handed the FMU's own function pointers (from the library the
+ * importer loaded) and makes exactly the calls the Python loop makes, in the
+ * same order, so that both give bit-identical results: per communication
+ * step, fmi2SetReal of the input, fmi2SetRealInputDerivatives of its slope
+ * (only when slopes are given), fmi2DoStep, then one getter call per type of
+ * output. fmi2Warning continues; any worse status stops the loop and is
+ * reported with the step index and the call, so that the caller can raise
+ * the same error as its Python path (or retry an fmi2Discard).
+ *
+ * Plain C99 with no Python headers: loaded with ctypes. The FMI types are
+ * spelled out as the FMI 2.0 headers define them (fmi2ValueReference is an
+ * unsigned int, fmi2Integer and fmi2Boolean are int, fmi2Status an enum). */
+#include <stddef.h>
+
+typedef int (*SetRealFn)(void *, const unsigned int *, size_t, const double *);
+typedef int (*SetRealInputDerivativesFn)(void *, const unsigned int *, size_t, const int *, const double *);
+typedef int (*DoStepFn)(void *, double, double, int);
+typedef int (*GetRealFn)(void *, const unsigned int *, size_t, double *);
+typedef int (*GetIntegerFn)(void *, const unsigned int *, size_t, int *);
+
+/* Which call stopped the loop (reported through *failed_call). */
+enum { CALL_SET_REAL = 1, CALL_SET_DERIVATIVE, CALL_DO_STEP, CALL_GET_REAL, CALL_GET_INTEGER, CALL_GET_BOOLEAN };
+
+#if defined(_WIN32)
+#define EXPORT __declspec(dllexport)
+#else
+#define EXPORT __attribute__((visibility("default")))
+#endif
+
+/* Runs n_steps communication steps from t[0]: on [t[k], t[k+1]) the input
+ * value reference vr_in gets a[k] (and slope[k] when slope is not NULL).
+ * After step k the outputs go to row k of out_real (n_steps x n_real),
+ * out_int (n_steps x n_int) and out_bool (n_steps x n_bool). Returns the
+ * worst status seen (0 ok, 1 warning, or the status that stopped the loop);
+ * on a stop, *failed_step is the step index and *failed_call the CALL_*. */
+EXPORT int seat_native_loop(void *component, SetRealFn set_real, SetRealInputDerivativesFn set_derivative,
+                            DoStepFn do_step, GetRealFn get_real, GetIntegerFn get_integer,
+                            GetIntegerFn get_boolean, unsigned int vr_in, const double *t, const double *a,
+                            const double *slope, size_t n_steps, const unsigned int *vr_real, size_t n_real,
+                            double *out_real, const unsigned int *vr_int, size_t n_int, int *out_int,
+                            const unsigned int *vr_bool, size_t n_bool, int *out_bool, size_t *failed_step,
+                            int *failed_call)
+{
+    const int order = 1;
+    int worst = 0;
+    for (size_t k = 0; k < n_steps; k++) {
+        int call = 0, status;
+        if ((status = set_real(component, &vr_in, 1, &a[k])) > 1) call = CALL_SET_REAL;
+        else if (status > worst) worst = status;
+        if (!call && slope) {
+            if ((status = set_derivative(component, &vr_in, 1, &order, &slope[k])) > 1) call = CALL_SET_DERIVATIVE;
+            else if (status > worst) worst = status;
+        }
+        if (!call) {
+            /* noSetFMUStatePriorToCurrentPoint = fmi2True, as the Python loop passes */
+            if ((status = do_step(component, t[k], t[k + 1] - t[k], 1)) > 1) call = CALL_DO_STEP;
+            else if (status > worst) worst = status;
+        }
+        if (!call && n_real) {
+            if ((status = get_real(component, vr_real, n_real, out_real + k * n_real)) > 1) call = CALL_GET_REAL;
+            else if (status > worst) worst = status;
+        }
+        if (!call && n_int) {
+            if ((status = get_integer(component, vr_int, n_int, out_int + k * n_int)) > 1) call = CALL_GET_INTEGER;
+            else if (status > worst) worst = status;
+        }
+        if (!call && n_bool) {
+            if ((status = get_boolean(component, vr_bool, n_bool, out_bool + k * n_bool)) > 1)
+                call = CALL_GET_BOOLEAN;
+            else if (status > worst) worst = status;
+        }
+        if (call) {
+            *failed_step = k;
+            *failed_call = call;
+            return status;
+        }
+    }
+    return worst;
+}
