@@ -21,7 +21,8 @@ class UsageError(Exception):
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line instead of argparse's usage block
-        raise UsageError(f"{self.prog}: {message}")
+        command = self.prog.partition(" ")[2]
+        raise UsageError(f"{command}: {message}" if command else message)
 
 
 def _floats(text: str, what: str) -> list[float]:
@@ -36,7 +37,7 @@ def _floats(text: str, what: str) -> list[float]:
 
 def parse_frequencies(text: str) -> list[float]:
     """``start:stop:step`` (inclusive) or a comma-separated list, in Hz."""
-    import numpy as np
+    from .lab.sweep import frequency_grid
 
     if ":" in text:
         try:
@@ -45,8 +46,7 @@ def parse_frequencies(text: str) -> list[float]:
             raise UsageError(f"--frequencies must be start:stop:step or a list, not {text!r}") from None
         if not (0 < start <= stop and step > 0):
             raise UsageError(f"--frequencies {text!r}: need 0 < start <= stop and step > 0")
-        n = int(np.floor((stop - start) / step + 1e-9)) + 1
-        return [round(start + i * step, 10) for i in range(n)]
+        return list(frequency_grid(start, stop, step))
     return _floats(text, "--frequencies")
 
 
@@ -74,20 +74,52 @@ def parse_overrides(pairs: list[str]) -> dict:
 
 
 def _params(args) -> dict:
-    try:
-        params = presets.parameters(args.preset, args.driver)
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
+    """The run's parameter set: the FMU's start values, the seat preset,
+    the driver preset, each ``--parameters`` file, then ``--set``."""
+    from .fmu.parameters import resolve
+    from .fmu.ssv import SSVError
+
+    def load(flag, preset, kind=None):
+        try:
+            return presets.load(preset, kind)
+        except SSVError as exc:
+            raise UsageError(str(exc)) from None
+        except ValueError as exc:
+            raise UsageError(f"{flag}: {exc}") from None
+
+    params = load("--preset", args.preset, "seat")
+    # a preset file that sets the driver (a saved parameters.ssv) keeps it unless --driver is given
+    if args.driver is not None or "driver" not in params:
+        params.update(load("--driver", args.driver or "rigid", "driver"))
+    for path in args.parameters:
+        params.update(load("--parameters", path))
     params.update(parse_overrides(args.set))
-    return params
+    return resolve(params)
+
+
+def _title(args, params: dict) -> str:
+    """E.g. "SIFRA seat, two_dof driver" ("parameters.ssv, two_dof driver" for a preset file)."""
+    from pathlib import Path
+
+    from .fmu.parameters import code_name
+
+    seat = f"{args.preset.upper()} seat" if args.preset in presets.available() else Path(args.preset).name
+    return f"{seat}, {code_name('driver', params['driver'])} driver"
 
 
 def _common(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--preset", default="isri", choices=sorted(presets.SEATS), help="seat parameter set")
-    p.add_argument("--driver", default="rigid", choices=sorted(presets.DRIVERS), help="driver model")
+    p.add_argument("--preset", default="isri", metavar="NAME|FILE.ssv",
+                   help=f"seat parameter set: {', '.join(presets.seats())}, or any SSP parameter file (.ssv), "
+                        "e.g. a run's parameters.ssv to rerun it (default: isri)")
+    p.add_argument("--driver", default=None, metavar="NAME|FILE.ssv",
+                   help=f"driver model: {', '.join(presets.drivers())}, or an .ssv file (default: rigid, "
+                        "or the driver the --preset file sets)")
+    p.add_argument("--parameters", action="append", default=[], metavar="FILE.ssv",
+                   help="SSP parameter file applied after --preset and --driver, before --set (repeatable)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="override any FMU parameter (repeatable)")
-    p.add_argument("--out", required=True, metavar="DIR", help="directory for CSV, JSON and PNG results")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="directory for CSV, JSON, PNG results and the parameters.ssv used")
 
 
 def cmd_sweep(args) -> int:
@@ -99,8 +131,9 @@ def cmd_sweep(args) -> int:
     if args.workers is not None and args.workers < 1:
         raise UsageError("--workers must be at least 1")
     result = sweep(params, amplitudes, frequencies, args.vehicle_frequency, workers=args.workers)
-    files = write_sweep(result, args.out, title=f"{args.preset.upper()} seat, {args.driver} driver")
-    print(f"Sine sweep, {args.preset.upper()} seat, {args.driver} driver "
+    title = _title(args, params)
+    files = write_sweep(result, args.out, title=title)
+    print(f"Sine sweep, {title} "
           f"({len(frequencies)} frequencies {frequencies[0]:g}-{frequencies[-1]:g} Hz)")
     print(summary_table(result))
     unsettled = [f for s in result.summary.values() for f in s["unsettled_frequencies_hz"]]
@@ -128,8 +161,9 @@ def cmd_random(args) -> int:
                              floor_csv=args.floor_csv, method=args.method, phi_max=args.phi_max, progress=True)
     except (OSError, ValueError) as exc:
         raise UsageError(str(exc)) from None
-    files = write_random(result, args.out, title=f"{args.preset.upper()} seat, {args.driver} driver")
-    print(f"Random test, {args.preset.upper()} seat, {args.driver} driver, input {result.input_label}")
+    title = _title(args, params)
+    files = write_random(result, args.out, title=title)
+    print(f"Random test, {title}, input {result.input_label}")
     print("\n".join(summary_lines(result)))
     for w in result.metrics["warnings"]:
         print(f"warning: {w}", file=sys.stderr)
@@ -176,9 +210,9 @@ def cmd_study(args) -> int:
         rows = run_study(cases, settings, scheduler=args.scheduler, workers=args.workers)
     except OSError as exc:  # e.g. no scheduler at that address
         raise UsageError(f"--scheduler {args.scheduler}: {exc}") from None
-    files = write_study(rows, args.out, settings)
+    files = write_study(rows, args.out, settings, base=base)
     failed = [r for r in rows if r["error"]]
-    print(f"Study ({args.method}), {len(rows)} cases around {args.preset.upper()}, {args.driver} driver")
+    print(f"Study ({args.method}), {len(rows)} cases around the {_title(args, base)}")
     from . import report
 
     print(report.format_table(rows, [("parameter", "parameter", ""), ("value", "value", ""),
@@ -193,28 +227,26 @@ def cmd_study(args) -> int:
 
 def cmd_crosscheck(args) -> int:
     from . import report
-    from .analysis.crosscheck import crosscheck, summarise
+    from .analysis.crosscheck import crosscheck, summarise, write_crosscheck
 
     params = _params(args)
     rows = crosscheck(params, args.amplitude_pp, parse_frequencies(args.frequencies), workers=args.workers,
                       progress=True)
     summary = summarise(rows)
-    from pathlib import Path
-
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    report.write_csv(out / "crosscheck.csv", rows)
-    report.write_json(out / "summary.json", {**summary, "amplitude_pp_m": args.amplitude_pp, "parameters": params})
+    files = write_crosscheck(rows, args.out, params, args.amplitude_pp)
     print(report.format_table(rows, [("frequency_hz", "f (Hz)", ".2f"), ("seat_linearized", "seat lin.", ".4f"),
                                      ("seat_fmu", "seat FMU", ".4f"), ("seat_difference_pct", "diff (%)", "+.2f"),
                                      ("suspension_linearized", "susp. lin.", ".4f"),
                                      ("suspension_fmu", "susp. FMU", ".4f"),
                                      ("suspension_difference_pct", "diff (%)", "+.2f"),
                                      ("locked_fmu", "locked", "")]))
-    print(f"away from lock-up and stops (from {summary['sliding_from_hz']} Hz): seat within "
-          f"{summary['max_seat_difference_pct_sliding']:.2f} %, suspension within "
-          f"{summary['max_suspension_difference_pct_sliding']:.2f} %")
-    print(f"wrote {out}/crosscheck.csv, {out}/summary.json")
+    if summary["sliding_from_hz"] is None:
+        print("no frequency where both methods slide free of lock-up and stops")
+    else:
+        print(f"away from lock-up and stops (from {summary['sliding_from_hz']} Hz): seat within "
+              f"{summary['max_seat_difference_pct_sliding']:.2f} %, suspension within "
+              f"{summary['max_suspension_difference_pct_sliding']:.2f} %")
+    print("wrote " + ", ".join(str(p) for p in files.values()))
     return 0
 
 
@@ -226,16 +258,20 @@ def cmd_fmu(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .lab.sweep import DEFAULT_AMPLITUDES_PP, DEFAULT_FREQUENCY_GRID, DEFAULT_VEHICLE_FREQUENCY_HZ
+    from .workflows.study import DEFAULT_FACTORS, DEFAULT_VARY
+
+    grid = ":".join(f"{v:g}" for v in DEFAULT_FREQUENCY_GRID)
     parser = _Parser(prog="seatfmu", description="Driver seat-suspension FMU: laboratory tests")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("sweep", help="laboratory sine sweep: transmissibility")
     _common(p)
-    p.add_argument("--amplitudes-pp", default="0.0125,0.025,0.0375", metavar="A,B,...",
+    p.add_argument("--amplitudes-pp", default=",".join(f"{a:g}" for a in DEFAULT_AMPLITUDES_PP), metavar="A,B,...",
                    help="floor displacement peak-to-peak amplitudes (m)")
-    p.add_argument("--frequencies", default="0.5:8:0.1", metavar="START:STOP:STEP",
+    p.add_argument("--frequencies", default=grid, metavar="START:STOP:STEP",
                    help="frequency grid (Hz), inclusive, or a comma-separated list")
-    p.add_argument("--vehicle-frequency", type=float, default=2.6, metavar="HZ",
+    p.add_argument("--vehicle-frequency", type=float, default=DEFAULT_VEHICLE_FREQUENCY_HZ, metavar="HZ",
                    help="frequency at which to report the transmissibility (Hz)")
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
     p.set_defaults(func=cmd_sweep)
@@ -257,12 +293,12 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p)
     p.add_argument("--method", default="linearized", choices=["linearized", "fmu"])
     p.add_argument("--vary", action="append", default=[], metavar="NAME=v1,v2,...",
-                   help="values, or factors of the preset value as x0.5,x1.5 (repeatable); default: Kc, Cc, "
-                        "K1A, C1A, C1B, Vs, FCD, ms and beta by x0.5, x0.75, x1.25, x1.5")
+                   help="values, or factors of the preset value as x0.5,x1.5 (repeatable); default: "
+                        f"{', '.join(DEFAULT_VARY)} by {', '.join(f'x{f:g}' for f in DEFAULT_FACTORS)}")
     p.add_argument("--grid", action="store_true", help="every combination of the --vary values")
     p.add_argument("--amplitude-pp", type=float, default=0.025, help="sine amplitude for harmonic metrics (m)")
     p.add_argument("--spectrum", default="class2", help="floor spectrum for the random metrics")
-    p.add_argument("--vehicle-frequency", type=float, default=2.6, metavar="HZ")
+    p.add_argument("--vehicle-frequency", type=float, default=DEFAULT_VEHICLE_FREQUENCY_HZ, metavar="HZ")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="address of a running Dask scheduler (default: a local cluster)")
     p.add_argument("--workers", type=int, default=None, help="local cluster workers (default: all cores)")
@@ -271,7 +307,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("crosscheck", help="the same sweep linearised and by the FMU, difference per frequency")
     _common(p)
     p.add_argument("--amplitude-pp", type=float, default=0.025, help="peak-to-peak floor displacement (m)")
-    p.add_argument("--frequencies", default="0.5:8:0.1", metavar="START:STOP:STEP")
+    p.add_argument("--frequencies", default=grid, metavar="START:STOP:STEP")
     p.add_argument("--workers", type=int, default=None)
     p.set_defaults(func=cmd_crosscheck)
 
@@ -286,8 +322,7 @@ def main(argv: list[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
         return args.func(args)
     except UsageError as exc:
-        msg = str(exc)
-        print(msg if msg.startswith("seatfmu") else f"seatfmu: {msg}", file=sys.stderr)
+        print(f"seatfmu: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("seatfmu: interrupted", file=sys.stderr)

@@ -50,6 +50,16 @@ def write_json(path: Path, data: dict) -> Path:
     return path
 
 
+def write_parameters(out_dir, params: dict, command: str) -> Path:
+    """``parameters.ssv``: every FMU parameter a run used, as an SSP 1.0
+    parameter file; ``seatfmu COMMAND --preset DIR/parameters.ssv`` reruns it."""
+    from .fmu import ssv
+
+    return ssv.write(Path(out_dir) / "parameters.ssv", params, name="parameters",
+                     description=f"Every FMU parameter of a seatfmu {command} run; rerun it with "
+                                 f"--preset parameters.ssv (the FMU's start values for any parameter not listed)")
+
+
 def progress_bar(total: int, desc: str, unit: str, enabled: bool = True, **kw):
     """A tqdm bar on stderr, shown only on a terminal. Its monitor thread is
     off: a live thread would make the sweep's worker processes start by

@@ -20,15 +20,19 @@ from ..lab.sweep import DEFAULT_FREQUENCIES, sweep
 
 def crosscheck(params: dict | None = None, amplitude_pp: float = 0.025, frequencies_hz=DEFAULT_FREQUENCIES,
                workers: int | None = None, progress: bool = False) -> list[dict]:
-    """One row per frequency: both transmissibilities and their difference (%)."""
+    """One row per frequency, in increasing order: both transmissibilities
+    and their difference (%). The two methods' results are paired by
+    frequency (the sweep returns its rows sorted, whatever order it was given)."""
     params = dict(params or presets.parameters())
-    freqs = np.asarray(frequencies_hz, dtype=float)
+    freqs = np.unique(np.asarray(frequencies_hz, dtype=float))
     lin = linearized.harmonic_response(params, freqs, amplitude_pp)
     # the vehicle frequency is not needed here: naming a grid frequency costs no extra run
     fmu = sweep(params, [amplitude_pp], list(freqs), vehicle_frequency_hz=float(freqs[0]), workers=workers,
                 progress=progress)
+    by_frequency = {r["frequency_hz"]: r for r in fmu.rows if r["on_grid"]}
     rows = []
-    for i, r in enumerate(r for r in fmu.rows if r["on_grid"]):
+    for i, f in enumerate(freqs):
+        r = by_frequency[float(f)]
         seat_lin, susp_lin = float(lin.T_seat_abs[i]), float(lin.T_suspension_abs[i])
         rows.append({
             "frequency_hz": r["frequency_hz"],
@@ -68,4 +72,20 @@ def summarise(rows: list[dict]) -> dict:
         "max_suspension_difference_pct_sliding": float(susp[mask].max()) if mask.any() else None,
         "max_seat_difference_pct_all": float(seat.max()),
         "sliding_from_hz": float(min(r["frequency_hz"] for r, m in zip(rows, mask) if m)) if mask.any() else None,
+    }
+
+
+def write_crosscheck(rows: list[dict], out_dir, params: dict, amplitude_pp: float) -> dict:
+    """crosscheck.csv, summary.json and the parameters.ssv used, in out_dir."""
+    from pathlib import Path
+
+    from .. import report
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    return {
+        "table": report.write_csv(out / "crosscheck.csv", rows),
+        "summary": report.write_json(out / "summary.json", {**summarise(rows), "amplitude_pp_m": amplitude_pp,
+                                                            "parameters": params}),
+        "parameters": report.write_parameters(out, params, "crosscheck"),
     }

@@ -262,7 +262,7 @@ def summary_lines(result: RandomResult) -> list[str]:
 
 
 def write_random(result: RandomResult, out_dir, title: str = "") -> dict:
-    """summary.json, psd.csv, third_octave.csv, time_history.csv (excerpt) and plots."""
+    """summary.json, psd.csv, third_octave.csv, time_history.csv (excerpt), plots and parameters.ssv."""
     from pathlib import Path
 
     from .. import report
@@ -290,5 +290,6 @@ def write_random(result: RandomResult, out_dir, title: str = "") -> dict:
         "time_plot": report.plot_time_history(out / "time_history.png", ex["time_s"],
                                               {"floor": ex["a_floor"], "seat": ex["a_seat"]},
                                               ex["travel"], result.metrics["beta_m"], title=title),
+        "parameters": report.write_parameters(out, result.params, "random"),
     }
     return files

@@ -35,8 +35,18 @@ import numpy as np
 from ..fmu import presets
 from .excitation import sine_floor
 
-DEFAULT_AMPLITUDES_PP = (0.0125, 0.025, 0.0375)
-DEFAULT_FREQUENCIES = tuple(np.round(np.arange(0.5, 8.0 + 1e-9, 0.1), 10))
+DEFAULT_AMPLITUDES_PP = (0.0125, 0.025, 0.0375)  # m peak-to-peak: the thesis's laboratory amplitudes
+DEFAULT_FREQUENCY_GRID = (0.5, 8.0, 0.1)  # Hz: start, stop (inclusive), step
+DEFAULT_VEHICLE_FREQUENCY_HZ = 2.6  # where the thesis reports the transmissibility
+
+
+def frequency_grid(start: float, stop: float, step: float) -> tuple[float, ...]:
+    """start, start + step, ... up to stop inclusive (to 1e-9 of a step), each rounded to 1e-10 Hz."""
+    n = int(np.floor((stop - start) / step + 1e-9)) + 1
+    return tuple(round(start + i * step, 10) for i in range(n))
+
+
+DEFAULT_FREQUENCIES = frequency_grid(*DEFAULT_FREQUENCY_GRID)
 # Read at every step (one fmi2GetReal); the stop-impact counter once a cycle.
 SWEEP_OUTPUTS = ("a_seat", "a_suspension", "travel", "travel_velocity")
 
@@ -221,7 +231,7 @@ def sweep(
     params: dict | None = None,
     amplitudes_pp=DEFAULT_AMPLITUDES_PP,
     frequencies_hz=DEFAULT_FREQUENCIES,
-    vehicle_frequency_hz: float = 2.6,
+    vehicle_frequency_hz: float = DEFAULT_VEHICLE_FREQUENCY_HZ,
     workers: int | None = None,
     settings: SweepSettings = SweepSettings(),
     breakaway_resolution_hz: float = 0.01,
@@ -316,7 +326,7 @@ SUMMARY_COLUMNS = [
 
 
 def write_sweep(result: SweepResult, out_dir, title: str = "") -> dict:
-    """transmissibility.csv, summary.json and transmissibility.png in out_dir."""
+    """transmissibility.csv, summary.json, transmissibility.png and parameters.ssv in out_dir."""
     from pathlib import Path
 
     from .. import report
@@ -331,6 +341,7 @@ def write_sweep(result: SweepResult, out_dir, title: str = "") -> dict:
             "settings": result.settings.__dict__,
         }),
         "plot": report.plot_transmissibility(result, out / "transmissibility.png", title=title),
+        "parameters": report.write_parameters(out, result.params, "sweep"),
     }
     return files
 

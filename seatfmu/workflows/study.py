@@ -26,6 +26,7 @@ import numpy as np
 
 from ..analysis import linearized
 from ..lab import excitation
+from ..lab.sweep import DEFAULT_FREQUENCIES, DEFAULT_VEHICLE_FREQUENCY_HZ
 
 DEFAULT_VARY = ("Kc", "Cc", "K1A", "C1A", "C1B", "Vs", "FCD", "ms", "beta")
 DEFAULT_FACTORS = (0.5, 0.75, 1.25, 1.5)
@@ -40,8 +41,8 @@ CSV_COLUMNS = ["parameter", "value", "factor", "method"] + list(METRICS) + ["err
 class StudySettings:
     method: str = "linearized"  # or "fmu"
     amplitude_pp: float = 0.025  # harmonic metrics (thesis: Z0 = 0.0125 m)
-    frequencies_hz: tuple = tuple(np.round(np.arange(0.5, 8.0 + 1e-9, 0.1), 10))
-    vehicle_frequency_hz: float = 2.6
+    frequencies_hz: tuple = DEFAULT_FREQUENCIES
+    vehicle_frequency_hz: float = DEFAULT_VEHICLE_FREQUENCY_HZ
     spectrum: str = "class2"
     random_duration_s: float = 120.0  # FMU method
     random_df_hz: float = 0.1  # linearised bands, the FMU's Welch resolution
@@ -298,13 +299,16 @@ def plot_sensitivity(rows: list[dict], path) -> None:
     save_figure(fig, path)
 
 
-def write_study(rows: list[dict], out_dir, settings: StudySettings) -> dict:
+def write_study(rows: list[dict], out_dir, settings: StudySettings, base: dict | None = None) -> dict:
+    """study.csv, sensitivity.csv and .png (one at a time), summary.json and
+    parameters.ssv (``base``, the set the cases vary; default: the first case's)."""
     from pathlib import Path
 
     from .. import report
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    base = dict(base if base is not None else rows[0]["params"])
     varied = sorted({k for r in rows for k in r["params"] if r["params"][k] != rows[0]["params"].get(k)})
     table = [{**r, **{k: r["params"][k] for k in varied}} for r in rows]
     files = {"table": report.write_csv(out / "study.csv", table, CSV_COLUMNS + varied)}
@@ -319,5 +323,7 @@ def write_study(rows: list[dict], out_dir, settings: StudySettings) -> dict:
             {"parameter": r["parameter"], "value": r["value"], "error": r["error"], "params": r["params"]}
             for r in rows if r["error"]],
         "sensitivity": sens,
+        "parameters": base,
     })
+    files["parameters"] = report.write_parameters(out, base, "study")
     return files
