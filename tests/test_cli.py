@@ -117,3 +117,100 @@ def test_study_errors_are_one_line(argv, needle, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert needle in err and err.count("\n") == 1
+
+
+SWEEP = ["sweep", "--amplitudes-pp", "0.025", "--frequencies", "1,2", "--workers", "1"]
+
+
+def _sweep_result(out):
+    summary = json.loads((out / "summary.json").read_text())
+    return (out / "transmissibility.csv").read_text(), summary["amplitudes"], summary["parameters"]
+
+
+def test_a_preset_file_equals_its_name(tmp_path, capsys):
+    from seatfmu.fmu import presets
+
+    copy = tmp_path / "elsewhere" / "sifra.ssv"
+    copy.parent.mkdir()
+    copy.write_bytes(presets.available()["sifra"].read_bytes())
+    assert main([*SWEEP, "--preset", "sifra", "--out", str(tmp_path / "by_name")]) == 0
+    assert main([*SWEEP, "--preset", str(copy), "--out", str(tmp_path / "by_path")]) == 0
+    assert _sweep_result(tmp_path / "by_name") == _sweep_result(tmp_path / "by_path")
+
+
+def test_parameters_ssv_reruns_the_result_exactly(tmp_path, capsys):
+    from seatfmu.fmu import ssv
+
+    extra = ssv.write(tmp_path / "extra.ssv", {"FCD": 30.0, "K1A": 5000.0}, "extra")
+    first = tmp_path / "first"
+    assert main([*SWEEP, "--preset", "sifra", "--driver", "two_dof", "--parameters", str(extra), "--set", "FCD=25",
+                 "--out", str(first)]) == 0
+    used = ssv.read(first / "parameters.ssv")
+    summary = json.loads((first / "summary.json").read_text())
+    assert used == summary["parameters"]
+    # --parameters after the presets, --set after --parameters
+    assert used["K1A"] == 5000.0 and used["FCD"] == 25.0 and used["driver"] == 3 and used["m2"] > 0
+    again = tmp_path / "again"
+    assert main([*SWEEP, "--preset", str(first / "parameters.ssv"), "--out", str(again)]) == 0
+    assert _sweep_result(again) == _sweep_result(first)
+    assert (again / "parameters.ssv").read_bytes() == (first / "parameters.ssv").read_bytes()
+    # an explicit --driver still applies over a saved set
+    assert main([*SWEEP, "--preset", str(first / "parameters.ssv"), "--driver", "rigid",
+                 "--out", str(tmp_path / "rigid")]) == 0
+    assert ssv.read(tmp_path / "rigid" / "parameters.ssv")["driver"] == 1
+
+
+@pytest.mark.parametrize("argv", [
+    ["random", "--spectrum", "EM1", "--duration", "8"],
+    ["study", "--vary", "FCD=x1.5", "--workers", "1"],
+    ["crosscheck", "--frequencies", "2", "--workers", "1"],
+])
+def test_every_result_command_writes_its_parameters(argv, tmp_path, capsys):
+    from seatfmu.fmu import ssv
+
+    out = tmp_path / "out"
+    assert main([*argv, "--preset", "sifra", "--set", "Kc=80000", "--out", str(out)]) == 0
+    used = ssv.read(out / "parameters.ssv")
+    assert used["Kc"] == 80000.0 and used["damper_mount"] == 1
+    assert json.loads((out / "summary.json").read_text())["parameters"] == used
+
+
+def test_random_rerun_from_parameters_ssv(tmp_path, capsys):
+    argv = ["random", "--spectrum", "EM1", "--duration", "8", "--seed", "2"]
+    assert main([*argv, "--preset", "sifra", "--driver", "one_dof", "--out", str(tmp_path / "a")]) == 0
+    assert main([*argv, "--preset", str(tmp_path / "a" / "parameters.ssv"), "--out", str(tmp_path / "b")]) == 0
+    assert (tmp_path / "a" / "summary.json").read_text() == (tmp_path / "b" / "summary.json").read_text()
+
+
+@pytest.mark.parametrize("text,needle", [
+    ("not xml", "not an XML file"),
+    ('<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" '
+     'name="x"><ssv:Parameters><ssv:Parameter name="Kq"><ssv:Real value="1"/></ssv:Parameter></ssv:Parameters>'
+     '</ssv:ParameterSet>', "parameter 'Kq': not a parameter of the FMU"),
+    ('<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" '
+     'name="x"><ssv:Parameters><ssv:Parameter name="FCD"><ssv:Real value="lots"/></ssv:Parameter>'
+     '</ssv:Parameters></ssv:ParameterSet>', "parameter 'FCD': value 'lots' is not a number"),
+])
+@pytest.mark.parametrize("flag", ["--preset", "--parameters", "--driver"])
+def test_a_bad_parameter_file_is_one_line_naming_it(flag, text, needle, tmp_path, capsys):
+    bad = tmp_path / "bad.ssv"
+    bad.write_text(text)
+    assert main(["sweep", flag, str(bad), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"seatfmu: error: {bad}: ") and needle in err and err.count("\n") == 1, err
+    assert not (tmp_path / "out").exists()
+
+
+def test_crosscheck_pairs_by_frequency(tmp_path, capsys):
+    """The methods agree within 1 % at 1.5 and 3 Hz (ISRI, sliding): an
+    unsorted list gives the same rows as the sorted one."""
+    rows = {}
+    for order in ("3,1.5", "1.5,3"):
+        out = tmp_path / order
+        assert main(["crosscheck", "--frequencies", order, "--workers", "1", "--out", str(out)]) == 0
+        with open(out / "crosscheck.csv") as f:
+            rows[order] = list(csv.DictReader(f))
+    assert rows["3,1.5"] == rows["1.5,3"]
+    assert [float(r["frequency_hz"]) for r in rows["3,1.5"]] == [1.5, 3.0]
+    for r in rows["3,1.5"]:
+        assert abs(float(r["seat_difference_pct"])) < 1 and abs(float(r["suspension_difference_pct"])) < 1, r

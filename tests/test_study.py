@@ -108,3 +108,19 @@ def test_study_on_an_existing_scheduler_by_address():
         assert cluster.scheduler.status.name == "running"
     assert [r["parameter"] for r in rows] == ["baseline", "Kc"] and not any(r["error"] for r in rows)
     assert rows[1]["peak_seat"] > rows[0]["peak_seat"]  # softer cushion, higher peak (MODEL.md section 10)
+
+
+def test_crosscheck_rows_pair_each_frequency_with_its_own_linearisation():
+    """Given unsorted, with a repeat: one row per frequency, increasing, each
+    holding the linearisation at that frequency and the FMU's run at it."""
+    from seatfmu import linearized
+    from seatfmu.lab.sweep import sweep
+
+    p = presets.parameters("isri")
+    rows = crosscheck(p, 0.025, [3.0, 1.5, 3.0], workers=1)
+    assert [r["frequency_hz"] for r in rows] == [1.5, 3.0]
+    lin = linearized.harmonic_response(p, np.array([3.0, 1.5]), 0.025)
+    fmu = sweep(p, [0.025], [3.0], vehicle_frequency_hz=3.0, workers=1, progress=False)
+    assert rows[1]["seat_linearized"] == pytest.approx(float(lin.T_seat_abs[0]), rel=1e-9)
+    assert rows[0]["seat_linearized"] == pytest.approx(float(lin.T_seat_abs[1]), rel=1e-9)
+    assert rows[1]["seat_fmu"] == fmu.rows[0]["transmissibility_seat"]
