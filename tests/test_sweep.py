@@ -104,3 +104,22 @@ def test_breakaway_below_the_grid_is_not_reported_as_never_locking():
         fb = sweep(p, [amplitude], [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2], workers=1,
                    progress=False).summary[f"{amplitude:g}"]["breakaway_frequency_hz"]
         assert fb == pytest.approx(quasi_static_breakaway(p, amplitude), abs=0.01)
+
+
+def test_fmi_error_survives_pickling():
+    import pickle
+
+    from seatfmu.fmu import FMIError
+
+    err = pickle.loads(pickle.dumps(FMIError("fmi2DoStep", 3, ["[error] logStatusError: m"])))
+    assert (err.function, err.status, err.messages) == ("fmi2DoStep", 3, ["[error] logStatusError: m"])
+    assert str(err) == "fmi2DoStep returned error: [error] logStatusError: m"
+
+
+def test_an_fmu_error_in_a_parallel_sweep_reaches_the_caller():
+    """m0 = 0 passes the XML's bounds (min 0) but the FMU refuses it: the
+    worker's FMIError, with the FMU's reason, not a broken process pool."""
+    from seatfmu.fmu import FMIError
+
+    with pytest.raises(FMIError, match="m0 = 0 kg must be positive"):
+        sweep(presets.parameters(overrides={"m0": 0.0}), [0.025], [1.0, 2.0], workers=2, progress=False)

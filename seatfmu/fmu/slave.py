@@ -12,6 +12,7 @@ from __future__ import annotations
 import ctypes
 import importlib.util
 import shutil
+import weakref
 from pathlib import Path
 
 import numpy as np
@@ -59,6 +60,18 @@ class FMIError(RuntimeError):
         reason = messages[-1] if messages else "no message logged"
         super().__init__(f"{function} returned {_STATUS[status] if 0 <= status < 6 else status}: {reason}")
 
+    def __reduce__(self):
+        # rebuilt from its own arguments: a worker process's error reaches the parent intact
+        return type(self), (self.function, self.status, self.messages)
+
+
+def _release(slave, unzip_dir: str, owns_dir: bool, callbacks=None) -> None:
+    """Free an FMU instance and remove its unzipped copy (when close() is
+    called, or when the SeatFMU is collected or the interpreter exits)."""
+    slave.freeInstance()
+    if owns_dir:
+        shutil.rmtree(unzip_dir, ignore_errors=True)
+
 
 class SeatFMU:
     """One instance of the SeatSuspension FMU, reused for many runs.
@@ -72,6 +85,7 @@ class SeatFMU:
         from fmpy import extract, read_model_description
         from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
         from fmpy.fmi2 import defaultCallbacks
+        from fmpy.logging import addLoggerProxy
 
         self.path = Path(path) if path is not None else fmu_path()
         self.model_description = read_model_description(str(self.path))
@@ -80,9 +94,10 @@ class SeatFMU:
         self._unzip_dir = str(self.path) if self.path.is_dir() else extract(str(self.path))
         self._owns_dir = not self.path.is_dir()
         self.messages: list[str] = []
+        messages = self.messages  # the logger holds the list, not self: no cycle keeps a SeatFMU alive
 
         def logger(env, instance, status, category, message):
-            self.messages.append(f"[{_STATUS[status] if 0 <= status < 6 else status}] "
+            messages.append(f"[{_STATUS[status] if 0 <= status < 6 else status}] "
                                  f"{category.decode(errors='replace')}: {message.decode(errors='replace')}")
 
         # Keep the callback objects alive as long as the instance.
@@ -91,44 +106,38 @@ class SeatFMU:
         self._callbacks.logger = self._logger
         self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
         self._callbacks.freeMemory = defaultCallbacks.freeMemory
-        try:  # fmpy's native proxy formats the printf-style message
-            from fmpy.logging import addLoggerProxy
+        addLoggerProxy(ctypes.byref(self._callbacks))  # fmpy's native proxy formats the printf-style message
 
-            addLoggerProxy(ctypes.byref(self._callbacks))
-        except Exception:
-            pass
-
-        self._slave = FMU2Slave(
-            guid=self.model_description.guid,
-            unzipDirectory=self._unzip_dir,
-            modelIdentifier=self.model_description.coSimulation.modelIdentifier,
-            instanceName=instance_name,
-        )
-        self._slave.instantiate(callbacks=self._callbacks, loggingOn=logging_on)
+        try:
+            self._slave = FMU2Slave(
+                guid=self.model_description.guid,
+                unzipDirectory=self._unzip_dir,
+                modelIdentifier=self.model_description.coSimulation.modelIdentifier,
+                instanceName=instance_name,
+            )
+            self._slave.instantiate(callbacks=self._callbacks, loggingOn=logging_on)
+        except BaseException:  # no instance: remove the unzipped copy, report the failure as it is
+            if self._owns_dir:
+                shutil.rmtree(self._unzip_dir, ignore_errors=True)
+            raise
         self.dll = self._slave.dll
         self.component = self._slave.component
         self._fresh = True
+        # the callbacks stay alive until the instance is freed (the FMU may log while freeing)
+        self._finalizer = weakref.finalize(self, _release, self._slave, self._unzip_dir, self._owns_dir,
+                                           (self._logger, self._callbacks))
 
     # -- lifecycle --------------------------------------------------------
 
     def close(self) -> None:
-        if self._slave is not None:
-            self._slave.freeInstance()
-            self._slave = None
-            if self._owns_dir:
-                shutil.rmtree(self._unzip_dir, ignore_errors=True)
+        """Free the instance and its unzipped copy (again: nothing)."""
+        self._finalizer()
 
     def __enter__(self):
         return self
 
     def __exit__(self, *exc):
         self.close()
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
 
     def _check(self, function: str, status: int) -> None:
         if status > 1:
@@ -210,7 +219,7 @@ class SeatFMU:
                 self._groups.append((names, getter, vrs, (ctype * len(names))()))
         initial = {}
         for names, getter, vrs, buf in self._groups:
-            self._check("fmi2GetXXX", getter(comp, vrs, len(names), buf))
+            self._check(getter.__name__, getter(comp, vrs, len(names), buf))
             initial.update(zip(names, buf))
         return initial
 
@@ -235,17 +244,21 @@ class SeatFMU:
                   for (names, getter, vrs, buf), store in zip(self._groups, stores)]
         for k in range(n_steps):
             value_in[0] = a[k]
-            if set_real(comp, vr_in, 1, value_in) > 1:
-                self._check("fmi2SetReal", 3)
+            status = set_real(comp, vr_in, 1, value_in)
+            if status > 1:
+                self._check(f"fmi2SetReal at t = {t[k]:.6g} s", status)
             if slope is not None:
                 value_der[0] = slope[k]
-                if set_der(comp, vr_in, 1, order, value_der) > 1:
-                    self._check("fmi2SetRealInputDerivatives", 3)
+                status = set_der(comp, vr_in, 1, order, value_der)
+                if status > 1:
+                    self._check(f"fmi2SetRealInputDerivatives at t = {t[k]:.6g} s", status)
             status = do_step(comp, t[k], t[k + 1] - t[k], 1)
             if status > 1:
                 self._check(f"fmi2DoStep at t = {t[k]:.6g} s", status)
             for getter, vrs, n, buf, store in groups:
-                getter(comp, vrs, n, buf)
+                status = getter(comp, vrs, n, buf)
+                if status > 1:
+                    self._check(f"{getter.__name__} at t = {t[k + 1]:.6g} s", status)
                 store[k] = buf
         self.time = float(t[-1])
         result = {}
@@ -266,7 +279,7 @@ class SeatFMU:
             if sel:
                 buf = (ctype * len(sel))()
                 vrs = (fmi2ValueReference * len(sel))(*[self.variables[n].valueReference for n in sel])
-                self._check("fmi2GetXXX", getter(self.component, vrs, len(sel), buf))
+                self._check(getter.__name__, getter(self.component, vrs, len(sel), buf))
                 values.update(zip(sel, buf))
         return values
 
