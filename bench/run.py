@@ -27,6 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # build_fmu, fo
 
 import seatfmu  # noqa: E402
 from seatfmu import linearized, presets, reference  # noqa: E402
+from seatfmu.fmu import parameters  # noqa: E402
 from seatfmu.lab.random_test import floor_input  # noqa: E402
 from seatfmu.lab.sweep import DEFAULT_AMPLITUDES_PP, DEFAULT_FREQUENCIES, sweep  # noqa: E402
 
@@ -74,7 +75,7 @@ def bench_fmu_vs_reference(duration):
     The FMU runs twice: from a C importer, and through the Python harness."""
     import tempfile
 
-    p = presets.parameters("isri")  # the FMU's start values: the C importer sets no parameter
+    p = parameters.defaults()  # the C importer sets no parameter: the FMU runs on its start values
     t, a, slope = class2_input(duration)
     with seatfmu.SeatFMU() as fmu:
         fmu.simulate(t[:1001], a[:1000], slope[:1000], params=p)  # warm up
@@ -166,10 +167,10 @@ def bench_linearized(sweep_result, sweep_s):
 def bench_study(quick, smoke=False):
     from dask.distributed import Client, LocalCluster
 
-    from seatfmu.workflows.study import StudySettings, one_at_a_time, parse_values, run_serial, run_study
+    from seatfmu.workflows.study import DEFAULT_VARY, StudySettings, one_at_a_time, parse_values, run_serial, run_study
 
     base = presets.parameters("isri")
-    names = ("FCD",) if smoke else ("FCD", "K1A", "C1B")
+    names = DEFAULT_VARY[:1] if smoke else DEFAULT_VARY[:3]
     cases = one_at_a_time(base, {n: parse_values("x0.75,x1.25", base[n]) for n in names})
     settings = StudySettings(method="fmu", frequencies_hz=(1.0, 1.4, 2.0, 2.6),
                              random_duration_s=5 if smoke else 20 if quick else 60)
@@ -185,13 +186,14 @@ def bench_real_time(duration):
     and with 10 ms steps (the FMU's own cost dominates), per driver model,
     and the cost of a 100x tighter tolerance."""
     t, a, slope = class2_input(duration)
+    start = parameters.defaults()
     rows = {}
     with seatfmu.SeatFMU() as fmu:
-        for driver in ("rigid", "one_dof", "two_dof"):
+        for driver in presets.drivers():
             p = presets.parameters("isri", driver)
             t1, _ = timed(fmu.simulate, t, a, slope, params=p)
             t10, _ = timed(fmu.simulate, t[::10], a[::10], slope[::10], params=p)
-            tight = dict(p, rtol=1e-8, atol=1e-11)
+            tight = dict(p, rtol=start["rtol"] / 100, atol=start["atol"] / 100)
             t10_tight, _ = timed(fmu.simulate, t[::10], a[::10], slope[::10], params=tight)
             rows[driver] = {"rtf_1ms": duration / t1, "rtf_10ms": duration / t10,
                             "rtf_10ms_tol_100x": duration / t10_tight, "tight_cost": t10_tight / t10}

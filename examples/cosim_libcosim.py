@@ -17,7 +17,10 @@ from libcosimpy.CosimManipulator import CosimManipulator
 from libcosimpy.CosimObserver import CosimObserver
 from libcosimpy.CosimSlave import CosimLocalSlave
 
+from fmpy import read_model_description
+
 import seatfmu
+from seatfmu import presets
 
 STEP_NS = 1_000_000  # 1 ms: libcosim counts time in nanoseconds
 DURATION_S = 10.0
@@ -30,14 +33,16 @@ def main():
     ref = {(v.name.decode() if isinstance(v.name, bytes) else v.name): v.reference
            for v in execution.slave_variables(seat)}
 
-    # Parameters are start values set before the run: here the ISRI seat
-    # (the FMU's defaults) with more friction and a stiffer spring.
-    # libcosim does not expose Enumeration variables, so `driver` and
-    # `damper_mount` keep their start values (rigid, variable_angle) under
-    # libcosim; importers that handle enumerations (fmpy, OMSimulator, Dymola)
-    # can set them.
-    for name, value in {"K1A": 5500.0, "FCD": 25.0}.items():
-        execution.real_initial_value(seat, ref[name], value)
+    # Parameters are start values set before the run: here the ISRI seat with
+    # the 2-DOF seated driver, read from the SSP parameter files that ship with
+    # seatfmu (also in the FMU's resources/). Coded parameters such as `driver`
+    # are Integers, which libcosim sets like any other.
+    types = {v.name: v.type for v in read_model_description(seatfmu.fmu_path()).modelVariables}
+    for name, value in presets.parameters("isri", "two_dof").items():
+        if types[name] == "Integer":
+            execution.integer_initial_value(seat, ref[name], value)
+        else:
+            execution.real_initial_value(seat, ref[name], value)
 
     manipulator = CosimManipulator.create_override()
     execution.add_manipulator(manipulator=manipulator)

@@ -14,9 +14,7 @@ import matplotlib
 import numpy as np
 
 from seatfmu import presets, report
-from seatfmu.lab.sweep import sweep
-
-FREQUENCIES = np.round(np.arange(0.5, 8.0001, 0.1), 3)
+from seatfmu.lab.sweep import DEFAULT_VEHICLE_FREQUENCY_HZ, sweep
 
 
 def main(out_dir="results/driver_models"):
@@ -24,7 +22,7 @@ def main(out_dir="results/driver_models"):
     out.mkdir(parents=True, exist_ok=True)
     curves, rows = {}, []
     for driver in ("rigid", "one_dof", "two_dof"):
-        result = sweep(presets.parameters("isri", driver), amplitudes_pp=[0.025], frequencies_hz=FREQUENCIES)
+        result = sweep(presets.parameters("isri", driver), amplitudes_pp=[0.025])  # the default 0.5-8 Hz grid
         f, seat = result.table(0.025, "transmissibility_seat")
         curves[driver] = seat
         s = result.summary["0.025"]
@@ -37,7 +35,7 @@ def main(out_dir="results/driver_models"):
                                                  for i, x in enumerate(f)])
     print(report.format_table(rows, [("driver", "driver", ""), ("peak_seat", "seat peak", ".3f"),
                                      ("peak_seat_frequency_hz", "at (Hz)", ".2f"),
-                                     ("seat_at_vehicle_frequency", "at 2.6 Hz", ".3f"),
+                                     ("seat_at_vehicle_frequency", f"at {DEFAULT_VEHICLE_FREQUENCY_HZ:g} Hz", ".3f"),
                                      ("seat_3hz", "at 3 Hz", ".3f"), ("vs_rigid_at_3hz_pct", "vs rigid (%)", "+.1f"),
                                      ("breakaway_frequency_hz", "break-away (Hz)", ".2f")]))
     matplotlib.use("Agg")

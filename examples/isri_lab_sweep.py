@@ -12,31 +12,33 @@ import seatfmu
 from seatfmu import presets, report
 from seatfmu.lab.sweep import sweep, write_sweep
 
-# Measured peak transmissibility (frequency, Hz) and value at 2.6 Hz, per
-# peak-to-peak floor displacement.
+# Measured peak transmissibility with its frequency (Hz), and the
+# transmissibility at the vehicle frequency (2.6 Hz), per peak-to-peak floor
+# displacement; named as the sweep's summary names the same quantities.
 MEASURED = {
-    0.0125: {"suspension_peak": (1.05, 1.4), "seat_peak": (1.32, 1.8), "suspension_2_6": 0.66, "seat_2_6": 0.71},
-    0.025: {"suspension_peak": (1.23, 1.6), "seat_peak": (1.39, 1.4), "suspension_2_6": 0.60, "seat_2_6": 0.72},
-    0.0375: {"suspension_peak": (1.23, 1.6), "seat_peak": (1.41, 1.2), "suspension_2_6": 0.57, "seat_2_6": 0.72},
+    0.0125: {"peak_seat": (1.32, 1.8), "peak_suspension": (1.05, 1.4),
+             "seat_at_vehicle_frequency": 0.71, "suspension_at_vehicle_frequency": 0.66},
+    0.025: {"peak_seat": (1.39, 1.4), "peak_suspension": (1.23, 1.6),
+            "seat_at_vehicle_frequency": 0.72, "suspension_at_vehicle_frequency": 0.60},
+    0.0375: {"peak_seat": (1.41, 1.2), "peak_suspension": (1.23, 1.6),
+             "seat_at_vehicle_frequency": 0.72, "suspension_at_vehicle_frequency": 0.57},
 }
+VEHICLE_FREQUENCY_HZ = 2.6  # where the thesis measured
 
 
 def main(out_dir="results/isri_lab_sweep"):
     out = Path(out_dir)
-    result = sweep(presets.parameters("isri", "rigid"), amplitudes_pp=list(MEASURED))
+    result = sweep(presets.parameters("isri", "rigid"), amplitudes_pp=list(MEASURED),
+                   vehicle_frequency_hz=VEHICLE_FREQUENCY_HZ)
     write_sweep(result, out, title="ISRI seat, rigid 56.2 kg load")
     rows = []
     for a, m in MEASURED.items():
         s = result.summary[f"{a:g}"]
-        for label, model, model_f, measured, measured_f in (
-            ("seat peak", s["peak_seat"], s["peak_seat_frequency_hz"], *m["seat_peak"]),
-            ("suspension peak", s["peak_suspension"], s["peak_suspension_frequency_hz"], *m["suspension_peak"]),
-            ("seat at 2.6 Hz", s["seat_at_vehicle_frequency"], None, m["seat_2_6"], None),
-            ("suspension at 2.6 Hz", s["suspension_at_vehicle_frequency"], None, m["suspension_2_6"], None),
-        ):
-            rows.append({"amplitude_pp_m": a, "quantity": label, "model": model, "model_hz": model_f,
-                         "measured": measured, "measured_hz": measured_f,
-                         "difference_pct": 100 * (model / measured - 1)})
+        for key, measured in m.items():
+            value, at = measured if isinstance(measured, tuple) else (measured, None)
+            rows.append({"amplitude_pp_m": a, "quantity": key, "model": s[key],
+                         "model_hz": s.get(f"{key}_frequency_hz"), "measured": value, "measured_hz": at,
+                         "difference_pct": 100 * (s[key] / value - 1)})
     report.write_csv(out / "model_vs_measured.csv", rows)
     print(report.format_table(rows, [("amplitude_pp_m", "p-p (m)", ".4f"), ("quantity", "quantity", ""),
                                      ("model", "model", ".3f"), ("model_hz", "at (Hz)", ".2f"),
@@ -44,11 +46,10 @@ def main(out_dir="results/isri_lab_sweep"):
                                      ("difference_pct", "diff (%)", "+.1f")]))
     for a in MEASURED:
         print(f"break-away at {a * 100:g} cm p-p: {result.summary[f'{a:g}']['breakaway_frequency_hz']:.2f} Hz")
-    # measured peaks and 2.6 Hz values, in the colour of their amplitude's line
-    points = {f"measured {a * 100:g} cm": {"suspension": ([m["suspension_peak"][1], 2.6],
-                                                          [m["suspension_peak"][0], m["suspension_2_6"]]),
-                                           "seat": ([m["seat_peak"][1], 2.6], [m["seat_peak"][0], m["seat_2_6"]])}
-              for a, m in MEASURED.items()}
+    # measured peaks and vehicle-frequency values, in the colour of their amplitude's line
+    points = {f"measured {a * 100:g} cm": {
+        part: ([m[f"peak_{part}"][1], VEHICLE_FREQUENCY_HZ], [m[f"peak_{part}"][0], m[f"{part}_at_vehicle_frequency"]])
+        for part in ("suspension", "seat")} for a, m in MEASURED.items()}
     report.plot_transmissibility(result, out / "model_vs_measured.png", measured=points,
                                  title="ISRI seat, rigid load: model (lines), measured peaks and 2.6 Hz values")
     print(f"wrote {out}/ (FMU {seatfmu.fmu_path()})")

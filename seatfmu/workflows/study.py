@@ -35,6 +35,9 @@ TIED = {"K1B": ("K1B_ext", "K1B_comp")}
 METRICS = ("peak_seat", "peak_seat_frequency_hz", "seat_at_vehicle_frequency", "psd_seat_at_vehicle_frequency",
            "seat_value", "max_abs_travel_m")
 CSV_COLUMNS = ["parameter", "value", "factor", "method"] + list(METRICS) + ["error"]
+# The metrics a sensitivity table and plot show, with the plot's panel titles.
+SENSITIVITY_METRICS = {"peak_seat": "seat peak transmissibility", "seat_at_vehicle_frequency": "seat at vehicle freq.",
+                       "seat_value": "SEAT (Wk)", "max_abs_travel_m": "max |travel|"}
 
 
 @dataclass(frozen=True)
@@ -266,7 +269,7 @@ def sensitivity(rows: list[dict]) -> list[dict]:
             continue
         lo, hi = sel[0], sel[-1]
         entry = {"parameter": name, "low": lo["value"], "high": hi["value"]}
-        for m in ("peak_seat", "seat_at_vehicle_frequency", "seat_value", "max_abs_travel_m"):
+        for m in SENSITIVITY_METRICS:
             entry[f"{m}_change_pct_low"] = 100 * (lo[m] / base[m] - 1)
             entry[f"{m}_change_pct_high"] = 100 * (hi[m] / base[m] - 1)
         out.append(entry)
@@ -278,8 +281,7 @@ def plot_sensitivity(rows: list[dict], path) -> None:
 
     plt = pyplot()
     base = next((r for r in rows if r["parameter"] == "baseline" and not r["error"]), None)
-    metrics = (("peak_seat", "seat peak transmissibility"), ("seat_at_vehicle_frequency", "seat at vehicle freq."),
-               ("seat_value", "SEAT (Wk)"), ("max_abs_travel_m", "max |travel|"))
+    metrics = SENSITIVITY_METRICS.items()
     fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
     names = list(dict.fromkeys(r["parameter"] for r in rows if r["parameter"] != "baseline" and r["factor"]))
     for ax, (m, label) in zip(axes.flat, metrics):
