@@ -4,7 +4,7 @@ with the laboratory test harnesses that exercise it.
     seatfmu.fmu_path()            the FMU (built when missing)
     seatfmu.sweep(params, ...)    laboratory sine sweep -> transmissibility
     seatfmu.random_test(params, ...)  random floor vibration -> PSDs, ISO 2631-1 metrics
-    seatfmu.presets.parameters(seat, driver)  parameter sets
+    seatfmu.presets.parameters(seat, driver)  parameter sets (SSP .ssv files; a name or a path)
 
 The package's folders are its layers, each using only those above it:
 ``fmu`` (the FMU, its loop and parameter sets), ``lab`` (excitations, tests,

@@ -67,7 +67,8 @@ def test_random_from_a_measured_floor_record(tmp_path):
         (["sweep", "--set", "damper_mount=sideways", "--out", "x"], "must be one of 1 (fixed_angle), 2 (variable_angle)"),
         (["sweep", "--set", "driver=one_dof", "--out", "x"], "use --driver"),
         (["sweep", "--preset", "recaro", "--out", "x"], "--preset: unknown seat 'recaro'"),
-        (["sweep", "--driver", "sifra", "--out", "x"], "--driver: unknown driver 'sifra'"),
+        (["sweep", "--driver", "sifra", "--out", "x"], "--driver: 'sifra' is not a driver preset"),
+        (["sweep", "--driver", "human", "--out", "x"], "--driver: unknown driver 'human'"),
         (["sweep", "--frequencies", "8:1:0.1", "--out", "x"], "--frequencies"),
         (["sweep", "--amplitudes-pp", "0.02,big", "--out", "x"], "--amplitudes-pp"),
         (["sweep", "--workers", "0", "--out", "x"], "--workers"),
@@ -214,3 +215,17 @@ def test_crosscheck_pairs_by_frequency(tmp_path, capsys):
     assert [float(r["frequency_hz"]) for r in rows["3,1.5"]] == [1.5, 3.0]
     for r in rows["3,1.5"]:
         assert abs(float(r["seat_difference_pct"])) < 1 and abs(float(r["suspension_difference_pct"])) < 1, r
+
+
+def test_parse_overrides_reads_the_description_only(monkeypatch):
+    """--set is checked without building or loading the FMU (a linearised
+    study needs neither)."""
+    from seatfmu import cli
+    from seatfmu.fmu import slave
+
+    def refuse(*args, **kw):
+        raise AssertionError("the FMU was built or loaded")
+
+    monkeypatch.setattr(slave, "fmu_path", refuse)
+    monkeypatch.setattr(slave.SeatFMU, "__init__", refuse)
+    assert cli.parse_overrides(["Kc=8e4", "damper_mount=fixed_angle"]) == {"Kc": 80000.0, "damper_mount": 1}

@@ -135,7 +135,7 @@ def test_a_bad_file_is_refused_naming_file_and_parameter(text, needle, tmp_path)
 def test_unknown_names_are_refused():
     with pytest.raises(ValueError, match="unknown seat 'recaro'"):
         presets.parameters("recaro")
-    with pytest.raises(ValueError, match="unknown driver 'sifra'"):
+    with pytest.raises(ValueError, match="'sifra' is not a driver preset"):
         presets.parameters("isri", "sifra")
     with pytest.raises(ssv.SSVError, match="no such file"):
         presets.parameters("/nonexistent/seat.ssv")

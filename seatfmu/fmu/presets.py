@@ -58,6 +58,8 @@ def load(preset, kind: str | None = None) -> dict:
     names = {"seat": seats, "driver": drivers, None: lambda: tuple(available())}[kind]()
     if text in names:
         return _file(available()[text])
+    if text in available():
+        raise ValueError(f"{text!r} is not a {kind} preset; choose one of {', '.join(names)} or give an .ssv file")
     path = Path(text).expanduser()
     if text.lower().endswith(".ssv") or path.is_file():
         if not path.is_file():
