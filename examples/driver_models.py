@@ -1,7 +1,7 @@
 """Rigid load versus the 1-DOF and 2-DOF seated-driver models on the ISRI
 seat (2.5 cm peak-to-peak sweep). The thesis reports nearly the same
 response up to about 1.4 Hz and 30-40 % lower transmissibility at 2-4 Hz
-for the body models (MODEL.md section 10). Note that the rigid load is
+for the body models (docs/model.md section 10). Note that the rigid load is
 56.2 kg (the laboratory sandbags) while both body models total 49.72 kg.
 
     python examples/driver_models.py [OUT_DIR]

@@ -1,6 +1,6 @@
 """ISRI seat, rigid 56.2 kg load: the laboratory sweep of the thesis,
-compared with its measurements (thesis Tables 4.1 and 4.2, restated in
-REFERENCE.md section 1). Nothing is tuned: the differences are reported.
+compared with its measurements (thesis Tables 4.1 and 4.2). Nothing is
+tuned: the differences are reported.
 
     python examples/isri_lab_sweep.py [OUT_DIR]
 """

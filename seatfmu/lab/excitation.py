@@ -2,8 +2,8 @@
 
 Plain functions over numpy arrays in the style of :mod:`scipy.signal`:
 frequencies in Hz, times in s, sample rates in Hz, accelerations in m/s^2,
-one-sided acceleration PSDs in (m/s^2)^2/Hz.  Sources are restated in
-``shared/REFERENCE.md`` section 2 and ``shared/MODEL.md`` section 7.
+one-sided acceleration PSDs in (m/s^2)^2/Hz.  docs/model.md section 7
+describes the excitations and their sources.
 
 * :func:`sine_floor` - the laboratory constant-displacement sine;
 * :func:`thesis_class_psd` - the thesis's Gaussian-shaped Class I / II floor
@@ -522,7 +522,7 @@ def gaussian_noise(psd, duration: float, fs: float, seed=None, f_min: float = 0.
 
 
 def sine_floor(t, frequency_hz: float, amplitude_pp: float, ramp_s: float = 0.0):
-    """Constant-displacement floor sine (laboratory sweep, MODEL.md section 7).
+    """Constant-displacement floor sine (laboratory sweep, docs/model.md section 7).
 
     Floor displacement ``z0 = e(t) (pp/2) sin(2 pi f t)``; returned are its
     acceleration ``a0 = z0''`` and the time derivative ``da0/dt`` (for input

@@ -2,7 +2,7 @@
 
 Plain functions over numpy arrays in the style of :mod:`scipy.signal`:
 accelerations in m/s^2, frequencies in Hz, sample rates in Hz, times in s.
-Sources are restated in ``shared/REFERENCE.md`` sections 3 and 4:
+What is implemented, each after its standard:
 
 * ISO 2631-1:1997 frequency weightings ``Wk`` (vertical, seated) and ``Wd``
   (horizontal) in the ISO 8041 realisation ``H = Hh Hl Ht Hs`` (band-limiting
@@ -14,7 +14,7 @@ Sources are restated in ``shared/REFERENCE.md`` sections 3 and 4:
 * the EU Directive 2002/44/EC daily exposure action and limit values;
 * the ISO 2631 (1978/1985) fatigue-decreased proficiency (FDP) limits for
   vertical vibration, which the thesis (Afework 1991) compares against.  The
-  FDP numbers come from secondary sources (see REFERENCE.md section 4).
+  FDP numbers come from secondary sources.
 
 Digital weighting filters
 -------------------------
@@ -92,7 +92,7 @@ VDV_LIMIT = 21.0
 #: ``10^0.05 - 10^-0.05 = 0.2307``; 0.2316 is the conventional number.
 THIRD_OCTAVE_BANDWIDTH = 0.2316
 
-#: ISO 8041 weighting parameters (REFERENCE.md section 3).  Frequencies in Hz;
+#: ISO 8041 weighting parameters.  Frequencies in Hz;
 #: ``None`` means the stage is absent (unity).
 WEIGHTINGS: dict[str, dict[str, float | None]] = {
     "Wk": {
@@ -469,7 +469,7 @@ def seat_value(a_seat, a_floor, fs: float, weighting: str = "Wk",
 
 def seat_value_spectral(f, transmissibility_abs, psd_floor,
                         weighting: str = "Wk") -> float:
-    """SEAT value, spectral form (ISO 10326-1 / REFERENCE.md section 3).
+    """SEAT value, spectral form (ISO 10326-1).
 
     ``SEAT^2 = int |W|^2 |T|^2 G df / int |W|^2 G df`` (trapezoidal rule on
     the given grid).
@@ -569,7 +569,7 @@ def band_rms_from_psd(f, psd, centres):
 # ISO 2631 (1978/1985) fatigue-decreased proficiency, vertical
 
 #: Tabulated exposure times (h) and the 4-8 Hz FDP limit a48 (m/s^2 rms) for
-#: each (REFERENCE.md section 4, secondary sources).
+#: each (secondary sources).
 FDP_TABLE_HOURS = np.array([24.0, 16.0, 8.0, 4.0, 2.5, 1.0, 25 / 60, 16 / 60, 1 / 60])
 FDP_TABLE_A48 = np.array([0.14, 0.212, 0.315, 0.53, 0.71, 1.18, 1.8, 2.12, 2.8])
 

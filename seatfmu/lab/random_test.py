@@ -1,11 +1,10 @@
 """Random cab-floor vibration test on the FMU: PSDs and ride metrics.
 
-The floor acceleration is synthesised from a target PSD (MODEL.md section 7,
-REFERENCE.md section 2) or read from a measured CSV, fed to the FMU at the
-sample rate ``fs`` as value plus slope (so the FMU sees the piecewise-linear
-signal through the samples), and the responses are assessed as ISO 2631-1
-asks (REFERENCE.md section 3) plus the thesis's ISO 2631 (1985)
-fatigue-decreased-proficiency comparison. The first ``settle_s`` seconds,
+The floor acceleration is synthesised from a target PSD (docs/model.md
+section 7) or read from a measured CSV, fed to the FMU at the sample rate
+``fs`` as value plus slope (so the FMU sees the piecewise-linear signal
+through the samples), and the responses are assessed as ISO 2631-1 asks,
+plus the thesis's ISO 2631 (1985) fatigue-decreased-proficiency comparison. The first ``settle_s`` seconds,
 where the seat starts from rest, are left out of every metric.
 """
 

@@ -1,6 +1,6 @@
 """Laboratory sine sweep on the FMU: acceleration transmissibility.
 
-As a vibration laboratory does it (MODEL.md section 7): the floor moves with
+As a vibration laboratory does it (docs/model.md section 7): the floor moves with
 a constant *displacement* amplitude at each frequency of a grid; the floor
 acceleration is the FMU's input, sampled ``samples_per_cycle`` times a cycle
 and given with the slope to the next sample, so the FMU sees the continuous
