@@ -41,7 +41,9 @@ def fmu_path(rebuild: bool = False) -> Path:
     """Path of SeatSuspension.fmu, building it when missing or out of date."""
     if _in_checkout():
         built = _CHECKOUT / "build" / FMU_NAME
-        inputs = [_CHECKOUT / "modelDescription.xml", _CHECKOUT / "build_fmu.py", *(_CHECKOUT / "fmu_src").iterdir()]
+        # the presets too: the FMU ships them in its resources/
+        inputs = [_CHECKOUT / "modelDescription.xml", _CHECKOUT / "build_fmu.py", *(_CHECKOUT / "fmu_src").iterdir(),
+                  *(_PACKAGE_DIR / "fmu" / "presets").glob("*.ssv")]
         newest = max(p.stat().st_mtime for p in inputs)
         if rebuild or not built.exists() or built.stat().st_mtime < newest:
             _load_build_script().build(out_dir=built.parent, quiet=True)
