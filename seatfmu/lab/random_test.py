@@ -1,11 +1,10 @@
 """Random cab-floor vibration test on the FMU: PSDs and ride metrics.
 
-The floor acceleration is synthesised from a target PSD (MODEL.md section 7,
-REFERENCE.md section 2) or read from a measured CSV, fed to the FMU at the
-sample rate ``fs`` as value plus slope (so the FMU sees the piecewise-linear
-signal through the samples), and the responses are assessed as ISO 2631-1
-asks (REFERENCE.md section 3) plus the thesis's ISO 2631 (1985)
-fatigue-decreased-proficiency comparison. The first ``settle_s`` seconds,
+The floor acceleration is synthesised from a target PSD (docs/model.md
+section 7) or read from a measured CSV, fed to the FMU at the sample rate
+``fs`` as value plus slope (so the FMU sees the piecewise-linear signal
+through the samples), and the responses are assessed as ISO 2631-1 asks,
+plus the thesis's ISO 2631 (1985) fatigue-decreased-proficiency comparison. The first ``settle_s`` seconds,
 where the seat starts from rest, are left out of every metric.
 """
 
@@ -262,7 +261,7 @@ def summary_lines(result: RandomResult) -> list[str]:
 
 
 def write_random(result: RandomResult, out_dir, title: str = "") -> dict:
-    """summary.json, psd.csv, third_octave.csv, time_history.csv (excerpt) and plots."""
+    """summary.json, psd.csv, third_octave.csv, time_history.csv (excerpt), plots and parameters.ssv."""
     from pathlib import Path
 
     from .. import report
@@ -290,5 +289,6 @@ def write_random(result: RandomResult, out_dir, title: str = "") -> dict:
         "time_plot": report.plot_time_history(out / "time_history.png", ex["time_s"],
                                               {"floor": ex["a_floor"], "seat": ex["a_seat"]},
                                               ex["travel"], result.metrics["beta_m"], title=title),
+        "parameters": report.write_parameters(out, result.params, "random"),
     }
     return files
