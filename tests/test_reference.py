@@ -135,7 +135,10 @@ def linear_params(driver):
 
 
 def undamped(driver, **over):
-    base = {"Cc": 0.0, "C1A": 0.0, "C1B": 0.0, "C1": 0.0, "C2": 0.0, "FCD": 0.0, "beta": 10.0}
+    # no damper, so its mount is immaterial; fixed_angle because the FMU (and
+    # so the oracle) refuses stops beyond MH with the variable-angle mount
+    base = {"Cc": 0.0, "C1A": 0.0, "C1B": 0.0, "C1": 0.0, "C2": 0.0, "FCD": 0.0, "beta": 10.0,
+            "damper_mount": "fixed_angle"}
     base.update(over)
     return presets.parameters("isri", driver, base)
 

@@ -26,13 +26,40 @@ Choices where MODEL.md leaves room (kept visible here and in the code):
   sliding motion starts in the right direction even with ``stiction_ratio = 1``;
 * ``theta(x1) = atan2(MH + x1, HD)``, equal to ``atan((MH + x1) / HD)`` for HD > 0.
 
+Body models as a tree (the brief of issue 9, restating MODEL.md section 5 for
+any number of bodies): the root is ``m0``, the mass on the cushion; tree masses
+``i = 1..nb`` each hang from a parent (``m0`` or an earlier tree mass) through a
+spring and a damper: the force on mass i is ``-(k (z_i - z_parent) + c (z_i' -
+z_parent'))``, its reaction acts on the parent. ``driver`` 1 (rigid) has no tree
+mass, 2 (one_dof) ``m1, K1, C1`` on m0, 3 (two_dof) ``m1, K1, C1`` and ``m2, K2,
+C2`` both on m0, 4 (body_tree) ``body_count`` masses ``body_mass_i`` on
+``body_k_i, body_c_i`` from ``body_parent_i``; see :func:`body_tree`.
+
+Contact element (body_tree only, ``contact_k > 0``): the cushion (``Kc, Cc``,
+between the seat frame z1 and a massless interface point zp) and the contact
+(``contact_k, contact_c``, between zp and m0) act in series. The point is one
+first-order state, the cushion deflection ``xc = zp - z1``, whose rate follows
+from the force balance ``Kc xc + Cc xc' = contact_k (x2 - xc) + contact_c (x2' -
+xc')``. If ``Cc = contact_c = 0`` the point is algebraic (two springs in series,
+``xc = contact_k x2 / (Kc + contact_k)``) and no state is added: this oracle
+handles that case rather than refusing it. ``a_seat`` is then ``zp''`` (the
+seat-pad accelerometer), ``a_body0`` is m0's acceleration.
+
+Parameters are taken as the FMU takes them: every value through the model
+description's types and bounds and the FMU's own rules
+(:func:`seatfmu.fmu.parameters.check`, which asks the FMU), a parameter not
+given at its start value; coded parameters by code or name.
+
 Sign convention (MODEL.md section 2): absolute displacements ``z0`` (floor),
-``z1`` (suspension mass ``ms``), ``z2`` (``m0`` on the cushion), ``z3`` (``m1``),
-``z4`` (``m2``), positive up, from static equilibrium. States are the relative
-coordinates ``x1 = z1 - z0``, ``x2 = z2 - z1``, ``x3 = z3 - z2``,
-``x4 = z4 - z2`` and their rates; the state vector is
-``[x1, ..., xn, v1, ..., vn]`` with ``n`` = 2 (rigid driver), 3 (one_dof) or
-4 (two_dof). SI units throughout (m, m/s, m/s^2, N, rad).
+``z1`` (suspension mass ``ms``), ``z2`` (``m0`` on the cushion), then the tree
+masses (``z3`` = ``m1``, ``z4`` = ``m2`` for the thesis drivers), positive up,
+from static equilibrium. States are the relative coordinates ``x1 = z1 - z0``,
+``x2 = z2 - z1``, ``x_{2+i} = z_i - z_parent(i)`` (tree mass i; ``x3 = z3 - z2``,
+``x4 = z4 - z2`` for the thesis drivers) and their rates; the state vector is
+``[x1, ..., xn, v1, ..., vn]`` with ``n = 2 + nb`` (2 rigid, 3 one_dof, 4
+two_dof), followed by ``xc`` when the contact element adds its state. Without a
+contact element ``x2`` is the cushion deflection; with one it is the cushion
+plus the contact deflection. SI units throughout (m, m/s, m/s^2, N, rad).
 """
 
 from __future__ import annotations
@@ -44,38 +71,96 @@ from typing import Mapping, NamedTuple
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..fmu import parameters
 from ..fmu.parameters import code_name
 from ..fmu.presets import damper_horizontal_distance
 
 __all__ = [
+    "BodyTree",
     "Modes",
     "ZenoError",
+    "body_tree",
     "derivatives",
     "output_names",
     "simulate",
     "simulate_sine",
 ]
 
-_N_DOF = {"rigid": 2, "one_dof": 3, "two_dof": 4}
+MAX_BODIES = 5  # tree masses above m0 (the model description's body_count max)
 
-_REQUIRED = (
-    "m0 ms m1 m2 K1 C1 K2 C2 Kc Cc K1A K1B_ext K1B_comp beta theta MH "
-    "C1A C1B Vs FCD stiction_ratio driver damper_mount"
-).split()
-
-# Outputs, in the order documented in simulate(); the last five are extras of
-# the oracle (not FMU outputs): time, the input in force and the velocities a
+# Outputs, in the order documented in simulate(); the extras are the oracle's
+# own (not FMU outputs): time, the input in force and the velocities a
 # mechanical-energy check needs.
 _OUTPUTS = (
     "travel", "travel_velocity", "cushion_deflection", "body1_deflection",
     "body2_deflection", "a_suspension", "a_seat", "a_body1", "a_body2",
     "F_spring", "F_damper", "F_friction", "F_cushion", "F_suspension",
     "damper_angle", "stop_contact", "friction_locked", "damper_stage",
-    "stop_impacts",
+    "stop_impacts", "body3_deflection", "body4_deflection", "body5_deflection",
+    "a_body3", "a_body4", "a_body5", "a_body0", "contact_deflection",
 )
-_EXTRAS = ("time", "a_floor", "cushion_velocity", "body1_velocity", "body2_velocity")
+_EXTRAS = ("time", "a_floor", "cushion_velocity", "body1_velocity", "body2_velocity",
+           "body3_velocity", "body4_velocity", "body5_velocity", "contact_velocity")
 
 STUCK = 0  # friction mode value for "sticking"; sliding is +1 (x1' > 0) or -1
+
+
+class BodyTree(NamedTuple):
+    """The seated body above the cushion as a tree rooted at m0.
+
+    masses, parents, k, c: one entry per tree mass i = 1..nb (parent 0 = m0,
+    else an earlier tree mass), spring and damper to the parent.
+    contact_k, contact_c: the contact element between cushion and m0
+    (contact_k = 0: none, the cushion acts on m0 directly).
+    """
+
+    m0: float
+    masses: tuple
+    parents: tuple
+    k: tuple
+    c: tuple
+    contact_k: float
+    contact_c: float
+
+
+def body_tree(params: Mapping) -> BodyTree:
+    """The body tree a parameter set describes (``driver`` by code or name):
+    rigid no tree mass; one_dof m1 on K1, C1 from m0; two_dof m1 on K1, C1 and
+    m2 on K2, C2, both from m0; body_tree ``body_count`` masses ``body_mass_i``
+    on ``body_k_i``, ``body_c_i`` from ``body_parent_i``, and the contact
+    element ``contact_k``, ``contact_c`` (used by body_tree only)."""
+    driver = code_name("driver", params["driver"])
+    rows = []
+    ck = cc = 0.0
+    if driver in ("one_dof", "two_dof"):
+        rows.append((params["m1"], 0, params["K1"], params["C1"]))
+    if driver == "two_dof":
+        rows.append((params["m2"], 0, params["K2"], params["C2"]))
+    if driver == "body_tree":
+        count = int(params["body_count"])
+        if not 0 <= count <= MAX_BODIES:
+            raise ValueError(f"body_count must be 0..{MAX_BODIES}, not {count}")
+        for i in range(1, count + 1):
+            parent = int(params[f"body_parent_{i}"])
+            if not 0 <= parent < i:
+                raise ValueError(f"body_parent_{i} = {parent} must be 0 (m0) or an earlier body mass 1..{i - 1}")
+            rows.append((params[f"body_mass_{i}"], parent, params[f"body_k_{i}"], params[f"body_c_{i}"]))
+        ck, cc = float(params["contact_k"]), float(params["contact_c"])
+        if ck == 0:
+            cc = 0.0  # contact_k = 0: no contact element at all
+    elif driver not in ("rigid", "one_dof", "two_dof"):
+        raise ValueError(f"driver {driver!r} has no body model")
+    cols = list(zip(*rows)) if rows else [(), (), (), ()]
+    return BodyTree(float(params["m0"]), tuple(map(float, cols[0])), tuple(map(int, cols[1])),
+                    tuple(map(float, cols[2])), tuple(map(float, cols[3])), ck, cc)
+
+
+def checked_parameters(params: Mapping) -> dict:
+    """The parameter set as the FMU takes it, or ParameterError (a ValueError)
+    with the FMU's own message: the model description's types and bounds,
+    start values for parameters not given, and the rules of the FMU's C core
+    (:func:`seatfmu.fmu.parameters.check` asks the FMU itself)."""
+    return parameters.check(dict(params))
 
 
 class Modes(NamedTuple):
@@ -107,30 +192,31 @@ def _sign(v: float) -> int:
 class _Model:
     """Parameters and force laws of MODEL.md sections 4-5 (scalar, plain floats)."""
 
-    def __init__(self, p: Mapping):
-        missing = [k for k in _REQUIRED if k not in p]
-        if missing:
-            raise ValueError(f"missing parameters: {', '.join(missing)}")
-        # coded parameters by name or code, as the model description defines them
-        p = {**p, "driver": code_name("driver", p["driver"]), "damper_mount": code_name("damper_mount", p["damper_mount"])}
-        if p["driver"] not in _N_DOF:
-            raise ValueError(f"driver must be one of {', '.join(_N_DOF)}, not {p['driver']!r}")
-        if p["damper_mount"] not in ("fixed_angle", "variable_angle"):
-            raise ValueError(f"damper_mount must be fixed_angle or variable_angle, not {p['damper_mount']!r}")
-        self.n = _N_DOF[p["driver"]]
-        for k in ("m0", "ms", "m1", "m2", "K1", "C1", "K2", "C2", "Kc", "Cc", "K1A",
-                  "K1B_ext", "K1B_comp", "beta", "theta", "MH", "C1A", "C1B", "Vs",
+    def __init__(self, params: Mapping):
+        p = checked_parameters(params)
+        mount = code_name("damper_mount", p["damper_mount"])
+        # the suspension's force laws use these (the body tree's: body_tree())
+        for k in ("ms", "Kc", "Cc", "K1A", "K1B_ext", "K1B_comp", "beta", "theta", "MH", "C1A", "C1B", "Vs",
                   "FCD", "stiction_ratio"):
-            v = float(p[k])
-            if not math.isfinite(v):
-                raise ValueError(f"{k} must be finite, not {p[k]!r}")
-            setattr(self, k, v)
-        used_masses = ("ms", "m0", "m1", "m2")[: self.n]
-        for k in used_masses:
-            if getattr(self, k) <= 0:
-                raise ValueError(f"{k} must be > 0")
-        if self.beta < 0 or self.Vs < 0 or self.FCD < 0:
-            raise ValueError("beta, Vs and FCD must be >= 0")
+            setattr(self, k, float(p[k]))
+        tree = body_tree(p)
+        self.m0 = tree.m0
+        self.nb = len(tree.masses)
+        self.n = 2 + self.nb
+        self.body_m, self.body_k, self.body_c = tree.masses, tree.k, tree.c
+        self.parent = tree.parents
+        # children of m0 (index 0) and of each tree mass i (index i), in order
+        self.children = [[j + 1 for j in range(self.nb) if tree.parents[j] == i] for i in range(self.nb + 1)]
+        for name, v in [("ms", self.ms), ("m0", self.m0)] + [(f"mass of body {i + 1}", v)
+                                                            for i, v in enumerate(tree.masses)]:
+            if not v > 0:
+                raise ValueError(f"{name} must be > 0, not {v!r}")
+        self.contact = tree.contact_k > 0
+        self.ck, self.cc = tree.contact_k, tree.contact_c
+        # The interface point is a state unless it is massless and undamped on
+        # both sides: then it is algebraic (two springs in series).
+        self.point_state = self.contact and (self.Cc + self.cc) > 0
+        self.size = 2 * self.n + (1 if self.point_state else 0)
         # stiction_ratio < 1 would make a break-away at FCS slide against the
         # net force and chatter for ever; MODEL.md requires >= 1.
         if self.stiction_ratio < 1:
@@ -140,7 +226,7 @@ class _Model:
         self.has_friction = self.FCD > 0
         # Vs = 0: the damper is linear with slope C1B, there is no knee.
         self.has_knee = self.Vs > 0
-        self.variable_angle = p["damper_mount"] == "variable_angle"
+        self.variable_angle = mount == "variable_angle"
         if self.variable_angle:
             if self.MH <= 0 or not 0 < self.theta < math.pi / 2:
                 raise ValueError("variable_angle needs MH > 0 and 0 < theta < pi/2")
@@ -181,56 +267,94 @@ class _Model:
             fa = self.C1A * self.Vs * stage + self.C1B * (vr - self.Vs * stage)
         return fa * s
 
-    def body_forces(self, q: list) -> tuple[float, float]:
-        """(K1 x3 + C1 x3', K2 x4 + C2 x4') in N, zero where absent."""
+    def cushion(self, q: list) -> tuple[float, float, float]:
+        """(xc, xc', Fc): cushion deflection zp - z1 (m), its rate (m/s) and the
+        cushion force Kc xc + Cc xc' (N), which the contact element carries on."""
         n = self.n
-        f3 = self.K1 * q[2] + self.C1 * q[n + 2] if n >= 3 else 0.0
-        f4 = self.K2 * q[3] + self.C2 * q[n + 3] if n >= 4 else 0.0
-        return f3, f4
+        if not self.contact:
+            return q[1], q[n + 1], self.Kc * q[1] + self.Cc * q[n + 1]
+        x2, v2 = q[1], q[n + 1]
+        if self.point_state:
+            xc = q[2 * n]
+            # Kc xc + Cc xc' = ck (x2 - xc) + cc (x2' - xc'), solved for xc'
+            vc = (self.ck * (x2 - xc) + self.cc * v2 - self.Kc * xc) / (self.Cc + self.cc)
+        else:
+            xc = self.ck * x2 / (self.Kc + self.ck)
+            vc = self.ck * v2 / (self.Kc + self.ck)
+        return xc, vc, self.Kc * xc + self.Cc * vc
+
+    def cushion_acceleration(self, q: list, vc: float, ax2: float) -> float:
+        """xc'' (m/s^2), the time derivative of the force balance in cushion()."""
+        if not self.contact:
+            return ax2
+        v2 = q[self.n + 1]
+        if self.point_state:
+            return (self.ck * (v2 - vc) + self.cc * ax2 - self.Kc * vc) / (self.Cc + self.cc)
+        return self.ck * ax2 / (self.Kc + self.ck)
+
+    def body_forces(self, q: list) -> list:
+        """Force (N) of each tree spring and damper, k x + c x' (positive in tension)."""
+        n = self.n
+        return [self.body_k[i] * q[2 + i] + self.body_c[i] * q[n + 2 + i] for i in range(self.nb)]
+
+    def accelerations(self, q: list, fc: float) -> list:
+        """Absolute accelerations of m0 (index 0) and of each tree mass (1..nb)."""
+        fb = self.body_forces(q)
+        acc = []
+        for i, kids in enumerate(self.children):
+            f = 0.0
+            for j in kids:
+                f += fb[j - 1]  # the reaction of each child's spring and damper
+            if i == 0:
+                acc.append((f - fc) / self.m0)
+            else:
+                acc.append((f - fb[i - 1]) / self.body_m[i - 1])
+        return acc
 
     def holding_force(self, q: list, a0: float, stop: int) -> float:
         """Ff_req (N): friction force that keeps x1' = 0, from ms a0 = -(Fk + Ff) + Fc.
 
         Valid at x1' = 0, where the damper force is zero.
         """
-        fc = self.Kc * q[1] + self.Cc * q[self.n + 1]
+        fc = self.cushion(q)[2]
         return fc - self.spring(q[0], stop) - self.ms * a0
 
     # -- equations of motion (MODEL.md section 5) ----------------------------
+    def suspension_acceleration(self, q: list, a0: float, m: Modes, fc: float) -> float:
+        """x1'' (m/s^2) in mode m."""
+        if m.fric == STUCK:
+            return 0.0  # x1 held: the suspension mass moves with the floor
+        n = self.n
+        fk = self.spring(q[0], m.stop)
+        fd = self.damper(q[0], q[n], m.stage)
+        # Written as (Ff_req - Ff) / ms so that its sign right after a
+        # break-away agrees bit for bit with the break-away test.
+        return ((fc - fk - fd - self.ms * a0) - m.fric * self.FCD) / self.ms
+
     def rhs(self, y: np.ndarray, a0: float, m: Modes) -> np.ndarray:
         n = self.n
         q = y.tolist()
-        fc = self.Kc * q[1] + self.Cc * q[n + 1]
-        f3, f4 = self.body_forces(q)
-        az2 = (f3 + f4 - fc) / self.m0
-        if m.fric == STUCK:
-            ax1 = 0.0  # x1 held: the suspension mass moves with the floor
-            az1 = a0
-        else:
-            fk = self.spring(q[0], m.stop)
-            fd = self.damper(q[0], q[n], m.stage)
-            # Written as (Ff_req - Ff) / ms so that its sign right after a
-            # break-away agrees bit for bit with the break-away test.
-            ax1 = ((fc - fk - fd - self.ms * a0) - m.fric * self.FCD) / self.ms
-            az1 = ax1 + a0
-        d = [0.0] * (2 * n)
-        d[:n] = q[n:]
+        xc, vc, fc = self.cushion(q)
+        acc = self.accelerations(q, fc)
+        ax1 = self.suspension_acceleration(q, a0, m, fc)
+        az1 = ax1 + a0
+        d = [0.0] * self.size
+        d[:n] = q[n:2 * n]
         d[n] = ax1
-        d[n + 1] = az2 - az1
-        if n >= 3:
-            d[n + 2] = -f3 / self.m1 - az2
-        if n >= 4:
-            d[n + 3] = -f4 / self.m2 - az2
+        d[n + 1] = acc[0] - az1
+        for i in range(self.nb):
+            d[n + 2 + i] = acc[i + 1] - acc[self.parent[i]]
+        if self.point_state:
+            d[2 * n] = vc
         return np.array(d)
 
     def outputs(self, t: float, y: np.ndarray, a0: float, m: Modes, impacts: int) -> dict:
         n = self.n
         q = y.tolist()
         x1, v1 = q[0], q[n]
-        fc = self.Kc * q[1] + self.Cc * q[n + 1]
-        f3, f4 = self.body_forces(q)
+        xc, vc, fc = self.cushion(q)
+        acc = self.accelerations(q, fc)
         fk = self.spring(x1, m.stop)
-        az2 = (f3 + f4 - fc) / self.m0
         if m.fric == STUCK:
             fd = 0.0
             ff = self.holding_force(q, a0, m.stop)
@@ -241,16 +365,16 @@ class _Model:
             ff = m.fric * self.FCD
             az1 = (-(fk + fd + ff) + fc) / self.ms
             stage = 1 if (m.stage != 0 or (not self.has_knee and v1 != 0.0)) else 0
-        return {
+        # the driver-seat interface: zp = z1 + xc (m0 itself without a contact element)
+        a_seat = az1 + self.cushion_acceleration(q, vc, acc[0] - az1) if self.contact else acc[0]
+        out = {
             "travel": x1,
             "travel_velocity": v1,
-            "cushion_deflection": q[1],
-            "body1_deflection": q[2] if n >= 3 else 0.0,
-            "body2_deflection": q[3] if n >= 4 else 0.0,
+            "cushion_deflection": xc,
             "a_suspension": az1,
-            "a_seat": az2,
-            "a_body1": -f3 / self.m1 if n >= 3 else 0.0,
-            "a_body2": -f4 / self.m2 if n >= 4 else 0.0,
+            "a_seat": a_seat,
+            "a_body0": acc[0],
+            "contact_deflection": q[1] - xc if self.contact else 0.0,
             "F_spring": fk,
             "F_damper": fd,
             "F_friction": ff,
@@ -263,10 +387,15 @@ class _Model:
             "stop_impacts": impacts,
             "time": t,
             "a_floor": a0,
-            "cushion_velocity": q[n + 1],
-            "body1_velocity": q[n + 2] if n >= 3 else 0.0,
-            "body2_velocity": q[n + 3] if n >= 4 else 0.0,
+            "cushion_velocity": vc,
+            "contact_velocity": q[n + 1] - vc if self.contact else 0.0,
         }
+        for i in range(MAX_BODIES):
+            inside = i < self.nb
+            out[f"body{i + 1}_deflection"] = q[2 + i] if inside else 0.0
+            out[f"a_body{i + 1}"] = acc[i + 1] if inside else 0.0
+            out[f"body{i + 1}_velocity"] = q[n + 2 + i] if inside else 0.0
+        return out
 
     # -- mode logic ------------------------------------------------------------
     def region_modes(self, y: np.ndarray) -> tuple[int, int]:
@@ -346,8 +475,9 @@ class _Model:
 
 
 def derivatives(params: Mapping, y, a0: float, modes: Modes) -> np.ndarray:
-    """Time derivative of the state y = [x1..xn, v1..vn] (SI) for floor
-    acceleration a0 (m/s^2) in the hybrid mode ``modes`` (a :class:`Modes`)."""
+    """Time derivative of the state y = [x1..xn, v1..vn, (xc)] (SI, module
+    docstring) for floor acceleration a0 (m/s^2) in the hybrid mode ``modes``
+    (a :class:`Modes`)."""
     return _Model(params).rhs(np.asarray(y, dtype=float), float(a0), Modes(*modes))
 
 
@@ -370,14 +500,20 @@ class _ZenoGuard:
 
 def _initial_state(model: _Model, initial_state: Mapping | None) -> np.ndarray:
     n = model.n
-    y = np.zeros(2 * n)
+    y = np.zeros(model.size)
     if not initial_state:
         return y
-    names = [f"x{i}" for i in range(1, 5)] + [f"v{i}" for i in range(1, 5)]
+    top = 2 + MAX_BODIES
+    names = [f"x{i}" for i in range(1, top + 1)] + [f"v{i}" for i in range(1, top + 1)] + ["xc"]
     for key, value in initial_state.items():
         if key not in names:
-            raise ValueError(f"unknown initial-state key {key!r}; use x1..x4, v1..v4")
-        i = int(key[1]) - 1
+            raise ValueError(f"unknown initial-state key {key!r}; use x1..x{top}, v1..v{top} or xc")
+        if key == "xc":
+            if not model.point_state:
+                raise ValueError("xc (cushion deflection) is a state only with a damped contact element")
+            y[2 * n] = float(value)
+            continue
+        i = int(key[1:]) - 1
         if i >= n:
             if value != 0:
                 raise ValueError(f"{key} does not exist for this driver model")
@@ -481,7 +617,10 @@ def simulate(params: Mapping, t, a_floor, a_floor_slope=None, rtol: float = 1e-1
     Parameters
     ----------
     params : mapping
-        Full parameter set, as returned by ``presets.parameters`` (SI units).
+        Parameter set by FMU name (``presets.parameters``; SI units; coded
+        parameters by code or name; a parameter not given takes its start
+        value). Refused, with ParameterError (a ValueError), wherever the FMU
+        refuses it.
     t : array_like, shape (N+1,)
         Strictly increasing communication points (s).
     a_floor : array_like, shape (N,) or (N+1,)
@@ -493,23 +632,28 @@ def simulate(params: Mapping, t, a_floor, a_floor_slope=None, rtol: float = 1e-1
     rtol, atol : float
         Tolerances of the DOP853 integration (atol in SI units of the states).
     initial_state : mapping, optional
-        Initial x1..x4 (m) and v1..v4 (m/s) by those names; default all zero
-        (rest at static equilibrium).
+        Initial x1..x7 (m), v1..v7 (m/s) and xc (m, the cushion deflection
+        with a damped contact element) by those names (module docstring);
+        default all zero (rest at static equilibrium).
 
     Returns
     -------
     dict of numpy arrays of length N+1, the outputs at each t[k]. For k >= 1
     they are the left limits at the end of interval k-1 (its input extrapolated
     to t[k], its final mode); for k = 0 the initial state with input a_floor[0].
-    Keys: travel, travel_velocity, cushion_deflection, body1_deflection,
-    body2_deflection (m, m/s; 0 where the driver model has no such body),
-    a_suspension, a_seat, a_body1, a_body2 (absolute accelerations, m/s^2),
-    F_spring, F_damper (vertical), F_friction (holding force while stuck),
-    F_cushion, F_suspension (N), damper_angle (rad), stop_contact (-1/0/+1),
+    Keys: travel, travel_velocity, cushion_deflection (zp - z1),
+    contact_deflection (z2 - zp, 0 without a contact element),
+    body1_deflection .. body5_deflection (tree mass i relative to its parent;
+    m, m/s; 0 where the driver model has no such body), a_suspension, a_seat
+    (at the driver-seat interface zp: m0 without a contact element), a_body0
+    (m0), a_body1 .. a_body5 (absolute accelerations, m/s^2), F_spring,
+    F_damper (vertical), F_friction (holding force while stuck), F_cushion,
+    F_suspension (N), damper_angle (rad), stop_contact (-1/0/+1),
     friction_locked (0/1), damper_stage (0 bleed, 1 blow-off), stop_impacts
     (entries into either stop since t[0]); extras not in the FMU: time (s),
     a_floor (the input in force at that output, m/s^2), cushion_velocity,
-    body1_velocity, body2_velocity (m/s).
+    contact_velocity, body1_velocity .. body5_velocity (rates of the
+    deflections, m/s).
 
     Raises
     ------
