@@ -181,7 +181,10 @@ def absolute_transfer(p, f):
 @pytest.mark.parametrize("seat", ["isri", "sifra"])
 @pytest.mark.parametrize("driver", ["rigid", "one_dof", "two_dof"])
 def test_linear_limit_matches_absolute_coordinates(seat, driver):
-    p = presets.parameters(seat, driver, {"FCD": 0.0, "beta": 1e3, "C1B": 710.0, "C1A": 710.0})
+    # the linearisation uses the mid-ride angle whatever the mount; fixed_angle
+    # because the FMU (so every method) refuses stops beyond MH with variable_angle
+    p = presets.parameters(seat, driver, {"FCD": 0.0, "beta": 1e3, "C1B": 710.0, "C1A": 710.0,
+                                          "damper_mount": "fixed_angle"})
     f = np.arange(0.5, 8.0001, 0.1)
     r = L.harmonic_response(p, f, 0.025)
     T1, T2 = absolute_transfer(p, f)
@@ -290,7 +293,10 @@ def test_nonconvergence_is_reported():
 def test_unbounded_response_is_reported(monkeypatch):
     # undamped, frictionless, no stops near the natural frequency: the response
     # exceeds the scanned range (shrunk here to 1 Z0), so there is no bracket
-    p = presets.parameters("isri", "rigid", {"FCD": 0.0, "C1A": 0.0, "C1B": 0.0, "Cc": 0.0, "beta": 1e3})
+    # the linearisation uses the mid-ride angle whatever the mount; fixed_angle
+    # because the FMU (so every method) refuses stops beyond MH with variable_angle
+    p = presets.parameters("isri", "rigid", {"FCD": 0.0, "C1A": 0.0, "C1B": 0.0, "Cc": 0.0, "beta": 1e3,
+                                             "damper_mount": "fixed_angle"})
     from scipy.linalg import eigh
 
     K = np.array([[p["K1A"] + p["Kc"], -p["Kc"]], [-p["Kc"], p["Kc"]]])
@@ -557,14 +563,17 @@ def test_statistical_unbounded_is_reported(monkeypatch, FCD):
     # undamped, linear, the dynamic stiffness A0 + K exactly 0 at one frequency
     # (forced: no grid hits a resonance exactly); friction cannot bound it either
     # when that band's holding force exceeds it
-    q = presets.parameters("isri", "rigid", {"FCD": FCD, "C1A": 0.0, "C1B": 0.0, "Cc": 0.0, "beta": 1e3})
+    # the linearisation uses the mid-ride angle whatever the mount; fixed_angle
+    # because the FMU (so every method) refuses stops beyond MH with variable_angle
+    q = presets.parameters("isri", "rigid", {"FCD": FCD, "C1A": 0.0, "C1B": 0.0, "Cc": 0.0, "beta": 1e3,
+                                             "damper_mount": "fixed_angle"})
     reduced = L._reduced
 
     def patched(params, omega):
-        Fh, A0, QL, G = reduced(params, omega)
+        Fh, A0, QL, G, sy = reduced(params, omega)
         A0 = A0.copy()
         A0[21] = -params["K1A"]  # 2.6 Hz, near the spectral peak
-        return Fh, A0, QL, G
+        return Fh, A0, QL, G, sy
 
     monkeypatch.setattr(L, "_reduced", patched)
     f = np.arange(0.5, 4.0001, 0.1)

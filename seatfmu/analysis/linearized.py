@@ -75,15 +75,24 @@ ignores it.  It is reported (``spring_mean_force``), not used.
 
 Coordinates of the linear system
 --------------------------------
-Relative coordinates (MODEL.md section 2): ``q = [x1, x2, (x3), (x4)]``,
-``x1 = z1 - z0``, ``x2 = z2 - z1``, ``x3 = z3 - z2``, ``x4 = z4 - z2``; absolute
-displacements relative to the floor are ``z - z0 = T q``.  Then
-``M = T^T diag(m) T``, the stiffness and damping matrices are diagonal
-(``diag(K_eq, Kc, K1, K2)``, ``diag(C_eq, Cc, C1, C2)``) and the floor enters as
-``-T^T m a0`` with ``a0 = -w^2 Z0``:
+Relative coordinates (MODEL.md section 2, the body tree of
+``seatfmu.analysis.reference.body_tree``): ``q = [x1, xc, (xe), y_1..y_nb]``,
+``x1 = z1 - z0`` the travel, ``xc`` the cushion deflection, ``xe`` the contact
+deflection (only with a contact element, ``contact_k > 0``), ``y_i = z_i -
+z_parent(i)`` each tree mass relative to its parent (``x3 = z3 - z2``, ``x4 =
+z4 - z2`` for the thesis drivers).  Without a contact element ``xc = z2 - z1``;
+with one, ``xc = zp - z1`` and ``xe = z2 - zp`` for the massless interface point
+``zp``, which only enters through the cushion and the contact in series.  The
+displacements of the masses ``[ms, m0, tree masses]`` relative to the floor are
+``z - z0 = T q``.  Then ``M = T^T diag(m) T`` (singular along the massless
+point, the dynamic stiffness below is not), the stiffness and damping matrices
+are diagonal (``diag(K_eq, Kc, (contact_k), k_1..)``, ``diag(C_eq, Cc,
+(contact_c), c_1..)``) and the floor enters as ``-T^T m a0`` with ``a0 = -w^2
+Z0``:
 
     (-w^2 M + j w D + K) Q = w^2 Z0 T^T m.
 
+The seat (the driver-seat interface) is ``x1 + xc`` in both cases.
 Only the (0, 0) entry depends on ``X``.  Eliminating the other coordinates
 (Schur complement) gives, per unit ``Z0``,
 ``Q1 = Fh / (A0 + K_eq + j w C_eq)`` where ``Fh`` is the force the suspension must
@@ -206,6 +215,7 @@ import numpy as np
 
 from ..fmu.parameters import code_name
 from ..lab.iso2631 import weighting_response
+from .reference import body_tree, checked_parameters
 
 __all__ = [
     "damper_equivalent",
@@ -475,37 +485,58 @@ def gaussian_coefficients(params: dict, sigma_x, sigma_v) -> dict:
 # --------------------------------------------------------------------------
 # Linear system in relative coordinates
 # --------------------------------------------------------------------------
-_NDOF = {"rigid": 2, "one_dof": 3, "two_dof": 4}
+@dataclass(frozen=True)
+class _System:
+    """The linear system in relative coordinates (module docstring).
 
-
-def _system(params: dict):
-    """Masses, the map T (z - z0 = T q), and the constant diagonal K, D entries.
-
-    Entry 0 of the diagonals (the suspension) is left 0: it depends on X.
+    ``q = [x1, xc, (xe), y_1..y_nb]``: travel, cushion deflection, contact
+    deflection (with a contact element only) and each tree mass relative to
+    its parent; ``T`` maps ``q`` to the displacements of the masses ``[ms,
+    m0, tree masses]`` relative to the floor; ``k``, ``c`` the diagonal
+    stiffness and damping (entry 0, the suspension, left 0: it depends on X).
     """
-    driver = code_name("driver", params.get("driver", "rigid"))
-    if driver not in _NDOF:
-        raise ValueError(f"driver must be one of {', '.join(_NDOF)}, not {driver!r}")
-    n = _NDOF[driver]
-    m = [params["ms"], params["m0"], params["m1"], params["m2"]][:n]
-    k = [0.0, params["Kc"], params["K1"], params["K2"]][:n]
-    c = [0.0, params["Cc"], params["C1"], params["C2"]][:n]
-    # rows: z1, z2, z3, z4 relative to z0; columns: x1, x2, x3, x4
-    T = np.array([[1, 0, 0, 0], [1, 1, 0, 0], [1, 1, 1, 0], [1, 1, 0, 1]], dtype=float)[:n, :n]
-    m = np.array(m, dtype=float)
+
+    M: np.ndarray
+    F: np.ndarray  # T^T m: generalised inertia load per unit floor acceleration (with minus sign)
+    k: np.ndarray
+    c: np.ndarray
+    T: np.ndarray
+    parents: tuple
+    contact: bool
+
+    @property
+    def first_body(self) -> int:
+        """Index in q of the first tree mass."""
+        return 3 if self.contact else 2
+
+
+def _system(params: dict) -> _System:
+    tree = body_tree(params)
+    contact = tree.contact_k > 0
+    m = np.array((params["ms"], tree.m0) + tree.masses, dtype=float)
     if np.any(m <= 0):
         raise ValueError("masses must be positive")
+    k = [0.0, params["Kc"]] + ([tree.contact_k] if contact else []) + list(tree.k)
+    c = [0.0, params["Cc"]] + ([tree.contact_c] if contact else []) + list(tree.c)
+    n = len(k)
+    first = 3 if contact else 2
+    T = np.zeros((m.size, n))
+    T[0, 0] = 1.0  # ms: x1
+    T[1, :first] = 1.0  # m0: x1 + xc (+ xe)
+    for i, parent in enumerate(tree.parents):  # tree mass i: its parent + y_i
+        T[2 + i] = T[1 + parent]
+        T[2 + i, first + i] = 1.0
     M = T.T @ np.diag(m) @ T
-    F = T.T @ m  # generalised inertia load per unit floor acceleration (with minus sign)
-    return n, M, F, np.array(k), np.array(c)
+    return _System(M, T.T @ m, np.array(k), np.array(c), T, tree.parents, contact)
 
 
 def _reduced(params: dict, omega: np.ndarray):
     """Per frequency: holding force Fh and dynamic stiffness A0 (per unit Z0),
-    the locked response Q_r^L and the coupling G = A_rr^{-1} c."""
-    n, M, F, k, c = _system(params)
+    the locked response Q_r^L and the coupling G = A_rr^{-1} c, and the system."""
+    sy = _system(params)
+    M, F = sy.M, sy.F
     w = omega[:, None, None]
-    A = -(w**2) * M[None] + 1j * w * np.diag(c)[None] + np.diag(k)[None]  # (nf, n, n)
+    A = -(w**2) * M[None] + 1j * w * np.diag(sy.c)[None] + np.diag(sy.k)[None]  # (nf, n, n)
     Arr = A[:, 1:, 1:]
     col = A[:, 1:, 0]  # coupling of x1 into the other rows (= row by symmetry)
     rhs = (omega**2)[:, None] * F[None, 1:]
@@ -513,25 +544,46 @@ def _reduced(params: dict, omega: np.ndarray):
     QL, G = sol[..., 0], sol[..., 1]
     Fh = (omega**2) * F[0] - np.einsum("fi,fi->f", A[:, 0, 1:], QL)
     A0 = A[:, 0, 0] - np.einsum("fi,fi->f", A[:, 0, 1:], G)
-    return Fh, A0, QL, G
+    return Fh, A0, QL, G, sy
+
+
+def _transmissibilities(sy: _System, Q1: np.ndarray, Qr: np.ndarray):
+    """Suspension, seat (the driver-seat interface), m0 and tree-mass
+    transmissibilities from the travel Q1 and the other coordinates Qr."""
+    T_susp = 1.0 + Q1
+    T_seat = T_susp + Qr[:, 0]  # zp = z1 + xc: m0 itself without a contact element
+    T_body0 = T_seat + Qr[:, 1] if sy.contact else T_seat
+    cols = []
+    for i, parent in enumerate(sy.parents):
+        cols.append((T_body0 if parent == 0 else cols[parent - 1]) + Qr[:, sy.first_body - 1 + i])
+    T_body = np.stack(cols, axis=1) if cols else np.zeros((Q1.size, 0), dtype=complex)
+    return T_susp, T_seat, T_body0, T_body
+
+
+def _holding_force(params: dict, frequencies_hz, amplitude_pp) -> np.ndarray:
+    f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
+    Z0 = np.broadcast_to(np.asarray(amplitude_pp, dtype=float) / 2.0, f.shape)
+    Fh = _reduced(params, 2 * np.pi * f)[0]
+    return Z0 * np.abs(Fh)
 
 
 def holding_force(params: dict, frequencies_hz, amplitude_pp) -> np.ndarray:
     """Amplitude (N) of the force the suspension must carry to stay locked
     (``x1 = 0``) under a floor sine of peak-to-peak ``amplitude_pp`` (m)."""
-    f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
-    Z0 = np.broadcast_to(np.asarray(amplitude_pp, dtype=float) / 2.0, f.shape)
-    Fh, _, _, _ = _reduced(params, 2 * np.pi * f)
-    return Z0 * np.abs(Fh)
+    return _holding_force(checked_parameters(params), frequencies_hz, amplitude_pp)
 
 
 @dataclass
 class HarmonicResult:
     """Steady-state harmonic response of the linearised model (arrays per frequency).
 
-    ``T_suspension = z1''/z0''``, ``T_seat = z2''/z0''`` (complex), ``T_body``
-    (n_freq, n_body) for ``z3'', z4''`` (empty for the rigid driver).  ``X`` is the
-    travel amplitude (m), ``travel`` the complex ``x1`` per unit ``Z0``.
+    ``T_suspension = z1''/z0''``, ``T_seat`` the driver-seat interface's
+    ``zp''/z0''`` (m0's ``z2''/z0''`` without a contact element), ``T_body0``
+    m0's, ``T_body`` (n_freq, n_body) each tree mass's (``z3'', z4''`` = m1, m2
+    for the thesis drivers; empty for the rigid driver), all complex.  ``X`` is
+    the travel amplitude (m), ``travel`` the complex ``x1`` per unit ``Z0``;
+    ``cushion_deflection`` and ``contact_deflection`` are amplitudes (m, the
+    latter 0 without a contact element).
     ``holding_force`` (N) is what the suspension must carry to stay locked and
     ``breakaway_force`` = 4 FCD/pi what the linearised friction can carry.
     """
@@ -542,11 +594,13 @@ class HarmonicResult:
     T_suspension: np.ndarray
     T_seat: np.ndarray
     T_body: np.ndarray
+    T_body0: np.ndarray
     T_suspension_abs: np.ndarray
     T_seat_abs: np.ndarray
     X: np.ndarray
     travel: np.ndarray
     cushion_deflection: np.ndarray
+    contact_deflection: np.ndarray
     K_eq: np.ndarray
     C_damper: np.ndarray
     C_friction: np.ndarray
@@ -580,7 +634,7 @@ def _solve(params, omega, Z0, spring_method="energy", tol=1e-10, max_iter=200):
     FCD = float(params["FCD"])
     if FCD < 0:
         raise ValueError("FCD must be >= 0")
-    Fh, A0, QL, G = _reduced(params, omega)
+    Fh, A0, QL, G, sy = _reduced(params, omega)
     target = Z0 * np.abs(Fh)
     Ffr = 4.0 * FCD / math.pi
     th = _theta(params)
@@ -663,9 +717,7 @@ def _solve(params, omega, Z0, spring_method="energy", tol=1e-10, max_iter=200):
         Q1 = np.where(locked, 0.0, Fh / (A0 + s_dyn))
     Q1 = np.where(np.isnan(X), np.nan, Q1)
     Qr = QL - G * Q1[:, None]
-    T_susp = 1.0 + Q1
-    T_seat = T_susp + Qr[:, 0]
-    T_body = T_seat[:, None] + Qr[:, 1:]
+    T_susp, T_seat, T_body0, T_body = _transmissibilities(sy, Q1, Qr)
     stiction = float(params.get("stiction_ratio", 1.0))
     return HarmonicResult(
         frequency_hz=omega / (2 * np.pi),
@@ -674,11 +726,13 @@ def _solve(params, omega, Z0, spring_method="energy", tol=1e-10, max_iter=200):
         T_suspension=T_susp,
         T_seat=T_seat,
         T_body=T_body,
+        T_body0=T_body0,
         T_suspension_abs=np.abs(T_susp),
         T_seat_abs=np.abs(T_seat),
         X=X,
         travel=Q1,
         cushion_deflection=np.abs(Qr[:, 0]) * Z0,
+        contact_deflection=np.abs(Qr[:, 1]) * Z0 if sy.contact else np.zeros(omega.shape),
         K_eq=co["K_eq"],
         C_damper=co["C_damper"],
         C_friction=co["C_friction"],
@@ -707,7 +761,10 @@ def harmonic_response(
     Parameters
     ----------
     params : dict
-        Full parameter set (``presets.parameters``); all three driver models.
+        Parameter set by FMU name (``presets.parameters``): every driver model,
+        the body tree with or without its contact element; coded parameters
+        by code or name, a parameter not given at its start value.  Refused,
+        with ParameterError (a ValueError), wherever the FMU refuses it.
     frequencies_hz : array_like
         Excitation frequencies (Hz, > 0).
     amplitude_pp : float or array_like
@@ -725,6 +782,7 @@ def harmonic_response(
     (z1''/z0'') and ``T_seat`` (z2''/z0''), their magnitudes ``*_abs``, travel
     amplitude ``X`` (m), ``iterations``, ``converged``, ``locked`` and more.
     """
+    params = checked_parameters(params)
     f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
     Z0 = np.broadcast_to(np.asarray(amplitude_pp, dtype=float) / 2.0, f.shape)
     return _solve(params, 2 * np.pi * f, Z0, spring_method, tol, max_iter)
@@ -740,10 +798,11 @@ def breakaway_frequency(params: dict, amplitude_pp: float, f_lo: float, f_hi: fl
     """
     from scipy.optimize import brentq
 
+    params = checked_parameters(params)
     Ffr = 4.0 * params["FCD"] / math.pi
 
     def margin(fr):
-        return float(holding_force(params, [fr], amplitude_pp)[0]) - Ffr
+        return float(_holding_force(params, [fr], amplitude_pp)[0]) - Ffr
 
     return brentq(margin, f_lo, f_hi, xtol=1e-10, rtol=1e-12)
 
@@ -897,7 +956,7 @@ def _statistical(params: dict, omega: np.ndarray, P: np.ndarray, tol: float, max
         raise ValueError("FCD must be >= 0")
     if not 0 < relaxation <= 1:
         raise ValueError("relaxation must be in (0, 1]")
-    Fh, A0, QL, G = _reduced(params, omega)
+    Fh, A0, QL, G, _ = _reduced(params, omega)
     sn = math.sin(_theta(params))
     a = _SQRT_2_OVER_PI * FCD
     w2, w4 = omega**2, omega**4
@@ -1063,6 +1122,8 @@ def random_response(
 
     Parameters
     ----------
+    params : dict
+        Parameter set, as for ``harmonic_response``.
     f : array_like
         Band-centre frequencies (Hz), increasing, > 0.
     psd_floor : array_like or callable
@@ -1088,6 +1149,7 @@ def random_response(
     RandomResult.  Non-convergence is reported by ``converged`` (statistical:
     also a ``RuntimeWarning``), never silently.
     """
+    params = checked_parameters(params)
     if method not in RANDOM_METHODS:
         raise ValueError(f"method must be one of {RANDOM_METHODS}, not {method!r}")
     if spring_method not in SPRING_METHODS:
