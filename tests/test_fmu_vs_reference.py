@@ -1,7 +1,8 @@
 """The FMU against seatfmu.reference, the independent scipy implementation
 of the same equations (event-located, rtol 1e-10), for every driver model
 and both damper mounts, on sines across the laboratory range and on random
-input. Measured agreement at the FMU's default tolerance (rtol 1e-6,
+input; likewise a 3-mass body tree (driver = 4) with and without the contact
+element. Measured agreement at the FMU's default tolerance (rtol 1e-6,
 1 ms steps): transmissibility within about 3e-9 and time histories within
 about 1e-8 of their peak; the tolerances below leave a wide margin and are
 still far inside the 0.5 % the harnesses need."""
@@ -10,6 +11,7 @@ import numpy as np
 import pytest
 
 from conftest import fundamental_amplitude, sine_input
+from test_body_tree_analysis import body_parameters
 from seatfmu import presets, reference
 from seatfmu.lab.excitation import gaussian_noise
 
@@ -82,3 +84,48 @@ def test_stiction_and_asymmetric_stops_agree_with_reference(seat):
     assert np.any(ref["stop_contact"] > 0) and np.any(ref["stop_contact"] < 0)
     assert_histories_agree(ref, out)
     assert np.array_equal(ref["friction_locked"][1:], out["friction_locked"][1:])
+
+
+# --------------------------------------------------------------------------
+# the body tree (driver = 4): a 3-mass chain, and the same with the contact
+# element in series with the cushion (tests/test_body_tree_analysis.py)
+# --------------------------------------------------------------------------
+TREE_OUTPUTS = OUTPUTS + ("a_body0", "a_body1", "a_body2", "a_body3", "body3_deflection", "cushion_deflection",
+                          "contact_deflection")
+TREE_CASES = [("chain", "isri"), ("contact", "sifra")]  # each body, each damper mount
+
+
+def assert_tree_histories_agree(ref, out, rel=1e-6):
+    assert_histories_agree(ref, out, rel)
+    for k in ("a_body0", "a_body1", "a_body3", "body3_deflection", "cushion_deflection", "contact_deflection"):
+        scale = max(np.abs(ref[k]).max(), 1e-9)
+        assert np.abs(ref[k] - out[k]).max() <= rel * scale, k
+
+
+@pytest.mark.parametrize("body,seat_name", TREE_CASES)
+def test_body_tree_sines_agree_with_reference(seat, body, seat_name):
+    p = body_parameters(body, seat_name)
+    for f, pp in SINES:
+        t, a, da = sine_input(f, pp, 3.0, 1e-3)
+        ref = reference.simulate(p, t, a, da)
+        out = seat.simulate(t, a, da, params=p, outputs=TREE_OUTPUTS)
+        assert_tree_histories_agree(ref, out)
+        last = t >= 2.0
+        for k in ("a_seat", "a_suspension", "a_body0", "a_body3"):
+            want = fundamental_amplitude(t[last], ref[k][last], f)
+            assert fundamental_amplitude(t[last], out[k][last], f) == pytest.approx(want, rel=1e-5), (f, pp, k)
+        assert (np.abs(out["travel"]).max() == 0.0) == (f == 0.5)
+    if p["contact_k"] > 0:
+        assert np.abs(ref["contact_deflection"]).max() > 0
+
+
+@pytest.mark.parametrize("body,seat_name", TREE_CASES)
+def test_body_tree_random_input_agrees_with_reference(seat, body, seat_name):
+    p = body_parameters(body, seat_name)
+    t, a = gaussian_noise("class2", 3.0, 1000.0, seed=7)
+    t = np.append(t, t[-1] + 1e-3)
+    ref = reference.simulate(p, t, a)
+    out = seat.simulate(t, a, params=p, outputs=TREE_OUTPUTS)
+    assert_tree_histories_agree(ref, out)
+    assert np.array_equal(ref["friction_locked"][1:], out["friction_locked"][1:])
+    assert 0 < out["friction_locked"].sum() < len(t)
