@@ -93,6 +93,7 @@ Z0``:
     (-w^2 M + j w D + K) Q = w^2 Z0 T^T m.
 
 The seat (the driver-seat interface) is ``x1 + xc`` in both cases.
+
 Only the (0, 0) entry depends on ``X``.  Eliminating the other coordinates
 (Schur complement) gives, per unit ``Z0``,
 ``Q1 = Fh / (A0 + K_eq + j w C_eq)`` where ``Fh`` is the force the suspension must
@@ -491,23 +492,17 @@ class _System:
 
     ``q = [x1, xc, (xe), y_1..y_nb]``: travel, cushion deflection, contact
     deflection (with a contact element only) and each tree mass relative to
-    its parent; ``T`` maps ``q`` to the displacements of the masses ``[ms,
-    m0, tree masses]`` relative to the floor; ``k``, ``c`` the diagonal
-    stiffness and damping (entry 0, the suspension, left 0: it depends on X).
+    its parent; ``M = T^T diag(m) T``; ``k``, ``c`` the diagonal stiffness
+    and damping (entry 0, the suspension, left 0: it depends on X).
     """
 
     M: np.ndarray
     F: np.ndarray  # T^T m: generalised inertia load per unit floor acceleration (with minus sign)
     k: np.ndarray
     c: np.ndarray
-    T: np.ndarray
-    parents: tuple
+    parents: tuple  # of each tree mass: 0 = m0, else 1-based
     contact: bool
-
-    @property
-    def first_body(self) -> int:
-        """Index in q of the first tree mass."""
-        return 3 if self.contact else 2
+    first_body: int  # index in q of the first tree mass
 
 
 def _system(params: dict) -> _System:
@@ -518,16 +513,16 @@ def _system(params: dict) -> _System:
         raise ValueError("masses must be positive")
     k = [0.0, params["Kc"]] + ([tree.contact_k] if contact else []) + list(tree.k)
     c = [0.0, params["Cc"]] + ([tree.contact_c] if contact else []) + list(tree.c)
-    n = len(k)
     first = 3 if contact else 2
-    T = np.zeros((m.size, n))
+    # rows: ms, m0, tree masses relative to the floor; columns: q
+    T = np.zeros((m.size, len(k)))
     T[0, 0] = 1.0  # ms: x1
     T[1, :first] = 1.0  # m0: x1 + xc (+ xe)
     for i, parent in enumerate(tree.parents):  # tree mass i: its parent + y_i
         T[2 + i] = T[1 + parent]
         T[2 + i, first + i] = 1.0
     M = T.T @ np.diag(m) @ T
-    return _System(M, T.T @ m, np.array(k), np.array(c), T, tree.parents, contact)
+    return _System(M, T.T @ m, np.array(k), np.array(c), tree.parents, contact, first)
 
 
 def _reduced(params: dict, omega: np.ndarray):

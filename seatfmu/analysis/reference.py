@@ -207,10 +207,11 @@ class _Model:
         self.parent = tree.parents
         # children of m0 (index 0) and of each tree mass i (index i), in order
         self.children = [[j + 1 for j in range(self.nb) if tree.parents[j] == i] for i in range(self.nb + 1)]
-        for name, v in [("ms", self.ms), ("m0", self.m0)] + [(f"mass of body {i + 1}", v)
+        mass = "body_mass_{}" if code_name("driver", p["driver"]) == "body_tree" else "m{}"
+        for name, v in [("ms", self.ms), ("m0", self.m0)] + [(mass.format(i + 1), v)
                                                             for i, v in enumerate(tree.masses)]:
             if not v > 0:
-                raise ValueError(f"{name} must be > 0, not {v!r}")
+                raise ValueError(f"parameter {name} = {v!r} kg must be positive")
         self.contact = tree.contact_k > 0
         self.ck, self.cc = tree.contact_k, tree.contact_c
         # The interface point is a state unless it is massless and undamped on
