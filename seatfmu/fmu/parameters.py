@@ -43,7 +43,12 @@ def model_description(fmu=None):
 
 def variables(fmu=None) -> dict:
     """Every parameter (causality ``parameter``) by name, in XML order."""
-    return {v.name: v for v in model_description(fmu).modelVariables if v.causality == "parameter"}
+    return _parameters(model_description(fmu))
+
+
+@lru_cache(maxsize=None)
+def _parameters(md) -> dict:  # md: one cached description object, hashed by identity
+    return {v.name: v for v in md.modelVariables if v.causality == "parameter"}
 
 
 @lru_cache(maxsize=None)
