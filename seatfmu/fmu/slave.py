@@ -10,9 +10,11 @@ communication-step loop on preallocated ctypes arrays.
 from __future__ import annotations
 
 import ctypes
+import itertools
 import importlib.util
 import shutil
 import weakref
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -54,6 +56,24 @@ def fmu_path(rebuild: bool = False) -> Path:
     raise FileNotFoundError(f"{FMU_NAME} is not installed with seatfmu; reinstall the package (pip install .)")
 
 
+_LOG_SINKS: dict[int, list[str]] = {}
+_LOG_KEYS = itertools.count(1)
+
+
+@lru_cache(maxsize=None)
+def _shared_logger():
+    """The one logger callback of the process (kept alive by the cache)."""
+    from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+
+    def logger(env, instance, status, category, message):
+        sink = _LOG_SINKS.get(env)
+        if sink is not None:
+            sink.append(f"[{_STATUS[status] if 0 <= status < 6 else status}] "
+                        f"{category.decode(errors='replace')}: {message.decode(errors='replace')}")
+
+    return fmi2CallbackLoggerTYPE(logger)
+
+
 class FMIError(RuntimeError):
     """An FMI call returned an error; ``messages`` holds what the FMU logged."""
 
@@ -67,10 +87,11 @@ class FMIError(RuntimeError):
         return type(self), (self.function, self.status, self.messages)
 
 
-def _release(slave, unzip_dir: str, owns_dir: bool, callbacks=None) -> None:
+def _release(slave, unzip_dir: str, owns_dir: bool, callbacks=None, log_key: int = 0) -> None:
     """Free an FMU instance and remove its unzipped copy (when close() is
     called, or when the SeatFMU is collected or the interpreter exits)."""
     slave.freeInstance()
+    _LOG_SINKS.pop(log_key, None)
     if owns_dir:
         shutil.rmtree(unzip_dir, ignore_errors=True)
 
@@ -82,10 +103,11 @@ class SeatFMU:
     ...     out = fmu.simulate(t, a_floor, params=presets.parameters("sifra"))
     """
 
-    def __init__(self, path: str | Path | None = None, instance_name: str = "seat", logging_on: bool = False):
+    def __init__(self, path: str | Path | None = None, instance_name: str = "seat", logging_on: bool = False,
+                 native: bool | None = None):
         """``path``: a .fmu file or an unzipped FMU directory (default: fmu_path())."""
         from fmpy import extract, read_model_description
-        from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+        from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions
         from fmpy.fmi2 import defaultCallbacks
         from fmpy.logging import addLoggerProxy
 
@@ -96,16 +118,14 @@ class SeatFMU:
         self._unzip_dir = str(self.path) if self.path.is_dir() else extract(str(self.path))
         self._owns_dir = not self.path.is_dir()
         self.messages: list[str] = []
-        messages = self.messages  # the logger holds the list, not self: no cycle keeps a SeatFMU alive
-
-        def logger(env, instance, status, category, message):
-            messages.append(f"[{_STATUS[status] if 0 <= status < 6 else status}] "
-                                 f"{category.decode(errors='replace')}: {message.decode(errors='replace')}")
-
-        # Keep the callback objects alive as long as the instance.
-        self._logger = fmi2CallbackLoggerTYPE(logger)
+        # fmpy's native logger proxy keeps one logger per process, so every
+        # instance logs through one function that routes each message by the
+        # instance's componentEnvironment to that instance's list.
+        self._log_key = next(_LOG_KEYS)
+        _LOG_SINKS[self._log_key] = self.messages
         self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = self._logger
+        self._callbacks.logger = _shared_logger()
+        self._callbacks.componentEnvironment = self._log_key
         self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
         self._callbacks.freeMemory = defaultCallbacks.freeMemory
         addLoggerProxy(ctypes.byref(self._callbacks))  # fmpy's native proxy formats the printf-style message
@@ -119,15 +139,23 @@ class SeatFMU:
             )
             self._slave.instantiate(callbacks=self._callbacks, loggingOn=logging_on)
         except BaseException:  # no instance: remove the unzipped copy, report the failure as it is
+            _LOG_SINKS.pop(self._log_key, None)
             if self._owns_dir:
                 shutil.rmtree(self._unzip_dir, ignore_errors=True)
             raise
         self.dll = self._slave.dll
         self.component = self._slave.component
         self._fresh = True
+        # The native stepping loop where it can be built (seatfmu.fmu.native),
+        # unless native=False asks for the Python loop (same calls, same results).
+        from . import native as _native
+
+        self._native_loop = _native.library() if native is not False else None
+        if native and self._native_loop is None:
+            raise RuntimeError("the native stepping loop is not available (no C compiler, or SEATFMU_NATIVE_LOOP=0)")
         # the callbacks stay alive until the instance is freed (the FMU may log while freeing)
         self._finalizer = weakref.finalize(self, _release, self._slave, self._unzip_dir, self._owns_dir,
-                                           (self._logger, self._callbacks))
+                                           self._callbacks, self._log_key)
 
     # -- lifecycle --------------------------------------------------------
 
@@ -238,6 +266,8 @@ class SeatFMU:
         if n_steps < 1 or len(a) < n_steps:
             raise ValueError("need at least two communication points and one input value per step")
         slope = None if a_floor_slope is None else np.asarray(a_floor_slope, dtype=float)
+        if self._native_loop is not None:
+            return self._advance_native(t, a[:n_steps], None if slope is None else slope[:n_steps])
         comp = self.component
         vr_in, value_in, value_der, order = self._vr_in, self._value_in, self._value_der, self._order
         set_real, set_der, do_step = self.dll.fmi2SetReal, self.dll.fmi2SetRealInputDerivatives, self.dll.fmi2DoStep
@@ -267,6 +297,25 @@ class SeatFMU:
         for (names, *_), store in zip(self._groups, stores):
             for j, name in enumerate(names):
                 result[name] = store[:, j].copy()
+        return result
+
+    def _advance_native(self, t: np.ndarray, a: np.ndarray, slope: np.ndarray | None) -> dict:
+        """``advance`` through the native loop: the same FMI calls in the same order."""
+        from . import native
+
+        kinds = {"fmi2GetReal": "Real", "fmi2GetInteger": "Integer", "fmi2GetBoolean": "Boolean"}
+        vrs = {kinds[getter.__name__]: list(refs) for _, getter, refs, _ in self._groups}
+        out, status, k, call = native.step(self._native_loop, self.dll, self.component, self._vr_in[0],
+                                           t, a, slope, vrs)
+        if status > 1:
+            when = t[k + 1] if call.startswith("fmi2Get") else t[k]
+            self._check(f"{call} at t = {when:.6g} s", status)
+        self.time = float(t[-1])
+        result = {}
+        for names, getter, _, _ in self._groups:
+            block = out[kinds[getter.__name__]]
+            for j, name in enumerate(names):
+                result[name] = block[:, j].astype(float)  # as the Python loop stores them
         return result
 
     def get(self, names) -> dict:
