@@ -236,10 +236,10 @@ def test_larger_amplitude_higher_peak_lower_frequency_isri():
     p = presets.parameters("isri", "rigid")
     s = [L.harmonic_summary(L.harmonic_response(p, f, pp)) for pp in (0.0125, 0.025, 0.0375)]
     for a, b in zip(s, s[1:]):
-        assert b["seat_peak"] > a["seat_peak"]
-        assert b["seat_peak_hz"] < a["seat_peak_hz"]
-        assert b["suspension_peak"] > a["suspension_peak"]
-        assert b["breakaway_hz"] < a["breakaway_hz"]
+        assert b["peak_seat"] > a["peak_seat"]
+        assert b["peak_seat_frequency_hz"] < a["peak_seat_frequency_hz"]
+        assert b["peak_suspension"] > a["peak_suspension"]
+        assert b["breakaway_frequency_hz"] < a["breakaway_frequency_hz"]
 
 
 # ---------------------------------------------------------------- lock-up
@@ -264,8 +264,8 @@ def test_lockup_suspension_moves_with_floor():
     n_lk = int(lk.sum())
     assert lk[:n_lk].all() and not lk[n_lk:].any()
     s = L.harmonic_summary(r)
-    assert f[n_lk - 1] < s["breakaway_hz"] < f[n_lk]
-    Fb = L.holding_force(p, [s["breakaway_hz"]], 0.0125)[0]
+    assert f[n_lk - 1] < s["breakaway_frequency_hz"] < f[n_lk]
+    Fb = L.holding_force(p, [s["breakaway_frequency_hz"]], 0.0125)[0]
     assert Fb == pytest.approx(4 * p["FCD"] / np.pi, rel=1e-8)
     # just above break-away the travel grows continuously from 0
     assert 0 < r.X[n_lk] < 0.2 * r.X.max()
@@ -277,7 +277,7 @@ def test_no_friction_never_locks():
     p = presets.parameters("isri", "rigid", {"FCD": 0.0})
     r = L.harmonic_response(p, np.arange(0.5, 8.0001, 0.5), 0.0125)
     assert not r.locked.any() and r.converged.all()
-    assert L.harmonic_summary(r)["breakaway_hz"] is None
+    assert L.harmonic_summary(r)["breakaway_frequency_hz"] is None
 
 
 def test_nonconvergence_is_reported():

@@ -216,6 +216,7 @@ import numpy as np
 
 from ..fmu.parameters import code_name
 from ..lab.iso2631 import weighting_response
+from ..lab.sweep import DEFAULT_VEHICLE_FREQUENCY_HZ
 from .reference import body_tree, checked_parameters
 
 __all__ = [
@@ -228,7 +229,7 @@ __all__ = [
     "harmonic_response",
     "HarmonicResult",
     "random_response",
-    "RandomResult",
+    "LinearRandomResponse",
     "harmonic_summary",
     "breakaway_frequency",
     "gaussian_damper_equivalent",
@@ -802,14 +803,14 @@ def breakaway_frequency(params: dict, amplitude_pp: float, f_lo: float, f_hi: fl
     return brentq(margin, f_lo, f_hi, xtol=1e-10, rtol=1e-12)
 
 
-def harmonic_summary(result: HarmonicResult, vehicle_frequency_hz: float = 2.6) -> dict:
+def harmonic_summary(result: HarmonicResult, vehicle_frequency_hz: float = DEFAULT_VEHICLE_FREQUENCY_HZ) -> dict:
     """Figures of merit of a sine sweep (MODEL.md section 7).
 
     Peaks are the largest values on the frequency grid (no interpolation between
     grid points).  Values at the vehicle frequency are linearly interpolated in
-    magnitude.  ``breakaway_hz`` is the lowest frequency above which the
+    magnitude.  ``breakaway_frequency_hz`` is the lowest frequency above which the
     suspension is no longer locked, refined between the grid points by solving
-    holding force = 4 FCD/pi; None if it never locks, ``inf`` if locked at the
+    holding force = 4 FCD/pi ; None if it never locks, ``inf`` if locked at the
     highest frequency of the grid.
     """
     f = result.frequency_hz
@@ -818,15 +819,15 @@ def harmonic_summary(result: HarmonicResult, vehicle_frequency_hz: float = 2.6) 
     i_s = int(np.nanargmax(np.where(ok, ts, -np.inf)))
     i_u = int(np.nanargmax(np.where(ok, tu, -np.inf)))
     out = {
-        "seat_peak": float(ts[i_s]),
-        "seat_peak_hz": float(f[i_s]),
-        "suspension_peak": float(tu[i_u]),
-        "suspension_peak_hz": float(f[i_u]),
+        "peak_seat": float(ts[i_s]),
+        "peak_seat_frequency_hz": float(f[i_s]),
+        "peak_suspension": float(tu[i_u]),
+        "peak_suspension_frequency_hz": float(f[i_u]),
         "vehicle_frequency_hz": vehicle_frequency_hz,
-        "seat_at_vehicle": float(np.interp(vehicle_frequency_hz, f, ts)),
-        "suspension_at_vehicle": float(np.interp(vehicle_frequency_hz, f, tu)),
-        "max_travel": float(np.nanmax(result.X)),
-        "breakaway_hz": None,
+        "seat_at_vehicle_frequency": float(np.interp(vehicle_frequency_hz, f, ts)),
+        "suspension_at_vehicle_frequency": float(np.interp(vehicle_frequency_hz, f, tu)),
+        "max_abs_travel_m": float(np.nanmax(result.X)),  # the travel amplitude
+        "breakaway_frequency_hz": None,
         "all_converged": bool(np.all(result.converged)),
         "any_multiple_solutions": bool(np.any(result.multiple_solutions)),
     }
@@ -834,18 +835,18 @@ def harmonic_summary(result: HarmonicResult, vehicle_frequency_hz: float = 2.6) 
     if locked.any():
         last = int(np.nonzero(locked)[0][-1])
         if last == f.size - 1:
-            out["breakaway_hz"] = math.inf
+            out["breakaway_frequency_hz"] = math.inf
         else:
             Z0 = result.Z0
             if Z0[last] == Z0[last + 1]:
                 try:
-                    out["breakaway_hz"] = breakaway_frequency(
+                    out["breakaway_frequency_hz"] = breakaway_frequency(
                         result.params, 2 * Z0[last], f[last], f[last + 1]
                     )
                 except ValueError:  # margin not bracketed (should not happen)
-                    out["breakaway_hz"] = float(f[last + 1])
+                    out["breakaway_frequency_hz"] = float(f[last + 1])
             else:
-                out["breakaway_hz"] = float(f[last + 1])
+                out["breakaway_frequency_hz"] = float(f[last + 1])
     return out
 
 
@@ -856,7 +857,7 @@ RANDOM_METHODS = ("statistical", "bands")
 
 
 @dataclass
-class RandomResult:
+class LinearRandomResponse:
     """Response to a random floor acceleration PSD.
 
     PSDs in (m/s^2)^2/Hz (travel: m^2/Hz) at the band centres ``f``; rms values
@@ -1086,7 +1087,7 @@ def random_response(
     method: str = "statistical",
     max_iter: int = 200,
     relaxation: float = 0.7,
-) -> RandomResult:
+) -> LinearRandomResponse:
     """Response PSDs and rms values to a floor acceleration PSD.
 
     Two equivalent linearisations (module docstring, "Random excitation"):
@@ -1141,7 +1142,7 @@ def random_response(
 
     Returns
     -------
-    RandomResult.  Non-convergence is reported by ``converged`` (statistical:
+    LinearRandomResponse.  Non-convergence is reported by ``converged`` (statistical:
     also a ``RuntimeWarning``), never silently.
     """
     params = checked_parameters(params)
@@ -1201,7 +1202,7 @@ def random_response(
         seat = rms_sw / rms_fw if rms_fw > 0 else math.nan
     rms_trav = rms(H_trav)
     rms_rate = rms(omega * H_trav)
-    return RandomResult(
+    return LinearRandomResponse(
         f=f,
         df=df,
         band_edges=edges,

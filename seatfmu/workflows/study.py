@@ -142,14 +142,11 @@ def _metrics_linearized(p: dict, s: StudySettings) -> dict:
     summary = linearized.harmonic_summary(h, s.vehicle_frequency_hz)
     f = np.arange(s.random_df_hz, 20.0 + 1e-9, s.random_df_hz)
     r = linearized.random_response(p, f, excitation.spectrum_psd(f, s.spectrum))
-    return {
-        "peak_seat": summary["seat_peak"],
-        "peak_seat_frequency_hz": summary["seat_peak_hz"],
-        "seat_at_vehicle_frequency": summary["seat_at_vehicle"],
-        "psd_seat_at_vehicle_frequency": float(np.interp(s.vehicle_frequency_hz, r.f, r.psd_seat)),
-        "seat_value": r.seat_value,
-        "max_abs_travel_m": summary["max_travel"],
-    }
+    metrics = {k: summary[k] for k in ("peak_seat", "peak_seat_frequency_hz", "seat_at_vehicle_frequency",
+                                         "max_abs_travel_m")}
+    metrics["psd_seat_at_vehicle_frequency"] = float(np.interp(s.vehicle_frequency_hz, r.f, r.psd_seat))
+    metrics["seat_value"] = r.seat_value
+    return metrics
 
 
 def _metrics_fmu(p: dict, s: StudySettings, fmu_file: str) -> dict:
