@@ -1,11 +1,22 @@
 """Build build/SeatSuspension.fmu from modelDescription.xml and fmu_src/.
 
 modelDescription.xml is the one source of the interface: this script
-validates it against the FMI 2.0 schema shipped in fmpy, generates the C
-header of value references, GUID and log categories from it, compiles
-fmu_src/ with the system C compiler and zips the FMU with its binary, its
-sources (compilable elsewhere by fmpy.build.build_platform_binary or CMake)
-and an HTML documentation page.
+validates it against the FMI 2.0 schema shipped in fmpy and generates from it,
+into the FMU's sources/ (never into fmu_src/, never edited by hand):
+
+* variables.h: GUID, value references (VR_<name>), log categories;
+* parameters.h: the parameter struct (one field per parameter, named as in
+  the XML, start values as the defaults), the output struct, and the codes of
+  the coded Integer parameters (parsed from "Codes: 1 = rigid (...), ..." in
+  their descriptions);
+* variable_table.h: value reference -> type, causality, variability, the FMI
+  states in which it may be set, min/max, and where its value lives.
+
+It then compiles the C sources the XML lists in <SourceFiles> (the one list
+of them: fmu_src/CMakeLists.txt reads it from the XML too) with the system C
+compiler and zips the FMU with its binary, its sources (compilable elsewhere
+by fmpy.build.build_platform_binary or CMake), the parameter presets
+(seatfmu/fmu/presets/*.ssv) in resources/ and an HTML documentation page.
 
     python build_fmu.py [--out DIR] [--cc CC]
 """
@@ -15,6 +26,7 @@ from __future__ import annotations
 import argparse
 import html
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -25,9 +37,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent
 MODEL_DESCRIPTION = ROOT / "modelDescription.xml"
 SOURCE_DIR = ROOT / "fmu_src"
+PRESET_DIR = ROOT / "seatfmu" / "fmu" / "presets"
 MODEL_IDENTIFIER = "SeatSuspension"
-C_SOURCES = ["model.c", "solver.c", "fmi2_cosim.c"]
-C_HEADERS = ["model.h", "solver.h"]
+GENERATED_HEADERS = ["variables.h", "parameters.h", "variable_table.h"]
 FMI2_HEADERS = ["fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"]
 CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-fPIC", "-fvisibility=hidden"]
 
@@ -54,6 +66,22 @@ def read_model_description(path: Path = MODEL_DESCRIPTION):
         if v.valueReference in seen:
             raise BuildError(f"value reference {v.valueReference} used by {seen[v.valueReference]} and {v.name}")
         seen[v.valueReference] = v.name
+    inputs = [v for v in md.modelVariables if v.causality == "input"]
+    if len(inputs) != 1 or inputs[0].type != "Real":
+        raise BuildError("the C core has exactly one Real input (a_floor); the model description declares "
+                         f"{[v.name for v in inputs]}")
+    for v in md.modelVariables:
+        if v.type not in ("Real", "Integer", "Boolean"):
+            raise BuildError(f"{v.name}: the C core has no {v.type} variables")
+        if v.causality == "parameter" and v.start is None:
+            raise BuildError(f"parameter {v.name} has no start value")
+        if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", v.name):
+            raise BuildError(f"{v.name!r} is not a C identifier")
+        integer_codes(v)  # raises on a malformed "Codes:" list
+    sources = c_sources(md)
+    missing = [f for f in sources if not (SOURCE_DIR / f).is_file()]
+    if missing:
+        raise BuildError(f"<SourceFiles> lists {missing}, not in {SOURCE_DIR.name}/")
     listed = {u.variable.name for u in md.outputs}
     outputs = {v.name for v in md.modelVariables if v.causality == "output"}
     if listed != outputs:
@@ -83,6 +111,116 @@ def generate_header(md, path: Path) -> None:
     path.write_text("\n".join(lines))
 
 
+def c_sources(md) -> list[str]:
+    """The FMU's C sources: the XML's <SourceFiles>, the one list of them."""
+    return [f for b in md.buildConfigurations for fs in b.sourceFileSets for f in fs.sourceFiles]
+
+
+_CODES = re.compile(r"Codes:\s*(.*)$", re.S)
+_CODE = re.compile(r"(-?\d+)\s*=\s*([A-Za-z_][A-Za-z0-9_]*)\s*\(")
+
+
+def integer_codes(v) -> list[tuple[int, str]]:
+    """The codes of a coded Integer parameter, from "Codes: 1 = rigid (...),
+    2 = one_dof (...)" in its description; [] if it has none."""
+    m = _CODES.search(v.description or "")
+    if not m:
+        return []
+    codes = [(int(c), name) for c, name in _CODE.findall(m.group(1))]
+    if v.type != "Integer" or not codes:
+        raise BuildError(f"{v.name}: a 'Codes:' list needs an Integer and the form 'Codes: 1 = name (...), ...'")
+    values = [c for c, _ in codes]
+    if v.min is None or v.max is None or values != list(range(int(v.min), int(v.max) + 1)):
+        raise BuildError(f"{v.name}: codes {values} must be min..max = {v.min}..{v.max}, in order")
+    return codes
+
+
+def _c_double(x) -> str:
+    r = repr(float(x))
+    return r if ("." in r or "e" in r or "inf" in r or "nan" in r) else r + ".0"
+
+
+def _c_string(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+GENERATED = "/* Generated by build_fmu.py from modelDescription.xml: do not edit. */"
+
+
+def generate_parameters_header(md, path: Path) -> None:
+    """parameters.h: ModelParams (the parameters), ModelOutputs (outputs and
+    calculated parameters), their defaults, and the Integer codes."""
+    params = [v for v in md.modelVariables if v.causality == "parameter"]
+    outputs = [v for v in md.modelVariables if v.causality in ("output", "calculatedParameter")]
+    ctype = {"Real": "double", "Integer": "int", "Boolean": "int"}
+    lines = [GENERATED, "#ifndef SEAT_PARAMETERS_H", "#define SEAT_PARAMETERS_H", ""]
+    for v in params:
+        for code, name in integer_codes(v):
+            lines.append(f"#define {v.name.upper()}_{name.upper()} {code}")
+    lines += ["", "/* Every parameter of modelDescription.xml, named as there. */", "typedef struct {"]
+    lines += [f"    {ctype[v.type]} {v.name}; /* {v.unit or v.type} */" for v in params]
+    lines += ["} ModelParams;", "", "/* The start values of modelDescription.xml. */", "#define MODEL_PARAMS_DEFAULTS { \\"]
+    for v in params:
+        value = _c_double(v.start) if v.type == "Real" else str(int(v.start))
+        lines.append(f"    {value}, /* {v.name} */ \\")
+    lines += ["}", "", "/* Every output and calculated parameter, named as in modelDescription.xml. */", "typedef struct {"]
+    lines += [f"    {ctype[v.type]} {v.name};" for v in outputs]
+    lines += ["} ModelOutputs;", ""]
+    n_real = sum(v.type == "Real" for v in params)
+    lines += [f"#define N_REAL_PARAMETERS {n_real}", f"#define N_INTEGER_PARAMETERS {len(params) - n_real}", "",
+              "#endif", ""]
+    path.write_text("\n".join(lines))
+
+
+def generate_variable_table(md, path: Path) -> None:
+    """variable_table.h: one VarInfo (fmu_vars.h) per variable, and the
+    lookup from value reference to table row. Included by fmu_vars.c only."""
+    # FMI 2.0 co-simulation: which states allow fmi2Set (section 4.2.4): a
+    # fixed parameter before initialisation ends; inputs and tunable
+    # parameters also while stepping.
+    masks = {"fixed": "ST_INSTANTIATED | ST_INIT", "tunable": "ST_INSTANTIATED | ST_INIT | ST_STEP"}
+    rows = []
+    for v in md.modelVariables:
+        if v.causality == "parameter":
+            where = f"offsetof(ModelParams, {v.name})"
+            mask = masks[v.variability]
+        elif v.causality == "input":
+            where, mask = "0", masks["tunable"]
+        else:
+            where, mask = f"offsetof(ModelOutputs, {v.name})", "0"
+        codes = integer_codes(v)
+        code_text = _c_string(", ".join(f"{c} ({n})" for c, n in codes)) if codes else "NULL"
+        has_min, has_max = v.min is not None, v.max is not None
+        rows.append(
+            f"    {{{v.valueReference}u, {_c_string(v.name)}, {_c_string(v.unit or '')}, VT_{v.type.upper()}, "
+            f"VC_{v.causality.upper()}, VV_{v.variability.upper()}, {where}, {mask}, "
+            f"{int(has_min)}, {int(has_max)}, {_c_double(v.min) if has_min else '0.0'}, "
+            f"{_c_double(v.max) if has_max else '0.0'}, {code_text}}},"
+        )
+    max_vr = max(v.valueReference for v in md.modelVariables)
+    index = [-1] * (max_vr + 1)
+    for i, v in enumerate(md.modelVariables):
+        index[v.valueReference] = i
+    lines = [GENERATED, "#ifndef SEAT_VARIABLE_TABLE_H", "#define SEAT_VARIABLE_TABLE_H", "",
+             "/* vr, name, unit, type, causality, variability, where the value lives (offset into",
+             " * ModelParams or ModelOutputs; the input lives in the instance), FMI states that allow",
+             " * fmi2Set, has min, has max, min, max, Integer codes. */",
+             f"#define N_VARIABLES {len(rows)}", "static const VarInfo VARIABLES[N_VARIABLES] = {", *rows, "};", "",
+             f"#define MAX_VALUE_REFERENCE {max_vr}u",
+             "/* Row of VARIABLES for each value reference; -1 where there is none. */",
+             "static const short VARIABLE_ROW[MAX_VALUE_REFERENCE + 1] = {"]
+    for k in range(0, len(index), 16):
+        lines.append("    " + ", ".join(str(i) for i in index[k:k + 16]) + ",")
+    lines += ["};", "", "#endif", ""]
+    path.write_text("\n".join(lines))
+
+
+def generate_sources(md, sources: Path) -> None:
+    generate_header(md, sources / "variables.h")
+    generate_parameters_header(md, sources / "parameters.h")
+    generate_variable_table(md, sources / "variable_table.h")
+
+
 def fmi2_header_dir() -> Path:
     """The standard FMI 2.0 headers, as shipped inside fmpy."""
     import fmpy
@@ -94,13 +232,14 @@ def fmi2_header_dir() -> Path:
     return d
 
 
-def compile_library(source_dir: Path, include_dirs: list[Path], output: Path, cc: str | None = None) -> None:
+def compile_library(source_dir: Path, include_dirs: list[Path], output: Path, sources: list[str],
+                    cc: str | None = None) -> None:
     cc = cc or os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
     if not cc:
         raise BuildError("no C compiler found (install gcc, or set CC)")
     cmd = [cc, *CFLAGS, "-shared", "-Wl,-z,defs"]
     cmd += [f"-I{d}" for d in include_dirs]
-    cmd += [str(source_dir / s) for s in C_SOURCES]
+    cmd += [str(source_dir / s) for s in sources]
     cmd += ["-o", str(output), "-lm"]
     result = subprocess.run(cmd, capture_output=True, text=True)
     if result.returncode != 0:
@@ -201,15 +340,27 @@ def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bo
         sources = stage / "sources"
         binaries = stage / "binaries" / fmpy.platform
         docs = stage / "documentation"
-        for d in (sources, binaries, docs):
+        resources = stage / "resources"
+        for d in (sources, binaries, docs, resources):
             d.mkdir(parents=True)
         shutil.copy(MODEL_DESCRIPTION, stage / "modelDescription.xml")
-        for name in C_SOURCES + C_HEADERS + ["CMakeLists.txt"]:
-            shutil.copy(SOURCE_DIR / name, sources / name)
+        # Every hand-written file of fmu_src/ ships: the listed .c files, their
+        # headers and the CMakeLists.txt that reads the same list.
+        for f in sorted(SOURCE_DIR.iterdir()):
+            if f.is_file() and (f.suffix in (".c", ".h") or f.name == "CMakeLists.txt"):
+                if f.name in GENERATED_HEADERS:
+                    raise BuildError(f"{SOURCE_DIR.name}/{f.name} is generated: remove it from {SOURCE_DIR.name}/")
+                shutil.copy(f, sources / f.name)
+        unlisted = sorted({f.name for f in SOURCE_DIR.glob("*.c")} - set(c_sources(md)))
+        if unlisted:
+            raise BuildError(f"{unlisted} in {SOURCE_DIR.name}/ are not in the XML's <SourceFiles>")
         for name in FMI2_HEADERS:
             shutil.copy(fmi2_header_dir() / name, sources / name)
-        generate_header(md, sources / "variables.h")
-        compile_library(sources, [sources], binaries / f"{MODEL_IDENTIFIER}{fmpy.sharedLibraryExtension}", cc)
+        generate_sources(md, sources)
+        for preset in sorted(PRESET_DIR.glob("*.ssv")):
+            shutil.copy(preset, resources / preset.name)
+        compile_library(sources, [sources], binaries / f"{MODEL_IDENTIFIER}{fmpy.sharedLibraryExtension}",
+                        c_sources(md), cc)
         write_documentation(md, docs / "index.html")
         tmp_fmu = Path(tmp) / fmu_path.name
         with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as zf:

@@ -26,10 +26,15 @@
     canGetAndSetFMUstate="true"
     canSerializeFMUstate="true"
     providesDirectionalDerivative="false">
+    <!-- The one list of the C sources: build_fmu.py, fmpy's builder and the
+         FMU's own CMakeLists.txt all read it from here. -->
     <SourceFiles>
-      <File name="model.c"/>
-      <File name="solver.c"/>
       <File name="fmi2_cosim.c"/>
+      <File name="fmu_vars.c"/>
+      <File name="fmu_state.c"/>
+      <File name="model.c"/>
+      <File name="body_tree.c"/>
+      <File name="solver.c"/>
     </SourceFiles>
   </CoSimulation>
 

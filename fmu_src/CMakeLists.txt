@@ -1,11 +1,25 @@
 # Builds SeatSuspension's binary from the FMU's sources/ folder on any
 # platform with CMake (fmpy.build.build_platform_binary uses its own
-# CMakeLists and only needs the <SourceFiles> list of modelDescription.xml).
+# CMakeLists and the same list):
 #   cmake -S sources -B build && cmake --build build
+# The C sources are those modelDescription.xml lists in <SourceFiles>, read
+# from it here so that the two cannot disagree.
 cmake_minimum_required(VERSION 3.15)
 project(SeatSuspension C)
 
-add_library(SeatSuspension SHARED model.c solver.c fmi2_cosim.c)
+file(READ "${CMAKE_CURRENT_SOURCE_DIR}/../modelDescription.xml" MODEL_DESCRIPTION)
+string(REGEX MATCH "<SourceFiles>.*</SourceFiles>" SOURCE_FILES_XML "${MODEL_DESCRIPTION}")
+string(REGEX MATCHALL "<File name=\"[^\"]+\"" SOURCE_FILE_TAGS "${SOURCE_FILES_XML}")
+set(SOURCES "")
+foreach(tag IN LISTS SOURCE_FILE_TAGS)
+  string(REGEX REPLACE "<File name=\"([^\"]+)\"" "\\1" name "${tag}")
+  list(APPEND SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/${name}")
+endforeach()
+if(NOT SOURCES)
+  message(FATAL_ERROR "no <SourceFiles> in ${CMAKE_CURRENT_SOURCE_DIR}/../modelDescription.xml")
+endif()
+
+add_library(SeatSuspension SHARED ${SOURCES})
 set_target_properties(SeatSuspension PROPERTIES PREFIX "" C_STANDARD 99 C_VISIBILITY_PRESET hidden)
 target_include_directories(SeatSuspension PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 if(NOT MSVC)

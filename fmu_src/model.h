@@ -1,10 +1,16 @@
-/* Physics of the seat-suspension-driver model (../shared/MODEL.md):
- * parameters, forces, derivatives and the hybrid modes with their switching
- * surfaces. No FMI and no integrator here. */
+/* Physics of the seat-suspension-driver model: the suspension (spring and
+ * stops, inclined bleed/blow-off damper, stick-slip friction) between the
+ * floor and the seat frame ms, with the body tree (body_tree.h) on the
+ * cushion; forces, derivatives, the hybrid modes with their switching
+ * surfaces and the parameter rules the model description cannot state. No
+ * FMI and no integrator here. */
 #ifndef SEAT_MODEL_H
 #define SEAT_MODEL_H
 
 #include <stddef.h>
+
+#include "body_tree.h"
+#include "parameters.h"
 
 /* Only the fmi2* functions leave the shared library, whichever build system
  * compiles these sources (our build_fmu.py or fmpy/CMake). */
@@ -12,37 +18,17 @@
 #pragma GCC visibility push(hidden)
 #endif
 
-enum { DRIVER_RIGID = 1, DRIVER_ONE_DOF = 2, DRIVER_TWO_DOF = 3 };
-#define RIGID_LOAD_KG 56.2 /* start value of m0: the thesis's laboratory load */
-enum { MOUNT_FIXED_ANGLE = 1, MOUNT_VARIABLE_ANGLE = 2 };
-
-/* State vector layout: relative coordinates (MODEL.md section 2) and rates.
- * Only the first model_state_count() entries are used. */
-enum {
-    S_X1 = 0, S_V1, /* suspension travel and its rate */
-    S_X2, S_V2,     /* cushion deflection */
-    S_X3, S_V3,     /* body mass m1 relative to m0 */
-    S_X4, S_V4,     /* body mass m2 relative to m0 */
-    MODEL_MAX_STATES
-};
-
 /* Switching surfaces, two per hybrid component. Each is >= 0 while the
  * current mode is valid; the mode changes when one becomes negative. */
 enum { G_STOP_A = 0, G_STOP_B, G_DAMPER_A, G_DAMPER_B, G_FRICTION_A, G_FRICTION_B, MODEL_N_GUARDS };
 
+/* The parameters (generated from modelDescription.xml) and what
+ * model_prepare() derives from them for the integrator's hot path. */
 typedef struct {
-    double m0, ms, m1, m2, K1, C1, K2, C2;
-    double Kc, Cc, K1A, K1B_ext, K1B_comp, beta, theta, MH;
-    double C1A, C1B, Vs, FCD, stiction_ratio;
-    /* body tree (driver 4): stored, not yet simulated */
-    int body_count, body_parent[5];
-    double body_mass[5], body_k[5], body_c[5], contact_k, contact_c;
-    int driver;       /* DRIVER_* */
-    int damper_mount; /* MOUNT_* */
-    /* derived by model_prepare(), not parameters: the integrator's hot path
-     * needs them millions of times */
+    ModelParams p;
     double sin_theta, tan_theta;
-} ModelParams;
+    BodyTree tree;
+} Model;
 
 enum { FRICTION_SLIP_NEG = -1, FRICTION_STICK = 0, FRICTION_SLIP_POS = 1 };
 
@@ -55,8 +41,9 @@ typedef struct {
 
 /* Everything the outputs need, computed from one state, mode and input. */
 typedef struct {
-    double Fk, Fd, Ff, Fc, Fs;  /* spring+stops, damper (vertical), friction, cushion, total suspension */
-    double a1, a2, a3, a4;      /* absolute accelerations z1'' .. z4'' */
+    double Fk, Fd, Ff, Fs; /* spring+stops, damper (vertical), friction, total suspension */
+    double a1;             /* suspension acceleration z1'' */
+    TreeEval body;         /* cushion force and body accelerations */
     double dy[MODEL_MAX_STATES];
 } ModelEval;
 
@@ -64,35 +51,37 @@ typedef struct {
  * floor acceleration over the current communication step,
  * a0(t) = u + du (t - t_u). */
 typedef struct {
-    ModelParams p;
+    Model m;
     ModelModes modes;
     double u, du, t_u;
 } ModelContext;
 
-void model_default_params(ModelParams *p);
 /* Computes the derived fields; call once the parameters are final. */
-void model_prepare(ModelParams *p);
-double model_damper_angle(const ModelParams *p, double x1);
-int model_state_count(const ModelParams *p);
-double model_damper_horizontal_distance(const ModelParams *p);
+void model_prepare(Model *m);
+int model_state_count(const Model *m);
 
-/* Checks every parameter; on failure returns nonzero and writes a message
- * naming the parameter and its value. */
+/* The rules the model description cannot state (strict positivity, the
+ * mount geometry, the body tree); on failure returns nonzero and writes a
+ * message naming the parameter and its value. */
 int model_check_params(const ModelParams *p, char *msg, size_t msg_len);
+/* A legal but suspicious parameter set: returns nonzero with the warning. */
+int model_warning(const ModelParams *p, char *msg, size_t msg_len);
 
 double model_input(const ModelContext *c, double t);
-void model_evaluate(const ModelParams *p, const ModelModes *m, const double *y, double a0, ModelEval *out);
+void model_evaluate(const Model *m, const ModelModes *md, const double *y, double a0, ModelEval *out);
+/* Every output of the model description at one state. */
+void model_outputs(const Model *m, const ModelModes *md, const double *y, double a0, ModelOutputs *o);
 
 /* The friction force that keeps the suspension locked (x1' = 0, x1'' = 0). */
-double model_holding_force(const ModelParams *p, const ModelModes *m, const double *y, double a0);
+double model_holding_force(const Model *m, const ModelModes *md, const double *y, double a0);
 
 /* Modes at rest at static equilibrium with input a0 (used at initialisation). */
-void model_initial_modes(const ModelParams *p, const double *y, double a0, ModelModes *m);
+void model_initial_modes(const Model *m, const double *y, double a0, ModelModes *md);
 
 /* At a communication point the input may jump: a locked suspension breaks
  * away if the new input needs more than the static friction. Returns the
  * friction mode valid for this state and input. */
-int model_friction_mode_for_input(const ModelParams *p, const ModelModes *m, const double *y, double a0);
+int model_friction_mode_for_input(const Model *m, const ModelModes *md, const double *y, double a0);
 
 /* Callbacks for the integrator (ctx is a ModelContext). */
 void model_rhs(void *ctx, double t, const double *y, double *dydt);

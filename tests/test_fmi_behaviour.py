@@ -218,10 +218,11 @@ def test_corrupted_truncated_and_foreign_states_are_refused(fmu):
     fmu.dll.fmi2Reset(fmu.component)
     # a newer layout version, with a valid checksum, is refused for its version
     newer = bytearray(blob)
-    newer[8:12] = struct.pack("<I", 2)
+    version = struct.unpack("<I", blob[8:12])[0] + 1
+    newer[8:12] = struct.pack("<I", version)
     newer[-8:] = struct.pack("<Q", fnv1a(bytes(newer[:-8])))
     assert deserialize_into(fmu, bytes(newer)) == ERROR
-    assert "version 2" in errors(fmu)
+    assert f"version {version}" in errors(fmu)
     fmu.dll.fmi2Reset(fmu.component)
     assert deserialize_into(fmu, b"\0" * len(blob)) == ERROR
     # the instance still works after the refusals
