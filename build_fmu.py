@@ -250,9 +250,9 @@ def _variable_rows(md) -> str:
     rows = []
     for v in md.modelVariables:
         start = "" if v.start is None else v.start
-        if v.declaredType is not None and v.type == "Enumeration":
-            items = {str(i.value): i.name for i in v.declaredType.items}
-            start = f"{items.get(str(start), start)} ({start})"
+        codes = dict(integer_codes(v))
+        if codes:
+            start = f"{start} ({codes[int(start)]})"
         rows.append(
             "<tr>"
             + "".join(
@@ -262,6 +262,11 @@ def _variable_rows(md) -> str:
             + "</tr>"
         )
     return "\n".join(rows)
+
+
+def _codes_text(md, name: str) -> str:
+    v = next(v for v in md.modelVariables if v.name == name)
+    return ", ".join(f"{c} = {html.escape(n)}" for c, n in integer_codes(v))
 
 
 def write_documentation(md, path: Path) -> None:
@@ -284,9 +289,12 @@ that land exactly on each communication point, and locates every mode switch (st
 damper stage) on its dense output. A tolerance given to <code>fmi2SetupExperiment</code> is used where it
 is tighter than <code>rtol</code>.</li>
 <li>Start values are the ISRI seat (under-the-seat linkage, variable damper angle) with the rigid 56.2 kg
-load. Use the Python package's presets (<code>seatfmu.presets</code>) for SIFRA and the 1-DOF and 2-DOF
-drivers: the <code>driver</code> enumeration selects the equations; the masses and body parameters must be set
-to match (a body model on the rigid load's 56.2 kg is warned about when initialisation ends).</li>
+load. Use the Python package's presets (<code>seatfmu.presets</code>; as SSP parameter files in this FMU's
+<code>resources/</code> when present) for SIFRA and the driver body models: the Integer parameter
+<code>driver</code> selects the body model; its masses, stiffnesses and damping must be set to match (a body
+model on the rigid load's 56.2 kg is warned about when initialisation ends).</li>
+<li>Coded Integer parameters (plain Integers, so that every importer can set them):
+<code>driver</code> {_codes_text(md, "driver")}; <code>damper_mount</code> {_codes_text(md, "damper_mount")}.</li>
 <li>Parameters are checked in <code>fmi2ExitInitializationMode</code>; a bad value returns
 <code>fmi2Error</code> with a logged message naming it. A non-finite input returns <code>fmi2Error</code> at the
 next <code>fmi2DoStep</code>. A step that needs more than <code>max_internal_steps</code> internal steps ends
@@ -297,8 +305,9 @@ layout; a corrupted, truncated or foreign blob is refused).</li>
 <h2>Model and assumptions</h2>
 <ul>
 <li>Coordinates positive up, from static equilibrium; gravity is balanced by the static preload. States are the
-relative travel <code>x1 = z1 - z0</code>, cushion deflection <code>x2 = z2 - z1</code> and body deflections
-relative to <code>m0</code>; the model starts at rest.</li>
+relative travel <code>x1 = z1 - z0</code>, <code>x2 = z2 - z1</code> (m0 relative to the seat frame), each
+body mass relative to its parent and, with a contact element, the interface point relative to the seat frame;
+the model starts at rest.</li>
 <li>Spring: rate <code>K1A</code> within <code>&plusmn;beta</code>, total rate <code>K1B_ext</code> /
 <code>K1B_comp</code> beyond, force continuous at the stops.</li>
 <li>Shock absorber on its own axis at angle <code>theta</code>: bleed <code>C1A</code> up to the axial velocity
@@ -308,13 +317,29 @@ the thesis gives only the mid-ride angle).</li>
 <li>Linkage friction with true stick-slip: locked while the travel rate is zero and the holding force is within
 <code>stiction_ratio*FCD</code>; sliding with <code>FCD</code> otherwise. While locked, the suspension moves
 with the floor, so <code>a_suspension</code>, <code>F_friction</code>, <code>F_suspension</code> and
-<code>friction_locked</code> depend directly on <code>a_floor</code> (declared in ModelStructure); the other
-outputs depend on the state only.</li>
-<li>Cushion linear: <code>Kc</code>, <code>Cc</code>. Drivers: rigid mass <code>m0</code>; 1-DOF (m0 + m1);
-2-DOF (m0 + m1 + m2, both body masses hanging from m0).</li>
+<code>friction_locked</code> depend directly on <code>a_floor</code>, and so does <code>a_seat</code> with a
+contact element (below; declared in ModelStructure); the other outputs depend on the state only.</li>
+<li>Cushion linear: <code>Kc</code>, <code>Cc</code>, between the seat frame and the driver.</li>
+<li>The driver is a tree of masses. Its root is <code>m0</code>, the mass on the cushion; every other body mass
+hangs from a parent (m0 or an earlier body mass) on a spring and a damper, which pull it towards its parent
+and the parent back. <code>body{{i}}_deflection</code> is body i's position relative to its parent,
+<code>a_body{{i}}</code> its absolute acceleration, <code>a_body0</code> that of m0. The codes of
+<code>driver</code> are trees: rigid = m0 alone; one_dof = m1 on K1, C1 from m0; two_dof = m1 on K1, C1 and
+m2 on K2, C2, both from m0 (body masses 1 and 2 are m1 and m2); body_tree = <code>body_count</code> (0 to 5)
+masses <code>body_mass_i</code> on <code>body_k_i</code>, <code>body_c_i</code> from
+<code>body_parent_i</code> (0 = m0, else an earlier body mass 1..i-1). For the body_tree code every used mass
+and stiffness must be positive; slots beyond <code>body_count</code> are not used.</li>
+<li>Contact element (body_tree only): with <code>contact_k</code> &gt; 0 the cushion (Kc, Cc) and the contact
+element (<code>contact_k</code>, <code>contact_c</code>, e.g. the buttock tissue) act in series through a
+massless driver-seat interface point, whose position is one more first-order state (its rate from the force
+balance Kc&nbsp;xp + Cc&nbsp;xp' = contact_k&nbsp;(x2 - xp) + contact_c&nbsp;(x2' - xp')). Then
+<code>a_seat</code> is that point's acceleration (where a seat-pad accelerometer sits), which follows the
+suspension's through the cushion damping and so depends on <code>a_floor</code> while the friction locks;
+<code>cushion_deflection</code> is the cushion element's, <code>contact_deflection</code> that of the contact
+element (m0 minus the point). Without a contact element <code>a_seat</code> = <code>a_body0</code> and
+<code>contact_deflection</code> = 0. The point needs damping on one side: <code>contact_k</code> &gt; 0 with
+<code>Cc</code> = <code>contact_c</code> = 0 (two springs in series) is refused.</li>
 <li>Outputs of absent body masses are 0.</li>
-<li>libcosim does not handle Enumeration variables: there <code>driver</code> and <code>damper_mount</code> keep
-their start values.</li>
 </ul>
 <p>Source: Y. Afework, <i>An analytical and experimental study of driver-seat-suspension systems</i>,
 M.A.Sc. thesis, Concordia University, 1991.</p>

@@ -35,8 +35,8 @@ void body_tree_build(const ModelParams *p, BodyTree *t)
 {
     memset(t, 0, sizeof *t);
     t->mass[0] = p->m0;
-    t->Kc = p->Kc;
-    t->Cc = p->Cc;
+    t->k_cushion = p->Kc;
+    t->c_cushion = p->Cc;
     switch (p->driver) {
     case DRIVER_ONE_DOF:
         add_body(t, 0, p->m1, p->K1, p->C1);
@@ -53,8 +53,8 @@ void body_tree_build(const ModelParams *p, BodyTree *t)
         for (int i = 0; i < n; i++)
             add_body(t, s.parent[i] >= 0 && s.parent[i] <= i ? s.parent[i] : 0, s.mass[i], s.k[i], s.c[i]);
         t->contact = p->contact_k > 0.0;
-        t->contact_k = p->contact_k;
-        t->contact_c = p->contact_c;
+        t->k_contact = p->contact_k;
+        t->c_contact = p->contact_c;
         break;
     }
     default: /* rigid: m0 alone */
@@ -128,12 +128,12 @@ double body_tree_cushion_force(const BodyTree *t, const double *y, double *xp_ra
     const double x2 = y[S_X2], v2 = y[S_V2];
     if (!t->contact) {
         *xp_rate = 0.0;
-        return t->Kc * x2 + t->Cc * v2;
+        return t->k_cushion * x2 + t->c_cushion * v2;
     }
     /* Force balance of the massless point: Kc xp + Cc xp' = contact_k (x2 - xp) + contact_c (x2' - xp'). */
-    const double xp = y[body_tree_contact_state(t)], damping = t->Cc + t->contact_c;
-    *xp_rate = damping > 0.0 ? (t->contact_k * (x2 - xp) + t->contact_c * v2 - t->Kc * xp) / damping : 0.0;
-    return t->Kc * xp + t->Cc * *xp_rate;
+    const double xp = y[body_tree_contact_state(t)], damping = t->c_cushion + t->c_contact;
+    *xp_rate = damping > 0.0 ? (t->k_contact * (x2 - xp) + t->c_contact * v2 - t->k_cushion * xp) / damping : 0.0;
+    return t->k_cushion * xp + t->c_cushion * *xp_rate;
 }
 
 void body_tree_evaluate(const BodyTree *t, const double *y, TreeEval *e)
@@ -169,9 +169,9 @@ double body_tree_seat_acceleration(const BodyTree *t, const double *y, const Tre
 {
     if (!t->contact) return e->a[0];
     /* zp'' = z1'' + xp'', xp'' from the time derivative of the force balance. */
-    const double damping = t->Cc + t->contact_c;
+    const double damping = t->c_cushion + t->c_contact;
     if (!(damping > 0.0)) return a1;
-    return a1 + (t->contact_k * (y[S_V2] - e->xp_rate) + t->contact_c * (e->a[0] - a1) - t->Kc * e->xp_rate) /
+    return a1 + (t->k_contact * (y[S_V2] - e->xp_rate) + t->c_contact * (e->a[0] - a1) - t->k_cushion * e->xp_rate) /
                     damping;
 }
 

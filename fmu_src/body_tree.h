@@ -31,7 +31,7 @@ typedef struct {
     int contact; /* 1: contact element between the cushion and m0 */
     int parent[TREE_MAX_BODIES + 1];                                        /* of body i; 0 = m0 */
     double mass[TREE_MAX_BODIES + 1], k[TREE_MAX_BODIES + 1], c[TREE_MAX_BODIES + 1]; /* [0]: m0 */
-    double Kc, Cc, contact_k, contact_c; /* cushion and contact element */
+    double k_cushion, c_cushion, k_contact, c_contact; /* cushion and contact element */
 } BodyTree;
 
 /* The body side of the equations at one state, given the cushion. */
