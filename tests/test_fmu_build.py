@@ -1,17 +1,19 @@
 """The FMU as a file: contents, documentation, and its sources/ compiled
 elsewhere (fmpy's builder, plain CMake) simulating like the shipped binary."""
 
+import re
 import shutil
 import subprocess
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
 from fmpy import read_model_description
 
 import seatfmu
+from conftest import require_tool
 from seatfmu import presets
-
 
 
 def unzip(fmu_file, where):
@@ -30,15 +32,71 @@ def reference_run(path):
 
 def test_fmu_contents_and_documentation(fmu_file, tmp_path):
     d = unzip(fmu_file, tmp_path / "fmu")
-    for name in ("modelDescription.xml", "binaries/linux64/SeatSuspension.so", "sources/model.c",
-                 "sources/solver.c", "sources/fmi2_cosim.c", "sources/variables.h", "sources/CMakeLists.txt",
-                 "documentation/index.html"):
-        assert (d / name).is_file(), name
     md = read_model_description(str(d))
+    listed = [f for b in md.buildConfigurations for fs in b.sourceFileSets for f in fs.sourceFiles]
+    assert "fmi2_cosim.c" in listed and "body_tree.c" in listed
+    generated = ["variables.h", "parameters.h", "variable_table.h"]
+    for name in ("modelDescription.xml", "binaries/linux64/SeatSuspension.so", "sources/CMakeLists.txt",
+                 "documentation/index.html", *(f"sources/{f}" for f in listed + generated)):
+        assert (d / name).is_file(), name
+    # the one list of C sources: nothing compiled that the XML does not name
+    assert sorted(f.name for f in (d / "sources").glob("*.c")) == sorted(listed)
     doc = (d / "documentation" / "index.html").read_text()
     for v in md.modelVariables:
         assert f"<td>{v.name}</td>" in doc, v.name
+    assert "../shared" not in doc
+    assert "4 = body_tree" in doc and "2 = variable_angle" in doc
     assert md.guid in (d / "sources" / "variables.h").read_text()
+    # every parameter preset of the package ships in resources/
+    presets_dir = Path(seatfmu.__file__).parent / "fmu" / "presets"
+    for ssv in presets_dir.glob("*.ssv"):
+        assert (d / "resources" / ssv.name).read_bytes() == ssv.read_bytes(), ssv.name
+
+
+def test_generated_variable_table_follows_the_model_description(fmu_file, tmp_path):
+    """Every variable of the XML is a row of the generated table, with its
+    value reference, type, min/max; every parameter a field of ModelParams
+    with its start value; fmu_src/ holds no generated file."""
+    d = unzip(fmu_file, tmp_path / "fmu")
+    md = read_model_description(str(d))
+    table = (d / "sources" / "variable_table.h").read_text()
+    params = (d / "sources" / "parameters.h").read_text()
+    for v in md.modelVariables:
+        row = re.search(rf'\{{{v.valueReference}u, "{v.name}", [^\n]*VT_{v.type.upper()}, VC_{v.causality.upper()}',
+                        table)
+        assert row, v.name
+        if v.causality == "parameter":
+            assert re.search(rf"\b(double|int) {v.name};", params), v.name
+            default = re.search(rf"^    ([^,\n]+), /\* {v.name} \*/", params, re.M).group(1)
+            assert float(default) == float(v.start), v.name
+    root = Path(seatfmu.__file__).resolve().parent.parent
+    if (root / "fmu_src").is_dir():
+        assert not {"variables.h", "parameters.h", "variable_table.h"} & {f.name for f in (root / "fmu_src").iterdir()}
+
+
+def test_no_hand_written_c_file_spells_a_seat_parameter_outside_the_physics():
+    """Parameter names appear among the C sources only in the physics
+    (model.c, body_tree.c); the rest goes through the generated table."""
+    root = Path(seatfmu.__file__).resolve().parent.parent
+    if not (root / "fmu_src").is_dir():
+        pytest.skip("not a source checkout")
+    md = read_model_description(str(root / "modelDescription.xml"))
+    seat_parameters = [v.name for v in md.modelVariables if v.causality == "parameter"
+                       and v.name not in ("rtol", "atol", "max_internal_steps")]  # solver settings
+    for f in sorted((root / "fmu_src").glob("*.[ch]")):
+        if f.name in ("model.c", "body_tree.c"):
+            continue
+        code = re.sub(r"/\*.*?\*/", "", f.read_text(), flags=re.S)  # comments may name them
+        spelled = [n for n in seat_parameters if re.search(rf"\b{n}\b", code)]
+        assert not spelled, (f.name, spelled)
+
+
+def test_c_files_stay_small():
+    root = Path(seatfmu.__file__).resolve().parent.parent
+    if not (root / "fmu_src").is_dir():
+        pytest.skip("not a source checkout")
+    for f in (root / "fmu_src").glob("*.[ch]"):
+        assert len(f.read_text().splitlines()) <= 700, f.name
 
 
 def rebuild_check(d, shipped):
@@ -52,7 +110,8 @@ def test_sources_build_with_fmpy_and_simulate_alike(fmu_file, tmp_path, monkeypa
     """fmpy's builder in a clean directory, with all warnings as errors."""
     from fmpy.build import build_platform_binary
 
-    assert shutil.which(compiler), f"{compiler} is missing (.ci/run installs it)"
+    require_tool(compiler, compiler)  # the Debian packages are named like the compilers
+    require_tool("cmake", "cmake")
     monkeypatch.setenv("CC", compiler)  # CMake takes the compiler from CC in a fresh build directory
     shipped = reference_run(fmu_file)
     d = unzip(fmu_file, tmp_path / "fmu")
@@ -67,6 +126,8 @@ def test_sources_build_with_fmpy_and_simulate_alike(fmu_file, tmp_path, monkeypa
 
 
 def test_sources_build_with_their_own_cmakelists(fmu_file, tmp_path):
+    """The FMU's CMakeLists.txt compiles the sources the XML lists."""
+    require_tool("cmake", "cmake")
     shipped = reference_run(fmu_file)
     d = unzip(fmu_file, tmp_path / "fmu")
     shutil.rmtree(d / "binaries")
