@@ -23,7 +23,9 @@ def run_libcosim(fmu_file, a, step_ns, params):
             for v in execution.slave_variables(index)}
     for name, value in params.items():
         if isinstance(value, float):
-            execution.real_initial_value(index, refs[name], value)
+            assert execution.real_initial_value(index, refs[name], value), name
+        else:  # the coded parameters (driver, damper_mount, ...) are plain Integers
+            assert execution.integer_initial_value(index, refs[name], int(value)), name
     manipulator = CosimManipulator.create_override()
     execution.add_manipulator(manipulator=manipulator)
     observer = CosimObserver.create_last_value()
@@ -62,3 +64,21 @@ def test_libcosim_step_size_does_not_change_the_answer(fmu_file):
     for j in range(2):
         scale = np.abs(fine[:, j]).max()
         assert np.abs(fine[9::10, j] - coarse[:, j]).max() < 1e-5 * scale
+
+
+def test_libcosim_sets_the_driver_and_gets_the_two_dof_result(fmu_file, seat):
+    """driver is an Integer, which libcosim sets (it ignored the former
+    Enumeration): with the 2-DOF preset's values it gives fmpy's 2-DOF run,
+    and differs from the rigid load's."""
+    params = presets.parameters("sifra", "two_dof")
+    assert params["driver"] == 3
+    rng = np.random.default_rng(6)
+    a = np.repeat(rng.normal(0, 3.0, 200), 10)
+    cosim = run_libcosim(fmu_file, a, 1_000_000, params)
+    t = np.arange(len(a) + 1) * 1e-3
+    ours = seat.simulate(t, a, params=params, outputs=("a_seat", "travel", "F_friction"))
+    rigid = seat.simulate(t, a, params=presets.parameters("sifra"), outputs=("a_seat",))
+    scale = np.abs(ours["a_seat"]).max()
+    assert np.abs(cosim[:, 0] - ours["a_seat"][1:]).max() < 1e-8 * scale
+    assert np.abs(cosim[:, 1] - ours["travel"][1:]).max() < 1e-8 * np.abs(ours["travel"]).max()
+    assert np.abs(cosim[:, 0] - rigid["a_seat"][1:]).max() > 1e-2 * scale
