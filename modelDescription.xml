@@ -282,8 +282,8 @@
       <Real unit="1" start="1e-9" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="max_internal_steps" valueReference="212" causality="parameter" variability="fixed" initial="exact"
-      description="Cap on internal integrator steps (accepted and rejected) in one fmi2DoStep; exceeding it ends the step with fmi2Error">
-      <Integer start="100000" min="1"/>
+      description="Cap on internal integrator steps (accepted and rejected, and mode switches) in one fmi2DoStep; exceeding it ends the step with fmi2Error. At most 1000000: a work budget that keeps the worst step within a few seconds">
+      <Integer start="100000" min="1" max="1000000"/>
     </ScalarVariable>
     <!-- the body tree (driver = 4) and its contact element (added in 0.2) -->
     <ScalarVariable name="body_count" valueReference="213" causality="parameter" variability="fixed" initial="exact"

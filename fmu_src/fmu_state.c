@@ -163,8 +163,13 @@ static int deserialize(Instance *inst, const unsigned char *buf, size_t size, ch
                  STATE_VERSION);
         return 1;
     }
-    if (declared != STATE_SIZE || size != STATE_SIZE) {
+    if (size != STATE_SIZE) {
         snprintf(msg, msg_len, "FMU state has %lu bytes, expected %u", (unsigned long)size, (unsigned)STATE_SIZE);
+        return 1;
+    }
+    if (declared != STATE_SIZE) {
+        snprintf(msg, msg_len, "FMU state declares %u bytes in its header, expected %u", (unsigned)declared,
+                 (unsigned)STATE_SIZE);
         return 1;
     }
     char guid[40] = {0};
@@ -216,6 +221,7 @@ static int deserialize(Instance *inst, const unsigned char *buf, size_t size, ch
      * the non-finite state that caused the error. */
     if (t.state != ST_ERROR) {
         valid = valid && isfinite(t.solver.t) && t.solver.h >= 0.0 && isfinite(t.solver.h);
+        valid = valid && t.solver.steps >= 0 && t.solver.rejected >= 0 && t.solver.switches >= 0;
         for (int i = 0; i < MODEL_MAX_STATES; i++) valid = valid && isfinite(t.solver.y[i]);
     }
     if (!valid) {
@@ -226,10 +232,15 @@ static int deserialize(Instance *inst, const unsigned char *buf, size_t size, ch
      * that passed its checks. The input is restored as it was set, finite
      * or not: fmi2DoStep refuses a non-finite one, as it would have. An
      * error state may hold anything; it can only be read, reset or left. */
-    if ((t.state == ST_STEP || t.state == ST_TERMINATED) && fmu_check_settings(&t, msg, msg_len)) return 1;
+    const int integrated = t.state == ST_STEP || t.state == ST_TERMINATED;
+    if (integrated && fmu_check_settings(&t, msg, msg_len)) return 1;
+    model_prepare(&t.mc.m);
+    /* The modes an integration continues in must be those of its state: a
+     * blob resealed with, say, a locked suspension moving at 5 m/s would
+     * otherwise be integrated as if nothing were wrong. */
+    if (integrated && model_check_modes(&t.mc.m, &t.mc.modes, t.solver.y, msg, msg_len)) return 1;
     t.solver.rtol = fmu_effective_rtol(&t);
     t.solver.atol = t.mc.m.p.atol;
-    model_prepare(&t.mc.m);
     *inst = t;
     return 0;
 }

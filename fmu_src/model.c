@@ -268,6 +268,34 @@ void model_guards(void *ctx, double t, const double *y, double *g)
     }
 }
 
+int model_check_modes(const Model *m, const ModelModes *md, const double *y, char *msg, size_t len)
+{
+    const double v1 = y[S_V1];
+    if (md->friction == FRICTION_STICK ? v1 != 0.0 : md->friction * v1 < 0.0) {
+        snprintf(msg, len, "FMU state: friction %s while the travel rate is %g m/s",
+                 md->friction == FRICTION_STICK ? "locked" : (md->friction > 0 ? "sliding up" : "sliding down"), v1);
+        return 1;
+    }
+    /* The stop and damper switching surfaces are those the integrator keeps
+     * non-negative (the friction ones depend on the input, set later). */
+    ModelContext c;
+    c.m = *m;
+    c.modes = *md;
+    c.u = c.du = c.t_u = 0.0;
+    double g[MODEL_N_GUARDS];
+    model_guards(&c, 0.0, y, g);
+    if (g[G_STOP_A] < 0.0 || g[G_STOP_B] < 0.0) {
+        snprintf(msg, len, "FMU state: stop contact %d does not agree with the travel %g m (beta = %g m)", md->stop,
+                 y[S_X1], m->p.beta);
+        return 1;
+    }
+    if (g[G_DAMPER_A] < 0.0 || g[G_DAMPER_B] < 0.0) {
+        snprintf(msg, len, "FMU state: damper stage %d does not agree with the travel rate %g m/s", md->damper, v1);
+        return 1;
+    }
+    return 0;
+}
+
 int model_switch(void *ctx, double t, double *y)
 {
     ModelContext *c = (ModelContext *)ctx;

@@ -67,6 +67,11 @@ int model_check_params(const ModelParams *p, char *msg, size_t msg_len);
 /* A legal but suspicious parameter set: returns nonzero with the warning. */
 int model_warning(const ModelParams *p, char *msg, size_t msg_len);
 
+/* The modes of a state after integration agree with it (friction locked:
+ * zero travel rate; sliding: rate in its direction; stop and damper stage
+ * on their side of the switching surfaces). Nonzero with the reason if not. */
+int model_check_modes(const Model *m, const ModelModes *md, const double *y, char *msg, size_t msg_len);
+
 double model_input(const ModelContext *c, double t);
 void model_evaluate(const Model *m, const ModelModes *md, const double *y, double a0, ModelEval *out);
 /* Every output of the model description at one state. */

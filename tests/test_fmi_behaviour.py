@@ -355,3 +355,79 @@ def test_body_model_on_the_rigid_load_is_warned(fmu):
     assert any("rigid load" in m for m in fmu.messages if m.startswith("[warning]"))
     fmu.dll.fmi2Reset(fmu.component)
     assert initialize(fmu, presets.parameters("isri", "one_dof")) == OK
+
+
+# ---- FMU state layout (version 2): header, FMI state, every parameter (Real
+# then Integer, in the model description's order), experiment, solver, modes,
+# input, checksum. The offsets follow from the model description.
+
+def layout(fmu, blob):
+    params = [v for v in fmu.model_description.modelVariables if v.causality == "parameter"]
+    p = 60 + 8 * sum(v.type == "Real" for v in params) + 4 * sum(v.type != "Real" for v in params)
+    n_states = (len(blob) - p - 120) // 8
+    assert p + 120 + 8 * n_states == len(blob)
+    y = p + 36
+    modes = y + 8 * n_states + 24
+    return {"travel": y, "travel_rate": y + 8, "stop": modes, "damper": modes + 4, "friction": modes + 8}
+
+
+def resealed(blob, offset, fmt, value):
+    edit = bytearray(blob)
+    struct.pack_into(fmt, edit, offset, value)
+    edit[-8:] = struct.pack("<Q", fnv1a(bytes(edit[:-8])))
+    return bytes(edit)
+
+
+@pytest.mark.parametrize("edits, needle", [
+    ({"travel_rate": ("<d", 5.0)}, "friction locked while the travel rate is 5 m/s"),
+    ({"friction": ("<i", 1), "travel_rate": ("<d", -0.1)}, "friction sliding up while the travel rate is -0.1"),
+    ({"stop": ("<i", 1)}, "stop contact 1 does not agree with the travel 0 m"),
+    ({"stop": ("<i", -1), "travel": ("<d", 0.01)}, "stop contact -1 does not agree"),
+    ({"damper": ("<i", 1)}, "damper stage 1 does not agree"),
+])
+def test_restored_state_whose_modes_contradict_it_is_refused(fmu, fmu_file, edits, needle):
+    """A blob resealed with a valid checksum but modes that contradict its
+    state is refused for what is wrong (the integration would continue from
+    nonsense); the intact blob restores."""
+    assert initialize(fmu, presets.parameters("isri")) == OK
+    set_real(fmu, "a_floor", 0.0)
+    assert fmu.dll.fmi2DoStep(fmu.component, 0.0, 1e-3, 1) == OK  # at rest: locked, free travel, bleed
+    blob = serialize(fmu)
+    where = layout(fmu, blob)
+    bad = blob
+    for field, (fmt, value) in edits.items():
+        bad = resealed(bad, where[field], fmt, value)
+    with seatfmu.SeatFMU(fmu_file, instance_name="victim") as other:
+        assert deserialize_into(other, bad) == ERROR
+        assert needle in errors(other)
+        other.dll.fmi2Reset(other.component)
+        assert deserialize_into(other, blob) == OK
+
+
+def test_declared_size_is_reported(fmu):
+    assert initialize(fmu) == OK
+    blob = serialize(fmu)
+    bad = resealed(blob, 12, "<I", len(blob) + 8)
+    assert deserialize_into(fmu, bad) == ERROR
+    assert f"declares {len(blob) + 8} bytes in its header, expected {len(blob)}" in errors(fmu)
+    fmu.dll.fmi2Reset(fmu.component)
+    assert deserialize_into(fmu, blob + b"\0") == ERROR
+    assert f"has {len(blob) + 1} bytes, expected {len(blob)}" in errors(fmu)
+
+
+def test_max_internal_steps_is_a_bounded_work_budget(fmu):
+    """The model description caps max_internal_steps (work, not wall-clock
+    time, so results never depend on the machine); above the cap is refused
+    by name, and a stiff runaway (Kc = 1e12 on m0 = 1 mg) at the cap ends
+    the step with a reason instead of running for minutes."""
+    cap = int(fmu.variables["max_internal_steps"].max)
+    assert set_integer(fmu, "max_internal_steps", cap + 1) == OK
+    assert initialize(fmu) == ERROR
+    assert f"max_internal_steps = {cap + 1} is outside its range" in errors(fmu)
+    fmu.dll.fmi2Reset(fmu.component)
+    fmu.messages.clear()
+    assert initialize(fmu, presets.parameters("isri", "two_dof", {"Kc": 1e12, "m0": 1e-6,
+                                                                 "max_internal_steps": cap})) == OK
+    set_real(fmu, "a_floor", 5.0)
+    assert fmu.dll.fmi2DoStep(fmu.component, 0.0, 0.5, 1) == ERROR
+    assert "too many internal steps" in errors(fmu)
