@@ -240,7 +240,7 @@ def compile_library(source_dir: Path, include_dirs: list[Path], output: Path, so
     cmd = [cc, *CFLAGS, "-shared", "-Wl,-z,defs"]
     cmd += [f"-I{d}" for d in include_dirs]
     cmd += [str(source_dir / s) for s in sources]
-    cmd += ["-o", str(output), "-lm"]
+    cmd += ["-o", str(output), "-lm", "-pthread"]  # the handle registry's mutex
     result = subprocess.run(cmd, capture_output=True, text=True)
     if result.returncode != 0:
         raise BuildError("C compilation failed:\n" + " ".join(cmd) + "\n" + result.stdout + result.stderr)

@@ -32,6 +32,7 @@
       <File name="fmi2_cosim.c"/>
       <File name="fmu_vars.c"/>
       <File name="fmu_state.c"/>
+      <File name="fmu_registry.c"/>
       <File name="model.c"/>
       <File name="body_tree.c"/>
       <File name="solver.c"/>

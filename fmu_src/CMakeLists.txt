@@ -22,6 +22,8 @@ endif()
 add_library(SeatSuspension SHARED ${SOURCES})
 set_target_properties(SeatSuspension PROPERTIES PREFIX "" C_STANDARD 99 C_VISIBILITY_PRESET hidden)
 target_include_directories(SeatSuspension PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+find_package(Threads REQUIRED) # the handle registry's mutex
+target_link_libraries(SeatSuspension PRIVATE Threads::Threads)
 if(NOT MSVC)
   target_link_libraries(SeatSuspension PRIVATE m)
 endif()

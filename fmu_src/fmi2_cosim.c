@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "fmu_instance.h"
+#include "fmu_registry.h"
 #include "fmu_vars.h"
 
 /* ---- logging ---------------------------------------------------------- */
@@ -50,7 +51,7 @@ fmi2Status fmu_fail(Instance *inst, const char *fmt, ...)
 Instance *fmu_check(fmi2Component c, const char *function, int allowed)
 {
     Instance *inst = (Instance *)c;
-    if (!inst || inst->magic != INSTANCE_MAGIC) return NULL;
+    if (!registry_has(inst, HANDLE_INSTANCE)) return NULL; /* never read through a dead handle */
     if (!(inst->state & allowed)) {
         static const char *const names[] = {"instantiated", "initialization mode", "stepping", "terminated",
                                             "error", "fatal"};
@@ -203,20 +204,24 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         return NULL;
     }
     strcpy(inst->name, instanceName);
-    inst->magic = INSTANCE_MAGIC;
     inst->logging_at_instantiate = loggingOn ? 1 : 0;
     set_defaults(inst);
     inst->state = ST_INSTANTIATED;
+    if (registry_add(inst, HANDLE_INSTANCE)) {
+        if (logger) logger(env, name, fmi2Error, "logStatusError", "fmi2Instantiate: out of memory");
+        fmu_free(functions, inst->name);
+        fmu_free(functions, inst);
+        return NULL;
+    }
     return inst;
 }
 
 void fmi2FreeInstance(fmi2Component c)
 {
     Instance *inst = (Instance *)c;
-    if (!inst || inst->magic != INSTANCE_MAGIC) return;
+    if (!registry_remove(inst, HANDLE_INSTANCE)) return; /* freed already, or never ours */
     fmu_free_states(inst);
     const fmi2CallbackFunctions cb = inst->cb;
-    inst->magic = 0;
     fmu_free(&cb, inst->name);
     fmu_free(&cb, inst);
 }

@@ -31,12 +31,9 @@ enum {
 #define ST_ANY_BUT_FATAL (ST_INSTANTIATED | ST_INIT | ST_STEP | ST_TERMINATED | ST_ERROR)
 #define ST_READABLE (ST_INIT | ST_STEP | ST_TERMINATED | ST_ERROR)
 
-#define INSTANCE_MAGIC 0x53656174u /* "Seat": catches a freed or foreign pointer */
-
 typedef struct StateBlob StateBlob;
 
 typedef struct {
-    uint32_t magic;
     fmi2CallbackFunctions cb;
     char *name;
     int state;
@@ -60,7 +57,8 @@ void fmu_log(Instance *inst, fmi2Status status, int category, const char *fmt, .
 /* Logs the error, moves the instance to the error state, returns fmi2Error. */
 fmi2Status fmu_fail(Instance *inst, const char *fmt, ...) PRINTF_LIKE(2, 3);
 /* Every function that takes an instance starts here: NULL if the pointer
- * is not a live instance or the call is not allowed in its state. */
+ * is not a live instance (fmu_registry.h: a dead one is never read) or the
+ * call is not allowed in its state. */
 Instance *fmu_check(fmi2Component c, const char *function, int allowed);
 #define CHECK_NAMED(c, function, allowed)                    \
     Instance *inst = fmu_check((c), (function), (allowed));  \

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "fmu_instance.h"
+#include "fmu_registry.h"
 #include "fmu_vars.h"
 
 #define STATE_MAGIC "SEATSUSP"
@@ -248,18 +249,22 @@ static int deserialize(Instance *inst, const unsigned char *buf, size_t size, ch
 /* An FMU state: the serialised bytes, on its instance's list so that
  * fmi2FreeInstance frees the states the importer did not. */
 struct StateBlob {
-    uint32_t magic;
     Instance *owner;
     StateBlob *next;
     unsigned char bytes[STATE_SIZE];
 };
-#define BLOB_MAGIC 0x53745374u
+/* A live state is one in the registry (fmu_registry.h): a freed one, or
+ * one of a freed instance, is refused without being read. */
+#define LIVE(blob) registry_has((blob), HANDLE_STATE)
 
 static StateBlob *new_blob(Instance *inst)
 {
     StateBlob *blob = (StateBlob *)fmu_alloc(&inst->cb, sizeof(StateBlob));
     if (!blob) return NULL;
-    blob->magic = BLOB_MAGIC;
+    if (registry_add(blob, HANDLE_STATE)) {
+        fmu_free(&inst->cb, blob);
+        return NULL;
+    }
     blob->owner = inst;
     blob->next = inst->states;
     inst->states = blob;
@@ -274,7 +279,7 @@ static void free_blob(StateBlob *blob)
             *p = blob->next;
             break;
         }
-    blob->magic = 0;
+    registry_remove(blob, HANDLE_STATE);
     fmu_free(&owner->cb, blob);
 }
 
@@ -288,7 +293,7 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
     CHECK(c, ST_ANY_BUT_FATAL);
     if (!FMUstate) return fmu_fail(inst, "fmi2GetFMUstate: FMUstate is NULL");
     StateBlob *blob = (StateBlob *)*FMUstate;
-    if (blob && blob->magic != BLOB_MAGIC) return fmu_fail(inst, "fmi2GetFMUstate: not a state of this FMU");
+    if (blob && !LIVE(blob)) return fmu_fail(inst, "fmi2GetFMUstate: not a state of this FMU");
     if (!blob && !(blob = new_blob(inst))) return fmu_fail(inst, "fmi2GetFMUstate: out of memory");
     serialize(inst, blob->bytes);
     *FMUstate = blob;
@@ -299,7 +304,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
 {
     CHECK(c, ST_ANY_BUT_FATAL);
     const StateBlob *blob = (const StateBlob *)FMUstate;
-    if (!blob || blob->magic != BLOB_MAGIC) return fmu_fail(inst, "fmi2SetFMUstate: not a state of this FMU");
+    if (!LIVE(blob)) return fmu_fail(inst, "fmi2SetFMUstate: not a state of this FMU");
     char msg[256];
     if (deserialize(inst, blob->bytes, STATE_SIZE, msg, sizeof msg)) return fmu_fail(inst, "fmi2SetFMUstate: %s", msg);
     return fmi2OK;
@@ -310,7 +315,7 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
     CHECK(c, ST_ANY_BUT_FATAL);
     if (!FMUstate || !*FMUstate) return fmi2OK;
     StateBlob *blob = (StateBlob *)*FMUstate;
-    if (blob->magic != BLOB_MAGIC) return fmu_fail(inst, "fmi2FreeFMUstate: not a state of this FMU");
+    if (!LIVE(blob)) return fmu_fail(inst, "fmi2FreeFMUstate: not a state of this FMU");
     free_blob(blob);
     *FMUstate = NULL;
     return fmi2OK;
@@ -320,7 +325,7 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, si
 {
     CHECK(c, ST_ANY_BUT_FATAL);
     const StateBlob *blob = (const StateBlob *)FMUstate;
-    if (!blob || blob->magic != BLOB_MAGIC || !size)
+    if (!LIVE(blob) || !size)
         return fmu_fail(inst, "fmi2SerializedFMUstateSize: invalid arguments");
     *size = STATE_SIZE;
     return fmi2OK;
@@ -330,7 +335,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byt
 {
     CHECK(c, ST_ANY_BUT_FATAL);
     const StateBlob *blob = (const StateBlob *)FMUstate;
-    if (!blob || blob->magic != BLOB_MAGIC || !serializedState)
+    if (!LIVE(blob) || !serializedState)
         return fmu_fail(inst, "fmi2SerializeFMUstate: invalid arguments");
     if (size < STATE_SIZE)
         return fmu_fail(inst, "fmi2SerializeFMUstate: buffer of %lu bytes, %u needed", (unsigned long)size,
@@ -350,7 +355,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
     if (deserialize(&scratch, (const unsigned char *)serializedState, size, msg, sizeof msg))
         return fmu_fail(inst, "fmi2DeSerializeFMUstate: %s", msg);
     StateBlob *blob = (StateBlob *)*FMUstate;
-    if (blob && blob->magic != BLOB_MAGIC) return fmu_fail(inst, "fmi2DeSerializeFMUstate: not a state of this FMU");
+    if (blob && !LIVE(blob)) return fmu_fail(inst, "fmi2DeSerializeFMUstate: not a state of this FMU");
     if (!blob && !(blob = new_blob(inst))) return fmu_fail(inst, "fmi2DeSerializeFMUstate: out of memory");
     memcpy(blob->bytes, serializedState, STATE_SIZE);
     *FMUstate = blob;

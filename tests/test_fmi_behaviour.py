@@ -431,3 +431,94 @@ def test_max_internal_steps_is_a_bounded_work_budget(fmu):
     set_real(fmu, "a_floor", 5.0)
     assert fmu.dll.fmi2DoStep(fmu.component, 0.0, 0.5, 1) == ERROR
     assert "too many internal steps" in errors(fmu)
+
+
+# ---- freed handles (issue 10 item 8) ------------------------------------
+
+FREED_HANDLES = r'''
+import ctypes, sys
+lib = ctypes.CDLL(sys.argv[1])
+guid = sys.argv[2].encode()
+LOGGER = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p)
+ALLOC = ctypes.CFUNCTYPE(ctypes.c_void_p, ctypes.c_size_t, ctypes.c_size_t)
+FREE = ctypes.CFUNCTYPE(None, ctypes.c_void_p)
+class Callbacks(ctypes.Structure):
+    _fields_ = [("logger", LOGGER), ("allocateMemory", ALLOC), ("freeMemory", FREE),
+                ("stepFinished", ctypes.c_void_p), ("componentEnvironment", ctypes.c_void_p)]
+libc = ctypes.CDLL(None)
+libc.calloc.restype = ctypes.c_void_p
+libc.calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
+libc.free.argtypes = [ctypes.c_void_p]
+cb = Callbacks(LOGGER(lambda *a: None), ALLOC(libc.calloc), FREE(libc.free), None, None)
+lib.fmi2Instantiate.restype = ctypes.c_void_p
+lib.fmi2Instantiate.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p,
+                                ctypes.POINTER(Callbacks), ctypes.c_int, ctypes.c_int]
+for f in ("fmi2FreeInstance", "fmi2Reset", "fmi2EnterInitializationMode", "fmi2GetFMUstate", "fmi2SetFMUstate",
+          "fmi2FreeFMUstate", "fmi2SerializedFMUstateSize"):
+    getattr(lib, f).argtypes = {"fmi2GetFMUstate": [ctypes.c_void_p, ctypes.POINTER(ctypes.c_void_p)],
+                                "fmi2FreeFMUstate": [ctypes.c_void_p, ctypes.POINTER(ctypes.c_void_p)],
+                                "fmi2SetFMUstate": [ctypes.c_void_p, ctypes.c_void_p],
+                                "fmi2SerializedFMUstateSize": [ctypes.c_void_p, ctypes.c_void_p,
+                                                               ctypes.POINTER(ctypes.c_size_t)]}.get(f, [ctypes.c_void_p])
+def new():
+    c = lib.fmi2Instantiate(b"x", 1, guid, b"", ctypes.byref(cb), 0, 0)
+    assert c
+    return c
+results = []
+a = new()
+lib.fmi2FreeInstance(a)
+lib.fmi2FreeInstance(a)                                 # double free of an instance
+results.append(lib.fmi2Reset(a))                        # a call on a freed instance
+results.append(lib.fmi2EnterInitializationMode(a))
+b, keep = new(), new()
+s = ctypes.c_void_p()
+assert lib.fmi2GetFMUstate(b, ctypes.byref(s)) == 0
+stale = ctypes.c_void_p(s.value)
+assert lib.fmi2FreeFMUstate(b, ctypes.byref(s)) == 0
+results.append(lib.fmi2FreeFMUstate(b, ctypes.byref(stale)))   # a state freed twice
+lib.fmi2Reset(b)
+s2 = ctypes.c_void_p()
+assert lib.fmi2GetFMUstate(b, ctypes.byref(s2)) == 0
+orphan = s2.value
+lib.fmi2FreeInstance(b)                                  # frees its states too
+results.append(lib.fmi2SetFMUstate(keep, orphan))        # a state of a freed instance
+size = ctypes.c_size_t()
+lib.fmi2Reset(keep)
+results.append(lib.fmi2SerializedFMUstateSize(keep, orphan, ctypes.byref(size)))
+lib.fmi2FreeInstance(keep)
+print(results)
+'''
+
+
+def test_freed_handles_are_refused_without_reading_freed_memory(fmu_file, tmp_path):
+    """Double fmi2FreeInstance, calls on a freed instance, a state freed
+    twice and a state of a freed instance: every call refused or ignored,
+    and AddressSanitizer (the library built with it) sees no read of freed
+    memory: the checks look the handle up in the registry of live ones."""
+    import subprocess
+    import sys
+    import zipfile
+
+    from fmpy import read_model_description
+
+    from conftest import require_tool
+
+    gcc = require_tool("gcc", "gcc")
+    with zipfile.ZipFile(fmu_file) as zf:
+        zf.extractall(tmp_path / "fmu")
+    md = read_model_description(str(tmp_path / "fmu"))
+    src = tmp_path / "fmu" / "sources"
+    sources = [str(src / f) for b in md.buildConfigurations for fs in b.sourceFileSets for f in fs.sourceFiles]
+    lib = tmp_path / "asan.so"
+    subprocess.run([gcc, "-std=c99", "-g", "-O1", "-fsanitize=address", "-fno-omit-frame-pointer", "-shared",
+                    "-fPIC", "-pthread", f"-I{src}", *sources, "-o", str(lib), "-lm"], check=True)
+    libasan = subprocess.run([gcc, "-print-file-name=libasan.so"], capture_output=True, text=True).stdout.strip()
+    script = tmp_path / "freed.py"
+    script.write_text(FREED_HANDLES)
+    env = {"LD_PRELOAD": libasan, "ASAN_OPTIONS": "detect_leaks=0:halt_on_error=1:exitcode=86",
+           "PATH": "/usr/bin:/bin"}
+    run = subprocess.run([sys.executable, str(script), str(lib), md.guid], capture_output=True, text=True, env=env,
+                         timeout=120)
+    assert run.returncode == 0, run.stderr[-3000:]
+    assert "AddressSanitizer" not in run.stderr
+    assert run.stdout.strip() == str([ERROR] * 5)
