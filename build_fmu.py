@@ -16,7 +16,8 @@ It then compiles the C sources the XML lists in <SourceFiles> (the one list
 of them: fmu_src/CMakeLists.txt reads it from the XML too) with the system C
 compiler and zips the FMU with its binary, its sources (compilable elsewhere
 by fmpy.build.build_platform_binary or CMake), the parameter presets
-(seatfmu/fmu/presets/*.ssv) in resources/ and an HTML documentation page.
+(seatfmu/fmu/presets/*.ssv) in resources/ and the HTML documentation page
+(fmu_src/documentation.html filled in from the XML).
 
     python build_fmu.py [--out DIR] [--cc CC]
 """
@@ -28,6 +29,7 @@ import html
 import os
 import re
 import shutil
+import string
 import subprocess
 import sys
 import tempfile
@@ -270,85 +272,16 @@ def _codes_text(md, name: str) -> str:
 
 
 def write_documentation(md, path: Path) -> None:
-    page = f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>SeatSuspension FMU</title>
-<style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}td,th{{border:1px solid #ccc;padding:2px 6px;font-size:90%}}table{{border-collapse:collapse}}</style>
-</head><body>
-<h1>SeatSuspension (FMI 2.0 Co-Simulation)</h1>
-<p>{html.escape(md.description or '')}</p>
-<p>Version {html.escape(md.version or '')}, GUID <code>{html.escape(md.guid)}</code>.</p>
-<h2>How to use</h2>
-<ul>
-<li>Input <code>a_floor</code>: the cab-floor vertical acceleration (m/s2). It is held over a communication
-step, or interpolated linearly when the importer supplies its first derivative through
-<code>fmi2SetRealInputDerivatives</code> (<code>canInterpolateInputs</code>). Derivatives of higher order are
-ignored with a warning.</li>
-<li>Any communication step works (<code>canHandleVariableCommunicationStepSize</code>): an adaptive
-Dormand-Prince 5(4) integrator with error control (<code>rtol</code>, <code>atol</code>) takes internal steps
-that land exactly on each communication point, and locates every mode switch (stick/slip, stop contact,
-damper stage) on its dense output. A tolerance given to <code>fmi2SetupExperiment</code> is used where it
-is tighter than <code>rtol</code>.</li>
-<li>Start values are the ISRI seat (under-the-seat linkage, variable damper angle) with the rigid 56.2 kg
-load. Use the Python package's presets (<code>seatfmu.presets</code>; as SSP parameter files in this FMU's
-<code>resources/</code> when present) for SIFRA and the driver body models: the Integer parameter
-<code>driver</code> selects the body model; its masses, stiffnesses and damping must be set to match (a body
-model on the rigid load's 56.2 kg is warned about when initialisation ends).</li>
-<li>Coded Integer parameters (plain Integers, so that every importer can set them):
-<code>driver</code> {_codes_text(md, "driver")}; <code>damper_mount</code> {_codes_text(md, "damper_mount")}.</li>
-<li>Parameters are checked in <code>fmi2ExitInitializationMode</code>; a bad value returns
-<code>fmi2Error</code> with a logged message naming it. A non-finite input returns <code>fmi2Error</code> at the
-next <code>fmi2DoStep</code>. A step that needs more than <code>max_internal_steps</code> internal steps ends
-with <code>fmi2Error</code> and a logged reason.</li>
-<li>FMU state: <code>fmi2Get/SetFMUstate</code> and serialisation (a versioned, checksummed, pointer-free byte
-layout; a corrupted, truncated or foreign blob is refused).</li>
-</ul>
-<h2>Model and assumptions</h2>
-<ul>
-<li>Coordinates positive up, from static equilibrium; gravity is balanced by the static preload. States are the
-relative travel <code>x1 = z1 - z0</code>, <code>x2 = z2 - z1</code> (m0 relative to the seat frame), each
-body mass relative to its parent and, with a contact element, the interface point relative to the seat frame;
-the model starts at rest.</li>
-<li>Spring: rate <code>K1A</code> within <code>&plusmn;beta</code>, total rate <code>K1B_ext</code> /
-<code>K1B_comp</code> beyond, force continuous at the stops.</li>
-<li>Shock absorber on its own axis at angle <code>theta</code>: bleed <code>C1A</code> up to the axial velocity
-<code>Vs</code>, blow-off <code>C1B</code> beyond; vertical force = axial force &times; sin(theta). With the
-<code>variable_angle</code> mount theta = atan((MH + x1)/HD), HD = MH/tan(theta) (MH = 0.15 m is our choice,
-the thesis gives only the mid-ride angle).</li>
-<li>Linkage friction with true stick-slip: locked while the travel rate is zero and the holding force is within
-<code>stiction_ratio*FCD</code>; sliding with <code>FCD</code> otherwise. While locked, the suspension moves
-with the floor, so <code>a_suspension</code>, <code>F_friction</code>, <code>F_suspension</code> and
-<code>friction_locked</code> depend directly on <code>a_floor</code>, and so does <code>a_seat</code> with a
-contact element (below; declared in ModelStructure); the other outputs depend on the state only.</li>
-<li>Cushion linear: <code>Kc</code>, <code>Cc</code>, between the seat frame and the driver.</li>
-<li>The driver is a tree of masses. Its root is <code>m0</code>, the mass on the cushion; every other body mass
-hangs from a parent (m0 or an earlier body mass) on a spring and a damper, which pull it towards its parent
-and the parent back. <code>body{{i}}_deflection</code> is body i's position relative to its parent,
-<code>a_body{{i}}</code> its absolute acceleration, <code>a_body0</code> that of m0. The codes of
-<code>driver</code> are trees: rigid = m0 alone; one_dof = m1 on K1, C1 from m0; two_dof = m1 on K1, C1 and
-m2 on K2, C2, both from m0 (body masses 1 and 2 are m1 and m2); body_tree = <code>body_count</code> (0 to 5)
-masses <code>body_mass_i</code> on <code>body_k_i</code>, <code>body_c_i</code> from
-<code>body_parent_i</code> (0 = m0, else an earlier body mass 1..i-1). For the body_tree code every used mass
-and stiffness must be positive; slots beyond <code>body_count</code> are not used.</li>
-<li>Contact element (body_tree only): with <code>contact_k</code> &gt; 0 the cushion (Kc, Cc) and the contact
-element (<code>contact_k</code>, <code>contact_c</code>, e.g. the buttock tissue) act in series through a
-massless driver-seat interface point, whose position is one more first-order state (its rate from the force
-balance Kc&nbsp;xp + Cc&nbsp;xp' = contact_k&nbsp;(x2 - xp) + contact_c&nbsp;(x2' - xp')). Then
-<code>a_seat</code> is that point's acceleration (where a seat-pad accelerometer sits), which follows the
-suspension's through the cushion damping and so depends on <code>a_floor</code> while the friction locks;
-<code>cushion_deflection</code> is the cushion element's, <code>contact_deflection</code> that of the contact
-element (m0 minus the point). Without a contact element <code>a_seat</code> = <code>a_body0</code> and
-<code>contact_deflection</code> = 0. The point needs damping on one side: <code>contact_k</code> &gt; 0 with
-<code>Cc</code> = <code>contact_c</code> = 0 (two springs in series) is refused.</li>
-<li>Outputs of absent body masses are 0.</li>
-</ul>
-<p>Source: Y. Afework, <i>An analytical and experimental study of driver-seat-suspension systems</i>,
-M.A.Sc. thesis, Concordia University, 1991.</p>
-<h2>Variables</h2>
-<table><tr><th>name</th><th>causality</th><th>type</th><th>unit</th><th>start</th><th>value reference</th><th>description</th></tr>
-{_variable_rows(md)}
-</table>
-</body></html>
-"""
+    """documentation/index.html: fmu_src/documentation.html with the
+    description, the codes and the variable table from the XML."""
+    page = string.Template((SOURCE_DIR / "documentation.html").read_text()).substitute(
+        description=html.escape(md.description or ""),
+        version=html.escape(md.version or ""),
+        guid=html.escape(md.guid),
+        driver_codes=_codes_text(md, "driver"),
+        damper_mount_codes=_codes_text(md, "damper_mount"),
+        variable_rows=_variable_rows(md),
+    )
     path.write_text(page)
 
 
