@@ -1,11 +1,23 @@
 """Build build/SeatSuspension.fmu from modelDescription.xml and fmu_src/.
 
 modelDescription.xml is the one source of the interface: this script
-validates it against the FMI 2.0 schema shipped in fmpy, generates the C
-header of value references, GUID and log categories from it, compiles
-fmu_src/ with the system C compiler and zips the FMU with its binary, its
-sources (compilable elsewhere by fmpy.build.build_platform_binary or CMake)
-and an HTML documentation page.
+validates it against the FMI 2.0 schema shipped in fmpy and generates from it,
+into the FMU's sources/ (never into fmu_src/, never edited by hand):
+
+* variables.h: GUID, value references (VR_<name>), log categories;
+* parameters.h: the parameter struct (one field per parameter, named as in
+  the XML, start values as the defaults), the output struct, and the codes of
+  the coded Integer parameters (parsed from "Codes: 1 = rigid (...), ..." in
+  their descriptions);
+* variable_table.h: value reference -> type, causality, variability, the FMI
+  states in which it may be set, min/max, and where its value lives.
+
+It then compiles the C sources the XML lists in <SourceFiles> (the one list
+of them: fmu_src/CMakeLists.txt reads it from the XML too) with the system C
+compiler and zips the FMU with its binary, its sources (compilable elsewhere
+by fmpy.build.build_platform_binary or CMake), the parameter presets
+(seatfmu/fmu/presets/*.ssv) in resources/ and the HTML documentation page
+(fmu_src/documentation.html filled in from the XML).
 
     python build_fmu.py [--out DIR] [--cc CC]
 """
@@ -15,7 +27,9 @@ from __future__ import annotations
 import argparse
 import html
 import os
+import re
 import shutil
+import string
 import subprocess
 import sys
 import tempfile
@@ -25,9 +39,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent
 MODEL_DESCRIPTION = ROOT / "modelDescription.xml"
 SOURCE_DIR = ROOT / "fmu_src"
+PRESET_DIR = ROOT / "seatfmu" / "fmu" / "presets"
 MODEL_IDENTIFIER = "SeatSuspension"
-C_SOURCES = ["model.c", "solver.c", "fmi2_cosim.c"]
-C_HEADERS = ["model.h", "solver.h"]
+GENERATED_HEADERS = ["variables.h", "parameters.h", "variable_table.h"]
 FMI2_HEADERS = ["fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"]
 CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-fPIC", "-fvisibility=hidden"]
 
@@ -54,6 +68,22 @@ def read_model_description(path: Path = MODEL_DESCRIPTION):
         if v.valueReference in seen:
             raise BuildError(f"value reference {v.valueReference} used by {seen[v.valueReference]} and {v.name}")
         seen[v.valueReference] = v.name
+    inputs = [v for v in md.modelVariables if v.causality == "input"]
+    if len(inputs) != 1 or inputs[0].type != "Real":
+        raise BuildError("the C core has exactly one Real input (a_floor); the model description declares "
+                         f"{[v.name for v in inputs]}")
+    for v in md.modelVariables:
+        if v.type not in ("Real", "Integer", "Boolean"):
+            raise BuildError(f"{v.name}: the C core has no {v.type} variables")
+        if v.causality == "parameter" and v.start is None:
+            raise BuildError(f"parameter {v.name} has no start value")
+        if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", v.name):
+            raise BuildError(f"{v.name!r} is not a C identifier")
+        integer_codes(v)  # raises on a malformed "Codes:" list
+    sources = c_sources(md)
+    missing = [f for f in sources if not (SOURCE_DIR / f).is_file()]
+    if missing:
+        raise BuildError(f"<SourceFiles> lists {missing}, not in {SOURCE_DIR.name}/")
     listed = {u.variable.name for u in md.outputs}
     outputs = {v.name for v in md.modelVariables if v.causality == "output"}
     if listed != outputs:
@@ -83,6 +113,116 @@ def generate_header(md, path: Path) -> None:
     path.write_text("\n".join(lines))
 
 
+def c_sources(md) -> list[str]:
+    """The FMU's C sources: the XML's <SourceFiles>, the one list of them."""
+    return [f for b in md.buildConfigurations for fs in b.sourceFileSets for f in fs.sourceFiles]
+
+
+_CODES = re.compile(r"Codes:\s*(.*)$", re.S)
+_CODE = re.compile(r"(-?\d+)\s*=\s*([A-Za-z_][A-Za-z0-9_]*)\s*\(")
+
+
+def integer_codes(v) -> list[tuple[int, str]]:
+    """The codes of a coded Integer parameter, from "Codes: 1 = rigid (...),
+    2 = one_dof (...)" in its description; [] if it has none."""
+    m = _CODES.search(v.description or "")
+    if not m:
+        return []
+    codes = [(int(c), name) for c, name in _CODE.findall(m.group(1))]
+    if v.type != "Integer" or not codes:
+        raise BuildError(f"{v.name}: a 'Codes:' list needs an Integer and the form 'Codes: 1 = name (...), ...'")
+    values = [c for c, _ in codes]
+    if v.min is None or v.max is None or values != list(range(int(v.min), int(v.max) + 1)):
+        raise BuildError(f"{v.name}: codes {values} must be min..max = {v.min}..{v.max}, in order")
+    return codes
+
+
+def _c_double(x) -> str:
+    r = repr(float(x))
+    return r if ("." in r or "e" in r or "inf" in r or "nan" in r) else r + ".0"
+
+
+def _c_string(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+GENERATED = "/* Generated by build_fmu.py from modelDescription.xml: do not edit. */"
+
+
+def generate_parameters_header(md, path: Path) -> None:
+    """parameters.h: ModelParams (the parameters), ModelOutputs (outputs and
+    calculated parameters), their defaults, and the Integer codes."""
+    params = [v for v in md.modelVariables if v.causality == "parameter"]
+    outputs = [v for v in md.modelVariables if v.causality in ("output", "calculatedParameter")]
+    ctype = {"Real": "double", "Integer": "int", "Boolean": "int"}
+    lines = [GENERATED, "#ifndef SEAT_PARAMETERS_H", "#define SEAT_PARAMETERS_H", ""]
+    for v in params:
+        for code, name in integer_codes(v):
+            lines.append(f"#define {v.name.upper()}_{name.upper()} {code}")
+    lines += ["", "/* Every parameter of modelDescription.xml, named as there. */", "typedef struct {"]
+    lines += [f"    {ctype[v.type]} {v.name}; /* {v.unit or v.type} */" for v in params]
+    lines += ["} ModelParams;", "", "/* The start values of modelDescription.xml. */", "#define MODEL_PARAMS_DEFAULTS { \\"]
+    for v in params:
+        value = _c_double(v.start) if v.type == "Real" else str(int(v.start))
+        lines.append(f"    {value}, /* {v.name} */ \\")
+    lines += ["}", "", "/* Every output and calculated parameter, named as in modelDescription.xml. */", "typedef struct {"]
+    lines += [f"    {ctype[v.type]} {v.name};" for v in outputs]
+    lines += ["} ModelOutputs;", ""]
+    n_real = sum(v.type == "Real" for v in params)
+    lines += [f"#define N_REAL_PARAMETERS {n_real}", f"#define N_INTEGER_PARAMETERS {len(params) - n_real}", "",
+              "#endif", ""]
+    path.write_text("\n".join(lines))
+
+
+def generate_variable_table(md, path: Path) -> None:
+    """variable_table.h: one VarInfo (fmu_vars.h) per variable, and the
+    lookup from value reference to table row. Included by fmu_vars.c only."""
+    # FMI 2.0 co-simulation: which states allow fmi2Set (section 4.2.4): a
+    # fixed parameter before initialisation ends; inputs and tunable
+    # parameters also while stepping.
+    masks = {"fixed": "ST_INSTANTIATED | ST_INIT", "tunable": "ST_INSTANTIATED | ST_INIT | ST_STEP"}
+    rows = []
+    for v in md.modelVariables:
+        if v.causality == "parameter":
+            where = f"offsetof(ModelParams, {v.name})"
+            mask = masks[v.variability]
+        elif v.causality == "input":
+            where, mask = "0", masks["tunable"]
+        else:
+            where, mask = f"offsetof(ModelOutputs, {v.name})", "0"
+        codes = integer_codes(v)
+        code_text = _c_string(", ".join(f"{c} ({n})" for c, n in codes)) if codes else "NULL"
+        has_min, has_max = v.min is not None, v.max is not None
+        rows.append(
+            f"    {{{v.valueReference}u, {_c_string(v.name)}, {_c_string(v.unit or '')}, VT_{v.type.upper()}, "
+            f"VC_{v.causality.upper()}, VV_{v.variability.upper()}, {where}, {mask}, "
+            f"{int(has_min)}, {int(has_max)}, {_c_double(v.min) if has_min else '0.0'}, "
+            f"{_c_double(v.max) if has_max else '0.0'}, {code_text}}},"
+        )
+    max_vr = max(v.valueReference for v in md.modelVariables)
+    index = [-1] * (max_vr + 1)
+    for i, v in enumerate(md.modelVariables):
+        index[v.valueReference] = i
+    lines = [GENERATED, "#ifndef SEAT_VARIABLE_TABLE_H", "#define SEAT_VARIABLE_TABLE_H", "",
+             "/* vr, name, unit, type, causality, variability, where the value lives (offset into",
+             " * ModelParams or ModelOutputs; the input lives in the instance), FMI states that allow",
+             " * fmi2Set, has min, has max, min, max, Integer codes. */",
+             f"#define N_VARIABLES {len(rows)}", "static const VarInfo VARIABLES[N_VARIABLES] = {", *rows, "};", "",
+             f"#define MAX_VALUE_REFERENCE {max_vr}u",
+             "/* Row of VARIABLES for each value reference; -1 where there is none. */",
+             "static const short VARIABLE_ROW[MAX_VALUE_REFERENCE + 1] = {"]
+    for k in range(0, len(index), 16):
+        lines.append("    " + ", ".join(str(i) for i in index[k:k + 16]) + ",")
+    lines += ["};", "", "#endif", ""]
+    path.write_text("\n".join(lines))
+
+
+def generate_sources(md, sources: Path) -> None:
+    generate_header(md, sources / "variables.h")
+    generate_parameters_header(md, sources / "parameters.h")
+    generate_variable_table(md, sources / "variable_table.h")
+
+
 def fmi2_header_dir() -> Path:
     """The standard FMI 2.0 headers, as shipped inside fmpy."""
     import fmpy
@@ -94,14 +234,15 @@ def fmi2_header_dir() -> Path:
     return d
 
 
-def compile_library(source_dir: Path, include_dirs: list[Path], output: Path, cc: str | None = None) -> None:
+def compile_library(source_dir: Path, include_dirs: list[Path], output: Path, sources: list[str],
+                    cc: str | None = None) -> None:
     cc = cc or os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
     if not cc:
         raise BuildError("no C compiler found (install gcc, or set CC)")
     cmd = [cc, *CFLAGS, "-shared", "-Wl,-z,defs"]
     cmd += [f"-I{d}" for d in include_dirs]
-    cmd += [str(source_dir / s) for s in C_SOURCES]
-    cmd += ["-o", str(output), "-lm"]
+    cmd += [str(source_dir / s) for s in sources]
+    cmd += ["-o", str(output), "-lm", "-pthread"]  # the handle registry's mutex
     result = subprocess.run(cmd, capture_output=True, text=True)
     if result.returncode != 0:
         raise BuildError("C compilation failed:\n" + " ".join(cmd) + "\n" + result.stdout + result.stderr)
@@ -111,9 +252,9 @@ def _variable_rows(md) -> str:
     rows = []
     for v in md.modelVariables:
         start = "" if v.start is None else v.start
-        if v.declaredType is not None and v.type == "Enumeration":
-            items = {str(i.value): i.name for i in v.declaredType.items}
-            start = f"{items.get(str(start), start)} ({start})"
+        codes = dict(integer_codes(v))
+        if codes:
+            start = f"{start} ({codes[int(start)]})"
         rows.append(
             "<tr>"
             + "".join(
@@ -125,66 +266,22 @@ def _variable_rows(md) -> str:
     return "\n".join(rows)
 
 
+def _codes_text(md, name: str) -> str:
+    v = next(v for v in md.modelVariables if v.name == name)
+    return ", ".join(f"{c} = {html.escape(n)}" for c, n in integer_codes(v))
+
+
 def write_documentation(md, path: Path) -> None:
-    page = f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>SeatSuspension FMU</title>
-<style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}td,th{{border:1px solid #ccc;padding:2px 6px;font-size:90%}}table{{border-collapse:collapse}}</style>
-</head><body>
-<h1>SeatSuspension (FMI 2.0 Co-Simulation)</h1>
-<p>{html.escape(md.description or '')}</p>
-<p>Version {html.escape(md.version or '')}, GUID <code>{html.escape(md.guid)}</code>.</p>
-<h2>How to use</h2>
-<ul>
-<li>Input <code>a_floor</code>: the cab-floor vertical acceleration (m/s2). It is held over a communication
-step, or interpolated linearly when the importer supplies its first derivative through
-<code>fmi2SetRealInputDerivatives</code> (<code>canInterpolateInputs</code>). Derivatives of higher order are
-ignored with a warning.</li>
-<li>Any communication step works (<code>canHandleVariableCommunicationStepSize</code>): an adaptive
-Dormand-Prince 5(4) integrator with error control (<code>rtol</code>, <code>atol</code>) takes internal steps
-that land exactly on each communication point, and locates every mode switch (stick/slip, stop contact,
-damper stage) on its dense output. A tolerance given to <code>fmi2SetupExperiment</code> is used where it
-is tighter than <code>rtol</code>.</li>
-<li>Start values are the ISRI seat (under-the-seat linkage, variable damper angle) with the rigid 56.2 kg
-load. Use the Python package's presets (<code>seatfmu.presets</code>) for SIFRA and the 1-DOF and 2-DOF
-drivers: the <code>driver</code> enumeration selects the equations; the masses and body parameters must be set
-to match (a body model on the rigid load's 56.2 kg is warned about when initialisation ends).</li>
-<li>Parameters are checked in <code>fmi2ExitInitializationMode</code>; a bad value returns
-<code>fmi2Error</code> with a logged message naming it. A non-finite input returns <code>fmi2Error</code> at the
-next <code>fmi2DoStep</code>. A step that needs more than <code>max_internal_steps</code> internal steps ends
-with <code>fmi2Error</code> and a logged reason.</li>
-<li>FMU state: <code>fmi2Get/SetFMUstate</code> and serialisation (a versioned, checksummed, pointer-free byte
-layout; a corrupted, truncated or foreign blob is refused).</li>
-</ul>
-<h2>Model and assumptions</h2>
-<ul>
-<li>Coordinates positive up, from static equilibrium; gravity is balanced by the static preload. States are the
-relative travel <code>x1 = z1 - z0</code>, cushion deflection <code>x2 = z2 - z1</code> and body deflections
-relative to <code>m0</code>; the model starts at rest.</li>
-<li>Spring: rate <code>K1A</code> within <code>&plusmn;beta</code>, total rate <code>K1B_ext</code> /
-<code>K1B_comp</code> beyond, force continuous at the stops.</li>
-<li>Shock absorber on its own axis at angle <code>theta</code>: bleed <code>C1A</code> up to the axial velocity
-<code>Vs</code>, blow-off <code>C1B</code> beyond; vertical force = axial force &times; sin(theta). With the
-<code>variable_angle</code> mount theta = atan((MH + x1)/HD), HD = MH/tan(theta) (MH = 0.15 m is our choice,
-the thesis gives only the mid-ride angle).</li>
-<li>Linkage friction with true stick-slip: locked while the travel rate is zero and the holding force is within
-<code>stiction_ratio*FCD</code>; sliding with <code>FCD</code> otherwise. While locked, the suspension moves
-with the floor, so <code>a_suspension</code>, <code>F_friction</code>, <code>F_suspension</code> and
-<code>friction_locked</code> depend directly on <code>a_floor</code> (declared in ModelStructure); the other
-outputs depend on the state only.</li>
-<li>Cushion linear: <code>Kc</code>, <code>Cc</code>. Drivers: rigid mass <code>m0</code>; 1-DOF (m0 + m1);
-2-DOF (m0 + m1 + m2, both body masses hanging from m0).</li>
-<li>Outputs of absent body masses are 0.</li>
-<li>libcosim does not handle Enumeration variables: there <code>driver</code> and <code>damper_mount</code> keep
-their start values.</li>
-</ul>
-<p>Source: Y. Afework, <i>An analytical and experimental study of driver-seat-suspension systems</i>,
-M.A.Sc. thesis, Concordia University, 1991.</p>
-<h2>Variables</h2>
-<table><tr><th>name</th><th>causality</th><th>type</th><th>unit</th><th>start</th><th>value reference</th><th>description</th></tr>
-{_variable_rows(md)}
-</table>
-</body></html>
-"""
+    """documentation/index.html: fmu_src/documentation.html with the
+    description, the codes and the variable table from the XML."""
+    page = string.Template((SOURCE_DIR / "documentation.html").read_text()).substitute(
+        description=html.escape(md.description or ""),
+        version=html.escape(md.version or ""),
+        guid=html.escape(md.guid),
+        driver_codes=_codes_text(md, "driver"),
+        damper_mount_codes=_codes_text(md, "damper_mount"),
+        variable_rows=_variable_rows(md),
+    )
     path.write_text(page)
 
 
@@ -201,15 +298,27 @@ def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bo
         sources = stage / "sources"
         binaries = stage / "binaries" / fmpy.platform
         docs = stage / "documentation"
-        for d in (sources, binaries, docs):
+        resources = stage / "resources"
+        for d in (sources, binaries, docs, resources):
             d.mkdir(parents=True)
         shutil.copy(MODEL_DESCRIPTION, stage / "modelDescription.xml")
-        for name in C_SOURCES + C_HEADERS + ["CMakeLists.txt"]:
-            shutil.copy(SOURCE_DIR / name, sources / name)
+        # Every hand-written file of fmu_src/ ships: the listed .c files, their
+        # headers and the CMakeLists.txt that reads the same list.
+        for f in sorted(SOURCE_DIR.iterdir()):
+            if f.is_file() and (f.suffix in (".c", ".h") or f.name == "CMakeLists.txt"):
+                if f.name in GENERATED_HEADERS:
+                    raise BuildError(f"{SOURCE_DIR.name}/{f.name} is generated: remove it from {SOURCE_DIR.name}/")
+                shutil.copy(f, sources / f.name)
+        unlisted = sorted({f.name for f in SOURCE_DIR.glob("*.c")} - set(c_sources(md)))
+        if unlisted:
+            raise BuildError(f"{unlisted} in {SOURCE_DIR.name}/ are not in the XML's <SourceFiles>")
         for name in FMI2_HEADERS:
             shutil.copy(fmi2_header_dir() / name, sources / name)
-        generate_header(md, sources / "variables.h")
-        compile_library(sources, [sources], binaries / f"{MODEL_IDENTIFIER}{fmpy.sharedLibraryExtension}", cc)
+        generate_sources(md, sources)
+        for preset in sorted(PRESET_DIR.glob("*.ssv")):
+            shutil.copy(preset, resources / preset.name)
+        compile_library(sources, [sources], binaries / f"{MODEL_IDENTIFIER}{fmpy.sharedLibraryExtension}",
+                        c_sources(md), cc)
         write_documentation(md, docs / "index.html")
         tmp_fmu = Path(tmp) / fmu_path.name
         with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as zf:

@@ -218,10 +218,11 @@ def test_corrupted_truncated_and_foreign_states_are_refused(fmu):
     fmu.dll.fmi2Reset(fmu.component)
     # a newer layout version, with a valid checksum, is refused for its version
     newer = bytearray(blob)
-    newer[8:12] = struct.pack("<I", 2)
+    version = struct.unpack("<I", blob[8:12])[0] + 1
+    newer[8:12] = struct.pack("<I", version)
     newer[-8:] = struct.pack("<Q", fnv1a(bytes(newer[:-8])))
     assert deserialize_into(fmu, bytes(newer)) == ERROR
-    assert "version 2" in errors(fmu)
+    assert f"version {version}" in errors(fmu)
     fmu.dll.fmi2Reset(fmu.component)
     assert deserialize_into(fmu, b"\0" * len(blob)) == ERROR
     # the instance still works after the refusals
@@ -354,3 +355,170 @@ def test_body_model_on_the_rigid_load_is_warned(fmu):
     assert any("rigid load" in m for m in fmu.messages if m.startswith("[warning]"))
     fmu.dll.fmi2Reset(fmu.component)
     assert initialize(fmu, presets.parameters("isri", "one_dof")) == OK
+
+
+# ---- FMU state layout (version 2): header, FMI state, every parameter (Real
+# then Integer, in the model description's order), experiment, solver, modes,
+# input, checksum. The offsets follow from the model description.
+
+def layout(fmu, blob):
+    params = [v for v in fmu.model_description.modelVariables if v.causality == "parameter"]
+    p = 60 + 8 * sum(v.type == "Real" for v in params) + 4 * sum(v.type != "Real" for v in params)
+    n_states = (len(blob) - p - 120) // 8
+    assert p + 120 + 8 * n_states == len(blob)
+    y = p + 36
+    modes = y + 8 * n_states + 24
+    return {"travel": y, "travel_rate": y + 8, "stop": modes, "damper": modes + 4, "friction": modes + 8}
+
+
+def resealed(blob, offset, fmt, value):
+    edit = bytearray(blob)
+    struct.pack_into(fmt, edit, offset, value)
+    edit[-8:] = struct.pack("<Q", fnv1a(bytes(edit[:-8])))
+    return bytes(edit)
+
+
+@pytest.mark.parametrize("edits, needle", [
+    ({"travel_rate": ("<d", 5.0)}, "friction locked while the travel rate is 5 m/s"),
+    ({"friction": ("<i", 1), "travel_rate": ("<d", -0.1)}, "friction sliding up while the travel rate is -0.1"),
+    ({"stop": ("<i", 1)}, "stop contact 1 does not agree with the travel 0 m"),
+    ({"stop": ("<i", -1), "travel": ("<d", 0.01)}, "stop contact -1 does not agree"),
+    ({"damper": ("<i", 1)}, "damper stage 1 does not agree"),
+])
+def test_restored_state_whose_modes_contradict_it_is_refused(fmu, fmu_file, edits, needle):
+    """A blob resealed with a valid checksum but modes that contradict its
+    state is refused for what is wrong (the integration would continue from
+    nonsense); the intact blob restores."""
+    assert initialize(fmu, presets.parameters("isri")) == OK
+    set_real(fmu, "a_floor", 0.0)
+    assert fmu.dll.fmi2DoStep(fmu.component, 0.0, 1e-3, 1) == OK  # at rest: locked, free travel, bleed
+    blob = serialize(fmu)
+    where = layout(fmu, blob)
+    bad = blob
+    for field, (fmt, value) in edits.items():
+        bad = resealed(bad, where[field], fmt, value)
+    with seatfmu.SeatFMU(fmu_file, instance_name="victim") as other:
+        assert deserialize_into(other, bad) == ERROR
+        assert needle in errors(other)
+        other.dll.fmi2Reset(other.component)
+        assert deserialize_into(other, blob) == OK
+
+
+def test_declared_size_is_reported(fmu):
+    assert initialize(fmu) == OK
+    blob = serialize(fmu)
+    bad = resealed(blob, 12, "<I", len(blob) + 8)
+    assert deserialize_into(fmu, bad) == ERROR
+    assert f"declares {len(blob) + 8} bytes in its header, expected {len(blob)}" in errors(fmu)
+    fmu.dll.fmi2Reset(fmu.component)
+    assert deserialize_into(fmu, blob + b"\0") == ERROR
+    assert f"has {len(blob) + 1} bytes, expected {len(blob)}" in errors(fmu)
+
+
+def test_max_internal_steps_is_a_bounded_work_budget(fmu):
+    """The model description caps max_internal_steps (work, not wall-clock
+    time, so results never depend on the machine); above the cap is refused
+    by name, and a stiff runaway (Kc = 1e12 on m0 = 1 mg) at the cap ends
+    the step with a reason instead of running for minutes."""
+    cap = int(fmu.variables["max_internal_steps"].max)
+    assert set_integer(fmu, "max_internal_steps", cap + 1) == OK
+    assert initialize(fmu) == ERROR
+    assert f"max_internal_steps = {cap + 1} is outside its range" in errors(fmu)
+    fmu.dll.fmi2Reset(fmu.component)
+    fmu.messages.clear()
+    assert initialize(fmu, presets.parameters("isri", "two_dof", {"Kc": 1e12, "m0": 1e-6,
+                                                                 "max_internal_steps": cap})) == OK
+    set_real(fmu, "a_floor", 5.0)
+    assert fmu.dll.fmi2DoStep(fmu.component, 0.0, 0.5, 1) == ERROR
+    assert "too many internal steps" in errors(fmu)
+
+
+# ---- freed handles (issue 10 item 8) ------------------------------------
+
+FREED_HANDLES = r'''
+import ctypes, sys
+lib = ctypes.CDLL(sys.argv[1])
+guid = sys.argv[2].encode()
+LOGGER = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p)
+ALLOC = ctypes.CFUNCTYPE(ctypes.c_void_p, ctypes.c_size_t, ctypes.c_size_t)
+FREE = ctypes.CFUNCTYPE(None, ctypes.c_void_p)
+class Callbacks(ctypes.Structure):
+    _fields_ = [("logger", LOGGER), ("allocateMemory", ALLOC), ("freeMemory", FREE),
+                ("stepFinished", ctypes.c_void_p), ("componentEnvironment", ctypes.c_void_p)]
+libc = ctypes.CDLL(None)
+libc.calloc.restype = ctypes.c_void_p
+libc.calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
+libc.free.argtypes = [ctypes.c_void_p]
+cb = Callbacks(LOGGER(lambda *a: None), ALLOC(libc.calloc), FREE(libc.free), None, None)
+lib.fmi2Instantiate.restype = ctypes.c_void_p
+lib.fmi2Instantiate.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p,
+                                ctypes.POINTER(Callbacks), ctypes.c_int, ctypes.c_int]
+for f in ("fmi2FreeInstance", "fmi2Reset", "fmi2EnterInitializationMode", "fmi2GetFMUstate", "fmi2SetFMUstate",
+          "fmi2FreeFMUstate", "fmi2SerializedFMUstateSize"):
+    getattr(lib, f).argtypes = {"fmi2GetFMUstate": [ctypes.c_void_p, ctypes.POINTER(ctypes.c_void_p)],
+                                "fmi2FreeFMUstate": [ctypes.c_void_p, ctypes.POINTER(ctypes.c_void_p)],
+                                "fmi2SetFMUstate": [ctypes.c_void_p, ctypes.c_void_p],
+                                "fmi2SerializedFMUstateSize": [ctypes.c_void_p, ctypes.c_void_p,
+                                                               ctypes.POINTER(ctypes.c_size_t)]}.get(f, [ctypes.c_void_p])
+def new():
+    c = lib.fmi2Instantiate(b"x", 1, guid, b"", ctypes.byref(cb), 0, 0)
+    assert c
+    return c
+results = []
+a = new()
+lib.fmi2FreeInstance(a)
+lib.fmi2FreeInstance(a)                                 # double free of an instance
+results.append(lib.fmi2Reset(a))                        # a call on a freed instance
+results.append(lib.fmi2EnterInitializationMode(a))
+b, keep = new(), new()
+s = ctypes.c_void_p()
+assert lib.fmi2GetFMUstate(b, ctypes.byref(s)) == 0
+stale = ctypes.c_void_p(s.value)
+assert lib.fmi2FreeFMUstate(b, ctypes.byref(s)) == 0
+results.append(lib.fmi2FreeFMUstate(b, ctypes.byref(stale)))   # a state freed twice
+lib.fmi2Reset(b)
+s2 = ctypes.c_void_p()
+assert lib.fmi2GetFMUstate(b, ctypes.byref(s2)) == 0
+orphan = s2.value
+lib.fmi2FreeInstance(b)                                  # frees its states too
+results.append(lib.fmi2SetFMUstate(keep, orphan))        # a state of a freed instance
+size = ctypes.c_size_t()
+lib.fmi2Reset(keep)
+results.append(lib.fmi2SerializedFMUstateSize(keep, orphan, ctypes.byref(size)))
+lib.fmi2FreeInstance(keep)
+print(results)
+'''
+
+
+def test_freed_handles_are_refused_without_reading_freed_memory(fmu_file, tmp_path):
+    """Double fmi2FreeInstance, calls on a freed instance, a state freed
+    twice and a state of a freed instance: every call refused or ignored,
+    and AddressSanitizer (the library built with it) sees no read of freed
+    memory: the checks look the handle up in the registry of live ones."""
+    import subprocess
+    import sys
+    import zipfile
+
+    from fmpy import read_model_description
+
+    from conftest import require_tool
+
+    gcc = require_tool("gcc", "gcc")
+    with zipfile.ZipFile(fmu_file) as zf:
+        zf.extractall(tmp_path / "fmu")
+    md = read_model_description(str(tmp_path / "fmu"))
+    src = tmp_path / "fmu" / "sources"
+    sources = [str(src / f) for b in md.buildConfigurations for fs in b.sourceFileSets for f in fs.sourceFiles]
+    lib = tmp_path / "asan.so"
+    subprocess.run([gcc, "-std=c99", "-g", "-O1", "-fsanitize=address", "-fno-omit-frame-pointer", "-shared",
+                    "-fPIC", "-pthread", f"-I{src}", *sources, "-o", str(lib), "-lm"], check=True)
+    libasan = subprocess.run([gcc, "-print-file-name=libasan.so"], capture_output=True, text=True).stdout.strip()
+    script = tmp_path / "freed.py"
+    script.write_text(FREED_HANDLES)
+    env = {"LD_PRELOAD": libasan, "ASAN_OPTIONS": "detect_leaks=0:halt_on_error=1:exitcode=86",
+           "PATH": "/usr/bin:/bin"}
+    run = subprocess.run([sys.executable, str(script), str(lib), md.guid], capture_output=True, text=True, env=env,
+                         timeout=120)
+    assert run.returncode == 0, run.stderr[-3000:]
+    assert "AddressSanitizer" not in run.stderr
+    assert run.stdout.strip() == str([ERROR] * 5)
