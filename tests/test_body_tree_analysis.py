@@ -138,10 +138,9 @@ def test_independent_model_low_frequency_limit():
 F_GRID = np.arange(0.5, 20.0001, 0.25)
 
 
-@pytest.mark.parametrize("name", [*BODIES, "contact_undamped"])
+@pytest.mark.parametrize("name", BODIES)
 def test_linearisation_matches_frequency_response(name):
-    over = {"Cc": 0.0, "contact_c": 0.0} if name == "contact_undamped" else {}  # two springs in series
-    p = linear_parameters("contact" if name == "contact_undamped" else name, **over)
+    p = linear_parameters(name)
     H = frequency_response(p, F_GRID)
     r = L.harmonic_response(p, F_GRID, 0.025)
     assert r.converged.all() and not r.locked.any()
@@ -271,24 +270,29 @@ def mechanical_energy(p, r):
     return kin + pot
 
 
-@pytest.mark.parametrize("name", ["branch", "contact"])
+def test_an_undamped_contact_point_is_refused_by_every_method():
+    """Cc = contact_c = 0 leaves the massless interface point without the
+    damping its first-order state needs: the FMU refuses it, naming
+    contact_k, and so do the reference and the linearisation."""
+    p = linear_parameters("contact", Cc=0.0, contact_c=0.0)
+    t = np.arange(0.0, 0.1, 1e-3)
+    for run in (lambda: ref.simulate(p, t, np.zeros(len(t))), lambda: L.harmonic_response(p, F_GRID, 0.025)):
+        with pytest.raises(ValueError, match="contact_k"):
+            run()
+
+
+@pytest.mark.parametrize("name", ["branch"])
 def test_energy_conserved_without_damping(name):
-    """No damper anywhere (with the contact element: two springs in series
-    through the massless point, which is then algebraic)."""
+    """No damper anywhere."""
     zero = {"Cc": 0.0, "C1A": 0.0, "C1B": 0.0, "contact_c": 0.0, **{f"body_c_{i}": 0.0 for i in (1, 2, 3)}}
     p = body_parameters(name, **{**LINEAR, **zero})
     t = np.arange(0.0, 2.0 + 1e-9, 2e-3)
     r = ref.simulate(p, t, np.zeros(len(t)), initial_state={"x1": 0.02, "x3": 0.005})
     E = mechanical_energy(p, r)
     E0 = 0.5 * p["K1A"] * 0.02**2 + 0.5 * p["body_k_1"] * 0.005**2
-    if name == "contact":  # x2 = 0 at the start: both series springs relaxed
-        assert r["cushion_deflection"][0] == 0 and r["contact_deflection"][0] == 0
     assert E[0] == pytest.approx(E0, rel=1e-12)
     assert np.max(np.abs(E - E0)) < 1e-7 * E0
     assert np.ptp(r["body3_deflection"]) > 1e-4  # the whole tree moves
-    if name == "contact":  # the series springs carry the same force
-        np.testing.assert_allclose(p["Kc"] * r["cushion_deflection"], p["contact_k"] * r["contact_deflection"],
-                                   rtol=1e-12, atol=1e-12 * np.max(np.abs(r["F_cushion"])))
 
 
 def test_interface_point_follows_the_floor_through_the_cushion_damper():

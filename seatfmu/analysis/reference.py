@@ -41,8 +41,9 @@ between the seat frame z1 and a massless interface point zp) and the contact
 first-order state, the cushion deflection ``xc = zp - z1``, whose rate follows
 from the force balance ``Kc xc + Cc xc' = contact_k (x2 - xc) + contact_c (x2' -
 xc')``. If ``Cc = contact_c = 0`` the point is algebraic (two springs in series,
-``xc = contact_k x2 / (Kc + contact_k)``) and no state is added: this oracle
-handles that case rather than refusing it. ``a_seat`` is then ``zp''`` (the
+``xc = contact_k x2 / (Kc + contact_k)``) and no state is added. The FMU
+refuses that case (its first-order state needs damping on one side), and so
+does :func:`simulate`, which takes the FMU's rules; the model class keeps it. ``a_seat`` is then ``zp''`` (the
 seat-pad accelerometer), ``a_body0`` is m0's acceleration.
 
 Parameters are taken as the FMU takes them: every value through the model
