@@ -25,6 +25,7 @@ by fmpy.build.build_platform_binary or CMake), the parameter presets
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import html
 import os
 import re
@@ -331,6 +332,18 @@ def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bo
     return fmu_path
 
 
+def build_native_loop(target: Path) -> None:
+    """The harness's native stepping loop beside the FMU in the package; a
+    machine that cannot compile it keeps the (slower) Python loop."""
+    spec = importlib.util.spec_from_file_location("seatfmu_native", ROOT / "seatfmu" / "fmu" / "native.py")
+    native = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(native)
+    try:
+        native.compile_library(target / native.LIBRARY_NAME)
+    except (RuntimeError, OSError) as exc:
+        print(f"build_fmu.py: {exc}; the harness will step from Python", file=sys.stderr)
+
+
 try:  # setuptools hook: `pip install .` ships a freshly built FMU inside the package
     from setuptools.command.build_py import build_py as _build_py
 
@@ -340,6 +353,7 @@ try:  # setuptools hook: `pip install .` ships a freshly built FMU inside the pa
             target = Path(self.build_lib) / "seatfmu"
             target.mkdir(parents=True, exist_ok=True)
             build(out_dir=target, quiet=True)
+            build_native_loop(target)
 
     try:
         from setuptools.command.bdist_wheel import bdist_wheel as _bdist_wheel

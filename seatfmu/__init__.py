@@ -21,4 +21,4 @@ from .workflows import study
 
 __all__ = ["FMIError", "SeatFMU", "crosscheck", "excitation", "fmu_path", "iso2631", "linearized", "presets",
            "random_test", "reference", "study", "sweep"]
-__version__ = "0.1.0"
+__version__ = "0.2.0"
