@@ -1,0 +1,427 @@
+"""Verification plans: the TOML file a team keeps beside its seat model.
+
+``load_plan(path)`` reads a plan with the standard library's ``tomllib`` and
+checks every key: an unknown key, a value of the wrong type, a limit that is
+not ``"<= x"``, ``">= x"``, ``"== x"`` or ``"a..b"``, or a limit still left as
+a placeholder (``"<= ?"``, as the shipped procedure plans carry them) raises
+:class:`PlanError`, whose message is one line naming the file and the key or
+value. The plan format is documented in docs/verification.md.
+
+What a plan cannot know until the FMU is opened (its variables, units and
+parameters) is checked by ``seatfmu.workflows.verify`` with the same error.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import re
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10 has the same parser as the tomli package
+    import tomli as tomllib
+
+
+class PlanError(ValueError):
+    """A plan, or the FMU it names, that cannot be used; the message is one
+    line naming the file and the key, variable or value."""
+
+
+# -- metric vocabulary: the keys `seatfmu random` and `seatfmu sweep` write ------
+
+RANDOM_METRICS = (
+    "floor_rms", "floor_rms_wk", "seat_rms", "seat_rms_wk", "seat_value", "vdv_seat", "mtvv_seat",
+    "crest_factor_seat", "max_abs_travel_m", "travel_rms_m", "stop_impacts", "fdp_exposure_hours", "duration_s",
+    # added by the harness: the corrected seat value of the EEC directive (with
+    # reference_weighted_input), and the input check's largest PSD deviation
+    "seat_rms_wk_corrected", "input_psd_deviation",
+)
+SWEEP_METRICS = (
+    "peak_seat", "peak_seat_frequency_hz", "peak_suspension", "peak_suspension_frequency_hz",
+    "seat_at_vehicle_frequency", "suspension_at_vehicle_frequency", "breakaway_frequency_hz", "max_abs_travel_m",
+)
+RESONANCE_METRICS = ("peak_seat", "peak_seat_frequency_hz", "peak_suspension", "peak_suspension_frequency_hz",
+                     "max_abs_travel_m")
+METRICS = {"random": RANDOM_METRICS, "sweep": SWEEP_METRICS, "resonance": RESONANCE_METRICS}
+
+# Roles of the FMU's variables, with the unit the harness works in.
+ROLES = {"floor_acceleration": "m/s2", "seat_acceleration": "m/s2", "travel": "m",
+         "suspension_acceleration": "m/s2"}
+DEFAULT_NAMES = {"floor_acceleration": "a_floor", "seat_acceleration": "a_seat", "travel": "travel",
+                 "suspension_acceleration": "a_suspension"}
+
+_TOP_KEYS = {"title", "description", "fmu", "load", "test", "regression"}
+_FMU_KEYS = {"path", "parameters", "parameter_file", "scale", *ROLES}
+_LOAD_KEYS = {"name", "description", "parameters"}
+_COMMON_TEST_KEYS = {"name", "kind", "description", "loads", "limits"}
+_TEST_KEYS = {
+    "random": {"spectrum", "floor_csv", "duration_s", "seed", "fs_hz", "method", "phi_max", "settle_s",
+               "input_tolerance", "input_band_hz", "input_resolution_hz", "reference_weighted_input", "weighting"},
+    "sweep": {"amplitude_pp_m", "frequencies_hz", "vehicle_frequency_hz", "at"},
+    "resonance": {"amplitude_pp_m", "frequencies_hz"},
+}
+_REGRESSION_KEYS = {"rtol"}
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_LIMIT = re.compile(rf"^\s*(?:(<=|>=|==)\s*({_NUMBER})|({_NUMBER})\s*\.\.\s*({_NUMBER}))\s*$")
+
+
+@dataclass(frozen=True)
+class Limit:
+    """``"<= x"``, ``">= x"``, ``"== x"`` (exact: for counts such as
+    stop_impacts; use ``"a..b"`` for a float) or ``"a..b"`` (inclusive)."""
+
+    text: str
+    lo: float
+    hi: float
+
+    def holds(self, value) -> bool:
+        return value is not None and math.isfinite(value) and self.lo <= value <= self.hi
+
+    def margin(self, value) -> float:
+        """Distance from the value to the nearest bound: positive inside, negative outside."""
+        if value is None or not math.isfinite(value):
+            return -math.inf
+        return min(value - self.lo, self.hi - value)
+
+
+def parse_limit(text, where: str) -> Limit:
+    if not isinstance(text, str):
+        raise PlanError(f"{where}: a limit is a string such as \"<= 0.9\", \">= 1\", \"== 0\" or \"0.5..1.2\", "
+                        f"not {text!r}")
+    if "?" in text:
+        raise PlanError(f"{where}: limit {text!r} is a placeholder: set it from your edition of the standard")
+    m = _LIMIT.match(text)
+    if not m:
+        raise PlanError(f"{where}: limit {text!r} is not \"<= x\", \">= x\", \"== x\" or \"a..b\"")
+    if m.group(1):
+        x = float(m.group(2))
+        lo, hi = {"<=": (-math.inf, x), ">=": (x, math.inf), "==": (x, x)}[m.group(1)]
+    else:
+        lo, hi = float(m.group(3)), float(m.group(4))
+        if lo > hi:
+            raise PlanError(f"{where}: limit {text!r}: the lower bound exceeds the upper")
+    return Limit(text.strip(), lo, hi)
+
+
+@dataclass(frozen=True)
+class FMUSpec:
+    """``[fmu]``: which FMU, which of its variables play which role, their
+    scale factors (FMU value x scale = SI value) and start values."""
+
+    path: Path | None = None  # None: this project's FMU
+    names: dict = field(default_factory=lambda: dict(DEFAULT_NAMES))
+    mapped: frozenset = frozenset()  # roles the plan names explicitly
+    scale: dict = field(default_factory=dict)
+    parameters: dict = field(default_factory=dict)
+    parameter_file: Path | None = None
+
+
+@dataclass(frozen=True)
+class Load:
+    name: str
+    parameters: dict
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class Test:
+    name: str
+    kind: str  # random | sweep | resonance
+    loads: tuple  # names of the loads it runs with
+    limits: dict  # metric -> Limit
+    settings: dict  # the kind's own keys, defaults filled in
+    at: tuple = ()  # ((frequency_hz, {"seat": Limit, "suspension": Limit}), ...)
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class Plan:
+    path: Path
+    title: str
+    fmu: FMUSpec
+    loads: tuple
+    tests: tuple
+    regression_rtol: float
+    sha256: str
+    text: str = ""
+
+    def load(self, name: str) -> Load:
+        return next(ld for ld in self.loads if ld.name == name)
+
+
+# -- checking helpers ------------------------------------------------------------
+
+def _unknown(table: dict, allowed: set, where: str) -> None:
+    extra = sorted(set(table) - allowed)
+    if extra:
+        raise PlanError(f"{where}: unknown key {extra[0]!r} (allowed: {', '.join(sorted(allowed))})")
+
+
+def _table(value, where: str) -> dict:
+    if not isinstance(value, dict):
+        raise PlanError(f"{where}: expected a table, got {type(value).__name__}")
+    return value
+
+
+def _string(value, where: str) -> str:
+    if not isinstance(value, str) or not value.strip():
+        raise PlanError(f"{where}: expected a non-empty string, got {value!r}")
+    return value
+
+
+def _number(value, where: str, positive: bool = False, minimum: float | None = None) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise PlanError(f"{where}: expected a number, got {value!r}")
+    if positive and not value > 0:
+        raise PlanError(f"{where}: must be positive, got {value!r}")
+    if minimum is not None and value < minimum:
+        raise PlanError(f"{where}: must be at least {minimum:g}, got {value!r}")
+    return float(value)
+
+
+def _integer(value, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise PlanError(f"{where}: expected an integer, got {value!r}")
+    return value
+
+
+def _parameters(value, where: str) -> dict:
+    table = _table(value, where)
+    for name, v in table.items():
+        if isinstance(v, bool) or not isinstance(v, (int, float, str)):
+            raise PlanError(f"{where}: parameter {name!r} = {v!r} is not a number or a code name")
+    return dict(table)
+
+
+def _file(value, base: Path, where: str) -> Path:
+    path = (base / _string(value, where)).resolve()
+    if not path.exists():
+        raise PlanError(f"{where}: file not found: {path}")
+    return path
+
+
+def frequency_grid(value, where: str) -> list[float]:
+    """A list of frequencies, or ``{start, stop, step}`` (stop included)."""
+    if isinstance(value, list):
+        freqs = [_number(v, where, positive=True) for v in value]
+        if not freqs:
+            raise PlanError(f"{where}: empty list")
+        return freqs
+    table = _table(value, where)
+    _unknown(table, {"start", "stop", "step"}, where)
+    missing = {"start", "stop", "step"} - set(table)
+    if missing:
+        raise PlanError(f"{where}: missing key {sorted(missing)[0]!r}")
+    start, stop, step = (_number(table[k], f"{where}.{k}", positive=True) for k in ("start", "stop", "step"))
+    if stop < start:
+        raise PlanError(f"{where}: stop {stop:g} is below start {start:g}")
+    n = int(math.floor((stop - start) / step + 1e-9))
+    return [round(start + i * step, 10) for i in range(n + 1)]
+
+
+# -- the plan --------------------------------------------------------------------
+
+def _fmu_spec(table: dict, base: Path, where: str) -> FMUSpec:
+    _unknown(table, _FMU_KEYS, where)
+    names = dict(DEFAULT_NAMES)
+    mapped = set()
+    for role in ROLES:
+        if role in table:
+            names[role] = _string(table[role], f"{where}.{role}")
+            mapped.add(role)
+    scale = {}
+    if "scale" in table:
+        st = _table(table["scale"], f"{where}.scale")
+        _unknown(st, set(ROLES), f"{where}.scale")
+        scale = {k: _number(v, f"{where}.scale.{k}", positive=True) for k, v in st.items()}
+    return FMUSpec(
+        path=_file(table["path"], base, f"{where}.path") if "path" in table else None,
+        names=names, mapped=frozenset(mapped), scale=scale,
+        parameters=_parameters(table.get("parameters", {}), f"{where}.parameters"),
+        parameter_file=_file(table["parameter_file"], base, f"{where}.parameter_file")
+        if "parameter_file" in table else None,
+    )
+
+
+def _random_settings(t: dict, base: Path, where: str) -> dict:
+    from ..lab import excitation
+
+    s = {"spectrum": None, "floor_csv": None, "duration_s": 120.0, "seed": 0, "fs_hz": 1000.0, "method": "sines",
+         "phi_max": None, "settle_s": None, "input_tolerance": None, "input_band_hz": None,
+         "input_resolution_hz": 0.1, "reference_weighted_input": None, "weighting": "Wk"}
+    if "spectrum" in t:
+        spec = _string(t["spectrum"], f"{where}.spectrum")
+        if spec.lower().endswith(".csv"):
+            s["spectrum"] = str(_file(spec, base, f"{where}.spectrum"))
+        elif spec.lower() in [n.lower() for n in excitation.spectrum_names()]:
+            s["spectrum"] = spec
+        else:
+            raise PlanError(f"{where}.spectrum: {spec!r} is not one of {', '.join(excitation.spectrum_names())} "
+                            "nor a .csv file")
+    if "floor_csv" in t:
+        s["floor_csv"] = str(_file(t["floor_csv"], base, f"{where}.floor_csv"))
+    if s["spectrum"] is None and s["floor_csv"] is None:
+        raise PlanError(f"{where}: a random test needs 'spectrum' (or 'floor_csv')")
+    if "duration_s" in t:
+        if s["floor_csv"]:
+            raise PlanError(f"{where}.duration_s: a measured floor_csv has its own duration")
+        s["duration_s"] = _number(t["duration_s"], f"{where}.duration_s", positive=True)
+    if "seed" in t:
+        s["seed"] = _integer(t["seed"], f"{where}.seed")
+    if "fs_hz" in t:
+        s["fs_hz"] = _number(t["fs_hz"], f"{where}.fs_hz", positive=True)
+    if "method" in t:
+        if t["method"] not in ("sines", "gaussian"):
+            raise PlanError(f"{where}.method: {t['method']!r} is not 'sines' or 'gaussian'")
+        s["method"] = t["method"]
+    if "phi_max" in t:
+        if str(s["spectrum"]).lower() not in ("class1", "class2"):
+            raise PlanError(f"{where}.phi_max: applies to the thesis spectra class1 and class2 only")
+        s["phi_max"] = _number(t["phi_max"], f"{where}.phi_max", positive=True)
+    if "settle_s" in t:
+        s["settle_s"] = _number(t["settle_s"], f"{where}.settle_s", minimum=0.0)
+    if "input_tolerance" in t:
+        if s["spectrum"] is None:
+            raise PlanError(f"{where}.input_tolerance: needs 'spectrum', the target the floor is checked against")
+        s["input_tolerance"] = _number(t["input_tolerance"], f"{where}.input_tolerance", positive=True)
+    if "input_band_hz" in t:
+        band = t["input_band_hz"]
+        if not (isinstance(band, list) and len(band) == 2):
+            raise PlanError(f"{where}.input_band_hz: expected [low, high] in Hz, got {band!r}")
+        lo, hi = (_number(b, f"{where}.input_band_hz", positive=True) for b in band)
+        if lo >= hi:
+            raise PlanError(f"{where}.input_band_hz: low {lo:g} is not below high {hi:g}")
+        s["input_band_hz"] = [lo, hi]
+    if "input_resolution_hz" in t:
+        s["input_resolution_hz"] = _number(t["input_resolution_hz"], f"{where}.input_resolution_hz", positive=True)
+    if "reference_weighted_input" in t:
+        s["reference_weighted_input"] = _number(t["reference_weighted_input"], f"{where}.reference_weighted_input",
+                                                positive=True)
+    if "weighting" in t:
+        if t["weighting"] != "Wk":
+            raise PlanError(f"{where}.weighting: {t['weighting']!r} is not available; the harness weights with "
+                            "ISO 2631-1 'Wk'")
+    return s
+
+
+def _sweep_settings(t: dict, where: str, kind: str) -> dict:
+    for key in ("amplitude_pp_m", "frequencies_hz"):
+        if key not in t:
+            raise PlanError(f"{where}: a {kind} test needs {key!r}")
+    s = {"amplitude_pp_m": _number(t["amplitude_pp_m"], f"{where}.amplitude_pp_m", positive=True),
+         "frequencies_hz": frequency_grid(t["frequencies_hz"], f"{where}.frequencies_hz"),
+         "vehicle_frequency_hz": 2.6}
+    if "vehicle_frequency_hz" in t:
+        s["vehicle_frequency_hz"] = _number(t["vehicle_frequency_hz"], f"{where}.vehicle_frequency_hz", positive=True)
+    return s
+
+
+def _at(value, where: str) -> tuple:
+    if not isinstance(value, list):
+        raise PlanError(f"{where}: expected a list of {{ frequency_hz = ..., seat = ..., suspension = ... }}")
+    out = []
+    for i, point in enumerate(value):
+        w = f"{where}[{i}]"
+        point = _table(point, w)
+        _unknown(point, {"frequency_hz", "seat", "suspension"}, w)
+        if "frequency_hz" not in point:
+            raise PlanError(f"{w}: missing key 'frequency_hz'")
+        limits = {k: parse_limit(point[k], f"{w}.{k}") for k in ("seat", "suspension") if k in point}
+        if not limits:
+            raise PlanError(f"{w}: give a 'seat' or 'suspension' limit")
+        out.append((_number(point["frequency_hz"], f"{w}.frequency_hz", positive=True), limits))
+    return tuple(out)
+
+
+def _test(t: dict, index: int, loads: tuple, base: Path, where: str) -> Test:
+    t = _table(t, where)
+    name = _string(t.get("name"), f"{where}.name") if "name" in t else None
+    if name is None:
+        raise PlanError(f"{where}: missing key 'name'")
+    where = f"test {name!r}"
+    kind = t.get("kind")
+    if kind not in _TEST_KEYS:
+        raise PlanError(f"{where}.kind: {kind!r} is not one of {', '.join(_TEST_KEYS)}")
+    _unknown(t, _COMMON_TEST_KEYS | _TEST_KEYS[kind], where)
+    settings = _random_settings(t, base, where) if kind == "random" else _sweep_settings(t, where, kind)
+    names = [ld.name for ld in loads]
+    if "loads" in t:
+        chosen = t["loads"]
+        if not isinstance(chosen, list) or not chosen:
+            raise PlanError(f"{where}.loads: expected a list of load names")
+        for c in chosen:
+            if c not in names:
+                raise PlanError(f"{where}.loads: no [[load]] named {c!r} (loads: {', '.join(names)})")
+        names = list(chosen)
+    limits = {}
+    for metric, text in _table(t.get("limits", {}), f"{where}.limits").items():
+        if metric not in METRICS[kind]:
+            raise PlanError(f"{where}.limits: unknown metric {metric!r} for a {kind} test "
+                            f"(metrics: {', '.join(METRICS[kind])})")
+        limits[metric] = parse_limit(text, f"{where}.limits.{metric}")
+    if "seat_rms_wk_corrected" in limits and settings.get("reference_weighted_input") is None:
+        raise PlanError(f"{where}.limits.seat_rms_wk_corrected: needs 'reference_weighted_input'")
+    at = _at(t["at"], f"{where}.at") if "at" in t else ()
+    return Test(name=name, kind=kind, loads=tuple(names), limits=limits, settings=settings, at=at,
+                description=str(t.get("description", "")))
+
+
+def load_plan(path) -> Plan:
+    """Read and check a plan file; raises PlanError (one line) on any problem."""
+    path = Path(path).resolve()
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise PlanError(f"{path}: cannot read the plan: {exc.strerror}") from None
+    try:
+        text = raw.decode("utf-8")
+        data = tomllib.loads(text)
+    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise PlanError(f"{path}: not a valid TOML file: {exc}") from None
+    try:
+        return _plan(data, path, raw, text)
+    except PlanError as exc:
+        raise PlanError(f"{path}: {exc}") from None
+
+
+def _plan(data: dict, path: Path, raw: bytes, text: str) -> Plan:
+    base = path.parent
+    _unknown(data, _TOP_KEYS, "plan")
+    title = _string(data["title"], "title") if "title" in data else path.stem
+    fmu = _fmu_spec(_table(data.get("fmu", {}), "[fmu]"), base, "[fmu]")
+    raw_loads = data.get("load", [{"name": "as is", "parameters": {}}])
+    if not isinstance(raw_loads, list) or not raw_loads:
+        raise PlanError("[[load]]: expected an array of tables")
+    loads = []
+    for i, ld in enumerate(raw_loads):
+        w = f"[[load]] {i + 1}"
+        ld = _table(ld, w)
+        _unknown(ld, _LOAD_KEYS, w)
+        if "name" not in ld:
+            raise PlanError(f"{w}: missing key 'name'")
+        name = _string(ld["name"], f"{w}.name")
+        if any(x.name == name for x in loads):
+            raise PlanError(f"{w}.name: a second load named {name!r}")
+        loads.append(Load(name, _parameters(ld.get("parameters", {}), f"load {name!r}.parameters"),
+                          str(ld.get("description", ""))))
+    raw_tests = data.get("test")
+    if not isinstance(raw_tests, list) or not raw_tests:
+        raise PlanError("no [[test]]: a plan needs at least one test")
+    tests = []
+    for i, t in enumerate(raw_tests):
+        test = _test(t, i, tuple(loads), base, f"[[test]] {i + 1}")
+        if any(x.name == test.name for x in tests):
+            raise PlanError(f"test {test.name!r}: a second test with this name")
+        tests.append(test)
+    rtol = 0.02
+    if "regression" in data:
+        reg = _table(data["regression"], "[regression]")
+        _unknown(reg, _REGRESSION_KEYS, "[regression]")
+        if "rtol" in reg:
+            rtol = _number(reg["rtol"], "[regression].rtol", positive=True)
+    return Plan(path=path, title=title, fmu=fmu, loads=tuple(loads), tests=tuple(tests), regression_rtol=rtol,
+                sha256=hashlib.sha256(raw).hexdigest(), text=text)

@@ -1,0 +1,923 @@
+"""``seatfmu verify``: run a verification plan on a seat FMU, with a verdict.
+
+A plan (``seatfmu.workflows.plan``) lists tests (random, sweep, resonance),
+loads and limits. ``run_plan`` opens the FMU, checks that its variables can
+play the roles the plan maps (names, type Real, causality, units), runs every
+test for every load in worker processes, evaluates every limit and, with
+``out``, writes ``results.json``, ``junit.xml`` and ``report.html``.
+``verify_command(args)`` is the command line: exit 0 when every limit holds,
+1 when one fails, 2 when the plan or the FMU cannot be used.
+
+Any FMI 2.0 Co-Simulation FMU can be verified. The lab layer drives our
+FMU's own variable names; :class:`MappedFMU` gives it the same stepping
+protocol (``start``, ``advance``, ``get``, ``close``) on another FMU's
+variables, scaled to SI, with input derivatives only when the FMU declares
+``canInterpolateInputs``. Outputs the FMU lacks read as zero and the
+metrics made from them are dropped.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import shutil
+import sys
+import threading
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+
+from .plan import DEFAULT_NAMES, ROLES, PlanError, load_plan
+
+EXIT_PASSED, EXIT_FAILED, EXIT_UNUSABLE = 0, 1, 2
+_SSV_NS = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+# spellings of the two units the harness works in, for FMUs that name a unit without defining it
+_UNIT_SPELLINGS = {"m/s2": {"m/s2", "m/s^2", "m.s-2", "m/s/s", "m/s²"}, "m": {"m"}}
+_UNIT_BASE = {"m/s2": {"m": 1, "s": -2}, "m": {"m": 1}}
+_EXPONENTS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
+# lab names (what seatfmu.lab reads) of the roles
+_LAB_NAMES = {"floor_acceleration": "a_floor", "seat_acceleration": "a_seat", "travel": "travel",
+              "suspension_acceleration": "a_suspension"}
+# what only our FMU offers; used when present
+_COUNTER, _TRAVEL_VELOCITY = "stop_impacts", "travel_velocity"
+
+
+# -- SSP parameter files ---------------------------------------------------------
+
+def read_ssv(path) -> dict:
+    """Parameter values of an SSP 1.0 .ssv file, by name (Real as float,
+    Integer/Boolean/Enumeration as int). The lead can point this at
+    seatfmu.fmu.ssv once that reader is merged."""
+    from lxml import etree
+
+    path = Path(path)
+    try:
+        root = etree.parse(str(path)).getroot()
+    except (OSError, etree.XMLSyntaxError) as exc:
+        raise PlanError(f"{path}: not a readable SSP parameter file: {exc}") from None
+    values = {}
+    for p in root.iter(f"{{{_SSV_NS}}}Parameter"):
+        name = p.get("name")
+        kinds = [c for c in p if isinstance(c.tag, str)]
+        if not name or len(kinds) != 1:
+            raise PlanError(f"{path}: parameter {name!r} needs exactly one value element")
+        kind, value = etree.QName(kinds[0]).localname, kinds[0].get("value")
+        try:
+            if kind == "Real":
+                values[name] = float(value)
+            elif kind in ("Integer", "Enumeration"):
+                values[name] = int(value)
+            elif kind == "Boolean":
+                values[name] = {"true": 1, "false": 0}[value]
+            else:
+                raise PlanError(f"{path}: parameter {name!r} of type {kind} is not supported")
+        except (TypeError, ValueError, KeyError):
+            raise PlanError(f"{path}: parameter {name!r}: value {value!r} is not a {kind}") from None
+    return values
+
+
+# -- the FMU and its variables ---------------------------------------------------
+
+@dataclass(frozen=True)
+class FMUMapping:
+    """Everything a worker needs to drive one FMU under the lab's names:
+    the FMU file, the FMU variable of each role (None: the FMU has none), the
+    scale of each (FMU value x scale = SI value), whether it takes input
+    derivatives, and its stop-impact counter and travel-velocity output if
+    it has them (only our FMU does)."""
+
+    path: str
+    names: dict  # role -> FMU variable name or None
+    scale: dict  # role -> float
+    input_derivatives: bool
+    counter: str | None = None
+    travel_velocity: str | None = None
+
+    def has(self, role: str) -> bool:
+        return self.names.get(role) is not None
+
+
+@dataclass
+class FMUInfo:
+    """What the report states about the FMU."""
+
+    path: str
+    model_name: str
+    guid: str
+    sha256: str
+    generation_tool: str
+    mapping: FMUMapping
+    native: bool  # our FMU with its own names: the lab's sweep runs it as it is
+    parameters: dict  # parameter name -> type
+    notes: list = field(default_factory=list)
+
+
+def file_sha256(path) -> str:
+    path = Path(path)
+    h = hashlib.sha256()
+    files = [path] if path.is_file() else sorted(p for p in path.rglob("*") if p.is_file())
+    for p in files:
+        if path.is_dir():
+            h.update(str(p.relative_to(path)).encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()
+
+
+def _unit_definition(md, unit: str):
+    return next((u for u in md.unitDefinitions if u.name == unit), None)
+
+
+def check_unit(md, variable, role: str, plan_scale: float | None, where: str) -> tuple[float, str | None]:
+    """The scale to apply to a mapped variable and a note for the report.
+
+    A declared unit is compared by its definition (UnitDefinitions base-unit
+    exponents and factor) where the FMU gives one, else by its spelling.
+    Refused: a different dimension; a unit other than the role's without a
+    plan scale; a plan scale that contradicts the definition's factor."""
+    want = ROLES[role]
+    unit = variable.unit or (variable.declaredType.unit if variable.declaredType is not None else None)
+    if not unit:
+        if plan_scale is not None:
+            return plan_scale, f"{variable.name} declares no unit; the plan's scale {plan_scale:g} makes it {want}"
+        return 1.0, f"{variable.name} declares no unit: taken as {want}"
+    definition = _unit_definition(md, unit)
+    base = definition.baseUnit if definition is not None else None
+    if base is not None:
+        exps = {k: int(getattr(base, k) or 0) for k in _EXPONENTS}
+        wanted = {k: _UNIT_BASE[want].get(k, 0) for k in _EXPONENTS}
+        if exps != wanted:
+            raise PlanError(f"{where}: variable {variable.name!r} has unit {unit!r}, not of the dimension of {want}")
+        if float(base.offset or 0.0) != 0.0:
+            raise PlanError(f"{where}: variable {variable.name!r}: unit {unit!r} has an offset")
+        factor = float(base.factor if base.factor is not None else 1.0)
+        if factor == 1.0 and plan_scale is None:
+            return 1.0, None
+        if plan_scale is None:
+            raise PlanError(f"{where}: variable {variable.name!r} is in {unit!r} ({factor:g} {want}): "
+                            f"give [fmu.scale] {role} = {factor:g}")
+        if abs(plan_scale - factor) > 1e-3 * factor:
+            raise PlanError(f"{where}: [fmu.scale] {role} = {plan_scale:g} contradicts the unit definition of "
+                            f"{unit!r} (factor {factor:g})")
+        return plan_scale, f"{variable.name} in {unit!r}, scaled by {plan_scale:g} to {want}"
+    if unit in _UNIT_SPELLINGS[want] and plan_scale is None:
+        return 1.0, None
+    if plan_scale is None:
+        raise PlanError(f"{where}: variable {variable.name!r} has unit {unit!r}, not {want}: "
+                        f"give a scale factor in [fmu.scale] {role}")
+    return plan_scale, f"{variable.name} in {unit!r} (no unit definition), scaled by {plan_scale:g} to {want}"
+
+
+def inspect_fmu(plan, fmu=None) -> FMUInfo:
+    """Open the FMU's model description and map the plan's roles onto its
+    variables; raises PlanError for anything that makes it unusable."""
+    from fmpy import read_model_description
+
+    from ..fmu import fmu_path
+
+    spec = plan.fmu
+    path = Path(fmu).resolve() if fmu is not None else spec.path or fmu_path()
+    where = str(path)
+    if not path.exists():
+        raise PlanError(f"{path}: FMU not found")
+    try:
+        md = read_model_description(str(path))
+    except Exception as exc:  # fmpy raises many kinds for a broken archive
+        raise PlanError(f"{path}: not a readable FMU: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") \
+            from None
+    if md.fmiVersion != "2.0" or md.coSimulation is None:
+        raise PlanError(f"{path}: not an FMI 2.0 Co-Simulation FMU")
+    variables = {v.name: v for v in md.modelVariables}
+    names, scales, notes = {}, {}, []
+    for role in ROLES:
+        name = spec.names[role]
+        v = variables.get(name)
+        required = role in ("floor_acceleration", "seat_acceleration") or role in spec.mapped
+        if v is None:
+            if required:
+                raise PlanError(f"{where}: the FMU has no variable {name!r} (plan [fmu] {role})")
+            names[role] = None
+            if role in spec.scale:
+                raise PlanError(f"{where}: [fmu.scale] {role}: the FMU has no {role} variable {name!r}")
+            notes.append(f"no {role} output ({name!r}): its metrics are not reported")
+            continue
+        if v.type != "Real":
+            raise PlanError(f"{where}: variable {name!r} ({role}) is {v.type}, not Real")
+        causality = "input" if role == "floor_acceleration" else "output"
+        if v.causality != causality:
+            raise PlanError(f"{where}: variable {name!r} ({role}) has causality {v.causality!r}, not {causality!r}")
+        scales[role], note = check_unit(md, v, role, spec.scale.get(role), where)
+        names[role] = name
+        if note:
+            notes.append(note)
+    counter = variables.get(_COUNTER)
+    tv = variables.get(_TRAVEL_VELOCITY)
+    has_counter = counter is not None and counter.type == "Integer" and counter.causality == "output"
+    has_tv = tv is not None and tv.type == "Real" and tv.causality == "output"
+    mapping = FMUMapping(path=str(path), names=names, scale=scales,
+                         input_derivatives=bool(md.coSimulation.canInterpolateInputs),
+                         counter=_COUNTER if has_counter and names["travel"] else None,
+                         travel_velocity=_TRAVEL_VELOCITY if has_tv and names["travel"] else None)
+    if not mapping.input_derivatives:
+        notes.append("the FMU does not declare canInterpolateInputs: the floor input is held over each step")
+    params = {v.name: v.type for v in md.modelVariables if v.causality == "parameter"}
+    native = (all(names[r] == DEFAULT_NAMES[r] for r in ROLES) and all(s == 1.0 for s in scales.values())
+              and mapping.counter is not None and mapping.travel_velocity is not None and mapping.input_derivatives
+              and {"beta", "m0", "Cc", "FCD"} <= set(params))
+    return FMUInfo(path=str(path), model_name=md.modelName, guid=md.guid, sha256=file_sha256(path),
+                   generation_tool=md.generationTool or "", mapping=mapping, native=native, parameters=params,
+                   notes=notes)
+
+
+def _start_values(path: str) -> dict:
+    from ..fmu import parameters
+
+    out = {}
+    for name, v in parameters.variables(path).items():
+        if v.start is None:
+            continue
+        if v.type == "Real":
+            out[name] = float(v.start)
+        elif v.type in ("Integer", "Enumeration"):
+            out[name] = int(v.start)
+        elif v.type == "Boolean":
+            out[name] = 1 if str(v.start).lower() in ("true", "1") else 0
+    return out
+
+
+def load_parameters(plan, info: FMUInfo) -> dict:
+    """Complete parameter set of every load: the FMU's start values, then the
+    [fmu] parameter_file, the [fmu] parameters and the load's own."""
+    from ..fmu import parameters
+
+    base = _start_values(info.path)
+    layers = []
+    if plan.fmu.parameter_file is not None:
+        layers.append((f"[fmu] parameter_file {plan.fmu.parameter_file.name}", read_ssv(plan.fmu.parameter_file)))
+    layers.append(("[fmu] parameters", plan.fmu.parameters))
+    common = dict(base)
+    for where, values in layers:
+        common.update(_convert(values, info, where, parameters))
+    out = {}
+    for load in plan.loads:
+        full = {**common, **_convert(load.parameters, info, f"load {load.name!r}", parameters)}
+        if info.native and plan.fmu.path is None:
+            try:  # the rules the XML cannot state live in the FMU's C core
+                full = parameters.check(full)
+            except parameters.ParameterError as exc:
+                raise PlanError(f"{plan.path}: load {load.name!r}: {exc}") from None
+        out[load.name] = full
+    return out
+
+
+def _convert(values: dict, info: FMUInfo, where: str, parameters) -> dict:
+    out = {}
+    for name, value in values.items():
+        if name not in info.parameters:
+            raise PlanError(f"{where}: {name!r} is not a parameter of the FMU {Path(info.path).name}")
+        try:
+            out[name] = parameters.convert(name, value, info.path)
+        except parameters.ParameterError as exc:
+            raise PlanError(f"{where}: {exc}") from None
+    return out
+
+
+class MappedFMU:
+    """One instance of any FMI 2.0 CS FMU with SeatFMU's stepping protocol
+    under the lab's variable names (``a_floor`` in, ``a_seat``,
+    ``a_suspension``, ``travel``, ``travel_velocity`` out, the
+    ``stop_impacts`` counter), in SI units.
+
+    ``start(params, ...)`` sets those entries of ``params`` that are
+    parameters of the FMU (the lab passes our seat's names too; the plan's
+    own names were checked against the FMU when it was loaded). Roles the
+    FMU has no variable for read as zero. Input derivatives are passed only
+    when the FMU can interpolate inputs; otherwise it holds each input
+    value over its step (a half-step delay: at 200 samples a cycle, 0.9
+    degree of phase and no change of amplitude beyond 1e-4)."""
+
+    def __init__(self, mapping: FMUMapping, instance_name: str = "verify"):
+        from fmpy import extract, read_model_description
+        from fmpy.fmi2 import FMU2Slave
+
+        self.mapping = mapping
+        self.md = read_model_description(mapping.path)
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        self._dir = mapping.path if Path(mapping.path).is_dir() else extract(mapping.path)
+        self._owns_dir = not Path(mapping.path).is_dir()
+        self._slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self._dir,
+                                modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
+        self._slave.instantiate(loggingOn=False)
+        self._fresh = True
+        self._outputs: list[str] = []
+        self.time = 0.0
+
+    def close(self) -> None:
+        if self._slave is not None:
+            self._slave.terminate() if not self._fresh else None
+            self._slave.freeInstance()
+            self._slave = None
+            if self._owns_dir:
+                shutil.rmtree(self._dir, ignore_errors=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def _lab_to_fmu(self, lab_name: str) -> tuple[str | None, float]:
+        if lab_name == "travel_velocity":
+            return self.mapping.travel_velocity, 1.0
+        role = next(r for r, n in _LAB_NAMES.items() if n == lab_name)
+        return self.mapping.names.get(role), self.mapping.scale.get(role, 1.0)
+
+    def start(self, params: dict | None = None, a_floor: float = 0.0, start_time: float = 0.0,
+              outputs: tuple = ("a_seat", "a_suspension", "travel")) -> dict:
+        from ..fmu import FMIError
+
+        if not self._fresh:
+            try:
+                self._slave.reset()
+            except Exception:  # an FMU without a working fmi2Reset: a new instance
+                self._slave.freeInstance()
+                self._slave.instantiate(loggingOn=False)
+        self._fresh = False
+        s = self._slave
+        try:
+            for name, value in (params or {}).items():
+                v = self.variables.get(name)
+                if v is None or v.causality != "parameter":
+                    continue
+                if v.type == "Real":
+                    s.setReal([v.valueReference], [float(value)])
+                elif v.type in ("Integer", "Enumeration"):
+                    s.setInteger([v.valueReference], [int(value)])
+                elif v.type == "Boolean":
+                    s.setBoolean([v.valueReference], [bool(value)])
+            self._vr_in = self.variables[self.mapping.names["floor_acceleration"]].valueReference
+            self._in_scale = self.mapping.scale.get("floor_acceleration", 1.0)
+            s.setReal([self._vr_in], [a_floor / self._in_scale])
+            s.setupExperiment(startTime=start_time)
+            s.enterInitializationMode()
+            s.exitInitializationMode()
+        except Exception as exc:
+            raise FMIError("initialisation", 3, [str(exc)]) from None
+        self.time = float(start_time)
+        self._outputs = list(outputs)
+        self._read = [(n, *self._lab_to_fmu(n)) for n in self._outputs]
+        self._read = [(lab, self.variables[fmu_name].valueReference if fmu_name else None, scale)
+                      for lab, fmu_name, scale in self._read]
+        return {lab: 0.0 if vr is None else s.getReal([vr])[0] * scale for lab, vr, scale in self._read}
+
+    def advance(self, t, a_floor, a_floor_slope=None) -> dict:
+        from ..fmu import FMIError, native
+
+        t = np.asarray(t, dtype=float)
+        n = len(t) - 1
+        a = np.asarray(a_floor, dtype=float)[:n] / self._in_scale
+        slope = None
+        if a_floor_slope is not None and self.mapping.input_derivatives:
+            slope = np.asarray(a_floor_slope, dtype=float)[:n] / self._in_scale
+        vrs = [vr for _, vr, _ in self._read if vr is not None]
+        loop = native.library()
+        if loop is not None:
+            out, status, k, call = native.step(loop, self._slave.dll, self._slave.component, self._vr_in, t, a, slope,
+                                               {"Real": vrs})
+            if status > 1:
+                raise FMIError(f"{call} at t = {t[k]:.6g} s", status, [])
+            values = out["Real"]
+        else:
+            s = self._slave
+            values = np.empty((n, len(vrs)))
+            try:
+                for k in range(n):
+                    s.setReal([self._vr_in], [a[k]])
+                    if slope is not None:
+                        s.setRealInputDerivatives([self._vr_in], [1], [slope[k]])
+                    s.doStep(t[k], t[k + 1] - t[k])
+                    values[k] = s.getReal(vrs) if vrs else ()
+            except Exception as exc:
+                raise FMIError(f"fmi2DoStep at t = {t[k]:.6g} s", 3, [str(exc)]) from None
+        self.time = float(t[-1])
+        result, j = {}, 0
+        for lab, vr, scale in self._read:
+            if vr is None:
+                result[lab] = np.zeros(n)
+            else:
+                result[lab] = values[:, j] * scale
+                j += 1
+        return result
+
+    def get(self, names) -> dict:
+        out = {}
+        for name in names:
+            if name == "stop_impacts":
+                counter = self.mapping.counter
+                out[name] = self._slave.getInteger([self.variables[counter].valueReference])[0] if counter else 0
+            else:
+                fmu_name, scale = self._lab_to_fmu(name)
+                out[name] = self._slave.getReal([self.variables[fmu_name].valueReference])[0] * scale \
+                    if fmu_name else 0.0
+        return out
+
+
+# -- the tests -------------------------------------------------------------------
+
+def _band_average(x: np.ndarray, n: int) -> np.ndarray:
+    k = len(x) // n
+    return x[: k * n].reshape(k, n).mean(axis=1)
+
+
+def input_check(a: np.ndarray, fs: float, target, tolerance: float | None, band, resolution_hz: float) -> dict:
+    """The floor PSD the FMU received against the target.
+
+    The estimate is the periodogram of the whole record, averaged over bands
+    of ``resolution_hz``: for the synthesised record (one period of a sum of
+    sines on the periodogram's own bins) it recovers each component's power
+    exactly, with none of the statistical scatter (about +-20 % at 0.1 Hz
+    from 2 minutes) a Welch estimate of a random-phase signal has. The
+    deviation is max |PSD - target| over the band, relative to the target's
+    peak there. ``band`` None: where the target exceeds 1 % of its peak."""
+    x = a - a.mean()
+    n = len(x)
+    spec = np.fft.rfft(x) / n
+    f = np.fft.rfftfreq(n, 1.0 / fs)
+    df = f[1] - f[0]
+    p = 2.0 * np.abs(spec) ** 2 / df
+    nb = max(1, int(round(resolution_hz / df)))
+    fb, pb = _band_average(f[1:], nb), _band_average(p[1:], nb)
+    tb = _band_average(np.asarray(target(f[1:]), dtype=float), nb)
+    if band is None:
+        above = np.nonzero(tb >= 0.01 * tb.max())[0]
+        band = [float(fb[above[0]]), float(fb[above[-1]])]
+    sel = (fb >= band[0]) & (fb <= band[1])
+    peak = float(tb[sel].max())
+    deviation = float(np.max(np.abs(pb[sel] - tb[sel])) / peak)
+    shown = fb <= 20.0
+    return {"deviation": deviation, "band_hz": band, "peak": peak,
+            "tolerance_psd": None if tolerance is None else tolerance * peak,
+            "frequency_hz": fb[shown], "psd": pb[shown], "target": tb[shown]}
+
+
+def run_random(fmu, params: dict, s: dict, mapping: FMUMapping) -> tuple[dict, dict, dict]:
+    """A random test through the stepping protocol, assessed exactly as
+    seatfmu.random_test assesses it (its Assessor, its input synthesis and
+    chunking); returns metrics, curves and notes about the input."""
+    from scipy import signal
+
+    from ..lab import excitation, iso2631
+    from ..lab.random_test import RANDOM_OUTPUTS, Assessor, floor_input
+
+    t, a, slope, label = floor_input(s["spectrum"], s["duration_s"], s["fs_hz"], s["seed"], s["floor_csv"],
+                                     s["method"], s["phi_max"])
+    fs = 1.0 / float(np.median(np.diff(t))) if s["floor_csv"] else s["fs_hz"]
+    settle_s = min(5.0, 0.1 * (t[-1] - t[0])) if s["settle_s"] is None else s["settle_s"]
+    n_steps = len(t) - 1
+    k0 = max(int(np.searchsorted(t, t[0] + settle_s)), 1)
+    info = {"input": label, "settle_s": settle_s, "sample_rate_hz": fs, "input_scale": 1.0}
+    reference = s["reference_weighted_input"]
+    if reference is not None and not s["floor_csv"]:
+        # what a laboratory aims at: the weighted floor rms (over the assessed
+        # samples, filtered from the first, as the Assessor does) equal to the reference
+        weighted = signal.sosfilt(iso2631.weighting_sos(fs), a[1:])[k0 - 1:]
+        scale = reference / float(np.sqrt(np.mean(weighted ** 2)))
+        a, slope = a * scale, slope * scale
+        info["input_scale"] = scale
+        if str(s["spectrum"]).lower() in ("class1", "class2"):
+            phi = s["phi_max"] or excitation.THESIS_CLASSES[str(s["spectrum"]).lower()]["phi_max"]
+            info["equivalent_phi_max"] = phi * scale ** 2  # the same input from `seatfmu random --phi-max`
+    assessor = Assessor(fs, t[-1] - t[k0], params.get("beta", math.nan))
+    chunk = max(int(round(60.0 * fs)), 1)
+    edges = sorted({0, n_steps, *range(k0 - 1, n_steps, chunk)})
+    fmu.start(params, float(a[0]), float(t[0]), RANDOM_OUTPUTS)
+    seat, travel = np.empty(n_steps), np.empty(n_steps)
+    for i, j in zip(edges[:-1], edges[1:]):
+        out = fmu.advance(t[i:j + 1], a[i:j], slope[i:j])
+        assessor.add(a[i + 1:j + 1], out, fmu.get(["stop_impacts"])["stop_impacts"], j < k0)
+        seat[i:j], travel[i:j] = out["a_seat"], out["travel"]
+    metrics, psd, _ = assessor.result()
+    drop = set()
+    if not mapping.has("travel"):
+        drop |= {"max_abs_travel_m", "travel_rms_m", "beta_m"}
+    if mapping.counter is None:
+        drop.add("stop_impacts")
+    metrics = {k: v for k, v in metrics.items() if k not in drop}
+    metrics.pop("beta_m", None)
+    if reference is not None:
+        metrics["seat_rms_wk_corrected"] = metrics["seat_rms_wk"] * reference / metrics["floor_rms_wk"]
+    f = psd["frequency_hz"]
+    shown = f <= 20.0
+    curves = {"psd": {"frequency_hz": f[shown], "floor": psd["floor"][shown], "seat": psd["seat"][shown]}}
+    if s["spectrum"] is not None:
+        name = excitation.read_psd_csv(s["spectrum"]) if str(s["spectrum"]).lower().endswith(".csv") \
+            else s["spectrum"]
+        kw = {"phi_max": s["phi_max"]} if s["phi_max"] is not None else {}
+        level = info["input_scale"] ** 2
+
+        def target(x):
+            return level * excitation.spectrum_psd(x, name, **kw)
+
+        record = a[:int(round(s["duration_s"] * fs))] if not s["floor_csv"] else a
+        check = input_check(record, fs, target, s["input_tolerance"], s["input_band_hz"], s["input_resolution_hz"])
+        metrics["input_psd_deviation"] = check["deviation"]
+        curves["input"] = check
+    # the worst event: 5 s around the largest seat acceleration after settling
+    kept = np.abs(seat[k0 - 1:])
+    centre = k0 - 1 + int(np.argmax(kept))
+    half = int(round(2.5 * fs))
+    lo, hi = max(centre - half, k0 - 1), min(centre + half, n_steps)
+    curves["event"] = {"time_s": t[lo + 1:hi + 1], "a_floor": a[lo + 1:hi + 1], "a_seat": seat[lo:hi]}
+    if mapping.has("travel"):
+        curves["event"]["travel"] = travel[lo:hi]
+    return metrics, curves, info
+
+
+def _foreign_sweep(fmu, params: dict, s: dict, extra: list[float], mapping: FMUMapping) -> tuple[list, dict]:
+    """The lab's per-frequency sweep run through the stepping protocol."""
+    from ..lab.sweep import run_frequency
+
+    freqs = list(s["frequencies_hz"])
+    vf = s["vehicle_frequency_hz"]
+    rows = []
+    for f in freqs + [x for x in {vf, *extra} if x not in freqs]:
+        row = run_frequency(fmu, params, f, s["amplitude_pp_m"])
+        row["on_grid"] = f in freqs
+        rows.append(row)
+    grid = [r for r in rows if r["on_grid"]]
+    seat_peak = max(grid, key=lambda r: r["transmissibility_seat"])
+    at_vehicle = next(r for r in rows if r["frequency_hz"] == vf)
+    summary = {"amplitude_pp_m": s["amplitude_pp_m"], "peak_seat": seat_peak["transmissibility_seat"],
+               "peak_seat_frequency_hz": seat_peak["frequency_hz"], "vehicle_frequency_hz": vf,
+               "seat_at_vehicle_frequency": at_vehicle["transmissibility_seat"],
+               "all_settled": all(r["settled"] for r in grid)}
+    if mapping.has("suspension_acceleration"):
+        susp_peak = max(grid, key=lambda r: r["transmissibility_suspension"])
+        summary.update(peak_suspension=susp_peak["transmissibility_suspension"],
+                       peak_suspension_frequency_hz=susp_peak["frequency_hz"],
+                       suspension_at_vehicle_frequency=at_vehicle["transmissibility_suspension"])
+    if mapping.has("travel"):
+        summary["max_abs_travel_m"] = max(r["max_abs_travel_m"] for r in grid)
+    return rows, summary
+
+
+def run_sweep(test, params: dict, info: FMUInfo) -> tuple[dict, dict, dict]:
+    s = test.settings
+    extra = [f for f, _ in test.at if f not in s["frequencies_hz"]]
+    if info.native:
+        from ..lab.sweep import sweep
+
+        common = dict(vehicle_frequency_hz=s["vehicle_frequency_hz"], workers=1, fmu_file=info.path, progress=False)
+        result = sweep(params, [s["amplitude_pp_m"]], s["frequencies_hz"], **common)
+        rows = list(result.rows)
+        if extra:
+            rows += [{**r, "on_grid": False} for r in sweep(params, [s["amplitude_pp_m"]], extra, **common).rows]
+        summary = next(iter(result.summary.values()))
+    else:
+        with MappedFMU(info.mapping, instance_name=f"verify-{os.getpid()}") as fmu:
+            rows, summary = _foreign_sweep(fmu, params, s, extra, info.mapping)
+    keys = plan_metrics(test.kind)
+    metrics = {k: summary[k] for k in summary if k in keys or k in ("all_settled", "breakaway_status")}
+    grid = sorted((r for r in rows if r["on_grid"]), key=lambda r: r["frequency_hz"])
+    curves = {"transmissibility": {"frequency_hz": [r["frequency_hz"] for r in grid],
+                                   "seat": [r["transmissibility_seat"] for r in grid]}}
+    if info.mapping.has("suspension_acceleration"):
+        curves["transmissibility"]["suspension"] = [r["transmissibility_suspension"] for r in grid]
+    points = {}
+    for f, limits in test.at:
+        row = min(rows, key=lambda r: abs(r["frequency_hz"] - f))
+        for panel in limits:
+            if panel == "suspension" and not info.mapping.has("suspension_acceleration"):
+                raise PlanError(f"test {test.name!r}: an 'at' suspension limit needs a suspension_acceleration output")
+            points[f"{panel} at {f:g} Hz"] = row[f"transmissibility_{panel}"]
+    return metrics, curves, {"at": points}
+
+
+def plan_metrics(kind: str):
+    from .plan import METRICS
+
+    return METRICS[kind]
+
+
+def run_job(test, load_name: str, params: dict, info: FMUInfo) -> dict:
+    """One test with one load: metrics, checks, curves."""
+    if test.kind == "random":
+        with MappedFMU(info.mapping, instance_name=f"verify-{os.getpid()}") as fmu:
+            metrics, curves, extra = run_random(fmu, params, test.settings, info.mapping)
+        at = {}
+    else:
+        metrics, curves, extra = run_sweep(test, params, info)
+        at = extra.pop("at")
+    checks = []
+    for metric, limit in test.limits.items():
+        if metric not in metrics:
+            raise PlanError(f"test {test.name!r}: metric {metric!r} is not available from this FMU "
+                            "(it lacks the output it is made from)")
+        checks.append(_check(metric, limit, metrics[metric]))
+    tol = test.settings.get("input_tolerance")
+    if tol is not None:
+        from .plan import parse_limit
+
+        checks.append(_check("input_psd_deviation", parse_limit(f"<= {tol!r}", "input_tolerance"),
+                             metrics["input_psd_deviation"]))
+    for f, limits in test.at:
+        for panel, limit in limits.items():
+            name = f"{panel} at {f:g} Hz"
+            checks.append(_check(name, limit, at[name]))
+    metrics.update(at)
+    return {"name": test.name, "load": load_name, "kind": test.kind, "metrics": metrics, "checks": checks,
+            "passed": all(c["passed"] for c in checks), "curves": curves, "input": extra}
+
+
+def _check(metric: str, limit, value) -> dict:
+    value = None if value is None else float(value)
+    return {"metric": metric, "limit": limit.text, "value": value, "passed": limit.holds(value),
+            "margin": limit.margin(value)}
+
+
+def _worker(job: tuple) -> tuple:
+    key, test, load_name, params, info = job
+    try:
+        return key, run_job(test, load_name, params, info), None
+    except PlanError as exc:
+        return key, None, str(exc)
+    except Exception as exc:  # an FMU failing during a run: the FMU cannot be used
+        return key, None, f"test {test.name!r}, load {load_name!r}: {type(exc).__name__}: {str(exc).splitlines()[0]}"
+
+
+# -- regression against a baseline -------------------------------------------------
+
+REGRESSION_CURVES = {"transmissibility": ("seat", "suspension"), "psd": ("floor", "seat")}
+
+
+def regression_checks(result: dict, baseline: dict, rtol: float) -> list[dict]:
+    """Every numeric metric within rtol of the baseline's (relative), every
+    curve within rtol of the baseline curve's peak at every point."""
+    base = next((b for b in baseline["tests"] if b["name"] == result["name"] and b["load"] == result["load"]), None)
+    if base is None:
+        return []
+    checks = []
+    for key, old in base["metrics"].items():
+        new = result["metrics"].get(key)
+        if isinstance(old, bool) or not isinstance(old, (int, float)) or not isinstance(new, (int, float)):
+            continue
+        drift = abs(new - old) / abs(old) if old else abs(new)
+        checks.append({"metric": f"baseline {key}", "limit": f"within {rtol:g} of {old:.6g}", "value": float(new),
+                       "passed": drift <= rtol, "margin": rtol - drift})
+    for curve, columns in REGRESSION_CURVES.items():
+        old_c, new_c = base.get("curves", {}).get(curve), result["curves"].get(curve)
+        if not old_c or not new_c:
+            continue
+        for col in columns:
+            if col not in old_c or col not in new_c:
+                continue
+            fo, fn = np.asarray(old_c["frequency_hz"], float), np.asarray(new_c["frequency_hz"], float)
+            vo, vn = np.asarray(old_c[col], float), np.asarray(new_c[col], float)
+            if fo.shape != fn.shape or not np.allclose(fo, fn):
+                checks.append({"metric": f"baseline {curve} {col}", "limit": "same frequencies as the baseline",
+                               "value": None, "passed": False, "margin": -math.inf})
+                continue
+            drift = float(np.max(np.abs(vn - vo)) / np.max(np.abs(vo)))
+            checks.append({"metric": f"baseline {curve} {col}", "limit": f"within {rtol:g} of the baseline's peak",
+                           "value": drift, "passed": drift <= rtol, "margin": rtol - drift})
+    return checks
+
+
+# -- the plan --------------------------------------------------------------------
+
+def _plain(value):
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _write_json(path: Path, data) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(_plain(data), indent=1) + "\n")
+    os.replace(tmp, path)  # a finished file or none, even when interrupted
+
+
+def run_plan(plan, fmu=None, out=None, workers: int | None = None, baseline=None, resume: bool = False,
+             progress: bool = False) -> dict:
+    """Run every test of ``plan`` (a Plan or a path) for each of its loads.
+
+    ``fmu``: an FMU path instead of the plan's; ``out``: directory for
+    results.json, junit.xml, report.html and the finished tests
+    (jobs/, manifest.json) that ``resume`` continues from; ``baseline``: a
+    previous ``out`` to compare against with the plan's [regression] rtol.
+    Raises PlanError when the plan or the FMU cannot be used."""
+    plan = plan if not isinstance(plan, (str, Path)) else load_plan(plan)
+    info = inspect_fmu(plan, fmu)
+    params = load_parameters(plan, info)
+    base = None
+    if baseline is not None:
+        bpath = Path(baseline) / "results.json"
+        try:
+            base = json.loads(bpath.read_text())
+        except (OSError, ValueError) as exc:
+            raise PlanError(f"{bpath}: not a readable baseline ({exc})") from None
+    jobs = [(f"{ti}-{li}", test, ld, params[ld], info) for ti, test in enumerate(plan.tests)
+            for li, ld in enumerate(test.loads)]
+    done = _resumed(plan, info, Path(out), resume) if out is not None else {}
+    todo = [j for j in jobs if j[0] not in done]
+    workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
+    for key, result in _execute(todo, workers, progress):
+        done[key] = result
+        if out is not None:
+            _store(Path(out), plan, info, key, result)
+    results = [done[j[0]] for j in jobs]
+    for r in results:
+        r["checks"] = [c for c in r["checks"] if not c["metric"].startswith("baseline ")]
+        if base is not None:
+            r["checks"] += regression_checks(r, base, plan.regression_rtol)
+        r["passed"] = all(c["passed"] for c in r["checks"])
+    summary = {
+        "passed": all(r["passed"] for r in results),
+        "plan": {"path": str(plan.path), "title": plan.title, "sha256": plan.sha256,
+                 "regression_rtol": plan.regression_rtol, "baseline": None if baseline is None else str(baseline)},
+        "fmu": {"path": info.path, "model_name": info.model_name, "guid": info.guid, "sha256": info.sha256,
+                "generation_tool": info.generation_tool, "notes": info.notes,
+                "variables": {r: n for r, n in info.mapping.names.items()}, "scale": info.mapping.scale},
+        "parameters": params,
+        "tests": results,
+        "resumed": sorted(k for k in done if k not in {j[0] for j in todo}),
+    }
+    if out is not None:
+        write_outputs(summary, Path(out))
+    return summary
+
+
+def _execute(todo: list, workers: int, progress: bool):
+    if workers == 1:
+        for job in todo:
+            yield _collect(_worker(job))
+        return
+    # fork starts a worker in milliseconds; only while no other thread runs (as seatfmu.lab.sweep)
+    fork_safe = sys.platform.startswith("linux") and threading.active_count() == 1
+    with ProcessPoolExecutor(workers, mp_context=get_context("fork" if fork_safe else "spawn")) as pool:
+        futures = [pool.submit(_worker, job) for job in todo]
+        try:
+            for fut in as_completed(futures):
+                yield _collect(fut.result())
+        except BaseException:
+            for f in futures:
+                f.cancel()
+            raise
+
+
+def _collect(answer: tuple) -> tuple:
+    key, result, error = answer
+    if error is not None:
+        raise PlanError(error)
+    return key, result
+
+
+def _fingerprint(plan, info) -> dict:
+    return {"plan_sha256": plan.sha256, "fmu_sha256": info.sha256}
+
+
+def _resumed(plan, info, out: Path, resume: bool) -> dict:
+    """Finished tests kept from an earlier run of the same plan on the same FMU."""
+    manifest = out / "manifest.json"
+    if not resume:
+        shutil.rmtree(out / "jobs", ignore_errors=True)
+        manifest.unlink(missing_ok=True)
+        return {}
+    if not manifest.exists():
+        return {}
+    data = json.loads(manifest.read_text())
+    if {k: data.get(k) for k in ("plan_sha256", "fmu_sha256")} != _fingerprint(plan, info):
+        raise PlanError(f"{manifest}: --resume: this directory holds a run of another plan or FMU; "
+                        "remove it or run without --resume")
+    done = {}
+    for key in data.get("finished", []):
+        try:
+            done[key] = json.loads((out / "jobs" / f"{key}.json").read_text())
+        except (OSError, ValueError):
+            pass  # run it again
+    return done
+
+
+def _store(out: Path, plan, info, key: str, result: dict) -> None:
+    (out / "jobs").mkdir(parents=True, exist_ok=True)
+    _write_json(out / "jobs" / f"{key}.json", result)
+    manifest = out / "manifest.json"
+    data = json.loads(manifest.read_text()) if manifest.exists() else {**_fingerprint(plan, info), "finished": []}
+    data["finished"] = sorted(set(data["finished"]) | {key})
+    _write_json(manifest, data)
+
+
+# -- outputs ---------------------------------------------------------------------
+
+def write_outputs(summary: dict, out: Path) -> dict:
+    from ..report_html import write_report
+
+    out.mkdir(parents=True, exist_ok=True)
+    files = {"results": out / "results.json", "junit": out / "junit.xml", "report": out / "report.html"}
+    _write_json(files["results"], summary)
+    write_junit(summary, files["junit"])
+    write_report(summary, files["report"])
+    return files
+
+
+def write_junit(summary: dict, path: Path) -> Path:
+    """One testsuite per test, one testcase per load and limit."""
+    from xml.etree import ElementTree as ET
+
+    root = ET.Element("testsuites", name=summary["plan"]["title"])
+    by_test: dict[str, list] = {}
+    for r in summary["tests"]:
+        by_test.setdefault(r["name"], []).append(r)
+    for name, runs in by_test.items():
+        cases = [(r, c) for r in runs for c in r["checks"]]
+        failures = sum(not c["passed"] for _, c in cases)
+        suite = ET.SubElement(root, "testsuite", name=name, tests=str(len(cases)), failures=str(failures),
+                              errors="0", skipped="0")
+        for r, c in cases:
+            case = ET.SubElement(suite, "testcase", classname=f"{name}.{r['load']}",
+                                 name=f"{r['load']}: {c['metric']} {c['limit']}")
+            if not c["passed"]:
+                failure = ET.SubElement(case, "failure", message=check_text(c), type="LimitFailed")
+                failure.text = check_text(c)
+    ET.ElementTree(root).write(path, encoding="utf-8", xml_declaration=True)
+    return path
+
+
+def _fmt(v) -> str:
+    return "-" if v is None else f"{v:.4g}" if isinstance(v, float) else str(v)
+
+
+def check_text(c: dict) -> str:
+    return f"{c['metric']} = {_fmt(c['value'])}, limit {c['limit']}, margin {_fmt(c['margin'])}"
+
+
+def verdict_table(summary: dict) -> str:
+    """The one-screen verdict: one line per test, load and limit."""
+    rows = [("test", "load", "metric", "value", "limit", "margin", "")]
+    for r in summary["tests"]:
+        for c in r["checks"]:
+            rows.append((r["name"], r["load"], c["metric"], _fmt(c["value"]), c["limit"], _fmt(c["margin"]),
+                         "pass" if c["passed"] else "FAIL"))
+        if not r["checks"]:
+            rows.append((r["name"], r["load"], "(no limits)", "", "", "", "pass"))
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip() for row in rows]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    n = sum(len(r["checks"]) for r in summary["tests"])
+    failed = sum(not c["passed"] for r in summary["tests"] for c in r["checks"])
+    lines.append(f"{summary['plan']['title']}: {'PASSED' if summary['passed'] else 'FAILED'} "
+                 f"({n - failed} of {n} limits hold)")
+    return "\n".join(lines)
+
+
+# -- command line ------------------------------------------------------------------
+
+def add_arguments(p) -> None:
+    """The arguments of ``seatfmu verify`` (for seatfmu.cli)."""
+    p.add_argument("plan", metavar="PLAN.toml", help="verification plan")
+    p.add_argument("--fmu", default=None, metavar="PATH", help="FMU to verify instead of the plan's [fmu] path")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="directory for results.json, junit.xml, report.html (default: verify-<plan name>)")
+    p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--baseline", default=None, metavar="DIR", help="a previous --out to compare against")
+    p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
+
+
+def verify_command(args) -> int:
+    """Run a plan from parsed arguments; 0 passed, 1 a limit failed, 2 unusable."""
+    out = Path(args.out) if args.out else Path(f"verify-{Path(args.plan).stem}")
+    try:
+        if args.workers is not None and args.workers < 1:
+            raise PlanError(f"--workers {args.workers}: must be at least 1")
+        summary = run_plan(args.plan, fmu=args.fmu, out=out, workers=args.workers, baseline=args.baseline,
+                           resume=args.resume, progress=False)
+    except PlanError as exc:
+        print(f"seatfmu verify: {exc}", file=sys.stderr)
+        return EXIT_UNUSABLE
+    print(verdict_table(summary))
+    for note in summary["fmu"]["notes"]:
+        print(f"note: {note}")
+    print(f"results in {out}/ (results.json, junit.xml, report.html)")
+    return EXIT_PASSED if summary["passed"] else EXIT_FAILED
+
+
+def main(argv=None) -> int:
+    import argparse
+
+    p = argparse.ArgumentParser(prog="seatfmu verify", description="run a verification plan on a seat FMU")
+    add_arguments(p)
+    return verify_command(p.parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
