@@ -269,7 +269,7 @@ def load_parameters(plan, info: FMUInfo) -> dict:
             try:  # the rules the XML cannot state live in the FMU's C core
                 full = parameters.check(full)
             except parameters.ParameterError as exc:
-                raise PlanError(f"{plan.path}: load {load.name!r}: {exc}") from None
+                raise PlanError(f"load {load.name!r}: {exc}") from None
         out[load.name] = full
     return out
 
@@ -717,6 +717,14 @@ def run_plan(plan, fmu=None, out=None, workers: int | None = None, baseline=None
     previous ``out`` to compare against with the plan's [regression] rtol.
     Raises PlanError when the plan or the FMU cannot be used."""
     plan = plan if not isinstance(plan, (str, Path)) else load_plan(plan)
+    try:
+        return _run_plan(plan, fmu, out, workers, baseline, resume, progress)
+    except PlanError as exc:
+        msg = str(exc)
+        raise PlanError(msg if msg.startswith(str(plan.path)) else f"{plan.path}: {msg}") from None
+
+
+def _run_plan(plan, fmu, out, workers, baseline, resume, progress) -> dict:
     info = inspect_fmu(plan, fmu)
     params = load_parameters(plan, info)
     base = None
@@ -917,6 +925,17 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="seatfmu verify", description="run a verification plan on a seat FMU")
     add_arguments(p)
     return verify_command(p.parse_args(argv))
+
+
+
+def assert_plan(plan, **kw) -> dict:
+    """Run a plan from a test function (``run_plan``'s arguments); raises
+    AssertionError listing every failed limit, returns the results."""
+    summary = run_plan(plan, **kw)
+    failed = [f"{r['name']} [{r['load']}]: {check_text(c)}" for r in summary["tests"] for c in r["checks"]
+              if not c["passed"]]
+    assert not failed, "limits failed:\n" + "\n".join(failed)
+    return summary
 
 
 if __name__ == "__main__":
