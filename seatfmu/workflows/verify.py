@@ -187,8 +187,8 @@ def inspect_fmu(plan, fmu=None) -> FMUInfo:
     try:
         md = read_model_description(str(path))
     except Exception as exc:  # fmpy raises many kinds for a broken archive
-        raise PlanError(f"{path}: not a readable FMU: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") \
-            from None
+        reason = " ".join(line.strip() for line in str(exc).splitlines() if line.strip()) or type(exc).__name__
+        raise PlanError(f"{path}: not a readable FMU: {reason}") from None
     if md.fmiVersion != "2.0" or md.coSimulation is None:
         raise PlanError(f"{path}: not an FMI 2.0 Co-Simulation FMU")
     variables = {v.name: v for v in md.modelVariables}

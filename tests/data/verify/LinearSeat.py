@@ -11,7 +11,7 @@ matrix exponential of the 2x2 system, so stepping adds no error of its own.
 
 import math
 
-from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 
 G = 9.80665
 
@@ -35,6 +35,8 @@ class LinearSeat(Fmi2Slave):
         self.register_variable(Real("floor_acc_g", causality=Fmi2Causality.input))
         self.register_variable(Real("body_acc", causality=Fmi2Causality.output))
         self.register_variable(Real("stroke", causality=Fmi2Causality.output))
+        self.mode = 1  # an Integer output: the harness must refuse to map it
+        self.register_variable(Integer("mode", causality=Fmi2Causality.output, variability=Fmi2Variability.discrete))
 
     def _step(self, x, v, a0, h):
         """Exact solution over h of x'' = -(k x + c x')/m - a0 (x = z - z0)."""
