@@ -300,9 +300,18 @@ def test_resume_continues_and_ends_with_the_same_results(tmp_path, monkeypatch):
     monkeypatch.setattr(verify, "run_job", lambda test, load, *a: ran.append((test.name, load)) or real(test, load, *a))
     resumed = verify.run_plan(plan, out=out, workers=1, resume=True)
     assert resumed["resumed"] == [keep] and len(ran) == len(full["tests"]) - 1
-    strip = lambda res: [(t["name"], t["load"], t["metrics"], t["checks"]) for t in res["tests"]]  # noqa: E731
-    assert strip(json.loads((out / "results.json").read_text())) == strip(json.loads(json.dumps(
-        verify._plain(full))))
+    # the same results; numbers to rounding (a BLAS dot product may sum in
+    # another order in another process: a difference of one ulp was seen)
+    after = json.loads((out / "results.json").read_text())
+    before = json.loads(json.dumps(verify._plain(full)))
+    assert [(t["name"], t["load"]) for t in after["tests"]] == [(t["name"], t["load"]) for t in before["tests"]]
+    for a, b in zip(after["tests"], before["tests"]):
+        numbers = {k for k, v in b["metrics"].items() if isinstance(v, (int, float))}
+        assert {k: a["metrics"][k] for k in numbers} == pytest.approx({k: b["metrics"][k] for k in numbers}, rel=1e-12)
+        assert {k: v for k, v in a["metrics"].items() if k not in numbers} == \
+            {k: v for k, v in b["metrics"].items() if k not in numbers}
+        assert [(c["metric"], c["limit"], c["passed"]) for c in a["checks"]] == \
+            [(c["metric"], c["limit"], c["passed"]) for c in b["checks"]]
 
     # another plan in the same directory is refused
     other = write(tmp_path, small(4.0), "other.toml")

@@ -26,6 +26,7 @@ import shutil
 import sys
 import threading
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from multiprocessing import get_context
 from pathlib import Path
@@ -776,7 +777,11 @@ def _execute(todo: list, workers: int, progress: bool):
         futures = [pool.submit(_worker, job) for job in todo]
         try:
             for fut in as_completed(futures):
-                yield _collect(fut.result())
+                try:
+                    answer = fut.result()
+                except BrokenProcessPool:
+                    raise PlanError("a worker process died while running a test (did the FMU crash?)") from None
+                yield _collect(answer)
         except BaseException:
             for f in futures:
                 f.cancel()
