@@ -311,6 +311,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=None)
     p.set_defaults(func=cmd_crosscheck)
 
+    from .workflows import verify
+
+    p = sub.add_parser("verify", help="run a verification plan on a seat FMU (exit 0 pass, 1 fail, 2 unusable)")
+    verify.add_arguments(p)
+    p.set_defaults(func=verify.verify_command)
+
     p = sub.add_parser("fmu", help="print the path of SeatSuspension.fmu (building it if needed)")
     p.add_argument("--rebuild", action="store_true")
     p.set_defaults(func=cmd_fmu)
