@@ -1,15 +1,17 @@
 """The FMU's shared library as a C importer sees it.
 
-tests/c/fmi_driver.c loads the library with dlopen and drives it through the
-raw FMI 2.0 Co-Simulation API (normal run, forbidden calls in every state,
-NULL arguments, reset, FMU state and corrupted blobs, bad inputs, step sizes
-from 1e-9 s to 10 s, 200 instances, threads). Here it runs twice, each time
-against a library compiled from the FMU's own sources/ folder:
+tests/c/fmi_driver*.c load the library with dlopen and drive it through the
+raw FMI 2.0 Co-Simulation API (normal run, every function in every state
+against tests/fmi2_states.json, NULL arguments, reset, FMU state and
+corrupted blobs, bad inputs, step sizes from 1e-9 s to 10 s, feedthrough as
+ModelStructure declares it, 200 instances, threads). Here it runs twice, each
+time against a library compiled from every .c file of the FMU's own sources/
+folder:
 
 - with gcc -fsanitize=address,undefined: any ASan/UBSan/LSan report fails;
 - a plain -O1 -g build under valgrind (memcheck, full leak check), with the
   driver's --quick loop counts (fewer steps in the long loops, every check
-  kept). valgrind is required: without it the test fails, it does not skip.
+  kept).
 
 Also checked: the exported dynamic symbols of the shipped binary are exactly
 the FMI 2.0 co-simulation functions, and it needs nothing but libc and libm.
@@ -17,20 +19,23 @@ tests/c/repro_bugs.c holds reproductions of FMU bugs found and fixed (they
 stay as regression tests).
 
 Needs gcc, make, binutils (nm, readelf) and valgrind (Debian: gcc make
-binutils valgrind).
+binutils valgrind); without one a test skips naming it (and fails under
+SEATFMU_REQUIRE_TOOLS=1, as in CI).
 """
 
 from __future__ import annotations
 
+import json
 import os
 import re
-import shutil
 import subprocess
 import sys
+import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
 import pytest
+from conftest import require_tool
 
 import seatfmu
 
@@ -39,27 +44,10 @@ pytestmark = pytest.mark.skipif(sys.platform != "linux", reason="the C driver us
 C_DIR = Path(__file__).resolve().parent / "c"
 MODEL_IDENTIFIER = "SeatSuspension"
 
-# FMI 2.0 standard, section 2.1 (common) and 4.2 (co-simulation): every
-# function a co-simulation FMU exports, and nothing else.
-FMI2_CS_FUNCTIONS = {
-    # inquire platform and version, logging
-    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging",
-    # creation, destruction, initialization
-    "fmi2Instantiate", "fmi2FreeInstance", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset",
-    # get and set values
-    "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2GetString",
-    "fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean", "fmi2SetString",
-    # FMU state
-    "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate", "fmi2SerializedFMUstateSize",
-    "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate",
-    # partial derivatives
-    "fmi2GetDirectionalDerivative",
-    # co-simulation
-    "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives", "fmi2DoStep", "fmi2CancelStep",
-    "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus", "fmi2GetBooleanStatus",
-    "fmi2GetStringStatus",
-}  # fmt: skip
+# FMI 2.0 standard, sections 2.1 (common) and 4.2 (co-simulation): the 34
+# functions a co-simulation FMU exports, and nothing else; the state table
+# lists each once.
+FMI2_CS_FUNCTIONS = set(json.loads((Path(__file__).resolve().parent / "fmi2_states.json").read_text())["functions"])
 assert len(FMI2_CS_FUNCTIONS) == 34
 
 # Weak references the C runtime's startup files put into every shared
@@ -68,19 +56,8 @@ CRT_WEAK = {"__gmon_start__", "_ITM_deregisterTMCloneTable", "_ITM_registerTMClo
 # Linker-defined section bounds that older binutils export from every .so.
 LINKER_DEFINED = {"_edata", "_end", "__bss_start", "_init", "_fini"}
 
-# The outputs fmi_driver.c treats as directly dependent on a_floor
-# (declared_feedthrough); must match ModelStructure.
-DRIVER_FEEDTHROUGH = {"a_seat", "a_suspension", "F_friction", "F_suspension", "friction_locked"}
-
 SANITIZER_PATTERNS = ("ERROR: AddressSanitizer", "ERROR: LeakSanitizer", "runtime error:", "SUMMARY: UndefinedBehavior",
                       "AddressSanitizer:DEADLYSIGNAL")  # fmt: skip
-
-
-def _need(tool: str, package: str) -> str:
-    path = shutil.which(tool)
-    if path is None:
-        pytest.fail(f"{tool} is not installed; CI must install the Debian package '{package}' (apt-get install {package})")
-    return path
 
 
 def _run(cmd: list[str], timeout: float, env: dict | None = None) -> subprocess.CompletedProcess:
@@ -97,8 +74,8 @@ def _report(proc: subprocess.CompletedProcess) -> str:
 
 
 def _make(targets: list[str], out_dir: Path, sources: Path, timeout: float = 300):
-    _need("make", "make")
-    _need("gcc", "gcc")
+    require_tool("make", "make")
+    require_tool("gcc", "gcc")
     cmd = ["make", "-s", "-j2", "-C", str(C_DIR), *targets, f"OUT={out_dir}", f"SRC={sources}",
            f"PYTHON={sys.executable}", "CC=gcc"]  # fmt: skip
     return _run(cmd, timeout)
@@ -111,9 +88,18 @@ def fmu_unzipped(tmp_path_factory) -> Path:
     root = tmp_path_factory.mktemp("fmu")
     with zipfile.ZipFile(fmu) as zf:
         zf.extractall(root)
-    for name in ("model.c", "solver.c", "fmi2_cosim.c", "variables.h", "fmi2Functions.h"):
-        assert (root / "sources" / name).is_file(), f"the FMU's sources/ folder lacks {name}"
+    assert (root / "sources" / "fmi2Functions.h").is_file(), "the FMU's sources/ folder lacks fmi2Functions.h"
     return root
+
+
+def test_sources_folder_holds_exactly_the_source_files_the_model_description_lists(fmu_unzipped):
+    """The Makefile compiles every .c file of sources/, an importer the
+    <SourceFiles> of the model description: the same set."""
+    root = ET.parse(fmu_unzipped / "modelDescription.xml").getroot()
+    listed = {f.get("name") for f in root.findall("CoSimulation/SourceFiles/File")}
+    shipped = {p.name for p in (fmu_unzipped / "sources").glob("*.c")}
+    assert listed, "the model description lists no <SourceFiles>"
+    assert listed == shipped, f"listed only: {sorted(listed - shipped)}; shipped only: {sorted(shipped - listed)}"
 
 
 @pytest.fixture(scope="module")
@@ -148,7 +134,7 @@ def test_driver_under_address_and_undefined_behaviour_sanitizers(asan_build):
 
 
 def test_driver_under_valgrind(fmu_unzipped, tmp_path):
-    valgrind = _need("valgrind", "valgrind")
+    valgrind = require_tool("valgrind", "valgrind")
     proc = _make(["valgrind"], tmp_path, fmu_unzipped / "sources")
     assert proc.returncode == 0, "build failed\n" + _report(proc)
     cmd = [valgrind, "--error-exitcode=1", "--leak-check=full", "--show-leak-kinds=definite,indirect",
@@ -164,7 +150,7 @@ def test_driver_under_valgrind(fmu_unzipped, tmp_path):
 
 def _nm(binary: Path, *flags: str) -> list[tuple[str, str]]:
     """(type letter, name without @version) for each dynamic symbol."""
-    _need("nm", "binutils")
+    require_tool("nm", "binutils")
     proc = _run(["nm", "-D", *flags, str(binary)], timeout=60)
     assert proc.returncode == 0, _report(proc)
     symbols = []
@@ -194,7 +180,7 @@ def test_exported_symbols_are_exactly_the_fmi2_cosimulation_api(fmu_unzipped):
 
 def _system_libraries(binary: Path) -> dict[str, Path]:
     """The libraries the loader resolves for the binary's NEEDED entries."""
-    proc = _run(["ldd", str(binary)], timeout=60)
+    proc = _run([require_tool("ldd", "libc-bin"), str(binary)], timeout=60)
     assert proc.returncode == 0, _report(proc)
     libs = {}
     for line in proc.stdout.splitlines():
@@ -206,7 +192,7 @@ def _system_libraries(binary: Path) -> dict[str, Path]:
 
 def test_undefined_symbols_come_only_from_libc_and_libm(fmu_unzipped):
     binary = _shipped_binary(fmu_unzipped)
-    _need("readelf", "binutils")
+    require_tool("readelf", "binutils")
     dyn = _run(["readelf", "-d", "-W", str(binary)], timeout=60)
     needed = set(re.findall(r"\(NEEDED\)\s+Shared library: \[([^\]]+)\]", dyn.stdout))
     assert needed <= {"libc.so.6", "libm.so.6"}, f"the FMU needs more than libc and libm: {sorted(needed)}"
@@ -227,14 +213,25 @@ def test_undefined_symbols_come_only_from_libc_and_libm(fmu_unzipped):
     assert not strange, f"undefined symbols not provided by libc or libm: {strange}"
 
 
-def test_driver_feedthrough_list_matches_model_structure(fmu_unzipped):
+def test_generated_header_reads_the_model_description_as_fmpy_does(fmu_unzipped, tmp_path):
+    """gen_header.py (the driver's view of the interface) against fmpy's
+    reading of the same model description: the outputs, their value
+    references and which depend on the input."""
     from fmpy import read_model_description
 
+    header = tmp_path / "fmi_driver_generated.h"
+    proc = _run([sys.executable, str(C_DIR / "gen_header.py"), str(fmu_unzipped / "modelDescription.xml"),
+                 str(C_DIR.parent / "fmi2_states.json"), str(header)], timeout=60)  # fmt: skip
+    assert proc.returncode == 0, _report(proc)
+    text = header.read_text()
+    generated = {name: (int(vr), flag == "1")
+                 for name, vr, flag in re.findall(r'X\("(\w+)", (\d+)u, \'[RIB]\', ([01])\)', text)}
     md = read_model_description(str(fmu_unzipped / "modelDescription.xml"))
-    declared = {u.variable.name for u in md.outputs if u.dependencies}
-    assert declared == DRIVER_FEEDTHROUGH, (
-        "ModelStructure changed: update declared_feedthrough() in tests/c/fmi_driver.c and DRIVER_FEEDTHROUGH"
-    )
+    inputs = {v.name for v in md.modelVariables if v.causality == "input"}
+    expected = {u.variable.name: (u.variable.valueReference, any(d.name in inputs for d in u.dependencies))
+                for u in md.outputs}
+    assert generated == expected
+    assert f'#define MD_GUID "{md.guid}"' in text
 
 
 # Regression tests: bugs this driver found, each reproduced by tests/c/repro_bugs.c

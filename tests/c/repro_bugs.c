@@ -27,7 +27,7 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
-#include "variables.h"
+#include "fmi_driver_generated.h" /* from the model description, see the Makefile */
 
 static struct {
     fmi2InstantiateTYPE *Instantiate;
@@ -65,7 +65,7 @@ static fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
 
 static fmi2Component start(void)
 {
-    fmi2Component c = api.Instantiate("repro", fmi2CoSimulation, MODEL_GUID, NULL, &callbacks, fmi2False, fmi2False);
+    fmi2Component c = api.Instantiate("repro", fmi2CoSimulation, MD_GUID, NULL, &callbacks, fmi2False, fmi2False);
     if (!c) return NULL;
     if (api.SetupExperiment(c, fmi2False, 0, 0, fmi2False, 0) != fmi2OK ||
         api.EnterInitializationMode(c) != fmi2OK) {
@@ -188,7 +188,7 @@ static int repro_deserialize_tolerances(void)
 
 static int repro_tight_tolerance_message(void)
 {
-    fmi2Component c = api.Instantiate("repro", fmi2CoSimulation, MODEL_GUID, NULL, &callbacks, fmi2False, fmi2False);
+    fmi2Component c = api.Instantiate("repro", fmi2CoSimulation, MD_GUID, NULL, &callbacks, fmi2False, fmi2False);
     if (!c) return 2;
     const fmi2ValueReference vr[2] = {VR_rtol, VR_atol};
     const fmi2Real tol[2] = {1e-300, 1e-300};

@@ -1,0 +1,316 @@
+/* FMU state: get, set, free, serialise, and refusal of damaged blobs. */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi_driver.h"
+
+/* ---- scenario: FMU state and serialization -------------------------------- */
+
+/* FNV-1a 64 over the blob, as the layout's trailer (the FMU's checksum).
+ * The FMU's offset basis is 1469598103934665603, one digit short of FNV's
+ * 14695981039346656037; detect_checksum() finds which one the blob uses. */
+static uint64_t g_fnv_basis = 14695981039346656037ull;
+
+static uint64_t fnv1a64(const unsigned char *p, size_t n)
+{
+    uint64_t h = g_fnv_basis;
+    for (size_t k = 0; k < n; k++) {
+        h ^= p[k];
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+static void put_le(unsigned char *p, uint64_t v, int nbytes)
+{
+    for (int k = 0; k < nbytes; k++) p[k] = (unsigned char)(v >> (8 * k));
+}
+
+static uint32_t get_le32(const unsigned char *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+
+/* Re-seal an edited blob so that only the edit, not the checksum, can be
+ * the reason it is refused. */
+static void reseal(unsigned char *blob, size_t n)
+{
+    put_le(blob + n - 8, fnv1a64(blob, n - 8), 8);
+}
+
+static int seal_matches(const unsigned char *blob, size_t n)
+{
+    unsigned char tail[8];
+    put_le(tail, fnv1a64(blob, n - 8), 8);
+    return memcmp(tail, blob + n - 8, 8) == 0;
+}
+
+static int detect_checksum(const unsigned char *blob, size_t n)
+{
+    const uint64_t bases[] = {14695981039346656037ull, 14695981039346656037ull};
+    for (size_t k = 0; k < 2; k++) {
+        g_fnv_basis = bases[k];
+        if (seal_matches(blob, n)) return 1;
+    }
+    return 0;
+}
+
+/* A deserialisation that must be refused; the instance is then in the
+ * error state, which fmi2DeSerializeFMUstate is still allowed in. */
+static void expect_refused(Inst *victim, const unsigned char *blob, size_t n, const char *what)
+{
+    fmi2FMUstate fs = NULL;
+    EXPECT_ERROR(victim, api.DeSerializeFMUstate(victim->c, (const fmi2Byte *)blob, n, &fs), what);
+    EXPECT(fs == NULL, "%s: a state was returned", what);
+    if (fs) api.FreeFMUstate(victim->c, &fs);
+}
+
+/* A resealed edit must be refused for its content, not its checksum. */
+static void expect_refused_sealed(Inst *victim, const unsigned char *blob, size_t n, const char *what)
+{
+    expect_refused(victim, blob, n, what);
+    EXPECT(strstr(victim->log.last_error, "checksum") == NULL, "%s: refused only by the checksum: %s", what,
+           victim->log.last_error);
+}
+
+void scenario_fmustate(void)
+{
+    const int n1 = 400, n2 = g_quick ? 300 : 800;
+    const double dt = 1e-3, amp = 9.0, freq = 2.5;
+    double *a = malloc(sizeof(double) * N_OUT * (size_t)n2), *b = malloc(sizeof(double) * N_OUT * (size_t)n2);
+    Inst in, other, victim;
+    if (!a || !b || !inst_new(&in, "fmustate", fmi2False) || !inst_new(&other, "fmustate-other", fmi2False) ||
+        !inst_new(&victim, "fmustate-victim", fmi2False)) {
+        FAILED("setup failed");
+        free(a), free(b);
+        return;
+    }
+    const long blocks0 = live_blocks();
+
+    /* Get, continue, set, continue again: the same trajectory bit for bit. */
+    EXPECT_OK(initialize(in.c, 0.0), "initialize");
+    EXPECT(run_sine(in.c, 0, n1, dt, amp, freq, NULL) == n1, "first part");
+    fmi2FMUstate s1 = NULL;
+    EXPECT_OK(api.GetFMUstate(in.c, &s1), "fmi2GetFMUstate");
+    EXPECT(s1 != NULL, "fmi2GetFMUstate gave NULL");
+    EXPECT(run_sine(in.c, n1, n2, dt, amp, freq, a) == n2, "continuation A");
+    EXPECT_OK(api.SetFMUstate(in.c, s1), "fmi2SetFMUstate");
+    EXPECT(run_sine(in.c, n1, n2, dt, amp, freq, b) == n2, "continuation B");
+    EXPECT(memcmp(a, b, sizeof(double) * N_OUT * (size_t)n2) == 0, "continuation after fmi2SetFMUstate differs");
+    fmi2Real t_now = 0;
+    api.GetRealStatus(in.c, fmi2LastSuccessfulTime, &t_now);
+    EXPECT(fabs(t_now - (n1 + n2) * dt) < 1e-9, "time after the continuation %.17g", t_now);
+
+    /* Overwriting an existing state, and restoring into another instance
+     * (in a different state, with different parameters). */
+    fmi2FMUstate s2 = NULL;
+    EXPECT_OK(api.GetFMUstate(in.c, &s2), "fmi2GetFMUstate (second)");
+    EXPECT_OK(api.SetFMUstate(in.c, s1), "fmi2SetFMUstate(s1)");
+    fmi2FMUstate s1_again = s1;
+    EXPECT_OK(api.GetFMUstate(in.c, &s1_again), "fmi2GetFMUstate into an existing state");
+    EXPECT(s1_again == s1, "fmi2GetFMUstate into an existing state allocated a new one");
+    EXPECT_OK(set_driver(other.c, 3), "other: driver two_dof");
+    EXPECT_OK(set_real(other.c, VR_FCD, 55.0), "other: FCD");
+    EXPECT_OK(api.SetFMUstate(other.c, s1), "fmi2SetFMUstate into a freshly instantiated instance");
+    EXPECT(run_sine(other.c, n1, n2, dt, amp, freq, b) == n2, "continuation in the other instance");
+    EXPECT(memcmp(a, b, sizeof(double) * N_OUT * (size_t)n2) == 0, "continuation in another instance differs");
+
+    /* Serialise, deserialise, continue. */
+    size_t size = 0;
+    EXPECT_OK(api.SerializedFMUstateSize(in.c, s1, &size), "fmi2SerializedFMUstateSize");
+    EXPECT(size > 16 && size < 100000, "implausible serialized size %zu", size);
+    unsigned char *blob = calloc(1, size + 64), *edit = calloc(1, size + 64);
+    if (!blob || !edit) {
+        FAILED("out of memory");
+        goto done;
+    }
+    EXPECT_OK(api.SerializeFMUstate(in.c, s1, (fmi2Byte *)blob, size), "fmi2SerializeFMUstate");
+    {
+        /* Too small a buffer is refused, and an error of this kind can be
+         * left with fmi2SetFMUstate (FMI 2.0, 2.1.3). */
+        unsigned char small[8];
+        EXPECT_ERROR(&in, api.SerializeFMUstate(in.c, s1, (fmi2Byte *)small, sizeof small),
+                     "fmi2SerializeFMUstate into 8 bytes");
+        EXPECT_OK(api.SetFMUstate(in.c, s2), "fmi2SetFMUstate after an error");
+        EXPECT_OK(api.DoStep(in.c, (n1 + n2) * dt, dt, fmi2True), "fmi2DoStep after recovering by fmi2SetFMUstate");
+    }
+    EXPECT_OK(api.Reset(in.c), "fmi2Reset");
+    fmi2FMUstate s3 = NULL;
+    EXPECT_OK(api.DeSerializeFMUstate(in.c, (const fmi2Byte *)blob, size, &s3), "fmi2DeSerializeFMUstate");
+    EXPECT_OK(api.SetFMUstate(in.c, s3), "fmi2SetFMUstate(deserialized)");
+    EXPECT(run_sine(in.c, n1, n2, dt, amp, freq, b) == n2, "continuation from the deserialized state");
+    EXPECT(memcmp(a, b, sizeof(double) * N_OUT * (size_t)n2) == 0, "continuation from the deserialized state differs");
+    {
+        unsigned char *again = calloc(1, size);
+        size_t size3 = 0;
+        EXPECT_OK(api.SerializedFMUstateSize(in.c, s3, &size3), "fmi2SerializedFMUstateSize(deserialized)");
+        EXPECT(size3 == size, "size of the deserialized state %zu != %zu", size3, size);
+        if (again && size3 == size) {
+            EXPECT_OK(api.SerializeFMUstate(in.c, s3, (fmi2Byte *)again, size), "fmi2SerializeFMUstate(again)");
+            EXPECT(memcmp(again, blob, size) == 0, "serialize(deserialize(blob)) != blob");
+        }
+        free(again);
+    }
+
+    /* Refusals, on a victim instance; it must come back afterwards. */
+    EXPECT_OK(initialize(victim.c, 0.0), "victim initialize");
+    int refused_ok = 0;
+    const int errors_before = victim.log.count[fmi2Error];
+    const int failures_before = g_failed_checks;
+    for (size_t len = 0; len < size; len++) { /* truncated: every length */
+        char what[64];
+        snprintf(what, sizeof what, "blob truncated to %zu bytes", len);
+        expect_refused(&victim, blob, len, what);
+    }
+    for (size_t bit = 0; bit < 8 * size; bit++) { /* every single bit flipped */
+        char what[64];
+        memcpy(edit, blob, size);
+        edit[bit / 8] ^= (unsigned char)(1u << (bit % 8));
+        snprintf(what, sizeof what, "blob with bit %zu flipped", bit);
+        expect_refused(&victim, edit, size, what);
+    }
+    refused_ok = g_failed_checks == failures_before;
+    info("%zu truncated and %zu bit-flipped blobs of %zu bytes: %s (%d errors logged)", size, 8 * size, size,
+         refused_ok ? "all refused" : "NOT all refused", victim.log.count[fmi2Error] - errors_before);
+    {
+        memcpy(edit, blob, size); /* longer than the layout, valid prefix */
+        expect_refused(&victim, edit, size + 8, "blob with 8 extra bytes");
+        expect_refused(&victim, edit, size + 1, "blob with 1 extra byte");
+    }
+    /* Resealed edits (valid checksum): the header fields and values out of
+     * range must be refused for what they are. Offsets are those of layout
+     * version 1 (magic 8, version 4, size 4, GUID 40, then the FMI state). */
+    const int sealed = size > 64 && detect_checksum(blob, size);
+    if (!sealed) info("the blob's trailer is not FNV-1a 64 of the rest: resealed-edit checks skipped");
+    if (sealed && get_le32(blob + 8) == 1 && size == 440) {
+        const uint32_t versions[] = {0, 2, 3, 0x100, 0xFFFFFFFFu};
+        for (size_t k = 0; k < sizeof versions / sizeof versions[0]; k++) {
+            char what[64];
+            memcpy(edit, blob, size);
+            put_le(edit + 8, versions[k], 4);
+            reseal(edit, size);
+            snprintf(what, sizeof what, "blob of layout version %u", (unsigned)versions[k]);
+            expect_refused_sealed(&victim, edit, size, what);
+            EXPECT(strstr(victim.log.last_error, "version") != NULL, "%s: message does not say version: %s", what,
+                   victim.log.last_error);
+        }
+        memcpy(edit, blob, size);
+        put_le(edit + 12, size + 8, 4);
+        reseal(edit, size);
+        expect_refused_sealed(&victim, edit, size, "blob declaring another size");
+        memcpy(edit, blob, size);
+        edit[0] = 'X';
+        reseal(edit, size);
+        expect_refused_sealed(&victim, edit, size, "blob with another magic");
+        memcpy(edit, blob, size);
+        edit[20] ^= 0x01; /* inside the GUID */
+        reseal(edit, size);
+        expect_refused_sealed(&victim, edit, size, "blob of another GUID");
+        const int32_t states[] = {0, 32, 3, 99, -1}; /* 16, the error state, is a valid state to restore */
+        for (size_t k = 0; k < sizeof states / sizeof states[0]; k++) {
+            char what[64];
+            memcpy(edit, blob, size);
+            put_le(edit + 56, (uint32_t)states[k], 4);
+            reseal(edit, size);
+            snprintf(what, sizeof what, "blob with FMI state field %d", (int)states[k]);
+            expect_refused_sealed(&victim, edit, size, what);
+        }
+        {
+            /* longer than the layout, resealed at its new end */
+            memcpy(edit, blob, size);
+            memset(edit + size, 0, 8);
+            reseal(edit, size + 8);
+            expect_refused_sealed(&victim, edit, size + 8, "resealed blob with 8 extra bytes");
+        }
+        {
+            /* values out of range, at their layout-v1 offsets */
+            const struct {
+                const char *what;
+                size_t offset;
+                int is_int;
+                double value;
+            } fields[] = {
+                {"driver = 7", 228, 1, 7}, {"damper_mount = 0", 232, 1, 0}, {"max_internal_steps = 0", 252, 1, 0},
+                {"stop_defined = 2", 272, 1, 2}, {"time = NaN", 276, 0, NAN}, {"time = inf", 276, 0, INFINITY},
+                {"h = -1", 284, 0, -1.0}, {"h = NaN", 284, 0, NAN}, {"travel = NaN", 292, 0, NAN},
+                {"travel rate = -inf", 300, 0, -INFINITY}, {"stop mode = 2", 380, 1, 2},
+                {"damper mode = -2", 384, 1, -2}, {"friction mode = 5", 388, 1, 5}, {"stop_impacts = -1", 392, 1, -1},
+                {"du_set = 2", 412, 1, 2}, {"rtol = NaN", 236, 0, NAN},
+                {"atol = 0", 244, 0, 0.0},
+            };
+            for (size_t k = 0; k < sizeof fields / sizeof fields[0]; k++) {
+                char what[64];
+                memcpy(edit, blob, size);
+                if (fields[k].is_int) {
+                    put_le(edit + fields[k].offset, (uint32_t)(int32_t)fields[k].value, 4);
+                } else {
+                    uint64_t bits;
+                    memcpy(&bits, &fields[k].value, 8);
+                    put_le(edit + fields[k].offset, bits, 8);
+                }
+                reseal(edit, size);
+                snprintf(what, sizeof what, "resealed blob with %s", fields[k].what);
+                expect_refused_sealed(&victim, edit, size, what);
+            }
+        }
+        {
+            const double bad_values[] = {NAN, INFINITY, -1.0, 0.0};
+            for (size_t k = 0; k < sizeof bad_values / sizeof bad_values[0]; k++) {
+                char what[64];
+                uint64_t bits;
+                memcpy(&bits, &bad_values[k], 8);
+                memcpy(edit, blob, size);
+                put_le(edit + 60, bits, 8); /* m0, the first parameter */
+                reseal(edit, size);
+                snprintf(what, sizeof what, "blob with m0 = %g", bad_values[k]);
+                expect_refused_sealed(&victim, edit, size, what);
+            }
+        }
+    } else {
+        EXPECT(0, "serialized layout is not version 1 of 440 bytes: update the field offsets of the resealed-edit checks");
+    }
+    /* The victim is in the error state: a valid state brings it back. */
+    {
+        fmi2FMUstate s4 = NULL;
+        EXPECT_OK(api.DeSerializeFMUstate(victim.c, (const fmi2Byte *)blob, size, &s4),
+                  "fmi2DeSerializeFMUstate of the valid blob after refusals");
+        EXPECT_OK(api.SetFMUstate(victim.c, s4), "fmi2SetFMUstate(valid) in the error state");
+        EXPECT(run_sine(victim.c, n1, n2, dt, amp, freq, b) == n2, "victim continuation");
+        EXPECT(memcmp(a, b, sizeof(double) * N_OUT * (size_t)n2) == 0, "victim continuation differs");
+        api.FreeFMUstate(victim.c, &s4);
+    }
+    /* A state captured during initialization mode restores to it. */
+    {
+        EXPECT_OK(api.Reset(victim.c), "reset");
+        EXPECT_OK(api.SetupExperiment(victim.c, fmi2False, 0, 0, fmi2False, 0), "setup");
+        EXPECT_OK(api.EnterInitializationMode(victim.c), "enter");
+        fmi2FMUstate si = NULL;
+        EXPECT_OK(api.GetFMUstate(victim.c, &si), "fmi2GetFMUstate in initialization mode");
+        EXPECT_OK(api.Reset(victim.c), "reset");
+        EXPECT_OK(api.SetFMUstate(victim.c, si), "fmi2SetFMUstate(initialization mode)");
+        EXPECT_OK(api.ExitInitializationMode(victim.c), "fmi2ExitInitializationMode after restoring");
+        static double run[REF_STEPS * N_OUT];
+        EXPECT(run_sine(victim.c, 0, REF_STEPS, REF_DT, REF_AMP, REF_FREQ, run) == REF_STEPS, "run");
+        EXPECT(memcmp(run, g_ref, sizeof run) == 0, "run from a restored initialization-mode state differs");
+        api.FreeFMUstate(victim.c, &si);
+    }
+    free(blob);
+    free(edit);
+    EXPECT_OK(api.FreeFMUstate(in.c, &s3), "fmi2FreeFMUstate(s3)");
+done:
+    EXPECT_OK(api.FreeFMUstate(in.c, &s1), "fmi2FreeFMUstate(s1)");
+    EXPECT_OK(api.FreeFMUstate(in.c, &s2), "fmi2FreeFMUstate(s2)");
+    EXPECT(s1 == NULL && s2 == NULL, "fmi2FreeFMUstate did not clear the pointers");
+    EXPECT(live_blocks() == blocks0, "FMU states leaked %ld blocks", live_blocks() - blocks0);
+    check_log_hygiene(&in);
+    check_log_hygiene(&other);
+    check_log_hygiene(&victim);
+    inst_free(&in);
+    inst_free(&other);
+    inst_free(&victim);
+    free(a);
+    free(b);
+}
