@@ -6,11 +6,14 @@ times, odd step sizes, FMU states and mutated serialised blobs, ...) against
 one live instance per sequence, and checks every returned status against a
 model of the FMI 2.0 co-simulation state machine kept in this file:
 
-* a call not allowed in the current state returns fmi2Error and moves the
-  instance to the error state;
+* a call not allowed in the current state (tests/fmi2_states.json, the one
+  FMI state table, shared with tests/c/fmi_driver) returns fmi2Error and
+  moves the instance to the error state;
 * in the error state only getters, fmi2Reset and fmi2FreeInstance work (plus
-  the FMU-state functions and fmi2SetDebugLogging that FMI 2.0 also allows
-  there, see ALLOWED below);
+  the FMU-state functions, logging control and output derivatives that FMI
+  2.0 also allows there);
+* parameter values are judged by their start, min and max in the model
+  description (plus the few rules it cannot state, see BODY_TREE);
 * fmi2Reset always returns to the instantiated state with the start values;
 * a refused argument gives fmi2Error with a non-empty logged message;
 * the process survives every sequence.
@@ -22,13 +25,12 @@ rule also rewinds to a saved state and checks that the run repeats bit for
 bit, and blobs with fields overwritten behind a recomputed checksum are fed
 to a third instance, which fmi2Reset must bring back to a working one.
 
-The oracle is FMI 2.0 plus ../shared/DESIGN.md. Where the FMU documents a
-choice that is stricter or looser than FMI 2.0 the model follows the FMU
-(FMI_TABLE_DIFFERENCES, and comments at the rules). The deviations it
-found are listed in KNOWN_DEVIATIONS: all fixed, each kept as a minimal
+The oracle is FMI 2.0 plus the FMU's documented choices: where it is
+stricter than FMI 2.0 the model follows the FMU (the "fmu" entries of
+tests/fmi2_states.json, and comments at the rules). The deviations it found are listed in KNOWN_DEVIATIONS: all fixed, each kept as a minimal
 reproduction at the end of this file, and failing the fuzzer if they return.
 
-Run time is bounded for CI (FUZZ_EXAMPLES x FUZZ_STEPS, < 60 s on 2 cores);
+Run time is bounded for CI (FUZZ_EXAMPLES x FUZZ_STEPS, about 20 s of CPU);
 set SEATFMU_FUZZ_EXAMPLES / SEATFMU_FUZZ_STEPS to fuzz longer,
 SEATFMU_FUZZ_RANDOM=1 to draw new sequences instead of the fixed ones and
 SEATFMU_FUZZ_STRICT=0 to tolerate the known deviations while investigating. The
@@ -40,11 +42,13 @@ from __future__ import annotations
 
 import copy
 import ctypes
+import json
 import math
 import os
 import struct
 import time
 from collections import Counter
+from pathlib import Path
 
 import pytest
 from fmpy import read_model_description
@@ -62,6 +66,7 @@ from hypothesis.stateful import (
 
 import seatfmu
 from seatfmu import presets
+from seatfmu.fmu import parameters
 
 OK, WARNING, DISCARD, ERROR, FATAL, PENDING = range(6)
 STATUS_NAMES = ["ok", "warning", "discard", "error", "fatal", "pending"]
@@ -69,9 +74,6 @@ CO_SIMULATION = 1
 LAST_SUCCESSFUL_TIME, TERMINATED_KIND = 2, 3
 
 INST, INIT, STEP, TERM, ERR = "instantiated", "initializationMode", "stepComplete", "terminated", "error"
-ALL = frozenset({INST, INIT, STEP, TERM, ERR})
-GETTER_STATES = frozenset({INIT, STEP, TERM, ERR})
-SETTER_STATES = frozenset({INST, INIT, STEP})
 
 FUZZ_EXAMPLES = int(os.environ.get("SEATFMU_FUZZ_EXAMPLES", "700"))
 FUZZ_STEPS = int(os.environ.get("SEATFMU_FUZZ_STEPS", "60"))
@@ -88,56 +90,19 @@ def strict(reason: str) -> bool:
     return "*" in FUZZ_STRICT or reason in FUZZ_STRICT
 
 
-# Where each call is allowed, as the FMU documents it (DESIGN.md section 3
-# and the FMU's own comments). FMI_TABLE is the FMI 2.0 co-simulation table
-# (section 4.2.4, restricted to the states this FMU can be in: it has no
-# stepInProgress/stepFailed/stepCanceled because fmi2DoStep is synchronous
-# and a failed step is an fmi2Error).
-ALLOWED = {
-    "fmi2SetDebugLogging": ALL,
-    "fmi2SetupExperiment": frozenset({INST}),
-    "fmi2EnterInitializationMode": frozenset({INST}),
-    "fmi2ExitInitializationMode": frozenset({INIT}),
-    "fmi2Terminate": frozenset({STEP}),
-    "fmi2Reset": ALL,
-    "fmi2GetReal": GETTER_STATES,
-    "fmi2GetInteger": GETTER_STATES,
-    "fmi2GetBoolean": GETTER_STATES,
-    "fmi2GetString": GETTER_STATES,
-    "fmi2SetReal": SETTER_STATES,
-    "fmi2SetInteger": SETTER_STATES,
-    "fmi2SetBoolean": SETTER_STATES,
-    "fmi2SetString": SETTER_STATES,
-    # DESIGN.md says "after fmi2Error only getters, reset and free"; the FMU,
-    # like FMI 2.0, also keeps the FMU-state functions there (restoring a
-    # saved state is the recovery path of FMI 2.0 section 2.1.3).
-    "fmi2GetFMUstate": ALL,
-    "fmi2SetFMUstate": ALL,
-    "fmi2FreeFMUstate": ALL,
-    "fmi2SerializedFMUstateSize": ALL,
-    "fmi2SerializeFMUstate": ALL,
-    "fmi2DeSerializeFMUstate": ALL,
-    "fmi2GetDirectionalDerivative": frozenset(),  # providesDirectionalDerivative="false"
-    "fmi2SetRealInputDerivatives": frozenset({INST, INIT, STEP}),
-    "fmi2GetRealOutputDerivatives": frozenset({STEP, TERM, ERR}),
-    "fmi2DoStep": frozenset({STEP}),
-    "fmi2CancelStep": frozenset(),  # only in stepInProgress, which never exists here
-    "fmi2GetStatus": frozenset({STEP, TERM}),
-    "fmi2GetRealStatus": frozenset({STEP, TERM}),
-    "fmi2GetIntegerStatus": frozenset({STEP, TERM}),
-    "fmi2GetBooleanStatus": frozenset({STEP, TERM}),
-    "fmi2GetStringStatus": frozenset({STEP, TERM}),
-}
-FMI_TABLE = dict(ALLOWED)
-FMI_TABLE.update({
-    "fmi2GetDirectionalDerivative": frozenset({INIT, STEP, TERM, ERR}),
-})
-# The FMU's documented choices that differ from the FMI 2.0 table.
-FMI_TABLE_DIFFERENCES = {
-    "fmi2GetDirectionalDerivative": "not provided (providesDirectionalDerivative=false): always fmi2Error",
-}
+# Where each call is allowed: tests/fmi2_states.json, the FMI 2.0
+# co-simulation table restricted to the states this FMU can be in ("fmi"),
+# and where the FMU accepts fewer, its choice and the reason ("fmu", "why").
+# The same file drives tests/c/fmi_driver's states scenario.
+STATE_TABLE_FILE = Path(__file__).resolve().parent / "fmi2_states.json"
+_TABLE = json.loads(STATE_TABLE_FILE.read_text())
+assert _TABLE["states"] == [INST, INIT, STEP, TERM, ERR], _TABLE["states"]
+_INSTANCE_FUNCTIONS = {name: e for name, e in _TABLE["functions"].items() if e["fmi"] is not None}
+FMI_TABLE = {name: frozenset(e["fmi"]) for name, e in _INSTANCE_FUNCTIONS.items()}
+ALLOWED = {name: frozenset(e.get("fmu", e["fmi"])) for name, e in _INSTANCE_FUNCTIONS.items()}
+FMI_TABLE_DIFFERENCES = {name: e["why"] for name, e in _INSTANCE_FUNCTIONS.items() if "fmu" in e}
 
-# FMU behaviour that contradicted FMI 2.0 / DESIGN.md, found by this fuzzer and
+# FMU behaviour that contradicted FMI 2.0 or its documented choices, found by this fuzzer and
 # since fixed; each keeps its minimal reproduction below as a regression test.
 KNOWN_DEVIATIONS = {
     "tiny_first_step": "a first fmi2DoStep after initialisation shorter than ~1e-17 s leaves a step-size "
@@ -170,12 +135,9 @@ START_REAL = {vr: float(VARS[n].start) for vr, n in REAL_PARAMS.items()}
 START_REAL[INPUT_VR] = float(VARS["a_floor"].start)
 START_INT = {vr: int(VARS[n].start) for vr, n in INT_PARAMS.items()}
 ALL_VRS = sorted(set(REAL_VRS) | set(INT_VRS) | set(BOOL_VRS))
-ENUM_VALUES = {v.name: {item.name: int(item.value) for item in v.declaredType.items}
-               for v in _MD.modelVariables if v.type == "Enumeration"}
 PRESETS = [presets.parameters(seat, driver) for seat in sorted(presets.SEATS) for driver in sorted(presets.DRIVERS)]
 LOG_CATEGORIES = [c.name for c in _MD.logCategories]
 ALWAYS_LOGGED = {"logStatusError", "logStatusWarning"}  # documented in modelDescription.xml
-NONNEGATIVE = {"C1", "C2", "Cc", "C1A", "C1B", "Vs", "FCD"}  # may be 0; the rest must be > 0
 
 
 def bits(x: float) -> bytes:
@@ -206,22 +168,73 @@ NON_FINITE = st.sampled_from([math.nan, math.inf, -math.inf, -math.nan])
 EXTREME = st.sampled_from([1e300, 1.7976931348623157e308, 1e-300, 5e-324, 1e30, 1e-30])
 
 
-def real_param_value(name: str, start: float):
-    if name == "stiction_ratio":
-        good = st.floats(1.0, 1.5)
+# What a parameter value means comes from the model description: its start
+# value and its min/max (FMI 2.0: inclusive bounds). Outside them or not
+# finite: bad. The start value, and values near it inside the bounds: good.
+# On a bound, or far from the start: unk (the FMU may be stricter than the
+# XML can say, e.g. a mass must be > 0; those rules live in the C core only).
+# Rules the model must know beyond the XML:
+BODY_TREE = parameters.codes("driver")["body_tree"]
+#  - driver = body_tree: whether the tree is consistent (masses > 0 where
+#    used, ...) is the C core's rule, so such a configuration may be refused
+#    with a reason, or run; the body_* and contact_* parameters count only then.
+#  - an Integer parameter with no max (max_internal_steps): a value below its
+#    start may stop a step that the default would finish.
+
+
+def _bounds(name: str) -> tuple[float | None, float | None]:
+    v = VARS[name]
+    return (float(v.min) if v.min is not None else None, float(v.max) if v.max is not None else None)
+
+
+def classify_real(name: str, x: float) -> str:
+    lo, hi = _bounds(name)
+    start = float(VARS[name].start)
+    if not math.isfinite(x) or (lo is not None and x < lo) or (hi is not None and x > hi):
+        return "bad"
+    if x == start:
+        return "good"
+    if x in (lo, hi):
+        return "unk"
+    near = 0.8 * start <= x <= 1.25 * start
+    return "good" if near else "unk"
+
+
+def classify_int(name: str, i: int) -> str:
+    lo, hi = _bounds(name)
+    if (lo is not None and i < lo) or (hi is not None and i > hi):
+        return "bad"
+    if name == "driver" and i == BODY_TREE:
+        return "unk"
+    if hi is None and i < int(VARS[name].start):
+        return "unk"
+    return "good"
+
+
+def real_param_value(name: str):
+    lo, hi = _bounds(name)
+    start = float(VARS[name].start)
+    near = st.floats(0.8, 1.25).map(lambda f: start * f)
+    values = [st.just(start), near, near, NON_FINITE, st.just(0.0), st.just(-0.0), EXTREME,
+              st.floats(2.0, 1e6).map(lambda f: start * f), st.floats(5e-324, 1e308).map(lambda x: -x),
+              st.floats(1e-3, 1e6)]
+    for bound, sign in ((lo, -1.0), (hi, 1.0)):
+        if bound is not None:  # on the bound, and just beyond it
+            values += [st.just(bound), st.floats(1e-6, 1e6).map(lambda f, b=bound, s=sign: b + s * f * max(1.0, abs(b)))]
+    return st.one_of(values).map(lambda x: (x, classify_real(name, x)))
+
+
+def int_param_value(name: str):
+    lo, hi = _bounds(name)
+    start = int(VARS[name].start)
+    if hi is not None:
+        inside = st.integers(int(lo if lo is not None else -(2**31)), int(hi))
     else:
-        good = st.floats(0.8, 1.25).map(lambda f: start * f)
-    zero_tag = "unk" if name in NONNEGATIVE else "bad"
-    return st.one_of(
-        good.map(lambda x: (x, "good")),
-        good.map(lambda x: (x, "good")),
-        NON_FINITE.map(lambda x: (x, "bad")),
-        st.floats(5e-324, 1e308).map(lambda x: (-x, "bad")),
-        st.just((0.0, zero_tag)),
-        st.just((-0.0, zero_tag)),
-        EXTREME.map(lambda x: (x, "unk")),
-        st.floats(2.0, 1e6).map(lambda f: (start * f, "unk")),
-    )
+        inside = st.integers(start, 100 * max(start, 1))
+    values = [inside, inside, ANY_I32, st.integers(-3, 8)]
+    if lo is not None:
+        values.append(st.integers(int(lo), start) if hi is None else st.just(int(lo)))
+    return st.one_of(values).map(lambda i: (i, classify_int(name, i)))
 
 
 INPUT_VALUE = st.one_of(
@@ -240,18 +253,6 @@ ANY_FLOAT = st.one_of(st.floats(allow_nan=True, allow_infinity=True), NON_FINITE
 ANY_U32 = st.one_of(st.integers(0, 2**32 - 1), st.sampled_from([2**32 - 1, 2**31, 16, 99, 124, 199, 203, 213, 299,
                                                               301, 400, 1000]))
 ANY_I32 = st.one_of(st.integers(-(2**31), 2**31 - 1), st.sampled_from([-(2**31), 2**31 - 1, -1, 0, 1, 2, 3, 4]))
-
-
-def int_param_value(name: str):
-    if name == "driver":
-        return st.one_of(st.integers(1, 3).map(lambda i: (i, "good")),
-                         st.one_of(st.integers(-(2**31), 0), st.integers(4, 2**31 - 1)).map(lambda i: (i, "bad")))
-    if name == "damper_mount":
-        return st.one_of(st.integers(1, 2).map(lambda i: (i, "good")),
-                         st.one_of(st.integers(-(2**31), 0), st.integers(3, 2**31 - 1)).map(lambda i: (i, "bad")))
-    return st.one_of(st.integers(100_000, 10_000_000).map(lambda i: (i, "good")),
-                     st.integers(1, 99_999).map(lambda i: (i, "unk")),
-                     st.integers(-(2**31), 0).map(lambda i: (i, "bad")))
 
 
 VALUE_REFERENCE = st.one_of(st.sampled_from(ALL_VRS), st.sampled_from(ALL_VRS), ANY_U32)
@@ -483,7 +484,7 @@ class FMIModel(RuleBasedStateMachine):
         if self.expect_restore("fmi2SetFMUstate", status, self.m) != OK:
             return
         STATS["states mirrored"] += 1
-        if self.m["state"] not in GETTER_STATES:
+        if self.m["state"] not in ALLOWED["fmi2GetReal"]:
             return
         for name, ctype, vrs in (("fmi2GetReal", fmi2Real, REAL_VRS), ("fmi2GetInteger", fmi2Integer, INT_VRS),
                                  ("fmi2GetBoolean", fmi2Boolean, BOOL_VRS)):
@@ -547,15 +548,17 @@ class FMIModel(RuleBasedStateMachine):
             return self.refuse("fmi2ExitInitializationMode", status)
         m = self.m
         # documented: a body model left on the rigid load's m0 start value is a warning
-        rigid_load = (m["ints"][VARS["driver"].valueReference] != 1
-                      and m["reals"][VARS["m0"].valueReference] == float(VARS["m0"].start))
-        success = WARNING if rigid_load else OK
+        driver = m["ints"][VARS["driver"].valueReference]
+        rigid_load = driver != 1 and m["reals"][VARS["m0"].valueReference] == float(VARS["m0"].start)
+        success = {WARNING} if rigid_load else {OK}
+        if driver == BODY_TREE:  # (whether the tree on m0 counts as a body model is the C core's choice)
+            success = {OK, WARNING}
         if self.any_bad() or m["u_tag"] == "bad":
             self.expect("fmi2ExitInitializationMode", status, ERROR)
         elif self.all_good():
             self.expect("fmi2ExitInitializationMode", status, success)
         else:
-            self.expect("fmi2ExitInitializationMode", status, {success, ERROR})
+            self.expect("fmi2ExitInitializationMode", status, success | {ERROR})
         if status in (OK, WARNING):
             m.update(state=STEP, t=m["t_start"], fresh_solver=True, poisoned=False,
                      trusted=self.all_good() and m["u_tag"] == "good" and m["start_good"])
@@ -617,7 +620,7 @@ class FMIModel(RuleBasedStateMachine):
             if vr == INPUT_VR:
                 value, tag = data.draw(INPUT_VALUE, label="a_floor")
             elif vr in REAL_PARAMS:
-                value, tag = data.draw(real_param_value(REAL_PARAMS[vr], START_REAL[vr]), label=REAL_PARAMS[vr])
+                value, tag = data.draw(real_param_value(REAL_PARAMS[vr]), label=REAL_PARAMS[vr])
             else:
                 value, tag = data.draw(ANY_FLOAT, label="value"), "bad"
             entries.append((vr, value, tag))
@@ -648,8 +651,18 @@ class FMIModel(RuleBasedStateMachine):
             else:
                 ok = False
                 break
-        self.expect("fmi2SetReal", status, OK if ok else ERROR)
+        self.expect("fmi2SetReal", status, self._set_expectation(ok, entries, REAL_PARAMS))
         self.finish("fmi2SetReal", status)
+
+    @staticmethod
+    def _set_expectation(ok, entries, params):
+        """A value outside its declared bounds (or not finite) the FMU may
+        refuse when it is set, or at fmi2ExitInitializationMode."""
+        if not ok:
+            return ERROR
+        if any(vr in params and tag == "bad" for vr, _, tag in entries):
+            return {OK, ERROR}
+        return OK
 
     @rule(data=st.data(), n=st.integers(1, 3))
     def set_integer(self, data, n):
@@ -678,7 +691,7 @@ class FMIModel(RuleBasedStateMachine):
             else:
                 ok = False
                 break
-        self.expect("fmi2SetInteger", status, OK if ok else ERROR)
+        self.expect("fmi2SetInteger", status, self._set_expectation(ok, entries, INT_PARAMS))
         self.finish("fmi2SetInteger", status)
 
     @rule(kind=st.sampled_from(["fmi2SetBoolean", "fmi2SetString", "fmi2GetString"]), n=st.integers(0, 2),
@@ -763,8 +776,8 @@ class FMIModel(RuleBasedStateMachine):
         self.enter_initialization_mode()
         reals = [(VARS[k].valueReference, float(v), "good") for k, v in preset.items() if VARS[k].type == "Real"]
         self._set_real(reals + [(INPUT_VR, u, "good")])
-        self._set_integer([(VARS[k].valueReference, ENUM_VALUES[k][v], "good") for k, v in preset.items()
-                           if VARS[k].type == "Enumeration"])
+        self._set_integer([(VARS[k].valueReference, int(v), "good") for k, v in preset.items()
+                           if VARS[k].type == "Integer"])
         self.exit_initialization_mode()
 
     @precondition(lambda self: self.m is not None and self.m["state"] == STEP)
@@ -1205,9 +1218,12 @@ def _fuzz_settings(max_examples: int, steps: int):
 
 
 def test_fmi_call_sequences_follow_the_state_machine():
-    t0 = time.perf_counter()
-    run_state_machine_as_test(FMIModel, settings=_fuzz_settings(FUZZ_EXAMPLES, FUZZ_STEPS))
-    STATS["seconds"] += time.perf_counter() - t0
+    t0, cpu0 = time.perf_counter(), time.process_time()
+    try:
+        run_state_machine_as_test(FMIModel, settings=_fuzz_settings(FUZZ_EXAMPLES, FUZZ_STEPS))
+    finally:
+        STATS["seconds"] += time.perf_counter() - t0
+        STATS["cpu seconds"] += time.process_time() - cpu0
 
 
 # ---------------------------------------------------------------------------
@@ -1237,18 +1253,26 @@ def _one(vr, order, value):
     return (fmi2ValueReference * 1)(vr), 1, (fmi2Integer * 1)(order), (fmi2Real * 1)(value)
 
 
-def test_state_table_differences_are_the_documented_ones():
-    """Where ALLOWED (what the fuzzer enforces) departs from the FMI 2.0
-    table, and nowhere else."""
-    differ = {name for name in ALLOWED if ALLOWED[name] != FMI_TABLE[name]}
-    assert differ == set(FMI_TABLE_DIFFERENCES)
+def test_state_table_file_is_consistent():
+    """tests/fmi2_states.json: known states only; where the FMU departs from
+    the FMI 2.0 table it accepts fewer calls, never more, and says why."""
+    states = set(_TABLE["states"])
+    for name, entry in _TABLE["functions"].items():
+        assert set(entry) <= {"fmi", "fmu", "why"}, name
+        if entry["fmi"] is None:  # called without an instance
+            assert "fmu" not in entry, name
+            continue
+        assert set(entry["fmi"]) <= states and set(entry.get("fmu", [])) <= states, name
+        assert ("fmu" in entry) == ("why" in entry), f"{name}: an FMU choice needs its reason, a reason its choice"
+        if "fmu" in entry:
+            assert set(entry["fmu"]) < set(entry["fmi"]), f"{name}: the FMU may only accept fewer calls than FMI 2.0"
     print("\nFMU choices that differ from the FMI 2.0 co-simulation state table:")
-    for name in sorted(differ):
-        print(f"  {name}: FMU {sorted(ALLOWED[name])} vs FMI {sorted(FMI_TABLE[name])} -- {FMI_TABLE_DIFFERENCES[name]}")
+    for name, why in sorted(FMI_TABLE_DIFFERENCES.items()):
+        print(f"  {name}: FMU {sorted(ALLOWED[name])} vs FMI {sorted(FMI_TABLE[name])} -- {why}")
 
 
 def test_error_state_surface(raw):
-    """What still works after an fmi2Error: getters, reset, free (DESIGN.md)
+    """What still works after an fmi2Error: getters, reset, free
     and, as FMI 2.0 allows, logging control and the FMU-state functions --
     restoring a state saved before the error is the way back."""
     dll, c, messages = raw
@@ -1427,6 +1451,7 @@ def test_known_deviation_negative_stop_time(raw):
 def test_zz_report_fuzz_counts():
     """Prints what the fuzzer ran (shown with -s, or in -rA's output)."""
     lines = [(f"FMI fuzz: {STATS['sequences']} sequences, {STATS['calls']} FMI calls in {STATS['seconds']:.1f} s "
+              f"({STATS['cpu seconds']:.1f} s CPU) "
               f"(max_examples={FUZZ_EXAMPLES}, stateful_step_count={FUZZ_STEPS}, "
               f"{'random' if FUZZ_RANDOM else 'derandomized'}); {STATS['calls by invariants']} of the calls "
               f"by the invariants (state mirror, time check)")]
