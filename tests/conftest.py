@@ -15,6 +15,12 @@ import seatfmu
 REQUIRE_TOOLS = os.environ.get("SEATFMU_REQUIRE_TOOLS") == "1"
 
 
+def _missing(reason: str):
+    if REQUIRE_TOOLS:
+        pytest.fail(f"{reason}, and SEATFMU_REQUIRE_TOOLS=1 forbids skipping")
+    pytest.skip(reason)
+
+
 def require_tool(name: str, package: str) -> str:
     """Path of the system tool ``name``; skips the test (naming the Debian
     package that provides it) when it is missing, or fails under
@@ -22,10 +28,16 @@ def require_tool(name: str, package: str) -> str:
     path = shutil.which(name)
     if path:
         return path
-    reason = f"needs {name} (Debian package {package})"
-    if REQUIRE_TOOLS:
-        pytest.fail(f"{reason}, and SEATFMU_REQUIRE_TOOLS=1 forbids skipping")
-    pytest.skip(reason)
+    _missing(f"needs {name} (Debian package {package})")
+
+
+def require_file(path, what: str):
+    """``path`` when it exists; otherwise skips the test saying what is
+    missing (``what``), or fails under SEATFMU_REQUIRE_TOOLS=1. For tools
+    that come with a developer's checkout rather than from Debian."""
+    if os.path.exists(path):
+        return path
+    _missing(f"needs {what}: {path} is absent")
 
 
 @pytest.fixture(scope="session")
