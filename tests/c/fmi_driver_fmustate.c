@@ -76,6 +76,52 @@ static void expect_refused_sealed(Inst *victim, const unsigned char *blob, size_
            victim->log.last_error);
 }
 
+/* Where a parameter sits in the serialised FMU state, whatever the layout:
+ * the offset at which the blobs of two fresh instances, set to a and to b,
+ * hold exactly a and b (8 bytes for a Real, 4 for an Integer).
+ * -1 if no such place or more than one. */
+static long locate_parameter(fmi2ValueReference vr, int is_int, double a, double b)
+{
+    unsigned char *blobs[2] = {NULL, NULL};
+    size_t sizes[2] = {0, 0};
+    const double values[2] = {a, b};
+    for (int k = 0; k < 2; k++) {
+        Inst in;
+        if (!inst_new(&in, "locate", fmi2False)) return -1;
+        if (is_int)
+            set_int(in.c, vr, (int)values[k]);
+        else
+            set_real(in.c, vr, values[k]);
+        fmi2FMUstate fs = NULL;
+        if (api.GetFMUstate(in.c, &fs) == fmi2OK &&
+            api.SerializedFMUstateSize(in.c, fs, &sizes[k]) == fmi2OK && (blobs[k] = calloc(1, sizes[k])) != NULL)
+            api.SerializeFMUstate(in.c, fs, (fmi2Byte *)blobs[k], sizes[k]);
+        if (fs) api.FreeFMUstate(in.c, &fs);
+        inst_free(&in);
+    }
+    long found = -1;
+    int matches = 0;
+    const size_t width = is_int ? 4 : 8;
+    if (blobs[0] && blobs[1] && sizes[0] == sizes[1]) {
+        unsigned char want[2][8];
+        for (int k = 0; k < 2; k++) {
+            if (is_int) {
+                put_le(want[k], (uint32_t)(int32_t)values[k], 4);
+            } else {
+                uint64_t bits;
+                memcpy(&bits, &values[k], 8);
+                put_le(want[k], bits, 8);
+            }
+        }
+        for (size_t o = 0; o + width + 8 <= sizes[0]; o++)
+            if (memcmp(blobs[0] + o, want[0], width) == 0 && memcmp(blobs[1] + o, want[1], width) == 0)
+                found = (long)o, matches++;
+    }
+    free(blobs[0]);
+    free(blobs[1]);
+    return matches == 1 ? found : -1;
+}
+
 void scenario_fmustate(void)
 {
     const int n1 = 400, n2 = g_quick ? 300 : 800;
@@ -180,12 +226,11 @@ void scenario_fmustate(void)
         expect_refused(&victim, edit, size + 8, "blob with 8 extra bytes");
         expect_refused(&victim, edit, size + 1, "blob with 1 extra byte");
     }
-    /* Resealed edits (valid checksum): the header fields and values out of
-     * range must be refused for what they are. Offsets are those of layout
-     * version 1 (magic 8, version 4, size 4, GUID 40, then the FMI state). */
+    /* Resealed edits (valid checksum): header fields and values out of range
+     * must be refused for what they are. */
     const int sealed = size > 64 && detect_checksum(blob, size);
     if (!sealed) info("the blob's trailer is not FNV-1a 64 of the rest: resealed-edit checks skipped");
-    if (sealed && get_le32(blob + 8) == 1 && size == 440) {
+    if (sealed) { /* the header: magic 8, version 4, size 4, GUID 40, FMI state 4 */
         const uint32_t versions[] = {0, 2, 3, 0x100, 0xFFFFFFFFu};
         for (size_t k = 0; k < sizeof versions / sizeof versions[0]; k++) {
             char what[64];
@@ -225,52 +270,80 @@ void scenario_fmustate(void)
             reseal(edit, size + 8);
             expect_refused_sealed(&victim, edit, size + 8, "resealed blob with 8 extra bytes");
         }
-        {
-            /* values out of range, at their layout-v1 offsets */
-            const struct {
-                const char *what;
-                size_t offset;
-                int is_int;
-                double value;
-            } fields[] = {
-                {"driver = 7", 228, 1, 7}, {"damper_mount = 0", 232, 1, 0}, {"max_internal_steps = 0", 252, 1, 0},
-                {"stop_defined = 2", 272, 1, 2}, {"time = NaN", 276, 0, NAN}, {"time = inf", 276, 0, INFINITY},
-                {"h = -1", 284, 0, -1.0}, {"h = NaN", 284, 0, NAN}, {"travel = NaN", 292, 0, NAN},
-                {"travel rate = -inf", 300, 0, -INFINITY}, {"stop mode = 2", 380, 1, 2},
-                {"damper mode = -2", 384, 1, -2}, {"friction mode = 5", 388, 1, 5}, {"stop_impacts = -1", 392, 1, -1},
-                {"du_set = 2", 412, 1, 2}, {"rtol = NaN", 236, 0, NAN},
-                {"atol = 0", 244, 0, 0.0},
-            };
-            for (size_t k = 0; k < sizeof fields / sizeof fields[0]; k++) {
-                char what[64];
-                memcpy(edit, blob, size);
-                if (fields[k].is_int) {
-                    put_le(edit + fields[k].offset, (uint32_t)(int32_t)fields[k].value, 4);
-                } else {
-                    uint64_t bits;
-                    memcpy(&bits, &fields[k].value, 8);
-                    put_le(edit + fields[k].offset, bits, 8);
-                }
-                reseal(edit, size);
-                snprintf(what, sizeof what, "resealed blob with %s", fields[k].what);
-                expect_refused_sealed(&victim, edit, size, what);
+    }
+    /* Parameters out of range, each at the place the layout holds it. */
+    if (sealed) {
+        const struct {
+            const char *what;
+            fmi2ValueReference vr;
+            int is_int;
+            double a, b; /* two valid values, to find the field */
+            double value; /* the bad one */
+        } params[] = {
+            {"driver = 7", VR_driver, 1, 1, 3, 7},
+            {"damper_mount = 0", VR_damper_mount, 1, 1, 2, 0},
+            {"max_internal_steps = 0", VR_max_internal_steps, 1, 100000, 54321, 0},
+            {"body_count = 6", VR_body_count, 1, 0, 3, 6},
+            {"body_parent_3 = 3", VR_body_parent_3, 1, 0, 2, 3},
+            {"rtol = NaN", VR_rtol, 0, 1e-6, 3.3e-5, NAN},
+            {"atol = 0", VR_atol, 0, 1e-9, 7.7e-8, 0.0},
+            {"m0 = NaN", VR_m0, 0, 56.2, 61.3, NAN},
+            {"m0 = inf", VR_m0, 0, 56.2, 61.3, INFINITY},
+            {"m0 = -1", VR_m0, 0, 56.2, 61.3, -1.0},
+            {"m0 = 0", VR_m0, 0, 56.2, 61.3, 0.0},
+        };
+        for (size_t k = 0; k < sizeof params / sizeof params[0]; k++) {
+            const long offset = locate_parameter(params[k].vr, params[k].is_int, params[k].a, params[k].b);
+            if (offset < 0) {
+                FAILED("%s: the parameter has no place of its own in the serialised FMU state", params[k].what);
+                continue;
             }
-        }
-        {
-            const double bad_values[] = {NAN, INFINITY, -1.0, 0.0};
-            for (size_t k = 0; k < sizeof bad_values / sizeof bad_values[0]; k++) {
-                char what[64];
+            char what[64];
+            memcpy(edit, blob, size);
+            if (params[k].is_int) {
+                put_le(edit + offset, (uint32_t)(int32_t)params[k].value, 4);
+            } else {
                 uint64_t bits;
-                memcpy(&bits, &bad_values[k], 8);
-                memcpy(edit, blob, size);
-                put_le(edit + 60, bits, 8); /* m0, the first parameter */
-                reseal(edit, size);
-                snprintf(what, sizeof what, "blob with m0 = %g", bad_values[k]);
-                expect_refused_sealed(&victim, edit, size, what);
+                memcpy(&bits, &params[k].value, 8);
+                put_le(edit + offset, bits, 8);
             }
+            reseal(edit, size);
+            snprintf(what, sizeof what, "resealed blob with %s", params[k].what);
+            expect_refused_sealed(&victim, edit, size, what);
         }
-    } else {
-        EXPECT(0, "serialized layout is not version 1 of 440 bytes: update the field offsets of the resealed-edit checks");
+    }
+    /* The integrator's and the model's own state, at the offsets of layout
+     * version 1 (header 56, FMI state 4, parameters, setup, then the state). */
+    if (sealed && get_le32(blob + 8) == 1 && size == 440) {
+        const struct {
+            const char *what;
+            size_t offset;
+            int is_int;
+            double value;
+        } fields[] = {
+            {"stop_defined = 2", 272, 1, 2}, {"time = NaN", 276, 0, NAN}, {"time = inf", 276, 0, INFINITY},
+            {"h = -1", 284, 0, -1.0}, {"h = NaN", 284, 0, NAN}, {"travel = NaN", 292, 0, NAN},
+            {"travel rate = -inf", 300, 0, -INFINITY}, {"stop mode = 2", 380, 1, 2},
+            {"damper mode = -2", 384, 1, -2}, {"friction mode = 5", 388, 1, 5}, {"stop_impacts = -1", 392, 1, -1},
+            {"du_set = 2", 412, 1, 2},
+        };
+        for (size_t k = 0; k < sizeof fields / sizeof fields[0]; k++) {
+            char what[64];
+            memcpy(edit, blob, size);
+            if (fields[k].is_int) {
+                put_le(edit + fields[k].offset, (uint32_t)(int32_t)fields[k].value, 4);
+            } else {
+                uint64_t bits;
+                memcpy(&bits, &fields[k].value, 8);
+                put_le(edit + fields[k].offset, bits, 8);
+            }
+            reseal(edit, size);
+            snprintf(what, sizeof what, "resealed blob with %s", fields[k].what);
+            expect_refused_sealed(&victim, edit, size, what);
+        }
+    } else if (sealed) {
+        FAILED("serialized layout is not version 1 of 440 bytes (version %u, %zu bytes): update the offsets of the "
+               "integrator-state edits in fmi_driver_fmustate.c", (unsigned)get_le32(blob + 8), size);
     }
     /* The victim is in the error state: a valid state brings it back. */
     {
