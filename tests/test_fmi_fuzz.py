@@ -145,7 +145,7 @@ def bits(x: float) -> bytes:
 
 
 def fnv1a(data: bytes) -> int:
-    h = 1469598103934665603
+    h = 14695981039346656037  # the FNV offset basis
     for byte in data:
         h = ((h ^ byte) * 1099511628211) & 0xFFFFFFFFFFFFFFFF
     return h
@@ -1074,6 +1074,8 @@ class FMIModel(RuleBasedStateMachine):
         self.finish("fmi2SerializeFMUstate", status)
         if status == OK:
             blob = bytes(buf)[: size.value]
+            # (else every resealed edit below would be refused for its checksum, not its content)
+            assert with_checksum(blob) == blob, "the blob does not end in FNV-1a 64 of the rest"
             again = (ctypes.c_char * size.value)()
             self.expect("fmi2SerializeFMUstate", self.call("fmi2SerializeFMUstate", self.c, h[0], again, size.value), OK)
             assert bytes(again) == blob, "serialising one state twice gave different bytes"

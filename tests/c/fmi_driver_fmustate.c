@@ -9,14 +9,10 @@
 
 /* ---- scenario: FMU state and serialization -------------------------------- */
 
-/* FNV-1a 64 over the blob, as the layout's trailer (the FMU's checksum).
- * The FMU's offset basis is 1469598103934665603, one digit short of FNV's
- * 14695981039346656037; detect_checksum() finds which one the blob uses. */
-static uint64_t g_fnv_basis = 14695981039346656037ull;
-
+/* FNV-1a 64 over the blob, as the layout's trailer (the FMU's checksum). */
 static uint64_t fnv1a64(const unsigned char *p, size_t n)
 {
-    uint64_t h = g_fnv_basis;
+    uint64_t h = 14695981039346656037ull; /* the FNV offset basis */
     for (size_t k = 0; k < n; k++) {
         h ^= p[k];
         h *= 1099511628211ull;
@@ -48,15 +44,6 @@ static int seal_matches(const unsigned char *blob, size_t n)
     return memcmp(tail, blob + n - 8, 8) == 0;
 }
 
-static int detect_checksum(const unsigned char *blob, size_t n)
-{
-    const uint64_t bases[] = {14695981039346656037ull, 14695981039346656037ull};
-    for (size_t k = 0; k < 2; k++) {
-        g_fnv_basis = bases[k];
-        if (seal_matches(blob, n)) return 1;
-    }
-    return 0;
-}
 
 /* A deserialisation that must be refused; the instance is then in the
  * error state, which fmi2DeSerializeFMUstate is still allowed in. */
@@ -228,8 +215,8 @@ void scenario_fmustate(void)
     }
     /* Resealed edits (valid checksum): header fields and values out of range
      * must be refused for what they are. */
-    const int sealed = size > 64 && detect_checksum(blob, size);
-    if (!sealed) info("the blob's trailer is not FNV-1a 64 of the rest: resealed-edit checks skipped");
+    const int sealed = size > 64 && seal_matches(blob, size);
+    EXPECT(sealed, "the blob's last 8 bytes are not FNV-1a 64 of the rest: update reseal() to the layout's checksum");
     if (sealed) { /* the header: magic 8, version 4, size 4, GUID 40, FMI state 4 */
         const uint32_t versions[] = {0, 2, 3, 0x100, 0xFFFFFFFFu};
         for (size_t k = 0; k < sizeof versions / sizeof versions[0]; k++) {

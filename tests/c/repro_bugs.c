@@ -113,8 +113,7 @@ static int repro_input_derivative_order(void)
     return 0;
 }
 
-/* The FMU's checksum: FNV-1a 64 with its offset basis as written in
- * fmi2_cosim.c (1469598103934665603, one digit short of FNV's). */
+/* The FMU's checksum: FNV-1a 64 over all but the last 8 bytes. */
 static void reseal(unsigned char *blob, size_t n)
 {
     uint64_t h = 14695981039346656037ull;
