@@ -92,9 +92,9 @@ $(OUT)/valgrind/fmi_driver: $(DRIVER_DEPS) $(FMU_DEPS)
 	$(CC) $(DRVFLAGS) $(DEBUG) $(DRIVER_SRCS) -o $@ -ldl -lm
 
 # Reproductions of known FMU bugs (repro_bugs.c): exit 1 = still there.
-$(OUT)/asan/repro_bugs: $(abspath repro_bugs.c) $(GEN) $(FMU_DEPS)
+$(OUT)/asan/repro_bugs: $(abspath repro_bugs.c fmi_driver_common.c fmi_driver.h) $(GEN) $(FMU_DEPS)
 	@mkdir -p $(@D)
-	$(CC) $(DRVFLAGS) $(SANITIZE) $(abspath repro_bugs.c) -o $@ -ldl -lm
+	$(CC) $(DRVFLAGS) $(SANITIZE) $(abspath repro_bugs.c fmi_driver_common.c) -o $@ -ldl -lm
 
 REPROS := input-derivative-order deserialize-tolerances tight-tolerance-message
 repro: $(OUT)/asan/SeatSuspension.so $(OUT)/asan/repro_bugs

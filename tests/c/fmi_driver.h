@@ -12,6 +12,7 @@
 
 #include <pthread.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "fmi2Functions.h"
 #include "fmi_driver_generated.h"
@@ -167,6 +168,20 @@ extern double g_ref[REF_STEPS * N_OUT];
 int compute_reference(void);
 /* From the instantiated state: a full run that must match the reference bit for bit. */
 int matches_reference(fmi2Component c, const char *what);
+
+/* ---- serialised FMU states ------------------------------------------------- */
+
+uint64_t fnv1a64(const unsigned char *p, size_t n);
+void put_le(unsigned char *p, uint64_t v, int nbytes);
+uint32_t get_le32(const unsigned char *p);
+void put_field(unsigned char *blob, size_t offset, int is_int, double value);
+/* Re-seal an edited blob (its last 8 bytes are FNV-1a 64 of the rest) so that
+ * only the edit, not the checksum, can be the reason it is refused. */
+void reseal(unsigned char *blob, size_t n);
+int seal_matches(const unsigned char *blob, size_t n);
+/* The offset of a parameter in the serialised state (found by setting two
+ * valid values a and b), or -1. */
+long locate_parameter(fmi2ValueReference vr, int is_int, double a, double b);
 
 /* ---- the scenarios, one group per file ------------------------------------ */
 

@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -407,4 +408,94 @@ int matches_reference(fmi2Component c, const char *what)
         return 0;
     }
     return 1;
+}
+
+/* ---- serialised FMU states ------------------------------------------------------ */
+
+/* FNV-1a 64 over the blob, as the layout's trailer (the FMU's checksum). */
+uint64_t fnv1a64(const unsigned char *p, size_t n)
+{
+    uint64_t h = 14695981039346656037ull; /* the FNV offset basis */
+    for (size_t k = 0; k < n; k++) {
+        h ^= p[k];
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+void put_le(unsigned char *p, uint64_t v, int nbytes)
+{
+    for (int k = 0; k < nbytes; k++) p[k] = (unsigned char)(v >> (8 * k));
+}
+
+uint32_t get_le32(const unsigned char *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+
+/* Re-seal an edited blob so that only the edit, not the checksum, can be
+ * the reason it is refused. */
+void reseal(unsigned char *blob, size_t n)
+{
+    put_le(blob + n - 8, fnv1a64(blob, n - 8), 8);
+}
+
+int seal_matches(const unsigned char *blob, size_t n)
+{
+    unsigned char tail[8];
+    put_le(tail, fnv1a64(blob, n - 8), 8);
+    return memcmp(tail, blob + n - 8, 8) == 0;
+}
+
+
+/* A Real (8 bytes) or Integer (4 bytes) field, little-endian as the FMU writes it. */
+void put_field(unsigned char *blob, size_t offset, int is_int, double value)
+{
+    if (is_int) {
+        put_le(blob + offset, (uint32_t)(int32_t)value, 4);
+    } else {
+        uint64_t bits;
+        memcpy(&bits, &value, 8);
+        put_le(blob + offset, bits, 8);
+    }
+}
+
+/* Where a parameter sits in the serialised FMU state, whatever the layout:
+ * the offset at which the blobs of two fresh instances, set to a and to b,
+ * hold exactly a and b (8 bytes for a Real, 4 for an Integer).
+ * -1 if no such place or more than one. */
+long locate_parameter(fmi2ValueReference vr, int is_int, double a, double b)
+{
+    unsigned char *blobs[2] = {NULL, NULL};
+    size_t sizes[2] = {0, 0};
+    const double values[2] = {a, b};
+    for (int k = 0; k < 2; k++) {
+        Inst in;
+        if (!inst_new(&in, "locate", fmi2False)) return -1;
+        if (is_int)
+            set_int(in.c, vr, (int)values[k]);
+        else
+            set_real(in.c, vr, values[k]);
+        fmi2FMUstate fs = NULL;
+        if (api.GetFMUstate(in.c, &fs) == fmi2OK &&
+            api.SerializedFMUstateSize(in.c, fs, &sizes[k]) == fmi2OK && (blobs[k] = calloc(1, sizes[k])) != NULL)
+            api.SerializeFMUstate(in.c, fs, (fmi2Byte *)blobs[k], sizes[k]);
+        if (fs) api.FreeFMUstate(in.c, &fs);
+        inst_free(&in);
+    }
+    long found = -1;
+    int matches = 0;
+    const size_t width = is_int ? 4 : 8;
+    if (blobs[0] && blobs[1] && sizes[0] == sizes[1]) {
+        unsigned char want[2][8];
+        for (int k = 0; k < 2; k++) {
+            put_field(want[k], 0, is_int, values[k]);
+        }
+        for (size_t o = 0; o + width + 8 <= sizes[0]; o++)
+            if (memcmp(blobs[0] + o, want[0], width) == 0 && memcmp(blobs[1] + o, want[1], width) == 0)
+                found = (long)o, matches++;
+    }
+    free(blobs[0]);
+    free(blobs[1]);
+    return matches == 1 ? found : -1;
 }

@@ -9,42 +9,6 @@
 
 /* ---- scenario: FMU state and serialization -------------------------------- */
 
-/* FNV-1a 64 over the blob, as the layout's trailer (the FMU's checksum). */
-static uint64_t fnv1a64(const unsigned char *p, size_t n)
-{
-    uint64_t h = 14695981039346656037ull; /* the FNV offset basis */
-    for (size_t k = 0; k < n; k++) {
-        h ^= p[k];
-        h *= 1099511628211ull;
-    }
-    return h;
-}
-
-static void put_le(unsigned char *p, uint64_t v, int nbytes)
-{
-    for (int k = 0; k < nbytes; k++) p[k] = (unsigned char)(v >> (8 * k));
-}
-
-static uint32_t get_le32(const unsigned char *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
-/* Re-seal an edited blob so that only the edit, not the checksum, can be
- * the reason it is refused. */
-static void reseal(unsigned char *blob, size_t n)
-{
-    put_le(blob + n - 8, fnv1a64(blob, n - 8), 8);
-}
-
-static int seal_matches(const unsigned char *blob, size_t n)
-{
-    unsigned char tail[8];
-    put_le(tail, fnv1a64(blob, n - 8), 8);
-    return memcmp(tail, blob + n - 8, 8) == 0;
-}
-
-
 /* A deserialisation that must be refused; the instance is then in the
  * error state, which fmi2DeSerializeFMUstate is still allowed in. */
 static void expect_refused(Inst *victim, const unsigned char *blob, size_t n, const char *what)
@@ -61,52 +25,6 @@ static void expect_refused_sealed(Inst *victim, const unsigned char *blob, size_
     expect_refused(victim, blob, n, what);
     EXPECT(strstr(victim->log.last_error, "checksum") == NULL, "%s: refused only by the checksum: %s", what,
            victim->log.last_error);
-}
-
-/* Where a parameter sits in the serialised FMU state, whatever the layout:
- * the offset at which the blobs of two fresh instances, set to a and to b,
- * hold exactly a and b (8 bytes for a Real, 4 for an Integer).
- * -1 if no such place or more than one. */
-static long locate_parameter(fmi2ValueReference vr, int is_int, double a, double b)
-{
-    unsigned char *blobs[2] = {NULL, NULL};
-    size_t sizes[2] = {0, 0};
-    const double values[2] = {a, b};
-    for (int k = 0; k < 2; k++) {
-        Inst in;
-        if (!inst_new(&in, "locate", fmi2False)) return -1;
-        if (is_int)
-            set_int(in.c, vr, (int)values[k]);
-        else
-            set_real(in.c, vr, values[k]);
-        fmi2FMUstate fs = NULL;
-        if (api.GetFMUstate(in.c, &fs) == fmi2OK &&
-            api.SerializedFMUstateSize(in.c, fs, &sizes[k]) == fmi2OK && (blobs[k] = calloc(1, sizes[k])) != NULL)
-            api.SerializeFMUstate(in.c, fs, (fmi2Byte *)blobs[k], sizes[k]);
-        if (fs) api.FreeFMUstate(in.c, &fs);
-        inst_free(&in);
-    }
-    long found = -1;
-    int matches = 0;
-    const size_t width = is_int ? 4 : 8;
-    if (blobs[0] && blobs[1] && sizes[0] == sizes[1]) {
-        unsigned char want[2][8];
-        for (int k = 0; k < 2; k++) {
-            if (is_int) {
-                put_le(want[k], (uint32_t)(int32_t)values[k], 4);
-            } else {
-                uint64_t bits;
-                memcpy(&bits, &values[k], 8);
-                put_le(want[k], bits, 8);
-            }
-        }
-        for (size_t o = 0; o + width + 8 <= sizes[0]; o++)
-            if (memcmp(blobs[0] + o, want[0], width) == 0 && memcmp(blobs[1] + o, want[1], width) == 0)
-                found = (long)o, matches++;
-    }
-    free(blobs[0]);
-    free(blobs[1]);
-    return matches == 1 ? found : -1;
 }
 
 void scenario_fmustate(void)
@@ -287,13 +205,7 @@ void scenario_fmustate(void)
             }
             char what[64];
             memcpy(edit, blob, size);
-            if (params[k].is_int) {
-                put_le(edit + offset, (uint32_t)(int32_t)params[k].value, 4);
-            } else {
-                uint64_t bits;
-                memcpy(&bits, &params[k].value, 8);
-                put_le(edit + offset, bits, 8);
-            }
+            put_field(edit, (size_t)offset, params[k].is_int, params[k].value);
             reseal(edit, size);
             snprintf(what, sizeof what, "resealed blob with %s", params[k].what);
             expect_refused_sealed(&victim, edit, size, what);
@@ -317,13 +229,7 @@ void scenario_fmustate(void)
         for (size_t k = 0; k < sizeof fields / sizeof fields[0]; k++) {
             char what[64];
             memcpy(edit, blob, size);
-            if (fields[k].is_int) {
-                put_le(edit + fields[k].offset, (uint32_t)(int32_t)fields[k].value, 4);
-            } else {
-                uint64_t bits;
-                memcpy(&bits, &fields[k].value, 8);
-                put_le(edit + fields[k].offset, bits, 8);
-            }
+            put_field(edit, (size_t)fields[k].offset, fields[k].is_int, fields[k].value);
             reseal(edit, size);
             snprintf(what, sizeof what, "resealed blob with %s", fields[k].what);
             expect_refused_sealed(&victim, edit, size, what);

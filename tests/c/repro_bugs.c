@@ -18,61 +18,21 @@
  *                            overflows).
  *
  * Build: see the Makefile (target repro). */
-#include <dlfcn.h>
 #include <math.h>
-#include <stdarg.h>
-#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "fmi2Functions.h"
-#include "fmi_driver_generated.h" /* from the model description, see the Makefile */
+#include "fmi_driver.h" /* the API, callbacks and blob helpers of fmi_driver_common.c */
 
-static struct {
-    fmi2InstantiateTYPE *Instantiate;
-    fmi2FreeInstanceTYPE *FreeInstance;
-    fmi2SetupExperimentTYPE *SetupExperiment;
-    fmi2EnterInitializationModeTYPE *EnterInitializationMode;
-    fmi2ExitInitializationModeTYPE *ExitInitializationMode;
-    fmi2SetRealTYPE *SetReal;
-    fmi2GetRealTYPE *GetReal;
-    fmi2DoStepTYPE *DoStep;
-    fmi2SetRealInputDerivativesTYPE *SetRealInputDerivatives;
-    fmi2GetFMUstateTYPE *GetFMUstate;
-    fmi2SetFMUstateTYPE *SetFMUstate;
-    fmi2FreeFMUstateTYPE *FreeFMUstate;
-    fmi2SerializedFMUstateSizeTYPE *SerializedFMUstateSize;
-    fmi2SerializeFMUstateTYPE *SerializeFMUstate;
-    fmi2DeSerializeFMUstateTYPE *DeSerializeFMUstate;
-} api;
-
-static char last_error[1024];
-
-static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status, fmi2String category,
-                   fmi2String message, ...)
+/* An instance in initialization mode (from fmi_driver_common.c's callbacks). */
+static fmi2Component start(Inst *in)
 {
-    (void)env, (void)name, (void)category;
-    char text[1024];
-    va_list ap;
-    va_start(ap, message);
-    vsnprintf(text, sizeof text, message, ap);
-    va_end(ap);
-    if (status == fmi2Error) memcpy(last_error, text, sizeof text);
-}
-
-static fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
-
-static fmi2Component start(void)
-{
-    fmi2Component c = api.Instantiate("repro", fmi2CoSimulation, MD_GUID, NULL, &callbacks, fmi2False, fmi2False);
-    if (!c) return NULL;
-    if (api.SetupExperiment(c, fmi2False, 0, 0, fmi2False, 0) != fmi2OK ||
-        api.EnterInitializationMode(c) != fmi2OK) {
-        api.FreeInstance(c);
+    if (!inst_new(in, "repro", fmi2False)) return NULL;
+    if (api.SetupExperiment(in->c, fmi2False, 0, 0, fmi2False, 0) != fmi2OK ||
+        api.EnterInitializationMode(in->c) != fmi2OK)
         return NULL;
-    }
-    return c;
+    return in->c;
 }
 
 static int init_done(fmi2Component c)
@@ -92,7 +52,8 @@ static double get(fmi2Component c, fmi2ValueReference vr)
 static int repro_input_derivative_order(void)
 {
     const fmi2ValueReference vr_in = VR_a_floor;
-    fmi2Component a = start(), b = start();
+    Inst ia, ib;
+    fmi2Component a = start(&ia), b = start(&ib);
     if (!a || !b || !init_done(a) || !init_done(b)) return 2;
     const fmi2ValueReference vr_a[1] = {vr_in}, vr_b[2] = {vr_in, vr_in};
     const fmi2Integer order_a[1] = {1}, order_b[2] = {2, 1};
@@ -104,8 +65,8 @@ static int repro_input_derivative_order(void)
     const double ta = get(a, VR_cushion_deflection), tb = get(b, VR_cushion_deflection);
     printf("order {1}: status %d, cushion_deflection %.17g\n", (int)sa, ta);
     printf("order {2, 1}: status %d, cushion_deflection %.17g\n", (int)sb, tb);
-    api.FreeInstance(a);
-    api.FreeInstance(b);
+    inst_free(&ia);
+    inst_free(&ib);
     if (ta != tb) {
         printf("BUG: the first derivative that followed the order-2 entry was dropped\n");
         return 1;
@@ -113,21 +74,13 @@ static int repro_input_derivative_order(void)
     return 0;
 }
 
-/* The FMU's checksum: FNV-1a 64 over all but the last 8 bytes. */
-static void reseal(unsigned char *blob, size_t n)
-{
-    uint64_t h = 14695981039346656037ull;
-    for (size_t k = 0; k < n - 8; k++) {
-        h ^= blob[k];
-        h *= 1099511628211ull;
-    }
-    for (int k = 0; k < 8; k++) blob[n - 8 + k] = (unsigned char)(h >> (8 * k));
-}
-
 static int repro_deserialize_tolerances(void)
 {
-    fmi2Component c = start();
-    if (!c || !init_done(c)) return 2;
+    /* where the layout holds the tolerances */
+    const long at_rtol = locate_parameter(VR_rtol, 0, 1e-6, 3.3e-5), at_atol = locate_parameter(VR_atol, 0, 1e-9, 7.7e-8);
+    Inst in;
+    fmi2Component c = start(&in);
+    if (at_rtol < 0 || at_atol < 0 || !c || !init_done(c)) return 2;
     const fmi2ValueReference vr_in = VR_a_floor;
     const fmi2Real u = 3.0;
     api.SetReal(c, &vr_in, 1, &u);
@@ -137,34 +90,28 @@ static int repro_deserialize_tolerances(void)
     api.GetFMUstate(c, &s);
     api.SerializedFMUstateSize(c, s, &n);
     unsigned char *blob = malloc(n), *edit = malloc(n);
-    if (!blob || !edit || n != 440) return 2; /* offsets below are those of layout version 1 */
+    if (!blob || !edit) return 2;
     api.SerializeFMUstate(c, s, (fmi2Byte *)blob, n);
-    /* layout v1: header 56, FMI state 4, 21 parameters 168, driver 4, mount 4, rtol 8 at 236, atol 8 at 244 */
     const struct {
         const char *what;
-        size_t offset;
+        long offset;
         double value;
-    } edits[] = {{"atol = +inf", 244, INFINITY}, {"rtol = 5", 236, 5.0}};
+    } edits[] = {{"atol = +inf", at_atol, INFINITY}, {"rtol = 5", at_rtol, 5.0}};
     int accepted = 0;
     for (size_t k = 0; k < 2; k++) {
-        uint64_t bits;
-        memcpy(&bits, &edits[k].value, 8);
         memcpy(edit, blob, n);
-        for (int b = 0; b < 8; b++) edit[edits[k].offset + b] = (unsigned char)(bits >> (8 * b));
+        put_field(edit, (size_t)edits[k].offset, 0, edits[k].value);
         reseal(edit, n);
         fmi2FMUstate t = NULL;
         const fmi2Status st = api.DeSerializeFMUstate(c, (const fmi2Byte *)edit, n, &t);
         printf("blob with %s: fmi2DeSerializeFMUstate -> %d%s %s\n", edits[k].what, (int)st,
-               st == fmi2OK ? " (accepted)" : "", st == fmi2OK ? "" : last_error);
+               st == fmi2OK ? " (accepted)" : "", st == fmi2OK ? "" : in.log.last_error);
         if (st == fmi2OK) accepted++;
         if (t) api.FreeFMUstate(c, &t);
     }
     if (accepted) { /* and the run goes on with such a state */
         memcpy(edit, blob, n);
-        const double inf = INFINITY;
-        uint64_t bits;
-        memcpy(&bits, &inf, 8);
-        for (int b = 0; b < 8; b++) edit[244 + b] = (unsigned char)(bits >> (8 * b));
+        put_field(edit, (size_t)at_atol, 0, INFINITY);
         reseal(edit, n);
         fmi2FMUstate t = NULL;
         api.DeSerializeFMUstate(c, (const fmi2Byte *)edit, n, &t);
@@ -175,7 +122,7 @@ static int repro_deserialize_tolerances(void)
         api.FreeFMUstate(c, &t);
     }
     api.FreeFMUstate(c, &s);
-    api.FreeInstance(c);
+    inst_free(&in);
     free(blob);
     free(edit);
     if (accepted) {
@@ -187,8 +134,9 @@ static int repro_deserialize_tolerances(void)
 
 static int repro_tight_tolerance_message(void)
 {
-    fmi2Component c = api.Instantiate("repro", fmi2CoSimulation, MD_GUID, NULL, &callbacks, fmi2False, fmi2False);
-    if (!c) return 2;
+    Inst in;
+    if (!inst_new(&in, "repro", fmi2False)) return 2;
+    fmi2Component c = in.c;
     const fmi2ValueReference vr[2] = {VR_rtol, VR_atol};
     const fmi2Real tol[2] = {1e-300, 1e-300};
     api.SetReal(c, vr, 2, tol);
@@ -204,10 +152,11 @@ static int repro_tight_tolerance_message(void)
     api.SetReal(c, &vr_in, 1, &u);
     st = api.DoStep(c, 0.001, 0.001, fmi2True);
     const double travel = get(c, VR_travel), a_seat = get(c, VR_a_seat);
-    printf("fmi2DoStep -> %d, logged: %s\n", (int)st, last_error);
+    printf("fmi2DoStep -> %d, logged: %s\n", (int)st, in.log.last_error);
     printf("outputs after the error: travel %g m, a_seat %g m/s2\n", travel, a_seat);
-    api.FreeInstance(c);
-    if (st == fmi2Error && strstr(last_error, "NaN") && isfinite(travel) && isfinite(a_seat)) {
+    const int nan_message = strstr(in.log.last_error, "NaN") != NULL;
+    inst_free(&in);
+    if (st == fmi2Error && nan_message && isfinite(travel) && isfinite(a_seat)) {
         printf("BUG: an unattainable tolerance is reported as a non-finite state\n");
         return 1;
     }
@@ -220,22 +169,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: %s PATH/TO/SeatSuspension.so NAME\n", argv[0]);
         return 2;
     }
-    void *h = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
-    if (!h) {
-        fprintf(stderr, "dlopen: %s\n", dlerror());
-        return 2;
-    }
-#define LOAD(name)                                             \
-    {                                                          \
-        void *sym = dlsym(h, "fmi2" #name);                    \
-        if (!sym) return 2;                                    \
-        memcpy(&api.name, &sym, sizeof sym);                   \
-    }
-    LOAD(Instantiate) LOAD(FreeInstance) LOAD(SetupExperiment) LOAD(EnterInitializationMode)
-    LOAD(ExitInitializationMode) LOAD(SetReal) LOAD(GetReal) LOAD(DoStep) LOAD(SetRealInputDerivatives)
-    LOAD(GetFMUstate) LOAD(SetFMUstate) LOAD(FreeFMUstate) LOAD(SerializedFMUstateSize) LOAD(SerializeFMUstate)
-    LOAD(DeSerializeFMUstate)
-#undef LOAD
+    log_stats_init(&g_log_orphan, NULL);
+    init_outputs();
+    if (!load_api(argv[1])) return 2;
     int rc = 2;
     if (strcmp(argv[2], "input-derivative-order") == 0)
         rc = repro_input_derivative_order();
@@ -245,6 +181,6 @@ int main(int argc, char **argv)
         rc = repro_tight_tolerance_message();
     else
         fprintf(stderr, "unknown reproduction %s\n", argv[2]);
-    dlclose(h);
+    unload_api();
     return rc;
 }
