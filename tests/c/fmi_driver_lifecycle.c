@@ -307,8 +307,8 @@ void scenario_states(void)
     free_instance_in_every_state();
 
     /* Fixed parameters: settable before initialization ends, not after
-     * (variability, not the state table). */
-    for (int state = ST_I; state <= ST_T; state++) {
+     * (variability, not the state table, which allows fmi2SetReal there). */
+    for (int state = ST_I; state <= ST_S; state++) {
         char what[160];
         bring_to(&in, state);
         snprintf(what, sizeof what, "fmi2SetReal(m0) in state %s", STATE_NAMES[state]);
