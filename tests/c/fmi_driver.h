@@ -179,8 +179,11 @@ void put_field(unsigned char *blob, size_t offset, int is_int, double value);
  * only the edit, not the checksum, can be the reason it is refused. */
 void reseal(unsigned char *blob, size_t n);
 int seal_matches(const unsigned char *blob, size_t n);
-/* The offset of a parameter in the serialised state (found by setting two
- * valid values a and b), or -1. */
+/* The offset of a value in the serialised state, found by configuring two
+ * fresh instances with a and with b (configure gets arg and the value); -1
+ * if it has no place of its own. locate_parameter: of a parameter. */
+typedef void (*Configure)(fmi2Component c, const void *arg, double value);
+long locate_field(Configure configure, const void *arg, int is_int, double a, double b);
 long locate_parameter(fmi2ValueReference vr, int is_int, double a, double b);
 
 /* ---- the scenarios, one group per file ------------------------------------ */

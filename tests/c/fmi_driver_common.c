@@ -460,11 +460,11 @@ void put_field(unsigned char *blob, size_t offset, int is_int, double value)
     }
 }
 
-/* Where a parameter sits in the serialised FMU state, whatever the layout:
- * the offset at which the blobs of two fresh instances, set to a and to b,
- * hold exactly a and b (8 bytes for a Real, 4 for an Integer).
+/* Where a value sits in the serialised FMU state, whatever the layout: the
+ * offset at which the blobs of two fresh instances, configured with a and
+ * with b, hold exactly a and b (8 bytes for a Real, 4 for an Integer).
  * -1 if no such place or more than one. */
-long locate_parameter(fmi2ValueReference vr, int is_int, double a, double b)
+long locate_field(Configure configure, const void *arg, int is_int, double a, double b)
 {
     unsigned char *blobs[2] = {NULL, NULL};
     size_t sizes[2] = {0, 0};
@@ -472,10 +472,7 @@ long locate_parameter(fmi2ValueReference vr, int is_int, double a, double b)
     for (int k = 0; k < 2; k++) {
         Inst in;
         if (!inst_new(&in, "locate", fmi2False)) return -1;
-        if (is_int)
-            set_int(in.c, vr, (int)values[k]);
-        else
-            set_real(in.c, vr, values[k]);
+        configure(in.c, arg, values[k]);
         fmi2FMUstate fs = NULL;
         if (api.GetFMUstate(in.c, &fs) == fmi2OK &&
             api.SerializedFMUstateSize(in.c, fs, &sizes[k]) == fmi2OK && (blobs[k] = calloc(1, sizes[k])) != NULL)
@@ -488,9 +485,7 @@ long locate_parameter(fmi2ValueReference vr, int is_int, double a, double b)
     const size_t width = is_int ? 4 : 8;
     if (blobs[0] && blobs[1] && sizes[0] == sizes[1]) {
         unsigned char want[2][8];
-        for (int k = 0; k < 2; k++) {
-            put_field(want[k], 0, is_int, values[k]);
-        }
+        for (int k = 0; k < 2; k++) put_field(want[k], 0, is_int, values[k]);
         for (size_t o = 0; o + width + 8 <= sizes[0]; o++)
             if (memcmp(blobs[0] + o, want[0], width) == 0 && memcmp(blobs[1] + o, want[1], width) == 0)
                 found = (long)o, matches++;
@@ -498,4 +493,24 @@ long locate_parameter(fmi2ValueReference vr, int is_int, double a, double b)
     free(blobs[0]);
     free(blobs[1]);
     return matches == 1 ? found : -1;
+}
+
+typedef struct {
+    fmi2ValueReference vr;
+    int is_int;
+} ParameterRef;
+
+static void set_parameter(fmi2Component c, const void *arg, double value)
+{
+    const ParameterRef *p = arg;
+    if (p->is_int)
+        set_int(c, p->vr, (int)value);
+    else
+        set_real(c, p->vr, value);
+}
+
+long locate_parameter(fmi2ValueReference vr, int is_int, double a, double b)
+{
+    const ParameterRef p = {vr, is_int};
+    return locate_field(set_parameter, &p, is_int, a, b);
 }

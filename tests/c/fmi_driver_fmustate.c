@@ -27,6 +27,12 @@ static void expect_refused_sealed(Inst *victim, const unsigned char *blob, size_
            victim->log.last_error);
 }
 
+static void set_stop_time(fmi2Component c, const void *arg, double stop)
+{
+    (void)arg;
+    api.SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2True, stop);
+}
+
 void scenario_fmustate(void)
 {
     const int n1 = 400, n2 = g_quick ? 300 : 800;
@@ -46,6 +52,8 @@ void scenario_fmustate(void)
     EXPECT(run_sine(in.c, 0, n1, dt, amp, freq, NULL) == n1, "first part");
     fmi2FMUstate s1 = NULL;
     EXPECT_OK(api.GetFMUstate(in.c, &s1), "fmi2GetFMUstate");
+    fmi2Real t_blob = NAN; /* the time s1 holds */
+    EXPECT_OK(api.GetRealStatus(in.c, fmi2LastSuccessfulTime, &t_blob), "fmi2GetRealStatus");
     EXPECT(s1 != NULL, "fmi2GetFMUstate gave NULL");
     EXPECT(run_sine(in.c, n1, n2, dt, amp, freq, a) == n2, "continuation A");
     EXPECT_OK(api.SetFMUstate(in.c, s1), "fmi2SetFMUstate");
@@ -136,9 +144,11 @@ void scenario_fmustate(void)
     const int sealed = size > 64 && seal_matches(blob, size);
     EXPECT(sealed, "the blob's last 8 bytes are not FNV-1a 64 of the rest: update reseal() to the layout's checksum");
     if (sealed) { /* the header: magic 8, version 4, size 4, GUID 40, FMI state 4 */
-        const uint32_t versions[] = {0, 2, 3, 0x100, 0xFFFFFFFFu};
+        const uint32_t own = get_le32(blob + 8);
+        const uint32_t versions[] = {0, own + 1, own + 2, own + 0x100, 0xFFFFFFFFu};
         for (size_t k = 0; k < sizeof versions / sizeof versions[0]; k++) {
             char what[64];
+            if (versions[k] == own) continue;
             memcpy(edit, blob, size);
             put_le(edit + 8, versions[k], 4);
             reseal(edit, size);
@@ -211,32 +221,45 @@ void scenario_fmustate(void)
             expect_refused_sealed(&victim, edit, size, what);
         }
     }
-    /* The integrator's and the model's own state, at the offsets of layout
-     * version 1 (header 56, FMI state 4, parameters, setup, then the state). */
-    if (sealed && get_le32(blob + 8) == 1 && size == 440) {
-        const struct {
-            const char *what;
-            size_t offset;
-            int is_int;
-            double value;
-        } fields[] = {
-            {"stop_defined = 2", 272, 1, 2}, {"time = NaN", 276, 0, NAN}, {"time = inf", 276, 0, INFINITY},
-            {"h = -1", 284, 0, -1.0}, {"h = NaN", 284, 0, NAN}, {"travel = NaN", 292, 0, NAN},
-            {"travel rate = -inf", 300, 0, -INFINITY}, {"stop mode = 2", 380, 1, 2},
-            {"damper mode = -2", 384, 1, -2}, {"friction mode = 5", 388, 1, 5}, {"stop_impacts = -1", 392, 1, -1},
-            {"du_set = 2", 412, 1, 2},
-        };
-        for (size_t k = 0; k < sizeof fields / sizeof fields[0]; k++) {
-            char what[64];
-            memcpy(edit, blob, size);
-            put_field(edit, (size_t)fields[k].offset, fields[k].is_int, fields[k].value);
-            reseal(edit, size);
-            snprintf(what, sizeof what, "resealed blob with %s", fields[k].what);
-            expect_refused_sealed(&victim, edit, size, what);
+    /* The integrator's and the model's own state. The layout keeps them in
+     * this order around a variable number of parameters and model states:
+     * after the stop time (found as parameters are) stop_defined, time, step
+     * size, then the model states from travel and its rate; counted from
+     * the end (checksum 8, importer tolerance 8, u_out 8, du_set 4, du 8,
+     * u 8) the modes stop, damper, friction and stop_impacts. The time
+     * field must hold the blob's time, else the layout changed. */
+    if (sealed) {
+        const long stop = locate_field(set_stop_time, NULL, 0, 3.5, 7.25);
+        const size_t tail = size - 8 - 8 - 8 - 4 - 8 - 8 - 16;
+        unsigned char now[8];
+        put_field(now, 0, 0, t_blob);
+        if (stop < 0 || (size_t)stop + 44 > tail || memcmp(blob + stop + 12, now, 8) != 0) {
+            FAILED("the serialised state's layout changed (version %u, %zu bytes): the time is not 12 bytes after "
+                   "the stop time; update the integrator-state edits in fmi_driver_fmustate.c",
+                   (unsigned)get_le32(blob + 8), size);
+        } else {
+            const size_t s = (size_t)stop;
+            const struct {
+                const char *what;
+                size_t offset;
+                int is_int;
+                double value;
+            } fields[] = {
+                {"stop_defined = 2", s + 8, 1, 2}, {"time = NaN", s + 12, 0, NAN}, {"time = inf", s + 12, 0, INFINITY},
+                {"h = -1", s + 20, 0, -1.0}, {"h = NaN", s + 20, 0, NAN}, {"travel = NaN", s + 28, 0, NAN},
+                {"travel rate = -inf", s + 36, 0, -INFINITY}, {"stop mode = 2", tail, 1, 2},
+                {"damper mode = -2", tail + 4, 1, -2}, {"friction mode = 5", tail + 8, 1, 5},
+                {"stop_impacts = -1", tail + 12, 1, -1}, {"du_set = 2", size - 28, 1, 2},
+            };
+            for (size_t k = 0; k < sizeof fields / sizeof fields[0]; k++) {
+                char what[64];
+                memcpy(edit, blob, size);
+                put_field(edit, fields[k].offset, fields[k].is_int, fields[k].value);
+                reseal(edit, size);
+                snprintf(what, sizeof what, "resealed blob with %s", fields[k].what);
+                expect_refused_sealed(&victim, edit, size, what);
+            }
         }
-    } else if (sealed) {
-        FAILED("serialized layout is not version 1 of 440 bytes (version %u, %zu bytes): update the offsets of the "
-               "integrator-state edits in fmi_driver_fmustate.c", (unsigned)get_le32(blob + 8), size);
     }
     /* The victim is in the error state: a valid state brings it back. */
     {
