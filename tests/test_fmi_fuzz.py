@@ -1371,7 +1371,8 @@ def test_out_of_memory_is_an_error_not_a_crash():
         libc.free(p)
 
     callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmu._callbacks.logger
+    # the library's logger, with the environment that routes to fmu.messages
+    callbacks.logger, callbacks.componentEnvironment = fmu._callbacks.logger, fmu._callbacks.componentEnvironment
     callbacks.allocateMemory = keep_a = fmi2CallbackAllocateMemoryTYPE(allocate)
     callbacks.freeMemory = keep_f = fmi2CallbackFreeMemoryTYPE(release)
     dll = fmu.dll
