@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import copy
 import ctypes
+import functools
 import json
 import math
 import os
@@ -211,6 +212,7 @@ def classify_int(name: str, i: int) -> str:
     return "good"
 
 
+@functools.lru_cache(maxsize=None)  # (a strategy per parameter, built once)
 def real_param_value(name: str):
     lo, hi = _bounds(name)
     start = float(VARS[name].start)
@@ -224,6 +226,7 @@ def real_param_value(name: str):
     return st.one_of(values).map(lambda x: (x, classify_real(name, x)))
 
 
+@functools.lru_cache(maxsize=None)
 def int_param_value(name: str):
     lo, hi = _bounds(name)
     start = int(VARS[name].start)
@@ -256,6 +259,8 @@ ANY_I32 = st.one_of(st.integers(-(2**31), 2**31 - 1), st.sampled_from([-(2**31),
 
 
 VALUE_REFERENCE = st.one_of(st.sampled_from(ALL_VRS), st.sampled_from(ALL_VRS), ANY_U32)
+REAL_SET_VR = st.one_of(st.sampled_from(list(REAL_PARAMS) + [INPUT_VR] * 6), VALUE_REFERENCE)
+INT_SET_VR = st.one_of(st.sampled_from(list(INT_PARAMS)), VALUE_REFERENCE)
 
 # ---------------------------------------------------------------------------
 # The library, loaded once; instances are created raw per sequence
@@ -616,7 +621,7 @@ class FMIModel(RuleBasedStateMachine):
     def set_real(self, data, n, null_array):
         entries = []
         for _ in range(n):
-            vr = data.draw(st.one_of(st.sampled_from(list(REAL_PARAMS) + [INPUT_VR] * 6), VALUE_REFERENCE), label="vr")
+            vr = data.draw(REAL_SET_VR, label="vr")
             if vr == INPUT_VR:
                 value, tag = data.draw(INPUT_VALUE, label="a_floor")
             elif vr in REAL_PARAMS:
@@ -668,7 +673,7 @@ class FMIModel(RuleBasedStateMachine):
     def set_integer(self, data, n):
         entries = []
         for _ in range(n):
-            vr = data.draw(st.one_of(st.sampled_from(list(INT_PARAMS)), VALUE_REFERENCE), label="vr")
+            vr = data.draw(INT_SET_VR, label="vr")
             if vr in INT_PARAMS:
                 value, tag = data.draw(int_param_value(INT_PARAMS[vr]), label=INT_PARAMS[vr])
             else:
