@@ -8,7 +8,6 @@ plan's reference input; junit.xml read by a JUnit consumer (junitparser).
 import argparse
 import json
 import math
-import shutil
 import subprocess
 import sys
 import time

@@ -6,7 +6,6 @@ the linear model it contains. And the unit rules on a model description.
 
 import argparse
 import math
-import shutil
 import subprocess
 import sys
 from pathlib import Path

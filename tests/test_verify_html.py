@@ -3,7 +3,6 @@ chromium and chromium-driver through selenium): it loads with no console
 errors and shows every verdict and every image."""
 
 import json
-from pathlib import Path
 
 import pytest
 

@@ -362,25 +362,28 @@ def equivalent_coefficients(params: dict, X, omega, spring_method: str = "energy
     s = math.sin(th)
     V = omega * X * s
     C_sh = damper_equivalent(params["C1A"], params["C1B"], params["Vs"], V)
-    C_damper = C_sh * s * s
     C_fr = friction_equivalent(params["FCD"], X, omega)
     K_eq = spring_equivalent(params["K1A"], params["K1B_ext"], params["K1B_comp"], params["beta"], X, spring_method)
     return {
         "X": X,
         "omega": omega,
         "V": V,
-        "theta": th,
-        "C_sh": C_sh,
-        "C_damper": C_damper,
-        "C_friction": C_fr,
-        "C_eq": C_damper + C_fr,
-        "K_eq": K_eq,
+        **_suspension_coefficients(th, C_sh, C_fr, K_eq),
         "friction_force": 4.0 * params["FCD"] / math.pi,
         "spring_mean_force": spring_mean_force(
             params["K1A"], params["K1B_ext"], params["K1B_comp"], params["beta"], X
         ),
         "locked": (X == 0) & (params["FCD"] > 0),
     }
+
+
+def _suspension_coefficients(theta, C_sh, C_friction, K_eq) -> dict:
+    """The linearised suspension's coefficients, as both methods report them:
+    the damper's axial rate, its vertical share, friction, their sum, spring."""
+    s = math.sin(theta)
+    C_damper = C_sh * s * s
+    return {"theta": theta, "C_sh": C_sh, "C_damper": C_damper, "C_friction": C_friction,
+            "C_eq": C_damper + C_friction, "K_eq": K_eq}
 
 
 # --------------------------------------------------------------------------
@@ -464,19 +467,13 @@ def gaussian_coefficients(params: dict, sigma_x, sigma_v) -> dict:
     s = math.sin(th)
     svr = sv * s
     C_sh = gaussian_damper_equivalent(params["C1A"], params["C1B"], params["Vs"], svr)
-    C_damper = C_sh * s * s
     C_fr = gaussian_friction_equivalent(params["FCD"], sv)
     K_eq = gaussian_spring_equivalent(params["K1A"], params["K1B_ext"], params["K1B_comp"], params["beta"], sx)
     return {
         "sigma_x": sx,
         "sigma_v": sv,
         "sigma_vr": svr,
-        "theta": th,
-        "C_sh": C_sh,
-        "C_damper": C_damper,
-        "C_friction": C_fr,
-        "C_eq": C_damper + C_fr,
-        "K_eq": K_eq,
+        **_suspension_coefficients(th, C_sh, C_fr, K_eq),
         "spring_mean_force": gaussian_spring_mean_force(
             params["K1A"], params["K1B_ext"], params["K1B_comp"], params["beta"], sx
         ),
