@@ -3,9 +3,9 @@ machine. Prints a table and writes bench/results.json.
 
     python bench/run.py [--quick | --smoke] [--out bench/results.json]
 
---quick shortens the records (the one-hour memory run stays one hour) and
+--quick shortens the records (the 1 h and 4 h memory runs stay as they are) and
 finishes in about a minute and a half on 2 cores. --smoke runs every
-measurement on tiny cases (the memory run on one minute), to check that the
+measurement on tiny cases (the memory runs on 1 and 4 minutes), to check that the
 script works; its numbers mean nothing.
 """
 
@@ -213,16 +213,37 @@ def bench_runaway():
         return {"status": status, "seconds": wall, "message": fmu.messages[-1] if fmu.messages else ""}
 
 
+def _random_peak_rss(duration, method, out):
+    """(peak resident MB, wall s) of one `seatfmu random` run in its own child process."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory(dir=HERE) as tmp:
+        cmd = [sys.executable, "-m", "seatfmu.cli", "random", "--spectrum", "class2", "--duration", str(duration),
+               "--method", method, "--out", str(Path(tmp) / out)]
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        _, status, usage = os.wait4(proc.pid, 0)  # this child's own peak, not the largest of all children
+        wall = time.perf_counter() - t0
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        if proc.returncode != 0:
+            raise RuntimeError(f"{' '.join(cmd)} failed: {proc.stderr.read().decode()[-500:]}")
+    return usage.ru_maxrss / 1024, wall
+
+
 def bench_memory(duration=3600.0):
-    """Peak resident memory of `seatfmu random` on a one-hour record at 1 kHz, in a child process."""
-    out = HERE / "_memory_run"
-    cmd = [sys.executable, "-m", "seatfmu.cli", "random", "--spectrum", "class2", "--duration", str(duration),
-           "--out", str(out)]
-    t0 = time.perf_counter()
-    subprocess.run(cmd, check=True, capture_output=True)
-    wall = time.perf_counter() - t0
-    peak_kb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    return {"peak_rss_mb": peak_kb / 1024, "wall_s": wall, "duration_s": duration}
+    """Peak resident memory of `seatfmu random` at 1 kHz, each run in its own
+    child process: a one-hour and a four-hour record (``duration`` and 4x)
+    by both synthesis methods, and the growth per simulated hour between them."""
+    runs = {}
+    for method in ("sines", "gaussian"):
+        for d in (duration, 4 * duration):
+            peak, wall = _random_peak_rss(d, method, f"{method}_{d:g}")
+            runs[f"{method}_{d:g}s"] = {"peak_rss_mb": peak, "wall_s": wall, "duration_s": d}
+    growth = {m: (runs[f"{m}_{4 * duration:g}s"]["peak_rss_mb"] - runs[f"{m}_{duration:g}s"]["peak_rss_mb"])
+              / (3 * duration / 3600.0) for m in ("sines", "gaussian")}
+    first = runs[f"sines_{duration:g}s"]
+    return {"peak_rss_mb": first["peak_rss_mb"], "wall_s": first["wall_s"], "duration_s": duration,
+            "runs": runs, "growth_mb_per_hour": growth}
 
 
 def main(argv=None):
@@ -231,7 +252,7 @@ def main(argv=None):
     mode.add_argument("--quick", action="store_true")
     mode.add_argument("--smoke", action="store_true")
     parser.add_argument("--out", default=str(HERE / "results.json"))
-    parser.add_argument("--skip-memory", action="store_true", help="leave out the one-hour memory run")
+    parser.add_argument("--skip-memory", action="store_true", help="leave out the 1 h and 4 h memory runs")
     args = parser.parse_args(argv)
     quick, smoke = args.quick, args.smoke
 
@@ -251,6 +272,9 @@ def main(argv=None):
         "sweep_scaling_2_workers": harness["sweep_scaling_2_workers"],
         "study_scaling_2_workers": study["scaling"],
         "peak_rss_mb_1h": memory["peak_rss_mb"] if memory and memory["duration_s"] == 3600.0 else None,
+        "peak_rss_mb_4h": (memory["runs"]["sines_14400s"]["peak_rss_mb"]
+                           if memory and memory["duration_s"] == 3600.0 else None),
+        "memory_growth_mb_per_hour": memory["growth_mb_per_hour"] if memory else None,
         "details": {"fmu_vs_reference": ref, "harness": harness, "linearized": lin, "study": study,
                     "real_time_factor": rtf, "memory_1h": memory, "runaway": runaway},
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version(),
@@ -280,6 +304,14 @@ def main(argv=None):
          f"{memory['peak_rss_mb']:.0f} MB" if memory else "skipped", "< 500 MB",
          f"{memory['wall_s']:.0f} s wall" if memory else ""),
     ]
+    if memory:
+        d = memory["duration_s"]
+        for m, label in (("sines", "sum of sines"), ("gaussian", "streamed Gaussian")):
+            r1, r4 = memory["runs"][f"{m}_{d:g}s"], memory["runs"][f"{m}_{4 * d:g}s"]
+            rows.append((f"memory growth per simulated hour, {label}", f"{memory['growth_mb_per_hour'][m]:.1f} MB",
+                         "<= 40 MB" if m == "sines" else "flat",
+                         f"peak {r1['peak_rss_mb']:.0f} MB at {d / 3600:g} h, {r4['peak_rss_mb']:.0f} MB at "
+                         f"{4 * d / 3600:g} h"))
     rows.append(("runaway doStep, time to the step cap", f"{runaway['seconds'] * 1e3:.0f} ms", "bounded",
                  "fmi2Error, logged: too many internal steps" if runaway["status"] == 3 else str(runaway)))
     for d, r in rtf.items():

@@ -1,22 +1,55 @@
 """Command line: ``seatfmu sweep``, ``random``, ``study``, ``crosscheck``, ``fmu``.
 
-Every run writes its tables (CSV), ``summary.json`` and PNG plots to
-``--out DIR`` and prints a summary table. A wrong argument ends with one
-line on stderr and exit status 2.
+Every run writes its tables (CSV), ``summary.json``, PNG plots, the
+``parameters.ssv`` used and, last, ``manifest.json`` (the checksum of every
+file: a directory without it holds no complete result) to ``--out DIR``, and
+prints a summary table. Before computing anything a command checks every
+argument, the parameters (the FMU itself judges them, and its warnings are
+shown) and that ``--out`` can take the result, and says how much work it will
+do; an absurd amount is refused unless ``--max-runs`` (``--max-duration``)
+allows it. A wrong argument ends with one line ``seatfmu: error: ...`` on
+stderr and exit status 2; a run that fails, with one such line and status 1;
+Ctrl-C with status 130 and SIGTERM with 143, the worker processes stopped and
+the finished points kept for ``--resume`` (sweep, study).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
+import signal
 import sys
 
 from .fmu import presets
 
+EXIT_FAILED = 1
 EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130  # 128 + SIGINT
+EXIT_TERMINATED = 143  # 128 + SIGTERM
+
+# Frequencies a sine sweep can run: 200 samples a cycle and at least 11 cycles
+# a run, so a lower one takes years of simulated time and a higher one
+# millions of steps a run; the seat's response ends far below 100 Hz.
+MIN_FREQUENCY_HZ, MAX_FREQUENCY_HZ = 0.01, 1000.0
+MAX_AMPLITUDE_PP_M = 1.0  # a seat laboratory's shaker; beyond it the floor input is absurd
+DEFAULT_MAX_RUNS = 5000  # sweep and crosscheck runs (one per amplitude and frequency)
+DEFAULT_MAX_CASES = 1000  # study cases
+DEFAULT_MAX_DURATION_S = 24 * 3600.0  # random test: the ISO 2631 (1985) table ends at 24 h
+MAX_WORKERS = 256
 
 
 class UsageError(Exception):
     """A bad argument: reported in one line, no traceback."""
+
+
+class RunError(Exception):
+    """A run that could not finish (the FMU refused a step, a worker died):
+    reported in one line, exit status 1."""
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread like KeyboardInterrupt for SIGINT."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -25,29 +58,138 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(f"{command}: {message}" if command else message)
 
 
-def _floats(text: str, what: str) -> list[float]:
+def _number(text, what: str, lo: float = 0.0, hi: float = math.inf, low_open: bool = True) -> float:
+    """A finite number in (lo, hi] (or [lo, hi]), else UsageError naming ``what`` and the value."""
     try:
-        values = [float(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise UsageError(f"{what} must be comma-separated numbers, not {text!r}") from None
-    if not values or min(values) <= 0:
-        raise UsageError(f"{what} must be positive numbers, not {text!r}")
+        value = float(text)
+    except (TypeError, ValueError):
+        raise UsageError(f"{what} must be a number, not {text!r}") from None
+    if not math.isfinite(value):
+        raise UsageError(f"{what} must be a finite number, not {text!r}")
+    if value < lo or (low_open and value == lo) or value > hi:
+        low = f"> {lo:g}" if low_open else f">= {lo:g}"
+        raise UsageError(f"{what} {text!r} is out of range: need {low}" + (f" and <= {hi:g}" if hi < math.inf else ""))
+    return value
+
+
+def _floats(text: str, what: str, hi: float = math.inf) -> list[float]:
+    items = [v.strip() for v in str(text).split(",") if v.strip()]
+    if not items:
+        raise UsageError(f"{what} must be comma-separated numbers, not {text!r}")
+    values = []
+    for item in items:
+        try:
+            float(item)
+        except ValueError:
+            raise UsageError(f"{what} must be comma-separated numbers, not {text!r}") from None
+        values.append(_number(item, f"{what} value", 0.0, hi))
     return values
 
 
-def parse_frequencies(text: str) -> list[float]:
-    """``start:stop:step`` (inclusive) or a comma-separated list, in Hz."""
+def _count(n: int, limit: int, what: str, flag: str = "--max-runs") -> None:
+    if n > limit:
+        raise UsageError(f"{what}: {n} is more than {flag} {limit}; give {flag} {n} to run it anyway")
+
+
+def parse_frequencies(text: str, max_count: int | None = None) -> list[float]:
+    """``start:stop:step`` (inclusive) or a comma-separated list, in Hz,
+    each within MIN_FREQUENCY_HZ..MAX_FREQUENCY_HZ; a grid of more than
+    ``max_count`` frequencies is refused before it is made."""
     from .lab.sweep import frequency_grid
 
+    what = "--frequencies"
     if ":" in text:
+        parts = text.split(":")
+        if len(parts) != 3:
+            raise UsageError(f"{what} must be start:stop:step or a list, not {text!r}")
         try:
-            start, stop, step = (float(v) for v in text.split(":"))
+            start, stop, step = (float(v) for v in parts)
         except ValueError:
-            raise UsageError(f"--frequencies must be start:stop:step or a list, not {text!r}") from None
+            raise UsageError(f"{what} must be start:stop:step or a list, not {text!r}") from None
+        if not all(math.isfinite(v) for v in (start, stop, step)):
+            raise UsageError(f"{what} {text!r}: start, stop and step must be finite numbers")
         if not (0 < start <= stop and step > 0):
-            raise UsageError(f"--frequencies {text!r}: need 0 < start <= stop and step > 0")
+            raise UsageError(f"{what} {text!r}: need 0 < start <= stop and step > 0")
+        for v in (start, stop):
+            _number(v, f"{what} {text!r}: frequency", MIN_FREQUENCY_HZ, MAX_FREQUENCY_HZ, low_open=False)
+        n = math.floor((stop - start) / step + 1e-9) + 1
+        if max_count is not None:
+            _count(n, max_count, f"{what} {text!r} gives {n} frequencies, runs")
         return list(frequency_grid(start, stop, step))
-    return _floats(text, "--frequencies")
+    values = _floats(text, what)
+    for v in values:
+        _number(v, f"{what} value", MIN_FREQUENCY_HZ, MAX_FREQUENCY_HZ, low_open=False)
+    if max_count is not None:
+        _count(len(values), max_count, f"{what}: {len(values)} frequencies, runs")
+    return values
+
+
+def _amplitudes(text: str, what: str) -> list[float]:
+    return _floats(text, what, MAX_AMPLITUDE_PP_M)
+
+
+def _workers(value) -> int | None:
+    if value is not None and not 1 <= value <= MAX_WORKERS:
+        raise UsageError(f"--workers {value}: must be between 1 and {MAX_WORKERS}")
+    return value
+
+
+def _out(args, flag: str = "--out"):
+    """Check --out before any computation (made, writable); remembers a
+    directory made here, removed again if the command fails before writing."""
+    from . import results
+
+    text = getattr(args, "out", None)
+    existed = bool(text and str(text).strip()) and os.path.lexists(os.path.expanduser(str(text)))
+    try:
+        path = results.check_out(text, flag)
+    except results.OutputError as exc:
+        raise UsageError(str(exc)) from None
+    if not existed:
+        _CREATED.append(path)
+    return path
+
+
+_CREATED: list = []  # output directories this command made (removed again if left empty)
+
+
+def _checkpoint(args, out, command: str, identity):
+    """The run's checkpoint in --out (``--resume`` continues from it)."""
+    from . import results
+
+    try:
+        cp = results.Checkpoint(out, command, identity, resume=args.resume)
+    except results.ResumeError as exc:
+        raise UsageError(str(exc)) from None
+    if args.resume and not cp.resumed:
+        print(f"note: --resume: no interrupted {command} in {out}, starting from the beginning", file=sys.stderr)
+    elif cp.resumed:
+        print(f"resuming: {len(cp.done)} finished points kept from {cp.path}", file=sys.stderr)
+    return cp
+
+
+def _fmu_check(param_sets: list[dict], labels: list[str] | None = None) -> list[str]:
+    """The FMU's own judgement of every parameter set (instantiate, set,
+    initialise: every rule, those of the XML and those of the C core), before
+    any run: UsageError with the FMU's message for the first refused one.
+    Returns the FMU's warnings about them, each once."""
+    from .fmu import FMIError, SeatFMU
+
+    warnings = []
+    with SeatFMU(instance_name="check") as fmu:
+        for i, params in enumerate(param_sets):
+            try:
+                fmu.start(params)
+            except FMIError as exc:
+                reason = exc.messages[-1].partition(": ")[2] if exc.messages else str(exc)
+                what = labels[i] if labels else "parameters"
+                raise UsageError(f"{what}: the FMU refuses them: {reason}") from None
+            for w in fmu.warnings():
+                if w not in warnings:
+                    warnings.append(w)
+    for w in warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    return warnings
 
 
 def parse_overrides(pairs: list[str]) -> dict:
@@ -76,7 +218,7 @@ def parse_overrides(pairs: list[str]) -> dict:
 def _params(args) -> dict:
     """The run's parameter set: the FMU's start values, the seat preset,
     the driver preset, each ``--parameters`` file, then ``--set``."""
-    from .fmu.parameters import resolve
+    from .fmu.parameters import ParameterError, resolve
     from .fmu.ssv import SSVError
 
     def load(flag, preset, kind=None):
@@ -94,7 +236,10 @@ def _params(args) -> dict:
     for path in args.parameters:
         params.update(load("--parameters", path))
     params.update(parse_overrides(args.set))
-    return resolve(params)
+    try:
+        return resolve(params)
+    except ParameterError as exc:
+        raise UsageError(f"parameters: {exc}") from None
 
 
 def _title(args, params: dict) -> str:
@@ -123,16 +268,26 @@ def _common(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_sweep(args) -> int:
-    from .lab.sweep import sweep, summary_table, write_sweep
+    from .lab.sweep import SweepSettings, planned_work, sweep, summary_table, write_sweep
 
+    amplitudes = _amplitudes(args.amplitudes_pp, "--amplitudes-pp")
+    frequencies = parse_frequencies(args.frequencies, args.max_runs)
+    vehicle = _number(args.vehicle_frequency, "--vehicle-frequency", MIN_FREQUENCY_HZ, MAX_FREQUENCY_HZ, False)
+    _workers(args.workers)
+    work = planned_work(amplitudes, frequencies, vehicle)
+    _count(work["runs"], args.max_runs, f"sweep of {len(amplitudes)} amplitudes x {len(frequencies)} frequencies, runs")
+    out = _out(args)
     params = _params(args)
-    amplitudes = _floats(args.amplitudes_pp, "--amplitudes-pp")
-    frequencies = parse_frequencies(args.frequencies)
-    if args.workers is not None and args.workers < 1:
-        raise UsageError("--workers must be at least 1")
-    result = sweep(params, amplitudes, frequencies, args.vehicle_frequency, workers=args.workers)
+    _fmu_check([params])
+    print(f"sweep: {work['runs']} runs ({len(amplitudes)} amplitudes x {len(frequencies)} frequencies"
+          f"{', + the vehicle frequency' if work['extra'] else ''}) and at most {work['refinement']} break-away "
+          f"refinement runs, each at most {work['max_steps_per_run']} FMU steps", file=sys.stderr)
+    cp = _checkpoint(args, out, "sweep", {"params": params, "amplitudes": amplitudes, "frequencies": frequencies,
+                                          "vehicle_frequency": vehicle, "settings": SweepSettings().__dict__})
+    result = sweep(params, amplitudes, frequencies, vehicle, workers=args.workers, checkpoint=cp)
     title = _title(args, params)
-    files = write_sweep(result, args.out, title=title)
+    files = write_sweep(result, out, title=title)
+    cp.remove()
     print(f"Sine sweep, {title} "
           f"({len(frequencies)} frequencies {frequencies[0]:g}-{frequencies[-1]:g} Hz)")
     print(summary_table(result))
@@ -145,24 +300,48 @@ def cmd_sweep(args) -> int:
 
 def cmd_random(args) -> int:
     from .lab.excitation import spectrum_names
-    from .lab.random_test import random_test, summary_lines, write_random
+    from .lab.random_test import floor_record, random_test, summary_lines, write_random
 
-    params = _params(args)
     spectrum = args.spectrum
     if args.floor_csv is None and spectrum is None:
         raise UsageError("give --spectrum NAME (or a PSD CSV path) or --floor-csv PATH")
     if spectrum is not None and spectrum.lower() not in [n.lower() for n in spectrum_names()] \
             and not spectrum.lower().endswith(".csv"):
         raise UsageError(f"--spectrum {spectrum!r}: not one of {', '.join(spectrum_names())} nor a .csv file")
-    if args.duration <= 0:
-        raise UsageError("--duration must be positive")
-    try:
-        result = random_test(params, spectrum=spectrum, duration=args.duration, seed=args.seed,
-                             floor_csv=args.floor_csv, method=args.method, phi_max=args.phi_max, progress=True)
+    max_duration = _number(args.max_duration, "--max-duration")
+    duration = _number(args.duration, "--duration", 0.0)
+    if args.floor_csv is None:
+        if duration < 2.0:
+            raise UsageError(f"--duration {args.duration:g}: a random test needs at least 2 s")
+        if duration > max_duration:
+            gb = duration * 1000.0 * 8 / 1e9
+            raise UsageError(f"--duration {args.duration:g} s: more than --max-duration {max_duration:g} s "
+                             f"(a record of {duration * 1000.0:.3g} samples, {gb:.3g} GB); "
+                             f"give --max-duration {args.duration:g} to run it anyway")
+    if args.phi_max is not None:
+        _number(args.phi_max, "--phi-max")
+    if args.seed < 0:
+        raise UsageError(f"--seed {args.seed}: must be a non-negative integer")
+    out = _out(args)
+    params = _params(args)
+    _fmu_check([params])
+    try:  # the input record first: a bad file or spectrum is found before the FMU runs
+        record = floor_record(spectrum, duration, 1000.0, args.seed, args.floor_csv, args.method, args.phi_max)
     except (OSError, ValueError) as exc:
         raise UsageError(str(exc)) from None
+    if args.floor_csv is not None and record.n / record.fs > max_duration:
+        raise UsageError(f"--floor-csv {args.floor_csv}: {record.n / record.fs:g} s is more than --max-duration "
+                         f"{max_duration:g} s; give --max-duration to run it anyway")
+    print(f"random: {record.n - 1} FMU steps ({(record.n - 1) / record.fs:g} s at {record.fs:g} Hz)",
+          file=sys.stderr)
+    del record
+    try:
+        result = random_test(params, spectrum=spectrum, duration=duration, seed=args.seed,
+                             floor_csv=args.floor_csv, method=args.method, phi_max=args.phi_max, progress=True)
+    except (OSError, ValueError) as exc:
+        raise RunError(str(exc)) from None
     title = _title(args, params)
-    files = write_random(result, args.out, title=title)
+    files = write_random(result, out, title=title)
     print(f"Random test, {title}, input {result.input_label}")
     print("\n".join(summary_lines(result)))
     for w in result.metrics["warnings"]:
@@ -182,35 +361,69 @@ def _vary(pairs: list[str], base: dict) -> dict:
             raise UsageError(f"--vary expects NAME=v1,v2,... or NAME=x0.5,x1.5, not {pair!r}")
         if name not in base and name not in TIED:
             raise UsageError(f"--vary {name}: unknown parameter")
+        if name in vary:
+            raise UsageError(f"--vary {name}: given twice")
         if not isinstance(base.get(name, 0.0), float):
             raise UsageError(f"--vary {name}: only numeric (Real) parameters can be varied")
         try:
-            vary[name] = parse_values(text, float(base[TIED[name][0]] if name in TIED else base[name]))
-        except ValueError:
+            values = parse_values(text, float(base[TIED[name][0]] if name in TIED else base[name]))
+        except (ValueError, IndexError):
             raise UsageError(f"--vary {name}: {text!r} is not a list of numbers or xFACTORs") from None
+        for value, factor in values:
+            if not math.isfinite(value) or (factor is not None and not math.isfinite(factor)):
+                raise UsageError(f"--vary {name}: {text!r} holds a value that is not a finite number")
+        vary[name] = values
     return vary
+
+
+def _scheduler(address: str | None) -> str | None:
+    """A Dask scheduler address: [protocol://]host:port."""
+    import re
+
+    if address is None:
+        return None
+    m = re.fullmatch(r"(?:([a-z][a-z0-9+.-]*)://)?(\[[0-9a-fA-F:.]+\]|[A-Za-z0-9_.-]+):(\d+)", address.strip())
+    if not m or not 0 < int(m.group(3)) < 65536:
+        raise UsageError(f"--scheduler {address!r}: not a scheduler address (protocol://host:port, "
+                         "e.g. tcp://10.0.0.5:8786)")
+    return address.strip()
 
 
 def cmd_study(args) -> int:
     from .lab.excitation import spectrum_names
     from .workflows.study import StudySettings, grid, one_at_a_time, run_study, write_study
 
-    base = _params(args)
     if args.spectrum.lower() not in [n.lower() for n in spectrum_names()]:
         raise UsageError(f"--spectrum {args.spectrum!r}: not one of {', '.join(spectrum_names())}")
-    if args.amplitude_pp <= 0:
-        raise UsageError("--amplitude-pp must be positive")
+    amplitude = _number(args.amplitude_pp, "--amplitude-pp", 0.0, MAX_AMPLITUDE_PP_M)
+    vehicle = _number(args.vehicle_frequency, "--vehicle-frequency", MIN_FREQUENCY_HZ, MAX_FREQUENCY_HZ, False)
+    scheduler = _scheduler(args.scheduler)
+    _workers(args.workers)
+    base = _params(args)
     vary = _vary(args.vary, base)
     if args.grid and not vary:
         raise UsageError("--grid needs --vary")
+    n_cases = math.prod(len(v) for v in vary.values()) if args.grid else \
+        1 + (sum(len(v) for v in vary.values()) if vary else 0)
+    _count(n_cases, args.max_runs, f"study of {n_cases} cases, cases")
+    out = _out(args)
     cases = grid(base, vary) if args.grid else one_at_a_time(base, vary or None)
-    settings = StudySettings(method=args.method, amplitude_pp=args.amplitude_pp, spectrum=args.spectrum,
-                             vehicle_frequency_hz=args.vehicle_frequency)
+    # one validation for every method: the FMU judges each case, as the FMU method would
+    _fmu_check([base] + [c.params for c in cases],
+               ["parameters"] + [f"--vary: case {c.parameter} = {c.value}" for c in cases])
+    settings = StudySettings(method=args.method, amplitude_pp=amplitude, spectrum=args.spectrum,
+                             vehicle_frequency_hz=vehicle)
+    print(f"study: {len(cases)} cases ({args.method})", file=sys.stderr)
+    from dataclasses import asdict
+
+    cp = _checkpoint(args, out, "study", {"cases": [[c.parameter, c.value, c.factor, c.params] for c in cases],
+                                          "settings": asdict(settings)})
     try:
-        rows = run_study(cases, settings, scheduler=args.scheduler, workers=args.workers)
-    except OSError as exc:  # e.g. no scheduler at that address
+        rows = run_study(cases, settings, scheduler=scheduler, workers=args.workers, checkpoint=cp)
+    except (OSError, TimeoutError) as exc:  # e.g. no scheduler at that address
         raise UsageError(f"--scheduler {args.scheduler}: {exc}") from None
-    files = write_study(rows, args.out, settings, base=base)
+    files = write_study(rows, out, settings, base=base)
+    cp.remove()
     failed = [r for r in rows if r["error"]]
     print(f"Study ({args.method}), {len(rows)} cases around the {_title(args, base)}")
     from . import report
@@ -226,14 +439,24 @@ def cmd_study(args) -> int:
 
 
 def cmd_crosscheck(args) -> int:
-    from . import report
+    from . import report, results
     from .analysis.crosscheck import crosscheck, summarise, write_crosscheck
+    from .lab.sweep import planned_work
 
+    amplitude = _number(args.amplitude_pp, "--amplitude-pp", 0.0, MAX_AMPLITUDE_PP_M)
+    frequencies = parse_frequencies(args.frequencies, args.max_runs)
+    _workers(args.workers)
+    work = planned_work([amplitude], frequencies, frequencies[0])
+    _count(work["runs"], args.max_runs, f"crosscheck of {len(frequencies)} frequencies, runs")
+    out = _out(args)
     params = _params(args)
-    rows = crosscheck(params, args.amplitude_pp, parse_frequencies(args.frequencies), workers=args.workers,
-                      progress=True)
+    _fmu_check([params])
+    print(f"crosscheck: {work['runs']} FMU runs and their linearisation", file=sys.stderr)
+    rows = crosscheck(params, amplitude, frequencies, workers=args.workers, progress=True)
     summary = summarise(rows)
-    files = write_crosscheck(rows, args.out, params, args.amplitude_pp)
+    # written whole or not at all, as every command's result (seatfmu.results)
+    files = results.write(out, "crosscheck", lambda d: write_crosscheck(rows, d, params, amplitude),
+                          known=("crosscheck.csv", "summary.json", "parameters.ssv"))
     print(report.format_table(rows, [("frequency_hz", "f (Hz)", ".2f"), ("seat_linearized", "seat lin.", ".4f"),
                                      ("seat_fmu", "seat FMU", ".4f"), ("seat_difference_pct", "diff (%)", "+.2f"),
                                      ("suspension_linearized", "susp. lin.", ".4f"),
@@ -250,11 +473,34 @@ def cmd_crosscheck(args) -> int:
     return 0
 
 
+def cmd_verify(args) -> int:
+    """``seatfmu verify``: its generic arguments checked here, the plan by seatfmu.workflows.verify."""
+    from pathlib import Path
+
+    from .workflows import verify
+
+    if not Path(args.plan).is_file():
+        raise UsageError(f"{args.plan}: no such plan file")
+    _workers(args.workers)
+    if args.out is not None:
+        _out(args)
+    if args.baseline is not None and not Path(args.baseline).is_dir():
+        raise UsageError(f"--baseline {args.baseline}: no such directory")
+    if args.fmu is not None and not Path(args.fmu).exists():
+        raise UsageError(f"--fmu {args.fmu}: no such file")
+    return verify.verify_command(args)
+
+
 def cmd_fmu(args) -> int:
     from .fmu import fmu_path
 
     print(fmu_path(rebuild=args.rebuild))
     return 0
+
+
+def _guard(p: argparse.ArgumentParser, default: int, what: str) -> None:
+    p.add_argument("--max-runs", type=int, default=default, metavar="N",
+                   help=f"refuse to start more than N {what} (default {default})")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -274,6 +520,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--vehicle-frequency", type=float, default=DEFAULT_VEHICLE_FREQUENCY_HZ, metavar="HZ",
                    help="frequency at which to report the transmissibility (Hz)")
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
+    _guard(p, DEFAULT_MAX_RUNS, "runs (one per amplitude and frequency)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue an interrupted sweep in --out from its finished runs (same result)")
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("random", help="random cab-floor vibration: PSDs and ride metrics")
@@ -287,6 +536,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="synthesis: sum of sines with random phases (thesis) or filtered Gaussian noise")
     p.add_argument("--floor-csv", default=None, metavar="PATH",
                    help="measured floor acceleration (columns time_s,a_floor) instead of a spectrum")
+    p.add_argument("--max-duration", type=float, default=DEFAULT_MAX_DURATION_S, metavar="S",
+                   help=f"refuse a longer record (default {DEFAULT_MAX_DURATION_S:g} s; 8 bytes a sample)")
     p.set_defaults(func=cmd_random)
 
     p = sub.add_parser("study", help="parametric study (one at a time or grid) on Dask")
@@ -302,6 +553,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="address of a running Dask scheduler (default: a local cluster)")
     p.add_argument("--workers", type=int, default=None, help="local cluster workers (default: all cores)")
+    _guard(p, DEFAULT_MAX_CASES, "cases")
+    p.add_argument("--resume", action="store_true",
+                   help="continue an interrupted study in --out from its finished cases (same result)")
     p.set_defaults(func=cmd_study)
 
     p = sub.add_parser("crosscheck", help="the same sweep linearised and by the FMU, difference per frequency")
@@ -309,13 +563,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--amplitude-pp", type=float, default=0.025, help="peak-to-peak floor displacement (m)")
     p.add_argument("--frequencies", default=grid, metavar="START:STOP:STEP")
     p.add_argument("--workers", type=int, default=None)
+    _guard(p, DEFAULT_MAX_RUNS, "FMU runs (one per frequency)")
     p.set_defaults(func=cmd_crosscheck)
 
     from .workflows import verify
 
     p = sub.add_parser("verify", help="run a verification plan on a seat FMU (exit 0 pass, 1 fail, 2 unusable)")
     verify.add_arguments(p)
-    p.set_defaults(func=verify.verify_command)
+    p.set_defaults(func=cmd_verify)
 
     p = sub.add_parser("fmu", help="print the path of SeatSuspension.fmu (building it if needed)")
     p.add_argument("--rebuild", action="store_true")
@@ -323,16 +578,71 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _on_sigterm(signum, frame):
+    raise Terminated()
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; every failure ends with one line ``seatfmu: error: ...``
+    on stderr (SEATFMU_DEBUG=1 adds the traceback of an unexpected one)."""
+    from .fmu.parameters import ParameterError
+    from .fmu.slave import FMIError
+
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if _main_thread() else None
+    _CREATED.clear()
+    code = None
     try:
         args = build_parser().parse_args(argv)
-        return args.func(args)
+        code = args.func(args)
+        return code
     except UsageError as exc:
-        print(f"seatfmu: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
+        return _fail(exc, EXIT_USAGE)
     except KeyboardInterrupt:
-        print("seatfmu: interrupted", file=sys.stderr)
-        return 130
+        print("seatfmu: error: interrupted (finished points are kept: rerun with --resume to continue)",
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Terminated:
+        print("seatfmu: error: terminated (finished points are kept: rerun with --resume to continue)",
+              file=sys.stderr)
+        return EXIT_TERMINATED
+    except (RunError, FMIError, ParameterError) as exc:
+        return _fail(exc, EXIT_FAILED)
+    except MemoryError:
+        return _fail("out of memory: give a shorter record or fewer runs", EXIT_FAILED)
+    except OSError as exc:  # e.g. the disk filled up while writing: the previous result is untouched
+        return _fail(f"{exc.filename + ': ' if getattr(exc, 'filename', None) else ''}{exc.strerror or exc}",
+                     EXIT_FAILED)
+    except Exception as exc:  # a worker process died, or a bug: one line, the traceback on request
+        from concurrent.futures.process import BrokenProcessPool
+
+        if os.environ.get("SEATFMU_DEBUG"):
+            import traceback
+
+            traceback.print_exc()
+        if isinstance(exc, BrokenProcessPool):
+            return _fail(f"a worker process died ({exc})", EXIT_FAILED)
+        return _fail(f"{type(exc).__name__}: {exc} (SEATFMU_DEBUG=1 shows where)", EXIT_FAILED)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+        if code is None:
+            for path in _CREATED:  # made by this command and left empty: remove it again
+                try:
+                    path.rmdir()
+                except OSError:
+                    pass
+
+
+def _fail(message, code: int) -> int:
+    text = " ".join(str(message).split()) or "failed"  # one line, whatever the message holds
+    print(f"seatfmu: error: {text}", file=sys.stderr)
+    return code
+
+
+def _main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
 
 
 if __name__ == "__main__":

@@ -169,6 +169,11 @@ class SeatFMU:
     def __exit__(self, *exc):
         self.close()
 
+    def warnings(self) -> list[str]:
+        """What the FMU warned about since the last ``start`` (each message
+        without its status and category prefix)."""
+        return [m.partition("] ")[2].partition(": ")[2] or m for m in self.messages if m.startswith("[warning]")]
+
     def _check(self, function: str, status: int) -> None:
         if status > 1:
             raise FMIError(function, status, [m for m in self.messages if m.startswith(("[error]", "[fatal]"))])

@@ -10,6 +10,7 @@ where the seat starts from rest, are left out of every metric.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,28 +35,227 @@ class RandomResult:
     params: dict = field(default_factory=dict)
 
 
+# Bounds of a floor record that a random test can assess: ISO 2631-1's Wk
+# weighting reaches 80 Hz (its band-limiting low-pass sits at 100 Hz, so the
+# sample rate must be well above 200 Hz), and a sample rate far above what the
+# seat can respond to only multiplies the work.
+MIN_SAMPLE_RATE_HZ, MAX_SAMPLE_RATE_HZ = 250.0, 100_000.0
+MIN_RECORD_S = 2.0  # a PSD needs whole segments after the settling time
+MAX_ABS_FLOOR = 1000.0  # m/s2, about 100 g: beyond any cab floor or shaker
+_BLOCK = 65536  # components or samples handled at once: constant working memory
+# Up to this many samples a period (35 min at 1 kHz) a sum of sines comes from
+# one inverse FFT, exactly as sum_of_sines computes it; above, in pieces (the
+# same numbers to rounding, about 1e-15 of the signal) to hold less memory.
+_ONE_FFT_MAX = 2**21
+
+
+class FloorRecord:
+    """The floor acceleration at ``n`` samples, handed out in pieces:
+    ``values(i, j)`` is a[i..j] (j included), ``times(i, j)`` their times.
+    A synthesised record holds at most the record itself (8 bytes a sample)
+    plus constant working memory, or nothing at all (streamed)."""
+
+    n: int
+    fs: float
+    label: str
+
+    def times(self, i: int, j: int) -> np.ndarray:
+        return np.arange(i, j + 1) / self.fs  # as np.arange(n) / fs sliced
+
+    def values(self, i: int, j: int) -> np.ndarray:
+        raise NotImplementedError
+
+    def whole(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.times(0, self.n - 1), self.values(0, self.n - 1)
+
+
+class _SinesRecord(FloorRecord):
+    """Sum of sines with random phases, the components and phases of
+    seatfmu.lab.excitation.sum_of_sines (same band integrals, same random
+    draws). One period of M = fs/df samples is held; up to _ONE_FFT_MAX
+    samples it is one inverse FFT, as sum_of_sines does; above, the
+    inverse FFT in L interleaved pieces of M/L samples each (a_k for k = r,
+    r + L, ...: an inverse FFT of length M/L of the components turned by
+    exp(2 pi i k r / M), exact because every component lies below (M/L)/2),
+    so that besides the period only M/L-sized buffers are needed. Without an
+    integer period the samples are summed directly, a block at a time, as
+    sum_of_sines does."""
+
+    def __init__(self, psd, duration, fs, seed, f_min, f_max, df):
+        from .excitation import _as_psd_function, _band_integrals, _n_samples
+
+        fun = _as_psd_function(psd)
+        self.n = _n_samples(duration, fs)
+        self.fs = fs = float(fs)
+        df = float(df)
+        f_hi = fs / 2 if f_max is None else min(float(f_max), fs / 2)
+        eps = 1e-9
+        k_lo = max(1, math.ceil(f_min / df - eps))
+        k_hi = math.floor(f_hi / df + eps)
+        if k_hi * df >= fs / 2 * (1 - 1e-12):
+            k_hi -= 1  # a component at Nyquist cannot be represented
+        if k_hi < k_lo:
+            raise ValueError(f"no component frequency k*df in [{f_min}, {f_hi}] Hz (df = {df} Hz)")
+        self.k = np.arange(k_lo, k_hi + 1)
+        fk = self.k * df
+        self.amp = np.empty(self.k.size)
+        for b in range(0, self.k.size, _BLOCK):
+            self.amp[b:b + _BLOCK] = np.sqrt(2.0 * np.maximum(_band_integrals(fun, fk[b:b + _BLOCK], df), 0.0))
+        self.phi = np.random.default_rng(seed).uniform(0.0, 2 * math.pi, self.k.size)
+        self.w = 2 * math.pi * fk
+        m_real = fs / df
+        m = int(round(m_real))
+        self.period = None
+        if abs(m_real - m) <= 1e-9 * m_real:
+            self.period = self._period(m, k_hi)
+            self.w = None
+
+    def _period(self, m: int, k_hi: int) -> np.ndarray:
+        # the most pieces (least memory) that divide the period and keep every component below their Nyquist
+        pieces = 1 if m <= _ONE_FFT_MAX else \
+            next((L for L in range(16, 1, -1) if m % L == 0 and (m // L) > 2 * k_hi), 1)
+        if pieces == 1:
+            spec = np.zeros(m // 2 + 1, dtype=complex)
+            spec[self.k] = 0.5 * m * self.amp * np.exp(1j * (self.phi - math.pi / 2))
+            return np.fft.irfft(spec, n=m)
+        size = m // pieces
+        period = np.empty(m)
+        spec = np.zeros(size // 2 + 1, dtype=complex)
+        for r in range(pieces):
+            for b in range(0, self.k.size, _BLOCK):
+                k = self.k[b:b + _BLOCK]
+                turn = 2 * math.pi * ((k * r) % m) / m  # exp(2 pi i k r / M), the product reduced exactly
+                spec[k] = 0.5 * self.amp[b:b + _BLOCK] * np.exp(1j * (self.phi[b:b + _BLOCK] - math.pi / 2 + turn))
+            np.fft.irfft(spec, n=size, norm="forward", out=period[r::pieces])
+        return period
+
+    def values(self, i, j):
+        if self.period is not None:  # periodic: a[k] = period[k mod M]
+            return self.period[np.arange(i, j + 1) % self.period.size]
+        t = self.times(i, j)
+        a = np.empty(t.size)
+        block = max(1, int(2_000_000 // self.k.size))
+        for i0 in range(0, t.size, block):
+            a[i0:i0 + block] = np.sin(np.outer(t[i0:i0 + block], self.w) + self.phi) @ self.amp
+        return a
+
+
+class _GaussianRecord(FloorRecord):
+    """Stationary Gaussian noise with a target PSD, streamed: white noise
+    from numpy.random.default_rng(seed), drawn piece by piece, through a
+    linear-phase FIR filter whose gain is sqrt(S(f) fs / 2) (zero at DC and
+    outside [f_min, f_max]), designed by frequency sampling over ``fir_s``
+    seconds and a Hann window (a PSD resolution of about 2 / fir_s Hz). The
+    filter starts on noise drawn before t = 0, so the record is stationary
+    from its first sample. Memory is constant: the filter and the last
+    ``fir_s`` seconds of noise. Values must be asked for in order."""
+
+    def __init__(self, psd, duration, fs, seed, f_min, f_max, fir_s: float = 32.0):
+        from scipy.signal.windows import hann
+
+        from .excitation import _as_psd_function, _n_samples
+
+        fun = _as_psd_function(psd)
+        self.n = _n_samples(duration, fs)
+        self.fs = fs = float(fs)
+        taps = 2 ** max(4, math.ceil(math.log2(fir_s * fs)))
+        f = np.fft.rfftfreq(taps, 1.0 / fs)
+        gain = np.sqrt(np.maximum(np.asarray(fun(f), dtype=float), 0.0) * fs / 2.0)
+        gain[(f <= 0.0) | (f < f_min) | (f > (fs / 2 if f_max is None else f_max))] = 0.0
+        self.h = np.roll(np.fft.irfft(gain, n=taps), taps // 2) * hann(taps, sym=False)
+        self.rng = np.random.default_rng(seed)
+        self.noise = self.rng.standard_normal(taps - 1)  # before t = 0
+        self.next = 0  # index of the next sample not yet handed out
+        self.last = None  # the last sample handed out (asked again as the start of the next piece)
+
+    def values(self, i, j):
+        from scipy.signal import oaconvolve
+
+        if not (i == self.next or (i == self.next - 1 and self.last is not None)):
+            raise ValueError("a streamed Gaussian record is read in order")
+        new = j + 1 - self.next
+        parts = [] if i == self.next else [self.last]
+        if new > 0:
+            w = np.concatenate([self.noise, self.rng.standard_normal(new)])
+            parts.append(oaconvolve(w, self.h, mode="valid"))
+            self.noise = w[-(self.h.size - 1):]
+            self.next = j + 1
+        out = np.concatenate(parts) if len(parts) > 1 else parts[0]
+        self.last = out[-1:]
+        return out
+
+
+class _MeasuredRecord(FloorRecord):
+    def __init__(self, path):
+        t, a = excitation.read_floor_csv(path)
+        self.t, self.a = t - t[0], a
+        self.n = len(t)
+        self.fs = 1.0 / float(np.median(np.diff(t)))
+        self.label = f"measured floor {path}"
+        bad = np.abs(a) > MAX_ABS_FLOOR
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ValueError(f"{path}: a_floor = {a[i]:g} m/s2 at time {t[i]:g} s is beyond "
+                             f"{MAX_ABS_FLOOR:g} m/s2 (about 100 g)")
+        if not MIN_SAMPLE_RATE_HZ <= self.fs <= MAX_SAMPLE_RATE_HZ:
+            raise ValueError(f"{path}: sample rate {self.fs:g} Hz (step {1 / self.fs:g} s) is outside "
+                             f"{MIN_SAMPLE_RATE_HZ:g}-{MAX_SAMPLE_RATE_HZ:g} Hz")
+        if self.t[-1] < MIN_RECORD_S:
+            raise ValueError(f"{path}: a record of {self.t[-1]:g} s ({self.n} samples) is shorter than "
+                             f"{MIN_RECORD_S:g} s")
+
+    def times(self, i, j):
+        return self.t[i:j + 1]
+
+    def values(self, i, j):
+        return self.a[i:j + 1]
+
+
+def _check_band_power(psd, f_min: float, f_max: float, what) -> None:
+    """Refuse a target PSD with no power in the synthesis band (all zero, or outside it)."""
+    f = np.linspace(f_min, f_max, 20001)
+    s = np.asarray(psd(f), dtype=float)
+    if not np.all(np.isfinite(s)) or not np.any(s > 0):
+        raise ValueError(f"{what}: the PSD has no power in {f_min:g}-{f_max:g} Hz "
+                         "(all zero there, or non-finite): nothing to synthesise")
+
+
+def floor_record(spectrum=None, duration: float = 120.0, fs: float = 1000.0, seed: int = 0,
+                 floor_csv=None, method: str = "sines", phi_max: float | None = None,
+                 f_min: float = 0.2, f_max: float = 40.0) -> FloorRecord:
+    """The floor input of a random test, as a :class:`FloorRecord`; see :func:`floor_input`."""
+    if floor_csv is not None:
+        return _MeasuredRecord(floor_csv)
+    name = spectrum if not str(spectrum).lower().endswith(".csv") else excitation.read_psd_csv(spectrum)
+    if phi_max is not None and str(spectrum).lower() not in ("class1", "class2"):
+        raise ValueError(f"phi_max applies to the thesis spectra class1 and class2, not {spectrum!r}")
+    if phi_max is not None and not (math.isfinite(phi_max) and phi_max > 0):
+        raise ValueError(f"phi_max = {phi_max!r} must be a positive finite PSD level")
+    if seed is not None and not (isinstance(seed, (int, np.integer)) and seed >= 0):
+        raise ValueError(f"seed = {seed!r} must be a non-negative integer")
+    kw = {} if phi_max is None else {"phi_max": phi_max}
+    psd = excitation._as_psd_function(name, **kw)
+    _check_band_power(psd, f_min, f_max, spectrum)
+    n_duration = duration + 1.0 / fs  # one sample more: the value at the end of the last step
+    if method == "sines":
+        record = _SinesRecord(psd, n_duration, fs, seed, f_min, f_max, df=1.0 / duration)
+    elif method == "gaussian":
+        record = _GaussianRecord(psd, n_duration, fs, seed, f_min, f_max)
+    else:
+        raise ValueError(f"unknown synthesis method {method!r} (sines or gaussian)")
+    record.label = f"{spectrum} ({'sum of sines' if method == 'sines' else 'Gaussian noise'}, seed {seed})"
+    return record
+
+
 def floor_input(spectrum=None, duration: float = 120.0, fs: float = 1000.0, seed: int = 0,
                 floor_csv=None, method: str = "sines", phi_max: float | None = None,
                 f_min: float = 0.2, f_max: float = 40.0):
     """(t, a, slope, label): floor acceleration at t[k] with the slope to use
-    over [t[k], t[k+1]); len(t) = len(a) = len(slope) + 1."""
-    if floor_csv is not None:
-        t, a = excitation.read_floor_csv(floor_csv)
-        return t - t[0], a, np.diff(a) / np.diff(t), f"measured floor {floor_csv}"
-    name = spectrum if not str(spectrum).lower().endswith(".csv") else excitation.read_psd_csv(spectrum)
-    if phi_max is not None and str(spectrum).lower() not in ("class1", "class2"):
-        raise ValueError(f"phi_max applies to the thesis spectra class1 and class2, not {spectrum!r}")
-    kw = {} if phi_max is None else {"phi_max": phi_max}
-    psd = (lambda f: excitation.spectrum_psd(f, name, **kw)) if kw else name
-    label = f"{spectrum} ({'sum of sines' if method == 'sines' else 'Gaussian noise'}, seed {seed})"
-    n_duration = duration + 1.0 / fs  # one sample more: the value at the end of the last step
-    if method == "sines":
-        t, a = excitation.sum_of_sines(psd, n_duration, fs, seed=seed, f_min=f_min, f_max=f_max, df=1.0 / duration)
-    elif method == "gaussian":
-        t, a = excitation.gaussian_noise(psd, n_duration, fs, seed=seed, f_min=f_min, f_max=f_max)
-    else:
-        raise ValueError(f"unknown synthesis method {method!r} (sines or gaussian)")
-    return t, a, np.diff(a) * fs, label  # chord slopes: the piecewise-linear signal through the samples
+    over [t[k], t[k+1]); len(t) = len(a) = len(slope) + 1. The whole record
+    of :func:`floor_record` (a random test reads it in pieces instead)."""
+    record = floor_record(spectrum, duration, fs, seed, floor_csv, method, phi_max, f_min, f_max)
+    t, a = record.whole()
+    return t, a, np.diff(a) / np.diff(t) if floor_csv is not None else np.diff(a) * record.fs, record.label
 
 
 class _Welch:
@@ -203,13 +403,14 @@ def random_test(params: dict | None = None, spectrum="class2", duration: float =
     from ..report import progress_bar
 
     params = dict(params or presets.parameters())
-    t, a, slope, label = floor_input(spectrum, duration, fs, seed, floor_csv, method, phi_max)
-    if floor_csv is not None:
-        fs = 1.0 / float(np.median(np.diff(t)))
-    settle_s = min(5.0, 0.1 * (t[-1] - t[0])) if settle_s is None else settle_s
-    n_steps = len(t) - 1
-    k0 = max(int(np.searchsorted(t, t[0] + settle_s)), 1)  # first kept sample
-    assessor = Assessor(fs, t[-1] - t[k0], params["beta"])
+    record = floor_record(spectrum, duration, fs, seed, floor_csv, method, phi_max)
+    fs = record.fs
+    n_steps = record.n - 1
+    t_end = float(record.times(n_steps, n_steps)[0])
+    settle_s = min(5.0, 0.1 * t_end) if settle_s is None else settle_s
+    # first kept sample: the first at or after settle_s (np.searchsorted(t, settle_s) on the whole record)
+    k0 = max(_first_at_or_after(record, settle_s), 1)
+    assessor = Assessor(fs, t_end - float(record.times(k0, k0)[0]), params["beta"])
     excerpt = {k: [] for k in ("time_s", "a_floor", "a_seat", "a_suspension", "travel")}
     n_excerpt = int(round(excerpt_s * fs))
     # chunks of steps; one ends where the settling ends (outputs of steps
@@ -219,15 +420,18 @@ def random_test(params: dict | None = None, spectrum="class2", duration: float =
     own = fmu is None
     fmu = fmu or SeatFMU(instance_name="random")
     try:
-        fmu.start(params, float(a[0]), float(t[0]), RANDOM_OUTPUTS)
+        a0 = record.values(0, 0)
+        fmu.start(params, float(a0[0]), 0.0, RANDOM_OUTPUTS)
         with progress_bar(n_steps, "random", "step", progress, unit_scale=True) as bar:
             for i, j in zip(edges[:-1], edges[1:]):
-                out = fmu.advance(t[i:j + 1], a[i:j], slope[i:j])
+                t, a = record.times(i, j), record.values(i, j)  # samples i..j
+                slope = np.diff(a) / np.diff(t) if floor_csv is not None else np.diff(a) * fs
+                out = fmu.advance(t, a[:-1], slope)
                 settling = j < k0
-                assessor.add(a[i + 1:j + 1], out, fmu.get(["stop_impacts"])["stop_impacts"], settling)
+                assessor.add(a[1:], out, fmu.get(["stop_impacts"])["stop_impacts"], settling)
                 got = sum(len(x) for x in excerpt["time_s"])
                 if not settling and got < n_excerpt:
-                    for key, x in (("time_s", t[i + 1:j + 1]), ("a_floor", a[i + 1:j + 1]), ("a_seat", out["a_seat"]),
+                    for key, x in (("time_s", t[1:]), ("a_floor", a[1:]), ("a_seat", out["a_seat"]),
                                    ("a_suspension", out["a_suspension"]), ("travel", out["travel"])):
                         excerpt[key].append(x[: n_excerpt - got])
                 bar.update(j - i)
@@ -236,8 +440,20 @@ def random_test(params: dict | None = None, spectrum="class2", duration: float =
             fmu.close()
     metrics, psd, bands = assessor.result()
     metrics["warnings"] = _record_warnings(params, settle_s, psd["frequency_hz"])
+    bad = [k for k, v in metrics.items() if isinstance(v, float) and not math.isfinite(v)]
+    if bad:  # e.g. an absurd input the FMU followed to overflow: no result to report
+        raise ValueError(f"the random test gave non-finite {', '.join(bad)}: check the input record and parameters")
     return RandomResult(metrics=metrics, psd=psd, bands=bands, excerpt={k: np.concatenate(v) for k, v in excerpt.items()},
-                        fs=fs, input_label=label, params=params)
+                        fs=fs, input_label=record.label, params=params)
+
+
+def _first_at_or_after(record: FloorRecord, time_s: float) -> int:
+    """np.searchsorted(t, time_s) over the record's times, read a block at a time."""
+    for b in range(0, record.n, _BLOCK):
+        t = record.times(b, min(b + _BLOCK, record.n) - 1)
+        if t[-1] >= time_s:
+            return b + int(np.searchsorted(t, time_s))
+    return record.n
 
 
 SUMMARY_KEYS = [
@@ -260,35 +476,40 @@ def summary_lines(result: RandomResult) -> list[str]:
     return lines
 
 
+RANDOM_FILES = ("summary.json", "psd.csv", "third_octave.csv", "time_history.csv", "psd.png", "time_history.png",
+                "parameters.ssv")
+
+
 def write_random(result: RandomResult, out_dir, title: str = "") -> dict:
-    """summary.json, psd.csv, third_octave.csv, time_history.csv (excerpt), plots and parameters.ssv."""
-    from pathlib import Path
+    """summary.json, psd.csv, third_octave.csv, time_history.csv (excerpt), plots and parameters.ssv,
+    written whole or not at all, with manifest.json last (seatfmu.results)."""
+    from .. import report, results
 
-    from .. import report
-
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     ex = result.excerpt
     f = result.psd["frequency_hz"]
     fc = result.bands["centre_hz"]
     limits = {f"FDP {h:g} h (PSD equivalent)": (fc, iso2631.fdp_psd_limit(fc, h)) for h in FDP_HOURS}
-    files = {
-        "summary": report.write_json(out / "summary.json", {**result.metrics, "input": result.input_label,
-                                                            "sample_rate_hz": result.fs,
-                                                            "parameters": result.params}),
-        "psd": report.write_columns_csv(out / "psd.csv", {
-            "frequency_hz": f, "floor_psd": result.psd["floor"], "seat_psd": result.psd["seat"],
-            "suspension_psd": result.psd["suspension"], "travel_psd_m2_per_hz": result.psd["travel"]}),
-        "bands": report.write_columns_csv(out / "third_octave.csv", result.bands),
-        "time_history": report.write_columns_csv(out / "time_history.csv", {
-            "time_s": ex["time_s"], "a_floor": ex["a_floor"], "a_seat": ex["a_seat"],
-            "a_suspension": ex["a_suspension"], "travel_m": ex["travel"]}),
-        "psd_plot": report.plot_psds(out / "psd.png", f, {"floor": result.psd["floor"], "seat": result.psd["seat"],
-                                                          "suspension": result.psd["suspension"]},
-                                     limits, title=title),
-        "time_plot": report.plot_time_history(out / "time_history.png", ex["time_s"],
-                                              {"floor": ex["a_floor"], "seat": ex["a_seat"]},
-                                              ex["travel"], result.metrics["beta_m"], title=title),
-        "parameters": report.write_parameters(out, result.params, "random"),
-    }
-    return files
+
+    def files(out):
+        return {
+            "summary": report.write_json(out / "summary.json", {**result.metrics, "input": result.input_label,
+                                                                "sample_rate_hz": result.fs,
+                                                                "parameters": result.params}),
+            "psd": report.write_columns_csv(out / "psd.csv", {
+                "frequency_hz": f, "floor_psd": result.psd["floor"], "seat_psd": result.psd["seat"],
+                "suspension_psd": result.psd["suspension"], "travel_psd_m2_per_hz": result.psd["travel"]}),
+            "bands": report.write_columns_csv(out / "third_octave.csv", result.bands),
+            "time_history": report.write_columns_csv(out / "time_history.csv", {
+                "time_s": ex["time_s"], "a_floor": ex["a_floor"], "a_seat": ex["a_seat"],
+                "a_suspension": ex["a_suspension"], "travel_m": ex["travel"]}),
+            "psd_plot": report.plot_psds(out / "psd.png", f, {"floor": result.psd["floor"],
+                                                              "seat": result.psd["seat"],
+                                                              "suspension": result.psd["suspension"]},
+                                         limits, title=title),
+            "time_plot": report.plot_time_history(out / "time_history.png", ex["time_s"],
+                                                  {"floor": ex["a_floor"], "seat": ex["a_seat"]},
+                                                  ex["travel"], result.metrics["beta_m"], title=title),
+            "parameters": report.write_parameters(out, result.params, "random"),
+        }
+
+    return results.write(out_dir, "random", files, known=RANDOM_FILES)

@@ -149,11 +149,19 @@ def run_frequency(fmu, params: dict, frequency_hz: float, amplitude_pp: float,
 _worker_fmu = None
 
 
-def _worker_init(fmu_file: str) -> None:
+def _worker_init(fmu_dir: str, in_worker: bool = True) -> None:
     global _worker_fmu
     from ..fmu import SeatFMU
 
-    _worker_fmu = SeatFMU(fmu_file, instance_name=f"sweep-{os.getpid()}")
+    if in_worker:
+        import signal
+
+        # The parent alone handles Ctrl-C (the terminal sends it to every
+        # process of the group) and stops its workers; a worker told to
+        # terminate just ends (a forked worker inherits the parent's handlers).
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _worker_fmu = SeatFMU(fmu_dir, instance_name=f"sweep-{os.getpid()}")
 
 
 def _worker_run(task: tuple) -> dict:
@@ -161,43 +169,117 @@ def _worker_run(task: tuple) -> dict:
     return run_frequency(_worker_fmu, params, frequency_hz, amplitude_pp, settings)
 
 
+def _task_key(task: tuple) -> str:
+    """A finished run's name in a checkpoint (the parameters and settings are in its fingerprint)."""
+    _, frequency_hz, amplitude_pp, _ = task
+    return f"{amplitude_pp!r}@{frequency_hz!r}"
+
+
 class _Runner:
     """Runs sweep tasks in this process or in one pool of worker processes
-    kept for the whole sweep (starting workers costs about a second each)."""
+    kept for the whole sweep (starting workers costs about a second each).
 
-    def __init__(self, workers: int, fmu_file: str):
-        self.workers, self.fmu_file, self.pool = workers, fmu_file, None
+    The FMU is unpacked once, here, into a temporary directory that every
+    worker loads in place and that is removed when the sweep ends however
+    it ends (a worker process ends without running its own clean-up). If
+    the sweep stops early (an error, Ctrl-C, SIGTERM) the workers are
+    terminated, not waited for. With a ``checkpoint`` every finished run is
+    recorded, and a run it already holds is not run again."""
+
+    def __init__(self, workers: int, fmu_file: str, checkpoint=None):
+        self.workers, self.fmu_file, self.pool, self.checkpoint = workers, fmu_file, None, checkpoint
+        self.unzip_dir = None
 
     def __enter__(self):
-        if self.workers > 1:
-            # fork starts a worker in milliseconds, spawn re-imports everything
-            # (about a second, as long as a whole sweep's worth of gain); fork
-            # only while this process runs no other thread, where it is safe.
-            fork_safe = sys.platform.startswith("linux") and threading.active_count() == 1
-            context = get_context("fork" if fork_safe else "spawn")
-            self.pool = ProcessPoolExecutor(self.workers, mp_context=context, initializer=_worker_init,
-                                            initargs=(self.fmu_file,))
+        import tempfile
+        import zipfile
+
+        if os.path.isdir(self.fmu_file):
+            fmu_dir = self.fmu_file
         else:
-            _worker_init(self.fmu_file)
+            self.unzip_dir = tempfile.mkdtemp(prefix="seatfmu-sweep-")
+            with zipfile.ZipFile(self.fmu_file) as zf:
+                zf.extractall(self.unzip_dir)
+            fmu_dir = self.unzip_dir
+        try:
+            if self.workers > 1:
+                # fork starts a worker in milliseconds, spawn re-imports everything
+                # (about a second, as long as a whole sweep's worth of gain); fork
+                # only while this process runs no other thread, where it is safe.
+                fork_safe = sys.platform.startswith("linux") and threading.active_count() == 1
+                context = get_context("fork" if fork_safe else "spawn")
+                self.pool = ProcessPoolExecutor(self.workers, mp_context=context, initializer=_worker_init,
+                                                initargs=(fmu_dir,))
+            else:
+                _worker_init(fmu_dir, in_worker=False)
+        except BaseException:
+            self._remove_unzipped()
+            raise
         return self
 
-    def __exit__(self, *exc):
-        if self.pool is not None:
-            self.pool.shutdown()
+    def __exit__(self, exc_type, *exc):
+        global _worker_fmu
+        try:
+            if self.pool is not None:
+                if exc_type is None:
+                    self.pool.shutdown()
+                else:
+                    # ProcessPoolExecutor has no public way to stop running workers
+                    # before Python 3.14 (terminate_workers): end them ourselves.
+                    processes = list((getattr(self.pool, "_processes", None) or {}).values())
+                    self.pool.shutdown(wait=False, cancel_futures=True)
+                    for p in processes:
+                        p.terminate()
+                    for p in processes:
+                        p.join(5)
+            elif _worker_fmu is not None:
+                _worker_fmu.close()
+                _worker_fmu = None
+        finally:
+            self._remove_unzipped()
+
+    def _remove_unzipped(self):
+        if self.unzip_dir is not None:
+            import shutil
+
+            shutil.rmtree(self.unzip_dir, ignore_errors=True)
+            self.unzip_dir = None
 
     def map(self, tasks: list[tuple], progress: bool = False) -> list[dict]:
         from ..report import progress_bar
 
-        results = self.pool.map(_worker_run, tasks, chunksize=1) if self.pool else map(_worker_run, tasks)
-        with progress_bar(len(tasks), "sweep", "run", progress) as bar:
-            rows = []
-            for row in results:
-                rows.append(row)
+        cp = self.checkpoint
+        rows = [cp.get(_task_key(t)) if cp is not None else None for t in tasks]
+        todo = [i for i, row in enumerate(rows) if row is None]
+        todo_tasks = [tasks[i] for i in todo]
+        results = self.pool.map(_worker_run, todo_tasks, chunksize=1) if self.pool else map(_worker_run, todo_tasks)
+        with progress_bar(len(tasks), "sweep", "run", progress, initial=len(tasks) - len(todo)) as bar:
+            for i, row in zip(todo, results):
+                if cp is not None:
+                    cp.put(_task_key(tasks[i]), row)
+                rows[i] = row
                 bar.update()
         return rows
 
 
 # -- the sweep -----------------------------------------------------------------
+
+
+def planned_work(amplitudes_pp, frequencies_hz, vehicle_frequency_hz: float,
+                 settings: SweepSettings = SweepSettings(), breakaway_resolution_hz: float = 0.01) -> dict:
+    """How much a sweep will do, before it starts: ``runs`` (one per
+    amplitude and grid frequency, ``extra`` of them at the vehicle frequency
+    when it is off the grid), at most ``refinement`` bisection runs for the
+    break-away frequencies, and at most ``max_steps_per_run`` FMU steps a run
+    (the cycle cap at the highest frequency)."""
+    freqs = sorted(float(f) for f in frequencies_hz)
+    extra = 0 if vehicle_frequency_hz in freqs else len(amplitudes_pp)
+    widest = max([b - a for a, b in zip(freqs, freqs[1:])] + [0.0])
+    halvings = math.ceil(math.log2(widest / breakaway_resolution_hz)) if widest > breakaway_resolution_hz else 0
+    top = max(freqs + [vehicle_frequency_hz])
+    cycles = max(settings.min_cycles + math.ceil(settings.ramp_cycles), int(settings.max_time_s * top))
+    return {"runs": len(amplitudes_pp) * len(freqs) + extra, "extra": extra,
+            "refinement": len(amplitudes_pp) * halvings, "max_steps_per_run": cycles * settings.samples_per_cycle}
 
 
 @dataclass
@@ -237,6 +319,7 @@ def sweep(
     breakaway_resolution_hz: float = 0.01,
     fmu_file=None,
     progress: bool = True,
+    checkpoint=None,
 ) -> SweepResult:
     """Run the laboratory sweep; returns rows and per-amplitude summary.
 
@@ -244,6 +327,8 @@ def sweep(
     The break-away frequency (where the suspension stops being locked by
     friction) is refined by bisection between grid points to
     ``breakaway_resolution_hz``; the vehicle frequency is run exactly.
+    ``checkpoint``: a seatfmu.results.Checkpoint that records each finished
+    run and supplies those an interrupted sweep already finished.
     """
     from ..fmu import fmu_path
 
@@ -256,7 +341,7 @@ def sweep(
         raise ValueError("frequencies and amplitudes must be positive")
     tasks = [(params, f, a, settings) for a in amps for f in freqs]
     extra = [(params, vehicle_frequency_hz, a, settings) for a in amps if vehicle_frequency_hz not in freqs]
-    with _Runner(min(workers, len(tasks + extra)), fmu_file) as runner:
+    with _Runner(min(workers, len(tasks + extra)), fmu_file, checkpoint) as runner:
         rows = runner.map(tasks + extra, progress)
         for r in rows[: len(tasks)]:
             r["on_grid"] = True
@@ -325,25 +410,27 @@ SUMMARY_COLUMNS = [
 ]
 
 
+SWEEP_FILES = ("transmissibility.csv", "summary.json", "transmissibility.png", "parameters.ssv")
+
+
 def write_sweep(result: SweepResult, out_dir, title: str = "") -> dict:
-    """transmissibility.csv, summary.json, transmissibility.png and parameters.ssv in out_dir."""
-    from pathlib import Path
+    """transmissibility.csv, summary.json, transmissibility.png and parameters.ssv
+    in out_dir, written whole or not at all, with manifest.json last (seatfmu.results)."""
+    from .. import report, results
 
-    from .. import report
+    def files(out):
+        return {
+            "table": report.write_csv(out / "transmissibility.csv", result.rows, CSV_COLUMNS),
+            "summary": report.write_json(out / "summary.json", {
+                "amplitudes": result.summary,
+                "parameters": result.params,
+                "settings": result.settings.__dict__,
+            }),
+            "plot": report.plot_transmissibility(result, out / "transmissibility.png", title=title),
+            "parameters": report.write_parameters(out, result.params, "sweep"),
+        }
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    files = {
-        "table": report.write_csv(out / "transmissibility.csv", result.rows, CSV_COLUMNS),
-        "summary": report.write_json(out / "summary.json", {
-            "amplitudes": result.summary,
-            "parameters": result.params,
-            "settings": result.settings.__dict__,
-        }),
-        "plot": report.plot_transmissibility(result, out / "transmissibility.png", title=title),
-        "parameters": report.write_parameters(out, result.params, "sweep"),
-    }
-    return files
+    return results.write(out_dir, "sweep", files, known=SWEEP_FILES)
 
 
 def summary_table(result: SweepResult) -> str:

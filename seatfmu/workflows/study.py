@@ -193,44 +193,86 @@ def run_case(case: Case, settings: StudySettings, fmu_file: str | None) -> dict:
 # -- the study on Dask ----------------------------------------------------------
 
 
+def refused(cases: list[Case], settings: StudySettings) -> dict[int, dict]:
+    """One validation for every method: the FMU judges each case's
+    parameters (seatfmu.fmu.parameters.check), so that the linearised method
+    refuses what the FMU method refuses. {index: error row} of the refused."""
+    from ..fmu.parameters import ParameterError, check
+
+    out = {}
+    for i, case in enumerate(cases):
+        try:
+            check(case.params)
+        except ParameterError as exc:
+            out[i] = _row(case, settings, f"ParameterError: {exc}")
+    return out
+
+
+def _case_key(i: int) -> str:
+    return str(i)  # the cases and settings are in the checkpoint's fingerprint
+
+
 def run_study(cases: list[Case], settings: StudySettings = StudySettings(), scheduler: str | None = None,
-              workers: int | None = None, progress: bool = True, client=None) -> list[dict]:
+              workers: int | None = None, progress: bool = True, client=None, checkpoint=None) -> list[dict]:
     """Run every case on a Dask cluster; rows in the order of ``cases``.
 
     ``client``: an existing dask.distributed Client; else ``scheduler``
     (address of a running scheduler); else a local cluster of ``workers``
-    single-threaded worker processes (default: all cores).
+    single-threaded worker processes (default: all cores). A case the FMU
+    refuses is not run (its row says why). ``checkpoint``: a
+    seatfmu.results.Checkpoint that records each finished case and supplies
+    those an interrupted study already finished.
     """
     from dask.distributed import Client, LocalCluster, as_completed
 
-    fmu_file = None
-    if settings.method == "fmu":
-        from ..fmu import fmu_path
-
-        fmu_file = str(fmu_path())
+    rows: list[dict | None] = [None] * len(cases)
+    for i, row in refused(cases, settings).items():
+        rows[i] = row
+    if checkpoint is not None:
+        for i in range(len(cases)):
+            rows[i] = rows[i] or checkpoint.get(_case_key(i))
+    todo = [i for i, r in enumerate(rows) if r is None]
+    if not todo:
+        return rows
+    fmu_file = unzip_dir = None
     own_cluster = own_client = None
-    if client is None:
-        if scheduler:
-            client = own_client = Client(scheduler)
-        else:
-            import os
-
-            own_cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                                       processes=True, dashboard_address=None)
-            client = own_client = Client(own_cluster)
     try:
+        if settings.method == "fmu":
+            from ..fmu import fmu_path
+
+            fmu_file = str(fmu_path())
+            if client is None and not scheduler:
+                # local workers load one unpacked copy in place, removed here when the study ends
+                # (a worker process killed at the end cannot remove a copy of its own)
+                import tempfile
+                import zipfile
+
+                unzip_dir = tempfile.mkdtemp(prefix="seatfmu-study-")
+                with zipfile.ZipFile(fmu_file) as zf:
+                    zf.extractall(unzip_dir)
+                fmu_file = unzip_dir
+        if client is None:
+            if scheduler:
+                client = own_client = Client(scheduler, timeout=10)
+            else:
+                import os
+
+                own_cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                                           processes=True, dashboard_address=None)
+                client = own_client = Client(own_cluster)
         from ..report import progress_bar
 
-        futures = [client.submit(run_case, c, settings, fmu_file, pure=False) for c in cases]
-        order = {f.key: i for i, f in enumerate(futures)}
-        rows: list[dict | None] = [None] * len(cases)
-        with progress_bar(len(cases), "study", "case", progress) as bar:
+        futures = [client.submit(run_case, cases[i], settings, fmu_file, pure=False) for i in todo]
+        order = {f.key: i for i, f in zip(todo, futures)}
+        with progress_bar(len(cases), "study", "case", progress, initial=len(cases) - len(todo)) as bar:
             for future in as_completed(futures):
                 i = order[future.key]
                 try:
                     rows[i] = future.result()
                 except Exception as exc:  # the worker itself died
                     rows[i] = _row(cases[i], settings, f"worker failed: {exc}")
+                if checkpoint is not None and not rows[i]["error"].startswith("worker failed"):
+                    checkpoint.put(_case_key(i), rows[i])  # a lost worker is tried again on --resume
                 bar.update()
         return rows
     finally:
@@ -238,6 +280,10 @@ def run_study(cases: list[Case], settings: StudySettings = StudySettings(), sche
             own_client.close()
         if own_cluster is not None:
             own_cluster.close()
+        if unzip_dir is not None:
+            import shutil
+
+            shutil.rmtree(unzip_dir, ignore_errors=True)
 
 
 def run_serial(cases: list[Case], settings: StudySettings = StudySettings()) -> list[dict]:
@@ -247,7 +293,8 @@ def run_serial(cases: list[Case], settings: StudySettings = StudySettings()) -> 
         from ..fmu import fmu_path
 
         fmu_file = str(fmu_path())
-    return [run_case(c, settings, fmu_file) for c in cases]
+    bad = refused(cases, settings)
+    return [bad[i] if i in bad else run_case(c, settings, fmu_file) for i, c in enumerate(cases)]
 
 
 # -- output -----------------------------------------------------------------------
@@ -298,31 +345,35 @@ def plot_sensitivity(rows: list[dict], path) -> None:
     save_figure(fig, path)
 
 
+STUDY_FILES = ("study.csv", "sensitivity.csv", "sensitivity.png", "summary.json", "parameters.ssv")
+
+
 def write_study(rows: list[dict], out_dir, settings: StudySettings, base: dict | None = None) -> dict:
     """study.csv, sensitivity.csv and .png (one at a time), summary.json and
-    parameters.ssv (``base``, the set the cases vary; default: the first case's)."""
-    from pathlib import Path
+    parameters.ssv (``base``, the set the cases vary; default: the first case's),
+    written whole or not at all, with manifest.json last (seatfmu.results)."""
+    from .. import report, results
 
-    from .. import report
-
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     base = dict(base if base is not None else rows[0]["params"])
     varied = sorted({k for r in rows for k in r["params"] if r["params"][k] != rows[0]["params"].get(k)})
     table = [{**r, **{k: r["params"][k] for k in varied}} for r in rows]
-    files = {"table": report.write_csv(out / "study.csv", table, CSV_COLUMNS + varied)}
     sens = sensitivity(rows)
-    if sens:
-        files["sensitivity"] = report.write_csv(out / "sensitivity.csv", sens)
-    if any(r["factor"] for r in rows if r["parameter"] != "baseline"):
-        plot_sensitivity(rows, out / "sensitivity.png")
-        files["plot"] = out / "sensitivity.png"
-    files["summary"] = report.write_json(out / "summary.json", {
-        "settings": asdict(settings), "cases": len(rows), "failed": [
-            {"parameter": r["parameter"], "value": r["value"], "error": r["error"], "params": r["params"]}
-            for r in rows if r["error"]],
-        "sensitivity": sens,
-        "parameters": base,
-    })
-    files["parameters"] = report.write_parameters(out, base, "study")
-    return files
+
+    def files(out):
+        written = {"table": report.write_csv(out / "study.csv", table, CSV_COLUMNS + varied)}
+        if sens:
+            written["sensitivity"] = report.write_csv(out / "sensitivity.csv", sens)
+        if any(r["factor"] for r in rows if r["parameter"] != "baseline"):
+            plot_sensitivity(rows, out / "sensitivity.png")
+            written["plot"] = out / "sensitivity.png"
+        written["summary"] = report.write_json(out / "summary.json", {
+            "settings": asdict(settings), "cases": len(rows), "failed": [
+                {"parameter": r["parameter"], "value": r["value"], "error": r["error"], "params": r["params"]}
+                for r in rows if r["error"]],
+            "sensitivity": sens,
+            "parameters": base,
+        })
+        written["parameters"] = report.write_parameters(out, base, "study")
+        return written
+
+    return results.write(out_dir, "study", files, known=STUDY_FILES)

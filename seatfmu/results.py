@@ -1,0 +1,194 @@
+"""Result directories: checked before a run, written whole or not at all.
+
+Every command that writes results (``sweep``, ``random``, ``study``,
+``crosscheck``) goes through here:
+
+- :func:`check_out` is called before any computation: the directory exists
+  (it is made) and a file can be created in it, or the run stops at once
+  with one line naming the path.
+- :func:`write` has the command's writer put every file into a hidden
+  staging directory inside ``--out`` (``.partial-*``, same file system), so
+  a full disk or a failing plot leaves the previous result untouched and
+  no half-written file under a result's name. Only when every file is
+  written and synced are the previous run's files removed, the new ones
+  renamed into place, and ``manifest.json`` (name, size and SHA-256 of each
+  file) written last. A directory whose ``manifest.json`` is missing, or
+  whose files do not match it, is not a complete result (:func:`verify`).
+- :class:`Checkpoint` keeps the finished points of a long run in a hidden
+  ``.resume-<command>.jsonl`` inside ``--out`` so that ``--resume``
+  continues an interrupted run; it is removed when the result is written.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import tempfile
+from datetime import datetime, timezone
+from pathlib import Path
+
+MANIFEST = "manifest.json"
+_STAGE_PREFIX = ".partial-"
+
+
+class OutputError(ValueError):
+    """An output directory that cannot take a result; the message names it."""
+
+
+def check_out(out, flag: str = "--out") -> Path:
+    """The output directory, made if needed and proven writable (a probe
+    file is created and removed); raises OutputError naming the path."""
+    text = "" if out is None else os.fspath(out)
+    if not text.strip():
+        raise OutputError(f"{flag}: empty path (give a directory)")
+    path = Path(text).expanduser()
+    if path.exists() and not path.is_dir():
+        raise OutputError(f"{flag} {text}: exists and is not a directory")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"{flag} {text}: cannot create the directory ({exc.strerror or exc})") from None
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".seatfmu-probe-", dir=path)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise OutputError(f"{flag} {text}: cannot write there ({exc.strerror or exc})") from None
+    return path
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _sync(path: Path) -> None:
+    with open(path, "rb+") as f:
+        os.fsync(f.fileno())
+
+
+def read_manifest(out) -> dict | None:
+    """The manifest of a result directory, or None if there is none (or it is unreadable)."""
+    try:
+        return json.loads((Path(out) / MANIFEST).read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def verify(out) -> list[str]:
+    """What is wrong with a result directory: [] for a complete result
+    (manifest present, every file it lists there with its size and checksum)."""
+    manifest = read_manifest(out)
+    if manifest is None:
+        return [f"{Path(out) / MANIFEST}: missing or unreadable (not a complete result)"]
+    problems = []
+    for name, entry in manifest.get("files", {}).items():
+        path = Path(out) / name
+        if not path.is_file():
+            problems.append(f"{path}: missing")
+        elif path.stat().st_size != entry["bytes"] or _sha256(path) != entry["sha256"]:
+            problems.append(f"{path}: changed since it was written")
+    return problems
+
+
+def write(out, command: str, writer, known: tuple[str, ...] = ()) -> dict:
+    """Write a result: ``writer(directory)`` writes its files into a staging
+    directory and returns ``{key: path}``; they are moved into ``out``
+    together with ``manifest.json`` (written last). ``known``: every file
+    name the command may write, removed from ``out`` when the new result
+    goes in (with those the previous manifest lists), so that no file of an
+    earlier run is left beside the new ones. Returns ``{key: final path}``
+    (plus ``"manifest"``). On any failure nothing in ``out`` changes."""
+    from . import __version__
+
+    out = check_out(out)
+    stage = Path(tempfile.mkdtemp(prefix=_STAGE_PREFIX, dir=out))
+    try:
+        staged = {key: Path(p) for key, p in writer(stage).items()}
+        for path in staged.values():
+            if path.parent != stage:
+                raise RuntimeError(f"{path}: a result file written outside its staging directory")
+            _sync(path)
+        entries = {p.name: {"bytes": p.stat().st_size, "sha256": _sha256(p)} for p in staged.values()}
+        old = read_manifest(out) or {}
+        # from here on the directory holds no complete result until the new manifest is written
+        (out / MANIFEST).unlink(missing_ok=True)
+        for name in {*old.get("files", {}), *known} - set(entries):
+            if "/" not in name and name != MANIFEST:
+                (out / name).unlink(missing_ok=True)
+        final = {}
+        for key, path in staged.items():
+            os.replace(path, out / path.name)
+            final[key] = out / path.name
+        manifest = {"command": command, "seatfmu_version": __version__,
+                    "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                    "files": dict(sorted(entries.items()))}
+        tmp = stage / MANIFEST
+        tmp.write_text(json.dumps(manifest, indent=2) + "\n")
+        _sync(tmp)
+        os.replace(tmp, out / MANIFEST)
+        final["manifest"] = out / MANIFEST
+        return final
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
+class ResumeError(ValueError):
+    """A checkpoint that does not belong to the run asked to resume."""
+
+
+class Checkpoint:
+    """Finished points of a run, one JSON line each, after a header line
+    holding the run's fingerprint (a hash of everything that decides its
+    results). ``resume=False`` starts afresh; ``resume=True`` keeps the
+    points of an earlier run with the same fingerprint (and refuses one with
+    another). Floats survive the JSON round trip exactly, so a resumed run
+    writes the same files as an uninterrupted one."""
+
+    def __init__(self, out, command: str, identity, resume: bool = False):
+        self.path = Path(out) / f".resume-{command}.jsonl"
+        self.fingerprint = hashlib.sha256(json.dumps(identity, sort_keys=True, default=repr).encode()).hexdigest()
+        self.done: dict[str, object] = {}
+        self.resumed = False
+        if resume and self.path.is_file():
+            lines = self.path.read_text().splitlines()
+            try:
+                header = json.loads(lines[0]) if lines else {}
+            except ValueError:
+                header = {}
+            if header.get("fingerprint") != self.fingerprint:
+                raise ResumeError(f"--resume: {self.path} belongs to a run with other parameters or settings "
+                                  "(run without --resume to start over)")
+            for line in lines[1:]:
+                try:
+                    entry = json.loads(line)
+                except ValueError:  # the last line, cut short by the interruption
+                    break
+                self.done[entry["key"]] = entry["value"]
+            self.resumed = True
+            self._file = open(self.path, "a")
+        else:
+            self._file = open(self.path, "w")
+            self._file.write(json.dumps({"command": command, "fingerprint": self.fingerprint}) + "\n")
+            self._file.flush()
+
+    def get(self, key: str):
+        return self.done.get(key)
+
+    def put(self, key: str, value) -> None:
+        self.done[key] = value
+        self._file.write(json.dumps({"key": key, "value": value}) + "\n")
+        self._file.flush()
+
+    def close(self) -> None:
+        self._file.close()
+
+    def remove(self) -> None:
+        """The result is written: the checkpoint is no longer needed."""
+        self.close()
+        self.path.unlink(missing_ok=True)
