@@ -87,8 +87,11 @@ def _floats(text: str, what: str, hi: float = math.inf) -> list[float]:
 
 
 def _count(n: int, limit: int, what: str, flag: str = "--max-runs") -> None:
+    """Refuse ``n`` (runs, cases) above ``limit``; ``what`` says what they are, e.g. "sweep: 228 runs"."""
+    if limit < 1:
+        raise UsageError(f"{flag} {limit}: must be at least 1")
     if n > limit:
-        raise UsageError(f"{what}: {n} is more than {flag} {limit}; give {flag} {n} to run it anyway")
+        raise UsageError(f"{what} is more than {flag} {limit}; give {flag} {n} to run it anyway")
 
 
 def parse_frequencies(text: str, max_count: int | None = None) -> list[float]:
@@ -114,13 +117,13 @@ def parse_frequencies(text: str, max_count: int | None = None) -> list[float]:
             _number(v, f"{what} {text!r}: frequency", MIN_FREQUENCY_HZ, MAX_FREQUENCY_HZ, low_open=False)
         n = math.floor((stop - start) / step + 1e-9) + 1
         if max_count is not None:
-            _count(n, max_count, f"{what} {text!r} gives {n} frequencies, runs")
+            _count(n, max_count, f"{what} {text!r}: {n} frequencies")
         return list(frequency_grid(start, stop, step))
     values = _floats(text, what)
     for v in values:
         _number(v, f"{what} value", MIN_FREQUENCY_HZ, MAX_FREQUENCY_HZ, low_open=False)
     if max_count is not None:
-        _count(len(values), max_count, f"{what}: {len(values)} frequencies, runs")
+        _count(len(values), max_count, f"{what}: {len(values)} frequencies")
     return values
 
 
@@ -174,6 +177,7 @@ def _fmu_check(param_sets: list[dict], labels: list[str] | None = None) -> list[
     any run: UsageError with the FMU's message for the first refused one.
     Returns the FMU's warnings about them, each once."""
     from .fmu import FMIError, SeatFMU
+    from .fmu.parameters import ParameterError
 
     warnings = []
     with SeatFMU(instance_name="check") as fmu:
@@ -184,6 +188,8 @@ def _fmu_check(param_sets: list[dict], labels: list[str] | None = None) -> list[
                 reason = exc.messages[-1].partition(": ")[2] if exc.messages else str(exc)
                 what = labels[i] if labels else "parameters"
                 raise UsageError(f"{what}: the FMU refuses them: {reason}") from None
+            except ParameterError as exc:  # outside the model description's bounds
+                raise UsageError(f"{labels[i] if labels else 'parameters'}: {exc}") from None
             for w in fmu.warnings():
                 if w not in warnings:
                     warnings.append(w)
@@ -275,7 +281,8 @@ def cmd_sweep(args) -> int:
     vehicle = _number(args.vehicle_frequency, "--vehicle-frequency", MIN_FREQUENCY_HZ, MAX_FREQUENCY_HZ, False)
     _workers(args.workers)
     work = planned_work(amplitudes, frequencies, vehicle)
-    _count(work["runs"], args.max_runs, f"sweep of {len(amplitudes)} amplitudes x {len(frequencies)} frequencies, runs")
+    _count(work["runs"], args.max_runs, f"sweep: {work['runs']} runs ({len(amplitudes)} amplitudes x "
+                                        f"{len(frequencies)} frequencies)")
     out = _out(args)
     params = _params(args)
     _fmu_check([params])
@@ -405,7 +412,7 @@ def cmd_study(args) -> int:
         raise UsageError("--grid needs --vary")
     n_cases = math.prod(len(v) for v in vary.values()) if args.grid else \
         1 + (sum(len(v) for v in vary.values()) if vary else 0)
-    _count(n_cases, args.max_runs, f"study of {n_cases} cases, cases")
+    _count(n_cases, args.max_runs, f"study: {n_cases} cases")
     out = _out(args)
     cases = grid(base, vary) if args.grid else one_at_a_time(base, vary or None)
     # one validation for every method: the FMU judges each case, as the FMU method would
@@ -447,7 +454,7 @@ def cmd_crosscheck(args) -> int:
     frequencies = parse_frequencies(args.frequencies, args.max_runs)
     _workers(args.workers)
     work = planned_work([amplitude], frequencies, frequencies[0])
-    _count(work["runs"], args.max_runs, f"crosscheck of {len(frequencies)} frequencies, runs")
+    _count(work["runs"], args.max_runs, f"crosscheck: {work['runs']} runs")
     out = _out(args)
     params = _params(args)
     _fmu_check([params])
