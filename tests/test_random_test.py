@@ -88,3 +88,56 @@ def test_streamed_assessment_equals_whole_record_definitions():
         for key, value in want.items():
             assert metrics[key] == pytest.approx(value, rel=1e-10), key
         np.testing.assert_allclose(psd["seat"][: len(g)], g, rtol=1e-10)
+
+
+def _peak_traced_bytes(**kw):
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        random_test(None, "class2", **kw)
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_memory_holds_the_record_at_most_and_streams_the_gaussian(seat, monkeypatch):
+    """Peak Python-traced memory against the record length (issue 10): the
+    sum of sines holds one period (8 bytes a sample) and buffers of a
+    fraction of it; the streamed Gaussian method holds no record at all.
+    The sum of sines is forced onto its long-record path (in pieces)."""
+    import seatfmu.lab.random_test as rt
+
+    monkeypatch.setattr(rt, "_ONE_FFT_MAX", 0)
+    short, long_ = 240.0, 960.0  # beyond the first minutes, where caches (FFT plans) fill
+    samples = (long_ - short) * 1000.0
+    sines = (_peak_traced_bytes(duration=long_, fmu=seat) - _peak_traced_bytes(duration=short, fmu=seat)) / samples
+    gauss = (_peak_traced_bytes(duration=long_, fmu=seat, method="gaussian")
+             - _peak_traced_bytes(duration=short, fmu=seat, method="gaussian")) / samples
+    print(f"peak growth: sum of sines {sines:.2f}, Gaussian {gauss:.2f} bytes a sample")
+    assert sines <= 11.1, sines  # 40 MB per simulated hour at 1 kHz
+    assert gauss <= 0.5, gauss  # flat: nothing grows with the record
+
+
+def test_the_long_record_sum_of_sines_is_the_same_signal(monkeypatch):
+    """In pieces (long records) and in one inverse FFT (as
+    excitation.sum_of_sines): the same samples to rounding."""
+    import seatfmu.lab.random_test as rt
+    from seatfmu.lab.excitation import sum_of_sines
+
+    monkeypatch.setattr(rt, "_ONE_FFT_MAX", 0)
+    _, a, _, _ = rt.floor_input("class2", 60.0, 1000.0, 4)
+    _, ref = sum_of_sines("class2", 60.001, 1000.0, seed=4, f_min=0.2, f_max=40.0, df=1 / 60.0)
+    assert np.max(np.abs(a - ref)) <= 1e-13 * np.max(np.abs(ref))
+
+
+def test_the_streamed_gaussian_record_has_the_target_psd():
+    from scipy import signal
+
+    t, a, _, _ = __import__("seatfmu.lab.random_test", fromlist=["floor_input"]).floor_input(
+        "class2", 600.0, 1000.0, 9, method="gaussian")
+    f, p = signal.welch(a, 1000.0, nperseg=10000)
+    band = (f > 2.2) & (f < 3.1)  # the band power: about 1000 averaged periodogram values, 3 % standard error
+    assert np.mean(p[band]) == pytest.approx(np.mean(thesis_class_psd(f[band], "class2")), rel=0.1)
+    total = np.sqrt(np.trapezoid(thesis_class_psd(np.linspace(0.2, 40, 40000), "class2"), np.linspace(0.2, 40, 40000)))
+    assert np.std(a) == pytest.approx(total, rel=0.03)
