@@ -14,12 +14,12 @@ from pathlib import Path
 import numpy as np
 
 
-def _plain(value):
-    """JSON-friendly: numpy scalars to Python, non-finite floats to null."""
+def plain(value):
+    """JSON-friendly: numpy scalars and arrays to Python, non-finite floats to null."""
     if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
+        return {k: plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [plain(v) for v in value]
     if isinstance(value, np.generic):
         value = value.item()
     if isinstance(value, float) and not math.isfinite(value):
@@ -33,7 +33,7 @@ def write_csv(path: Path, rows: list[dict], columns: list[str] | None = None) ->
         writer = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")
         writer.writeheader()
         for row in rows:
-            writer.writerow({k: _plain(row[k]) for k in columns})
+            writer.writerow({k: plain(row[k]) for k in columns})
     return path
 
 
@@ -46,7 +46,7 @@ def write_columns_csv(path: Path, columns: dict[str, np.ndarray]) -> Path:
 
 
 def write_json(path: Path, data: dict) -> Path:
-    path.write_text(json.dumps(_plain(data), indent=2) + "\n")
+    path.write_text(json.dumps(plain(data), indent=2) + "\n")
     return path
 
 

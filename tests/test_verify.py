@@ -19,6 +19,7 @@ import pytest
 import seatfmu
 from seatfmu.fmu import presets
 from seatfmu.lab.random_test import floor_input
+from seatfmu.report import plain
 from seatfmu.workflows import verify
 from seatfmu.workflows.plan import PlanError, load_plan, parse_limit
 
@@ -302,7 +303,7 @@ def test_resume_continues_and_ends_with_the_same_results(tmp_path, monkeypatch):
     # the same results; numbers to rounding (a BLAS dot product may sum in
     # another order in another process: a difference of one ulp was seen)
     after = json.loads((out / "results.json").read_text())
-    before = json.loads(json.dumps(verify._plain(full)))
+    before = json.loads(json.dumps(plain(full)))
     assert [(t["name"], t["load"]) for t in after["tests"]] == [(t["name"], t["load"]) for t in before["tests"]]
     for a, b in zip(after["tests"], before["tests"]):
         numbers = {k for k, v in b["metrics"].items() if isinstance(v, (int, float))}

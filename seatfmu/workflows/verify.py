@@ -33,6 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..report import plain
 from .plan import DEFAULT_NAMES, ROLES, PlanError, load_plan
 
 EXIT_PASSED, EXIT_FAILED, EXIT_UNUSABLE = 0, 1, 2
@@ -690,21 +691,9 @@ def regression_checks(result: dict, baseline: dict, rtol: float) -> list[dict]:
 
 # -- the plan --------------------------------------------------------------------
 
-def _plain(value):
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple, np.ndarray)):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
 def _write_json(path: Path, data) -> None:
     tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(_plain(data), indent=1) + "\n")
+    tmp.write_text(json.dumps(plain(data), indent=1) + "\n")
     os.replace(tmp, path)  # a finished file or none, even when interrupted
 
 
@@ -908,14 +897,17 @@ def add_arguments(p) -> None:
 
 def verify_command(args) -> int:
     """Run a plan from parsed arguments; 0 passed, 1 a limit failed, 2 unusable."""
-    out = Path(args.out) if args.out else Path(f"verify-{Path(args.plan).stem}")
+    from ..results import OutputError, check_out
+
+    out = Path(args.out) if args.out is not None else Path(f"verify-{Path(args.plan).stem}")
     try:
         if args.workers is not None and args.workers < 1:
             raise PlanError(f"--workers {args.workers}: must be at least 1")
+        check_out(out)  # before any computation: an unusable --out loses no work
         summary = run_plan(args.plan, fmu=args.fmu, out=out, workers=args.workers, baseline=args.baseline,
                            resume=args.resume, progress=False)
-    except PlanError as exc:
-        print(f"seatfmu verify: {exc}", file=sys.stderr)
+    except (PlanError, OutputError) as exc:
+        print(f"seatfmu: error: {exc}", file=sys.stderr)
         return EXIT_UNUSABLE
     print(verdict_table(summary))
     for note in summary["fmu"]["notes"]:
