@@ -14,12 +14,15 @@ into the FMU's sources/ (never into fmu_src/, never edited by hand):
 
 It then compiles the C sources the XML lists in <SourceFiles> (the one list
 of them: fmu_src/CMakeLists.txt reads it from the XML too) with the system C
-compiler and zips the FMU with its binary, its sources (compilable elsewhere
+compiler and zips the FMU with its binaries, its sources (compilable elsewhere
 by fmpy.build.build_platform_binary or CMake), the parameter presets
 (seatfmu/fmu/presets/*.ssv) in resources/ and the HTML documentation page
 (fmu_src/documentation.html filled in from the XML).
 
-    python build_fmu.py [--out DIR] [--cc CC]
+    python build_fmu.py [--out DIR] [--cc CC] [--win64-cc CC]
+
+Where x86_64-w64-mingw32-gcc (Debian: mingw-w64) is installed, the FMU also
+carries binaries/win64, cross-compiled.
 """
 
 from __future__ import annotations
@@ -44,6 +47,8 @@ PRESET_DIR = ROOT / "seatfmu" / "fmu" / "presets"
 MODEL_IDENTIFIER = "SeatSuspension"
 GENERATED_HEADERS = ["variables.h", "parameters.h", "variable_table.h"]
 FMI2_HEADERS = ["fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"]
+MINGW_CC = "x86_64-w64-mingw32-gcc"  # Debian package mingw-w64
+OLDEST_GLIBC = (2, 17)  # what the linux64 binary is built to need at most
 CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-fPIC", "-fvisibility=hidden"]
 
 
@@ -235,18 +240,53 @@ def fmi2_header_dir() -> Path:
     return d
 
 
-def compile_library(source_dir: Path, include_dirs: list[Path], output: Path, sources: list[str],
-                    cc: str | None = None) -> None:
-    cc = cc or os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+def default_cc() -> str:
+    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
     if not cc:
         raise BuildError("no C compiler found (install gcc, or set CC)")
-    cmd = [cc, *CFLAGS, "-shared", "-Wl,-z,defs"]
+    return cc
+
+
+def compile_library(source_dir: Path, include_dirs: list[Path], output: Path, sources: list[str],
+                    cc: str | None = None, platform: str | None = None) -> None:
+    """Compile the shared library for ``platform`` (an FMI platform name;
+    default: this machine's). linux64 binds libm to symbol versions glibc
+    2.17 already has (glibc_compat.h) and strips the symbol table (an
+    importer needs only the dynamic one); win64 (mingw-w64) links its
+    runtime statically, so the DLL imports only KERNEL32.dll and msvcrt.dll."""
+    import fmpy
+
+    platform = platform or fmpy.platform
+    cc = cc or default_cc()
+    cmd = [cc, *CFLAGS, "-shared"]
+    if platform == "win64":
+        cmd = [c for c in cmd if c not in ("-fPIC", "-fvisibility=hidden")]  # PE exports only dllexport
+        link = ["-static", "-static-libgcc", "-s", "-Wl,--no-undefined"]
+    else:
+        link = ["-Wl,-z,defs", "-lm", "-pthread"]  # the handle registry's mutex
+    if platform == "linux64":
+        cmd += ["-include", "glibc_compat.h"]
+        link += ["-s"]
     cmd += [f"-I{d}" for d in include_dirs]
     cmd += [str(source_dir / s) for s in sources]
-    cmd += ["-o", str(output), "-lm", "-pthread"]  # the handle registry's mutex
+    cmd += ["-o", str(output), *link]
     result = subprocess.run(cmd, capture_output=True, text=True)
     if result.returncode != 0:
-        raise BuildError("C compilation failed:\n" + " ".join(cmd) + "\n" + result.stdout + result.stderr)
+        raise BuildError(f"C compilation for {platform} failed:\n" + " ".join(cmd) + "\n" + result.stdout
+                         + result.stderr)
+
+
+_GLIBC_VERSION = re.compile(rb"(?<=\0)GLIBC_(\d+)\.(\d+)(?:\.(\d+))?(?=\0)")
+
+
+def glibc_needed(library: Path) -> tuple[int, ...] | None:
+    """The newest GLIBC_x.y symbol version a Linux library requires, None if
+    it names none: the version names the dynamic linker checks are the
+    NUL-terminated "GLIBC_x.y" strings of its dynamic string table (read
+    here without binutils; tests/test_platforms.py checks it against
+    objdump -T)."""
+    found = [tuple(int(g) for g in m.groups() if g is not None) for m in _GLIBC_VERSION.finditer(library.read_bytes())]
+    return max(found) if found else None
 
 
 def _variable_rows(md) -> str:
@@ -272,10 +312,16 @@ def _codes_text(md, name: str) -> str:
     return ", ".join(f"{c} = {html.escape(n)}" for c, n in integer_codes(v))
 
 
-def write_documentation(md, path: Path) -> None:
+def _platforms_text(platforms: dict[str, str]) -> str:
+    return "; ".join(f"<code>binaries/{html.escape(p)}</code> ({html.escape(what)})" for p, what in platforms.items())
+
+
+def write_documentation(md, path: Path, platforms: dict[str, str]) -> None:
     """documentation/index.html: fmu_src/documentation.html with the
-    description, the codes and the variable table from the XML."""
+    description, the codes and the variable table from the XML, and the
+    binaries the FMU carries (``platforms``: name -> what it needs)."""
     page = string.Template((SOURCE_DIR / "documentation.html").read_text()).substitute(
+        platforms=_platforms_text(platforms),
         description=html.escape(md.description or ""),
         version=html.escape(md.version or ""),
         guid=html.escape(md.guid),
@@ -286,21 +332,26 @@ def write_documentation(md, path: Path) -> None:
     path.write_text(page)
 
 
-def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bool = False) -> Path:
-    """Build the FMU; return its path."""
+def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bool = False,
+          win64_cc: str | None = None) -> Path:
+    """Build the FMU; return its path. Besides this machine's binary, a
+    Linux or macOS machine cross-compiles binaries/win64 with ``win64_cc``
+    (default: $SEATFMU_MINGW_CC or x86_64-w64-mingw32-gcc on the PATH; ""
+    for none), saying so in one line on stderr when there is none."""
     import fmpy
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     md = read_model_description()
     fmu_path = out_dir / f"{MODEL_IDENTIFIER}.fmu"
+    if win64_cc is None:
+        win64_cc = os.environ.get("SEATFMU_MINGW_CC", shutil.which(MINGW_CC) or "")
     with tempfile.TemporaryDirectory() as tmp:
         stage = Path(tmp) / "fmu"
         sources = stage / "sources"
-        binaries = stage / "binaries" / fmpy.platform
         docs = stage / "documentation"
         resources = stage / "resources"
-        for d in (sources, binaries, docs, resources):
+        for d in (sources, docs, resources):
             d.mkdir(parents=True)
         shutil.copy(MODEL_DESCRIPTION, stage / "modelDescription.xml")
         # Every hand-written file of fmu_src/ ships: the listed .c files, their
@@ -318,9 +369,29 @@ def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bo
         generate_sources(md, sources)
         for preset in sorted(PRESET_DIR.glob("*.ssv")):
             shutil.copy(preset, resources / preset.name)
-        compile_library(sources, [sources], binaries / f"{MODEL_IDENTIFIER}{fmpy.sharedLibraryExtension}",
-                        c_sources(md), cc)
-        write_documentation(md, docs / "index.html")
+        platforms: dict[str, str] = {}
+        library = stage / "binaries" / fmpy.platform / f"{MODEL_IDENTIFIER}{fmpy.sharedLibraryExtension}"
+        library.parent.mkdir(parents=True)
+        compile_library(sources, [sources], library, c_sources(md), cc)
+        platforms[fmpy.platform] = "this build machine's platform"
+        if fmpy.platform.startswith("linux"):
+            glibc = glibc_needed(library)
+            if fmpy.platform == "linux64" and glibc and glibc > OLDEST_GLIBC:
+                print(f"build_fmu.py: warning: {library.name} needs glibc {'.'.join(map(str, glibc))}, "
+                      f"newer than the intended {'.'.join(map(str, OLDEST_GLIBC))}", file=sys.stderr)
+            arch = "x86-64" if fmpy.platform == "linux64" else fmpy.platform
+            platforms[fmpy.platform] = (f"{arch} Linux, glibc {'.'.join(map(str, glibc))} or newer"
+                                        if glibc else f"{arch} Linux")
+        if fmpy.platform != "win64":
+            if win64_cc:
+                dll = stage / "binaries" / "win64" / f"{MODEL_IDENTIFIER}.dll"
+                dll.parent.mkdir(parents=True)
+                compile_library(sources, [sources], dll, c_sources(md), win64_cc, platform="win64")
+                platforms["win64"] = "64-bit Windows; imports only KERNEL32.dll and msvcrt.dll"
+            else:
+                print(f"build_fmu.py: no {MINGW_CC} (Debian package mingw-w64): "
+                      f"the FMU carries binaries/{fmpy.platform} only, no win64", file=sys.stderr)
+        write_documentation(md, docs / "index.html", platforms)
         tmp_fmu = Path(tmp) / fmu_path.name
         with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as zf:
             for f in sorted(stage.rglob("*")):
@@ -328,7 +399,7 @@ def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bo
                     zf.write(f, f.relative_to(stage).as_posix())
         shutil.move(str(tmp_fmu), fmu_path)
     if not quiet:
-        print(f"built {fmu_path}")
+        print(f"built {fmu_path} ({', '.join(platforms)})")
     return fmu_path
 
 
@@ -379,9 +450,12 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=str(ROOT / "build"), help="output directory (default: build/)")
     parser.add_argument("--cc", default=None, help="C compiler (default: $CC, cc or gcc)")
+    parser.add_argument("--win64-cc", default=None,
+                        help=f"mingw-w64 compiler for binaries/win64 (default: $SEATFMU_MINGW_CC or {MINGW_CC}; "
+                             "'' for none)")
     args = parser.parse_args(argv)
     try:
-        build(args.out, args.cc)
+        build(args.out, args.cc, win64_cc=args.win64_cc)
     except BuildError as exc:
         print(f"build_fmu.py: {exc}", file=sys.stderr)
         return 1
