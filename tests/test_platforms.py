@@ -47,8 +47,8 @@ def test_linux64_needs_no_glibc_newer_than_2_17(fmu_dir):
     objdump = require_tool("objdump", "binutils")
     symbols = subprocess.run([objdump, "-T", str(lib)], check=True, capture_output=True, text=True).stdout
     # an undefined symbol reads "*UND*  0000000000000000 (GLIBC_2.2.5) pow" (or without the parentheses)
-    used = re.findall(r"\*UND\*\s+\S+\s+\(?(\w+)\)?\s+(\S+)$", symbols, re.M)
-    assert used, symbols
+    used = re.findall(r"\*UND\*\s+\S+\s+\(?([\w.]+)\)?\s+(\S+)$", symbols, re.M)
+    assert "pow" in {name for ver, name in used if ver.startswith("GLIBC_")}, symbols  # the parse sees versions
     too_new = [(name, ver) for ver, name in used
                if ver.startswith("GLIBC_") and version(ver[6:]) > OLDEST_GLIBC]
     assert not too_new, too_new
