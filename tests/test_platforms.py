@@ -74,3 +74,165 @@ def test_linux64_is_stripped_and_exports_only_fmi2(fmu_dir, fmu_file):
     md = fmpy.read_model_description(str(fmu_file))
     assert exported and all(name.startswith("fmi2") for name in exported), exported
     assert md.coSimulation.canGetAndSetFMUstate and "fmi2SerializeFMUstate" in exported
+
+
+# --- win64: the DLL, run under wine against the Linux library ------------------------------------------------
+
+PROGRAM = Path(__file__).parent / "platform" / "fmu_run.c"
+C_FLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic"]
+
+
+@pytest.fixture(scope="module")
+def runners(fmu_dir, tmp_path_factory):
+    """fmu_run compiled natively (for the linux64 library) and with mingw-w64
+    (for the win64 DLL, run under wine); each a function (args) -> stdout."""
+    lib = linux64_library(fmu_dir)
+    gcc = require_tool("gcc", "gcc")
+    mingw = require_tool("x86_64-w64-mingw32-gcc", "mingw-w64")
+    wine = require_tool("wine", "wine")
+    out = tmp_path_factory.mktemp("runners")
+    include = f"-I{fmu_dir / 'sources'}"
+    subprocess.run([gcc, *C_FLAGS, include, str(PROGRAM), "-o", str(out / "fmu_run"), "-ldl"], check=True)
+    # a static runtime, so that wine needs no mingw DLLs
+    subprocess.run([mingw, *C_FLAGS, include, str(PROGRAM), "-o", str(out / "fmu_run.exe"), "-static"], check=True)
+    dll = fmu_dir / "binaries" / "win64" / "SeatSuspension.dll"
+    assert dll.is_file(), "the FMU carries no win64 binary though mingw-w64 is installed"
+
+    def run(command, args):
+        result = subprocess.run(command + [str(a) for a in args], capture_output=True, text=True, timeout=600,
+                                env={**__import__("os").environ, "WINEDEBUG": "-all"})
+        assert result.returncode == 0, result.stderr[-2000:]
+        return result.stdout.replace("\r\n", "\n")
+
+    return {"linux64": lambda *args: run([str(out / "fmu_run"), str(lib)], args),
+            "win64": lambda *args: run([wine, str(out / "fmu_run.exe"), str(dll)], args)}
+
+
+def bits(x):
+    import struct
+
+    return struct.pack(">d", float(x)).hex()
+
+
+def write_case(path, fmu_dir, params, a, dt):
+    """The case file fmu_run reads (its header comment): every double as its bits."""
+    md = fmpy.read_model_description(str(fmu_dir))
+    by_name = {v.name: v for v in md.modelVariables}
+    lines = [f"guid {md.guid}", f"dt {bits(dt)}"]
+    for name, value in params.items():
+        v = by_name[name]
+        lines.append(f"real {v.valueReference} {bits(value)}" if v.type == "Real"
+                     else f"integer {v.valueReference} {int(value)}")
+    outputs = [v for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+    lines += [f"output {v.valueReference}" for v in outputs]
+    lines.append(f"input {by_name['a_floor'].valueReference} " + " ".join(bits(x) for x in a))
+    path.write_text("\n".join(lines) + "\n")
+    return path, [v.name for v in outputs]
+
+
+def sweep_point(dt=1e-3):
+    """One point of a laboratory sweep: the ISRI seat (variable damper angle,
+    so atan, tan and sin all run) at 1.5 Hz, 25 mm peak to peak, faded in."""
+    import numpy as np
+
+    from seatfmu import presets
+    from seatfmu.lab.excitation import sine_floor
+
+    t = np.arange(4000) * dt
+    a, _ = sine_floor(t, 1.5, 0.025, ramp_s=0.5)
+    return presets.parameters("isri"), a
+
+
+def random_record(dt=1e-3):
+    """A random-test record: the SIFRA seat with the two-DOF driver on the
+    thesis class 2 floor (sum of sines, seed 3)."""
+    from seatfmu import presets
+    from seatfmu.lab.random_test import floor_input
+
+    _, a, _, _ = floor_input("class2", duration=4.0, fs=1 / dt, seed=3)
+    return presets.parameters("sifra", "two_dof"), a[:-1]
+
+
+CASES = {"sweep point": sweep_point, "random record": random_record}
+
+
+def test_win64_dll_imports_only_system_dlls(fmu_dir):
+    objdump = require_tool("x86_64-w64-mingw32-objdump", "binutils-mingw-w64-x86-64")
+    dll = fmu_dir / "binaries" / "win64" / "SeatSuspension.dll"
+    if not dll.is_file():
+        require_tool("x86_64-w64-mingw32-gcc", "mingw-w64")  # skips (or fails in CI) when the build had no mingw
+        pytest.fail("mingw-w64 is installed but the FMU has no binaries/win64")
+    headers = subprocess.run([objdump, "-p", str(dll)], check=True, capture_output=True, text=True).stdout
+    assert sorted(re.findall(r"DLL Name: (\S+)", headers)) == ["KERNEL32.dll", "msvcrt.dll"]
+    exports = re.findall(r"^\s+\[\s*\d+\] (\w+)$", headers.split("[Ordinal/Name Pointer] Table")[1], re.M)
+    assert exports and all(e.startswith("fmi2") for e in exports), exports
+    md = fmpy.read_model_description(str(fmu_dir))
+    assert "fmi2DoStep" in exports and "fmi2SerializeFMUstate" in exports and md.coSimulation is not None
+
+
+# Outputs computed with a libm function the platform's C library supplies
+# (glibc; msvcrt.dll on Windows, wine's under wine): neither library rounds
+# correctly in every case, so these may differ in their last bit. Everything
+# the integration uses came out bit-identical (the states are compared below).
+PLATFORM_LIBM_OUTPUTS = {"damper_angle": 1}  # atan(tan(theta(x1))), max difference in units in the last place
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_win64_under_wine_gives_the_linux_bits(runners, fmu_dir, tmp_path, case):
+    """Every output at every step, and the FMU state at the end, to the last bit."""
+    import numpy as np
+
+    params, a = CASES[case]()
+    path, names = write_case(tmp_path / "case.txt", fmu_dir, params, a, 1e-3)
+    runs = {p: runners[p](path, "save", len(a) - 1, tmp_path / f"{p}.state") for p in ("linux64", "win64")}
+    assert (tmp_path / "linux64.state").read_bytes() == (tmp_path / "win64.state").read_bytes()
+    values = {p: np.array([[float.fromhex(x) for x in line.split(":")[1].split()]
+                           for line in run.splitlines() if line.startswith("step ")]) for p, run in runs.items()}
+    assert values["linux64"].shape == (len(a), len(names))
+    ulps = np.abs(values["linux64"].view(np.int64) - values["win64"].view(np.int64)).max(axis=0)
+    differing = {n: int(u) for n, u in zip(names, ulps) if u}
+    assert all(n in PLATFORM_LIBM_OUTPUTS and u <= PLATFORM_LIBM_OUTPUTS[n] for n, u in differing.items()), differing
+    # and the run is not trivial: the seat moves
+    assert np.abs(values["linux64"][:, names.index("travel")]).max() > 1e-3
+
+
+def test_fmu_states_move_between_linux_and_windows(runners, fmu_dir, tmp_path):
+    """A state serialised on one platform restores on the other, and the run
+    continues exactly as it would have without the interruption."""
+    params, a = random_record()
+    path, _ = write_case(tmp_path / "case.txt", fmu_dir, params, a, 1e-3)
+    k = 1999
+    whole = runners["linux64"](path, "run").splitlines()
+    for here, there in (("linux64", "win64"), ("win64", "linux64")):
+        saved = tmp_path / f"{here}.state"
+        runners[here](path, "save", k, saved)
+        continued = runners[there](path, "restore", k, saved).splitlines()
+        assert continued == whole[k + 1:], (here, there)
+    assert (tmp_path / "linux64.state").read_bytes() == (tmp_path / "win64.state").read_bytes()
+
+
+def test_fmu_carries_linux64_and_win64_and_validates(fmu_file):
+    from fmpy.validation import validate_fmu
+
+    require_tool("x86_64-w64-mingw32-gcc", "mingw-w64")
+    with zipfile.ZipFile(fmu_file) as zf:
+        names = set(zf.namelist())
+    assert {"binaries/linux64/SeatSuspension.so", "binaries/win64/SeatSuspension.dll"} <= names
+    assert validate_fmu(str(fmu_file)) == []
+
+
+def test_build_without_mingw_builds_linux64_and_says_so(tmp_path, capsys):
+    import importlib.util
+
+    root = Path(__file__).resolve().parent.parent
+    if not (root / "build_fmu.py").exists():
+        pytest.skip("not a source checkout")
+    spec = importlib.util.spec_from_file_location("build_fmu", root / "build_fmu.py")
+    build_fmu = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(build_fmu)
+    fmu = build_fmu.build(tmp_path, win64_cc="", quiet=True)
+    message = capsys.readouterr().err.strip()
+    assert message.count("\n") == 0 and "mingw-w64" in message and "no win64" in message, message
+    with zipfile.ZipFile(fmu) as zf:
+        binaries = sorted(n for n in zf.namelist() if n.startswith("binaries/"))
+    assert binaries == [f"binaries/{fmpy.platform}/SeatSuspension{fmpy.sharedLibraryExtension}"]
