@@ -236,3 +236,83 @@ def test_build_without_mingw_builds_linux64_and_says_so(tmp_path, capsys):
     with zipfile.ZipFile(fmu) as zf:
         binaries = sorted(n for n in zf.namelist() if n.startswith("binaries/"))
     assert binaries == [f"binaries/{fmpy.platform}/SeatSuspension{fmpy.sharedLibraryExtension}"]
+
+
+# --- rebuilt from sources/, loaded by a C program (Python has libm loaded already, which would hide a
+# library that does not declare it)
+
+# The call that makes fmpy's generic CMake file link the C math library (FMI 2.0 cannot declare a library
+# dependency): the "standard libraries" go at the end of the link line, after the objects that need them.
+FMPY_LIBM = {"CMAKE_C_STANDARD_LIBRARIES:STRING": "-lm"}
+
+
+@pytest.fixture(scope="module")
+def loader(fmu_dir, tmp_path_factory):
+    """fmu_run built natively, without libm: it loads a library with dlopen."""
+    linux64_library(fmu_dir)
+    gcc = require_tool("gcc", "gcc")
+    objdump = require_tool("objdump", "binutils")
+    exe = tmp_path_factory.mktemp("loader") / "fmu_run"
+    subprocess.run([gcc, *C_FLAGS, f"-I{fmu_dir / 'sources'}", str(PROGRAM), "-o", str(exe), "-ldl"], check=True)
+    needed = subprocess.run([objdump, "-p", str(exe)], check=True, capture_output=True, text=True).stdout
+    assert "libm.so" not in needed  # else the test could not see a library that lacks it
+
+    def run(library, case):
+        return subprocess.run([str(exe), str(library), str(case), "run"], capture_output=True, text=True, timeout=300)
+
+    return run
+
+
+def rebuild(fmu_dir, where, route, cmake_options=None):
+    import shutil
+
+    require_tool("cmake", "cmake")
+    d = where / "fmu"
+    shutil.copytree(fmu_dir, d)
+    shutil.rmtree(d / "binaries")
+    if route == "fmpy":
+        from fmpy.build import build_platform_binary
+
+        (where / "build").mkdir()
+        build_platform_binary(str(d), build_dir=str(where / "build"), all_warnings=True,
+                              cmake_options={"CMAKE_C_FLAGS:STRING": "-Werror", **(cmake_options or {})})
+        return d / "binaries" / "linux64" / "SeatSuspension.so"
+    subprocess.run(["cmake", "-S", str(d / "sources"), "-B", str(where / "build"), "-DCMAKE_BUILD_TYPE=Release",
+                    "-DCMAKE_C_FLAGS=-Wall -Wextra -Werror"], check=True, capture_output=True)
+    subprocess.run(["cmake", "--build", str(where / "build")], check=True, capture_output=True)
+    return where / "build" / "SeatSuspension.so"
+
+
+@pytest.mark.parametrize("route", ["fmpy", "cmakelists"])
+def test_rebuilt_library_loads_without_libm_in_the_process(loader, fmu_dir, tmp_path, route):
+    """fmpy.build.build_platform_binary with FMPY_LIBM, and the FMU's own
+    CMakeLists.txt: the library declares libm, loads with dlopen into a
+    program that has none, and runs as the shipped one does."""
+    import numpy as np
+
+    library = rebuild(fmu_dir, tmp_path, route, FMPY_LIBM if route == "fmpy" else None)
+    params, a = random_record()
+    case, names = write_case(tmp_path / "case.txt", fmu_dir, params, a[:1000], 1e-3)
+    rebuilt, shipped = loader(library, case), loader(linux64_library(fmu_dir), case)
+    assert rebuilt.returncode == 0, rebuilt.stderr
+    values = [np.array([[float.fromhex(x) for x in line.split(":")[1].split()] for line in run.stdout.splitlines()])
+              for run in (rebuilt, shipped)]
+    scale = np.abs(values[1]).max(axis=0)
+    # other optimisation flags (fmpy builds with -O3): equal within rounding, not bitwise
+    assert (np.abs(values[0] - values[1]) <= 1e-12 * scale).all()
+
+
+def test_fmpy_build_without_libm_gives_a_library_that_fails_to_load(loader, fmu_dir, tmp_path):
+    """Why FMPY_LIBM is needed (and documented): without it fmpy's CMake file
+    links no libm, and the library does not load in a process without it."""
+    library = rebuild(fmu_dir, tmp_path, "fmpy")
+    params, a = random_record()
+    case, _ = write_case(tmp_path / "case.txt", fmu_dir, params, a[:10], 1e-3)
+    run = loader(library, case)
+    assert run.returncode != 0 and "undefined symbol" in run.stderr, run.stderr
+
+
+def test_documentation_gives_the_fmpy_call_that_links_libm(fmu_dir):
+    doc = (fmu_dir / "documentation" / "index.html").read_text()
+    (name, value), = FMPY_LIBM.items()
+    assert f'cmake_options={{"{name}": "{value}"}}' in doc

@@ -129,7 +129,12 @@ int main(int argc, char **argv)
     static Case c;
     read_case(argv[2], &c);
     void *lib = open_library(argv[1]);
-    if (!lib) fail("cannot load the library");
+    if (!lib) {
+#ifndef _WIN32
+        fprintf(stderr, "fmu_run: %s\n", dlerror());
+#endif
+        fail("cannot load the library");
+    }
     LOAD(fmi2Instantiate); LOAD(fmi2SetupExperiment); LOAD(fmi2EnterInitializationMode);
     LOAD(fmi2ExitInitializationMode); LOAD(fmi2SetReal); LOAD(fmi2SetInteger); LOAD(fmi2GetReal);
     LOAD(fmi2DoStep); LOAD(fmi2GetFMUstate); LOAD(fmi2SetFMUstate); LOAD(fmi2FreeFMUstate);
