@@ -1,4 +1,4 @@
-"""Command line: ``seatfmu sweep``, ``random``, ``study``, ``crosscheck``, ``fmu``.
+"""Command line: ``seatfmu sweep``, ``random``, ``study``, ``crosscheck``, ``ssp``, ``fmu``.
 
 Every run writes its tables (CSV), ``summary.json`` and PNG plots to
 ``--out DIR`` and prints a summary table. A wrong argument ends with one
@@ -257,6 +257,24 @@ def cmd_fmu(args) -> int:
     return 0
 
 
+def cmd_ssp(args) -> int:
+    """An SSP 1.0 package: the FMU with the run's parameter set bound to it."""
+    from pathlib import Path
+
+    from .fmu import ssp
+    from .fmu.parameters import code_name
+
+    params = _params(args)
+    name = Path(args.preset).stem if args.preset not in presets.available() else args.preset
+    try:
+        path = ssp.write(args.out, params, name=f"{name}_{code_name('driver', params['driver'])}",
+                         description=_title(args, params), stop_time=args.stop_time, step_size=args.step_size)
+    except (ssp.SSPError, OSError) as exc:
+        raise UsageError(f"--out {args.out}: {exc}") from None
+    print(path)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .lab.sweep import DEFAULT_AMPLITUDES_PP, DEFAULT_FREQUENCY_GRID, DEFAULT_VEHICLE_FREQUENCY_HZ
     from .workflows.study import DEFAULT_FACTORS, DEFAULT_VARY
@@ -310,6 +328,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frequencies", default=grid, metavar="START:STOP:STEP")
     p.add_argument("--workers", type=int, default=None)
     p.set_defaults(func=cmd_crosscheck)
+
+    p = sub.add_parser("ssp", help="write an SSP 1.0 package: the FMU with the parameter set bound to it")
+    p.add_argument("--preset", default="isri", metavar="NAME|FILE.ssv", help="seat parameter set, as for sweep")
+    p.add_argument("--driver", default=None, metavar="NAME|FILE.ssv", help="driver model, as for sweep")
+    p.add_argument("--parameters", action="append", default=[], metavar="FILE.ssv",
+                   help="SSP parameter file applied after --preset and --driver (repeatable)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="override a parameter")
+    p.add_argument("--out", required=True, metavar="FILE.ssp", help="the SSP package to write")
+    p.add_argument("--stop-time", type=float, default=10.0, help="the default experiment's stop time (s)")
+    p.add_argument("--step-size", type=float, default=1e-3,
+                   help="the default experiment's fixed step size (s), for libcosim (OSP annotation)")
+    p.set_defaults(func=cmd_ssp)
 
     p = sub.add_parser("fmu", help="print the path of SeatSuspension.fmu (building it if needed)")
     p.add_argument("--rebuild", action="store_true")

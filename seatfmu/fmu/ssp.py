@@ -1,0 +1,130 @@
+"""SSP 1.0 packages (System Structure and Parameterization, ``.ssp``).
+
+:func:`write` packs the FMU with a parameter set for SSP tools (libcosim,
+fmpy.ssp, OMSimulator, ...): a zip holding
+
+* ``SystemStructure.ssd``: a system with one component, the FMU, with a
+  connector for every variable the FMU exposes (input, outputs, parameters,
+  calculated parameters; types as the model description gives them, units
+  left to the FMU as SSP allows), the parameter set bound to the component,
+  and the system's own connectors (the input ``a_floor`` and every output),
+  connected to the component's, so that a tool can drive and read the system
+  (fmpy.ssp drives only system connectors); a default experiment with the
+  fixed step size in the Open Simulation Platform's annotation (read by
+  libcosim; other tools ignore it);
+* ``libcosim.ssd``: the same without the system's connectors, a variant SSD
+  (SSP 1.0 allows several in a package) for libcosim, which connects
+  components only and refuses a connection to the system: load it with
+  ``CosimExecution.from_ssp_file("<unpacked package>/libcosim.ssd")`` and
+  drive ``seat.a_floor`` with an override manipulator;
+* ``resources/SeatSuspension.fmu``;
+* ``resources/<name>.ssv``: the parameter set (:mod:`seatfmu.fmu.ssv`),
+  every parameter of the FMU as ``ssv:Real`` or ``ssv:Integer``.
+
+The names in the parameter set are the FMU's variable names: the binding
+has no prefix (SSP 1.0, ParameterBinding), so they apply to the component.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import zipfile
+from pathlib import Path
+
+from lxml import etree
+
+from . import ssv
+from .parameters import model_description, resolve
+
+SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
+SSC = ssv.SSC
+OSP = "http://opensimulationplatform.com/SSP/OSPAnnotations"  # libcosim's SSP annotations
+COMPONENT = "seat"
+SYSTEM = "SeatSystem"
+INPUT = "a_floor"
+_TYPES = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean"}
+_KINDS = ("input", "output", "parameter", "calculatedParameter")
+
+
+class SSPError(ValueError):
+    """A package that cannot be written; the message names the file (and the value)."""
+
+
+def _connector(parent, name: str, kind: str, type_name: str):
+    c = etree.SubElement(parent, f"{{{SSD}}}Connector", name=name, kind=kind)
+    etree.SubElement(c, f"{{{SSC}}}{type_name}")
+    return c
+
+
+LIBCOSIM_SSD = "libcosim.ssd"
+
+
+def system_structure(md, ssv_name: str, fmu_name: str, stop_time: float, step_size: float,
+                     description: str = "", system_connectors: bool = True) -> bytes:
+    """The text of an SSD for the FMU's model description ``md``; with
+    ``system_connectors`` the system exposes the input and the outputs."""
+    root = etree.Element(f"{{{SSD}}}SystemStructureDescription", nsmap={"ssd": SSD, "ssc": SSC, "osp": OSP})
+    root.set("version", "1.0")
+    root.set("name", md.modelName)
+    if description:
+        root.set("description", description)
+    root.set("generationTool", "seatfmu")
+    system = etree.SubElement(root, f"{{{SSD}}}System", name=SYSTEM)
+    variables = [v for v in md.modelVariables if v.causality in _KINDS]
+    outputs = [v for v in variables if v.causality == "output"]
+    if system_connectors:
+        exposed = etree.SubElement(system, f"{{{SSD}}}Connectors")
+        _connector(exposed, INPUT, "input", "Real")
+        for v in outputs:
+            _connector(exposed, v.name, "output", _TYPES[v.type])
+    elements = etree.SubElement(system, f"{{{SSD}}}Elements")
+    component = etree.SubElement(elements, f"{{{SSD}}}Component", name=COMPONENT,
+                                 type="application/x-fmu-sharedlibrary", source=f"resources/{fmu_name}")
+    connectors = etree.SubElement(component, f"{{{SSD}}}Connectors")
+    for v in variables:
+        _connector(connectors, v.name, v.causality, _TYPES[v.type])
+    bindings = etree.SubElement(component, f"{{{SSD}}}ParameterBindings")
+    etree.SubElement(bindings, f"{{{SSD}}}ParameterBinding", type="application/x-ssp-parameter-set",
+                     source=f"resources/{ssv_name}")
+    if system_connectors:  # no startElement/endElement: the system's own connector
+        connections = etree.SubElement(system, f"{{{SSD}}}Connections")
+        etree.SubElement(connections, f"{{{SSD}}}Connection", startConnector=INPUT, endElement=COMPONENT,
+                         endConnector=INPUT)
+        for v in outputs:
+            etree.SubElement(connections, f"{{{SSD}}}Connection", startElement=COMPONENT, startConnector=v.name,
+                             endConnector=v.name)
+    experiment = etree.SubElement(root, f"{{{SSD}}}DefaultExperiment", startTime="0.0", stopTime=repr(stop_time))
+    annotation = etree.SubElement(etree.SubElement(experiment, f"{{{SSD}}}Annotations"), f"{{{SSC}}}Annotation",
+                                  type="com.opensimulationplatform")
+    algorithm = etree.SubElement(etree.SubElement(annotation, f"{{{OSP}}}Algorithm"), f"{{{OSP}}}FixedStepAlgorithm")
+    algorithm.set("baseStepSize", repr(step_size))
+    return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
+
+
+def write(path, params: dict, name: str = "parameters", description: str = "", fmu=None,
+          stop_time: float = 10.0, step_size: float = 1e-3) -> Path:
+    """Write an SSP 1.0 package of the FMU (``fmu``: its path, default the
+    package's) with ``params`` (completed with the FMU's start values, so
+    that the package states every parameter) as the parameter set ``name``."""
+    from .slave import fmu_path
+
+    path = Path(path)
+    fmu = Path(fmu) if fmu is not None else fmu_path()
+    if not (stop_time > 0 and step_size > 0 and step_size <= stop_time):
+        raise SSPError(f"{path}: need 0 < step_size <= stop_time, not step_size = {step_size}, "
+                       f"stop_time = {stop_time}")
+    md = model_description(fmu)
+    params = resolve(params, fmu)
+    ssv_name = f"{name}.ssv"
+    with tempfile.TemporaryDirectory() as tmp:
+        parameter_file = ssv.write(Path(tmp) / ssv_name, params, name, description, fmu=fmu)
+        ssds = {"SystemStructure.ssd": True, LIBCOSIM_SSD: False}
+        partial = path.with_name(path.name + ".partial")
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
+            for ssd_name, system_connectors in ssds.items():
+                zf.writestr(ssd_name, system_structure(md, ssv_name, fmu.name, stop_time, step_size, description,
+                                                       system_connectors))
+            zf.write(fmu, f"resources/{fmu.name}")
+            zf.write(parameter_file, f"resources/{ssv_name}")
+        partial.replace(path)
+    return path
