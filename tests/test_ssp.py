@@ -93,15 +93,19 @@ def test_cli_refuses_a_bad_value_in_one_line(tmp_path, capsys):
     assert not (tmp_path / "x.ssp").exists()
 
 
-def assert_close_and_parametrised(consumer, a, got):
-    """Within 1e-8 of a_seat's range of the direct run with the package's
-    parameters; far from the direct run with the default preset's."""
-    ours = direct(a, expected_parameters())
+def assert_close_and_parametrised_as(consumer, a, got, params):
+    """Within 1e-8 of a_seat's range of the direct run with ``params``; far
+    from the direct run with the default preset's (the FMU's start values)."""
+    ours = direct(a, params)
     span = np.ptp(ours)
-    assert span > 0.1 * AMPLITUDE, span  # the seat responds
+    assert span > 0.1 * np.ptp(a), span  # the seat responds
     assert np.abs(got - ours).max() <= 1e-8 * span, (consumer, np.abs(got - ours).max() / span)
     default = direct(a, presets.parameters("isri"))
     assert np.abs(got - default).max() > 1e-2 * span, consumer
+
+
+def assert_close_and_parametrised(consumer, a, got):
+    assert_close_and_parametrised_as(consumer, a, got, expected_parameters())
 
 
 def test_libcosim_runs_the_package(package):
@@ -156,3 +160,55 @@ def test_fmpy_ssp_runs_the_package(package):
     a = np.array([0.0] + [floor(t) for t in result["time"][:-1]])
     assert_close_and_parametrised("fmpy.ssp", a, result["a_seat"])  # the system connector, fed by seat.a_seat
     assert np.array_equal(result["a_seat"], result[f"{ssp.COMPONENT}.a_seat"])
+
+
+# --- the OSP example: the seat on a floor-signal FMU in libcosim ----------------------------------------------
+
+OSP_EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "osp"
+
+
+def osp_initial_values():
+    ns = {"osp": "http://opensimulationplatform.com/MSMI/OSPSystemStructure"}
+    root = etree.parse(str(OSP_EXAMPLE / "OspSystemStructure.xml")).getroot()
+    seat, = root.iterfind("osp:Simulators/osp:Simulator[@name='seat']", ns)
+    values = {}
+    for iv in seat.iterfind("osp:InitialValues/osp:InitialValue", ns):
+        typed = iv[0]
+        kind = etree.QName(typed).localname
+        values[iv.get("variable")] = int(typed.get("value")) if kind == "Integer" else float(typed.get("value"))
+    return values
+
+
+def test_osp_example_runs_the_seat_on_the_floor_signal(tmp_path):
+    """The floor FMU's output reaches the seat through the OSP connection (one
+    step later, as libcosim passes outputs after each step); a_seat equals the
+    FMU run directly on that input with the configuration's initial values,
+    which are the sifra preset's (the result differs from the default's)."""
+    import subprocess
+    import sys
+
+    if not OSP_EXAMPLE.is_dir():
+        pytest.skip("not a source checkout")
+    from conftest import require_tool
+
+    require_tool("gcc", "gcc")
+    proc = subprocess.run([sys.executable, str(OSP_EXAMPLE / "run_osp.py"), str(tmp_path / "cli")],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0 and "seat acceleration peak" in proc.stdout, proc.stderr[-2000:]
+
+    initial = osp_initial_values()
+    sifra = presets.parameters("sifra")
+    assert all(sifra[k] == v for k, v in initial.items()), initial
+    assert {k for k, v in sifra.items() if v != presets.parameters("isri")[k]} <= set(initial)
+
+    sys.path.insert(0, str(OSP_EXAMPLE))
+    try:
+        import run_osp
+    finally:
+        sys.path.remove(str(OSP_EXAMPLE))
+    out = run_osp.run(tmp_path / "run", duration_s=DURATION)
+    np.testing.assert_allclose(out["time"], np.arange(1, N + 1) * DT, rtol=0, atol=1e-12)
+    w = 2 * np.pi * 2.0  # the configuration's floor: 2 Hz, 25 mm peak to peak
+    assert np.abs(out["a_floor"] + w * w * 0.0125 * np.sin(w * out["time"])).max() < 1e-9 * w * w * 0.0125
+    a = np.concatenate(([0.0], out["a_floor"][:-1]))  # what the seat got over each step
+    assert_close_and_parametrised_as("OSP", a, out["a_seat"], sifra)
