@@ -279,7 +279,7 @@
       <Real unit="1" start="1e-6" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="atol" valueReference="122" causality="parameter" variability="fixed" initial="exact"
-      description="Absolute error tolerance of the internal integrator, applied to every state (m and m/s)">
+      description="Absolute error tolerance of the internal integrator: the same number for every state, in m for the relative positions (suspension travel, m0 and each body mass relative to its parent, the contact interface point relative to the seat frame) and in m/s for their rates (unit 1: SI values of mixed units). Each state i has the error weight atol + rtol |y_i|">
       <Real unit="1" start="1e-9" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="max_internal_steps" valueReference="212" causality="parameter" variability="fixed" initial="exact"

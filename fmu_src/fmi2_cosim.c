@@ -422,7 +422,9 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *va
 {
     CHECK(c, ST_STEP | ST_TERMINATED);
     (void)s, (void)value;
-    fmu_log(inst, fmi2Warning, LOG_logStatusWarning, "fmi2GetStatus: no asynchronous step status");
+    /* logged with the status returned, so that the importer's log and the return value agree */
+    fmu_log(inst, fmi2Discard, LOG_logStatusWarning,
+            "fmi2GetStatus: no status to report (fmi2DoStep is synchronous)");
     return fmi2Discard;
 }
 

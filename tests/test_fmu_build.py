@@ -174,3 +174,39 @@ def test_installed_package_carries_a_working_fmu():
     assert validate_fmu(str(path)) == []
     out = reference_run(path)
     assert np.isfinite(out["a_seat"]).all() and np.abs(out["travel"]).max() > 0
+
+
+def test_fmi2GetStatus_logs_the_status_it_returns(fmu_file, tmp_path):
+    """The logged status and the returned one agree (an importer filters its
+    log by status)."""
+    import ctypes
+
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Discard
+    from fmpy.fmi2 import defaultCallbacks
+
+    md = read_model_description(str(fmu_file))
+    logged = []
+
+    def logger(env, name, status, category, message):
+        logged.append((status, message.decode()))
+
+    callback = fmi2CallbackLoggerTYPE(logger)
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = callback
+    callbacks.allocateMemory = defaultCallbacks.allocateMemory
+    callbacks.freeMemory = defaultCallbacks.freeMemory
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu_file), str(tmp_path / "x")),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="status")
+    fmu.instantiate(callbacks=callbacks)
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        value = ctypes.c_int()
+        status = fmu.dll.fmi2GetStatus(fmu.component, 0, ctypes.byref(value))  # fmi2DoStepStatus
+        assert status == fmi2Discard
+        assert [s for s, m in logged if m.startswith("fmi2GetStatus")] == [status]
+    finally:
+        fmu.terminate()
+        fmu.freeInstance()
