@@ -1,4 +1,4 @@
-"""Command line: ``seatfmu sweep``, ``random``, ``study``, ``crosscheck``, ``fmu``.
+"""Command line: ``seatfmu sweep``, ``random``, ``study``, ``crosscheck``, ``ssp``, ``fmu``.
 
 Every run writes its tables (CSV), ``summary.json``, PNG plots, the
 ``parameters.ssv`` used and, last, ``manifest.json`` (the checksum of every
@@ -510,6 +510,22 @@ def _guard(p: argparse.ArgumentParser, default: int, what: str) -> None:
                    help=f"refuse to start more than N {what} (default {default})")
 
 
+def cmd_ssp(args) -> int:
+    """An SSP 1.0 package: the FMU with the run's parameter set bound to it."""
+    from .fmu import ssp
+    from .fmu.parameters import code_name
+
+    params = _params(args)
+    name = Path(args.preset).stem if args.preset not in presets.available() else args.preset
+    try:
+        path = ssp.write(args.out, params, name=f"{name}_{code_name('driver', params['driver'])}",
+                         description=_title(args, params), stop_time=args.stop_time, step_size=args.step_size)
+    except (ssp.SSPError, OSError) as exc:
+        raise UsageError(f"--out {args.out}: {exc}") from None
+    print(path)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .lab.sweep import DEFAULT_AMPLITUDES_PP, DEFAULT_FREQUENCY_GRID, DEFAULT_VEHICLE_FREQUENCY_HZ
     from .workflows.study import DEFAULT_FACTORS, DEFAULT_VARY
@@ -578,6 +594,18 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("verify", help="run a verification plan on a seat FMU (exit 0 pass, 1 fail, 2 unusable)")
     verify.add_arguments(p)
     p.set_defaults(func=cmd_verify)
+
+    p = sub.add_parser("ssp", help="write an SSP 1.0 package: the FMU with the parameter set bound to it")
+    p.add_argument("--preset", default="isri", metavar="NAME|FILE.ssv", help="seat parameter set, as for sweep")
+    p.add_argument("--driver", default=None, metavar="NAME|FILE.ssv", help="driver model, as for sweep")
+    p.add_argument("--parameters", action="append", default=[], metavar="FILE.ssv",
+                   help="SSP parameter file applied after --preset and --driver (repeatable)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="override a parameter")
+    p.add_argument("--out", required=True, metavar="FILE.ssp", help="the SSP package to write")
+    p.add_argument("--stop-time", type=float, default=10.0, help="the default experiment's stop time (s)")
+    p.add_argument("--step-size", type=float, default=1e-3,
+                   help="the default experiment's fixed step size (s), for libcosim (OSP annotation)")
+    p.set_defaults(func=cmd_ssp)
 
     p = sub.add_parser("fmu", help="print the path of SeatSuspension.fmu (building it if needed)")
     p.add_argument("--rebuild", action="store_true")
