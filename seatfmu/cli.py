@@ -20,6 +20,7 @@ import math
 import os
 import signal
 import sys
+from pathlib import Path
 
 from .fmu import presets
 
@@ -250,8 +251,6 @@ def _params(args) -> dict:
 
 def _title(args, params: dict) -> str:
     """E.g. "SIFRA seat, two_dof driver" ("parameters.ssv, two_dof driver" for a preset file)."""
-    from pathlib import Path
-
     from .fmu.parameters import code_name
 
     seat = f"{args.preset.upper()} seat" if args.preset in presets.available() else Path(args.preset).name
@@ -482,8 +481,6 @@ def cmd_crosscheck(args) -> int:
 
 def cmd_verify(args) -> int:
     """``seatfmu verify``: its generic arguments checked here, the plan by seatfmu.workflows.verify."""
-    from pathlib import Path
-
     from .workflows import verify
 
     if not Path(args.plan).is_file():
