@@ -17,6 +17,7 @@ import os
 import platform
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -26,11 +27,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # build_fmu, fo
 
 import seatfmu  # noqa: E402
 from seatfmu import linearized, presets, reference  # noqa: E402
-from seatfmu.fmu import parameters  # noqa: E402
+from seatfmu.fmu import native, parameters  # noqa: E402
 from seatfmu.lab.random_test import floor_input  # noqa: E402
 from seatfmu.lab.sweep import DEFAULT_AMPLITUDES_PP, DEFAULT_FREQUENCIES, sweep  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
 
 
 def timed(fn, *args, **kw):
@@ -131,17 +133,68 @@ def bench_harness(quick, smoke=False):
     steps = sum(r["cycles"] for r in result.rows) * result.settings.samples_per_cycle
     t, a, slope = class2_input(2.0 if smoke else 20.0 if quick else 60.0)
     bare = bare_loop(fmu_file, t, a, slope)
-    with seatfmu.SeatFMU(fmu_file) as fmu:
-        fmu.start(presets.parameters("isri"), float(a[0]), 0.0)
+    with seatfmu.SeatFMU(fmu_file) as fmu:  # the native loop where it builds
+        fmu.start(parameters.defaults(), float(a[0]), 0.0, ("a_seat",))
         harness, _ = timed(fmu.advance, t, a, slope)
+    with seatfmu.SeatFMU(fmu_file, native=False) as fmu:
+        fmu.start(parameters.defaults(), float(a[0]), 0.0, ("a_seat",))
+        python_loop, _ = timed(fmu.advance, t, a, slope)
+    with tempfile.TemporaryDirectory() as tmp:  # the FMU's own C importer, same record, same output
+        c_importer, _ = c_loop(fmu_file, a, slope, t[1] - t[0], tmp)
     n = len(a)
     return {
+        "harness_vs_native": harness / c_importer, "native_loop_vs_python_loop": python_loop / harness,
+        "native_us_per_step": 1e6 * c_importer / n, "python_loop_us_per_step": 1e6 * python_loop / n,
+        "native_loop_available": native.library() is not None,
         "sweep_s_1_worker": t_sweep1, "sweep_s_2_workers": t_sweep2, "sweep_steps": steps,
         "sweep_frequencies": len(freqs), "sweep_scaling_2_workers": t_sweep1 / t_sweep2,
         "harness_us_per_step": 1e6 * harness / n, "bare_us_per_step": 1e6 * bare / n,
         "harness_vs_bare_ctypes": harness / bare,
         "sweep_us_per_step": 1e6 * t_sweep1 / steps, "result": result,
     }
+
+
+def bench_random_command(duration):
+    """The whole ``seatfmu random --spectrum class2 --duration D`` command
+    (start-up, synthesis, FMU, assessment, files and plots), wall time."""
+    with tempfile.TemporaryDirectory() as tmp:
+        cmd = [sys.executable, "-m", "seatfmu.cli", "random", "--spectrum", "class2", "--duration", str(duration),
+               "--out", tmp]
+        wall, _ = timed(subprocess.run, cmd, check=True, capture_output=True)
+    return {"duration_s": duration, "wall_s": wall}
+
+
+def bench_parallel_scaling(quick, smoke=False):
+    """Parallel efficiency on a job long enough that process start-up does
+    not dominate: a sweep of the three default amplitudes on a fine grid."""
+    step = 0.5 if smoke else 0.05 if quick else 0.01
+    freqs = list(np.round(np.arange(0.5, 8.0 + 1e-9, step), 10))
+    p = presets.parameters("isri")
+    serial, _ = timed(sweep, p, DEFAULT_AMPLITUDES_PP, freqs, workers=1, progress=False)
+    parallel, _ = timed(sweep, p, DEFAULT_AMPLITUDES_PP, freqs, workers=2, progress=False)
+    return {"runs": len(freqs) * len(DEFAULT_AMPLITUDES_PP), "serial_s": serial, "two_workers_s": parallel,
+            "speedup": serial / parallel, "efficiency": serial / parallel / 2}
+
+
+def bench_verify(smoke=False):
+    """Verification plans: the EEC 78/764 plans (2 loads each, classes I and
+    II) and an ISO 7096-style EM3 plan (its placeholder limits filled in),
+    serial and on 2 workers."""
+    from seatfmu.workflows.verify import run_plan
+
+    plans = {name: ROOT / "plans" / f"{name}.toml" for name in ("eec-78-764-class1", "eec-78-764-class2")}
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        em = Path(tmp) / "iso-7096-em.toml"
+        em.write_text((ROOT / "plans" / "iso-7096-em.toml").read_text().replace('"<= ?"', '"<= 1e9"'))
+        plans["iso-7096-em3"] = em
+        if smoke:
+            plans = {"eec-78-764-class2": plans["eec-78-764-class2"]}
+        for name, plan in plans.items():
+            serial, _ = timed(run_plan, plan, workers=1)
+            parallel, _ = timed(run_plan, plan, workers=2)
+            out[name] = {"serial_s": serial, "two_workers_s": parallel}
+    return out
 
 
 def bench_linearized(sweep_result, sweep_s):
@@ -257,6 +310,9 @@ def main(argv=None):
 
     ref = bench_fmu_vs_reference(1.0 if smoke else 10.0 if quick else 60.0)
     harness = bench_harness(quick, smoke)
+    scaling = bench_parallel_scaling(quick, smoke)
+    random_cmd = bench_random_command(60.0 if smoke else 3600.0)
+    plans = bench_verify(smoke)
     lin = bench_linearized(harness.pop("result"), harness["sweep_s_1_worker"])
     study = bench_study(quick, smoke)
     rtf = bench_real_time(2.0 if smoke else 20.0 if quick else 60.0)
@@ -267,6 +323,10 @@ def main(argv=None):
         "fmu_vs_reference_speedup": ref["speedup_c"],
         "fmu_via_python_harness_vs_reference_speedup": ref["speedup_python"],
         "harness_vs_bare_ctypes": harness["harness_vs_bare_ctypes"],
+        "harness_vs_native": harness["harness_vs_native"],
+        "native_loop_vs_python_loop": harness["native_loop_vs_python_loop"],
+        "parallel_efficiency_2_workers": scaling["efficiency"],
+        "random_command_1h_s": random_cmd["wall_s"] if random_cmd["duration_s"] == 3600.0 else None,
         "linearized_vs_time_domain_speedup": lin["speedup"],
         "sweep_scaling_2_workers": harness["sweep_scaling_2_workers"],
         "study_scaling_2_workers": study["scaling"],
@@ -274,7 +334,8 @@ def main(argv=None):
         "peak_rss_mb_4h": (memory["runs"]["sines_14400s"]["peak_rss_mb"]
                            if memory and memory["duration_s"] == 3600.0 else None),
         "memory_growth_mb_per_hour": memory["growth_mb_per_hour"] if memory else None,
-        "details": {"fmu_vs_reference": ref, "harness": harness, "linearized": lin, "study": study,
+        "details": {"fmu_vs_reference": ref, "harness": harness, "parallel_scaling": scaling,
+                    "random_command": random_cmd, "verify": plans, "linearized": lin, "study": study,
                     "real_time_factor": rtf, "memory_1h": memory, "runaway": runaway},
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version(),
                     "processor": platform.processor()},
@@ -288,9 +349,20 @@ def main(argv=None):
          f"{ref['reference_s']:.2f} s; error vs rtol 1e-10: FMU {ref['fmu_c_error']:.1e}, reference "
          f"{ref['reference_error']:.1e}"),
         ("FMU (Python harness) vs scipy reference", f"{ref['speedup_python']:.0f}x", "",
-         f"FMU through SeatFMU {ref['fmu_python_s']:.2f} s: the per-step ctypes calls dominate"),
+         f"FMU through SeatFMU {ref['fmu_python_s']:.2f} s (its stepping loop in C where it builds)"),
         ("harness per step vs bare ctypes loop", f"{harness['harness_vs_bare_ctypes']:.2f}x", "<= 2x",
          f"{harness['harness_us_per_step']:.2f} vs {harness['bare_us_per_step']:.2f} us per step"),
+        ("harness stepping vs the FMU's own C loop", f"{harness['harness_vs_native']:.2f}x", "<= 1.5x",
+         f"native loop {'on' if harness['native_loop_available'] else 'NOT BUILT'}; C importer "
+         f"{harness['native_us_per_step']:.2f} us per step, same record and output"),
+        ("native stepping loop vs Python loop", f"{harness['native_loop_vs_python_loop']:.1f}x", "",
+         f"Python loop {harness['python_loop_us_per_step']:.2f} us per step (before the native loop)"),
+        (f"seatfmu random, class II, {random_cmd['duration_s']:.0f} s record (whole command)",
+         f"{random_cmd['wall_s']:.1f} s", "< 6 s" if random_cmd["duration_s"] == 3600.0 else "",
+         "start-up, synthesis, FMU, assessment, files and plots"),
+        ("parallel sweep, 2 workers vs 1", f"{scaling['speedup']:.2f}x", "",
+         f"{scaling['runs']} runs: {scaling['serial_s']:.1f} s serial, {scaling['two_workers_s']:.1f} s on 2; "
+         f"efficiency {100 * scaling['efficiency']:.0f} %"),
         ("linearised vs time-domain sweep", f"{lin['speedup']:.0f}x", ">= 100x",
          f"{lin['linearized_s'] * 1e3:.1f} ms vs {lin['time_domain_s']:.1f} s; seat within "
          f"{lin['max_seat_difference_sliding_pct']:.2f} % away from lock-up"),
@@ -311,6 +383,8 @@ def main(argv=None):
                          "<= 40 MB" if m == "sines" else "flat",
                          f"peak {r1['peak_rss_mb']:.0f} MB at {d / 3600:g} h, {r4['peak_rss_mb']:.0f} MB at "
                          f"{4 * d / 3600:g} h"))
+    for name, v in plans.items():
+        rows.append((f"verify {name}", f"{v['serial_s']:.1f} s", "", f"{v['two_workers_s']:.1f} s on 2 workers"))
     rows.append(("runaway doStep, time to the step cap", f"{runaway['seconds'] * 1e3:.0f} ms", "bounded",
                  "fmi2Error, logged: too many internal steps" if runaway["status"] == 3 else str(runaway)))
     for d, r in rtf.items():
