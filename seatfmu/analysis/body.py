@@ -280,3 +280,236 @@ def check_figures(rows: list[dict]) -> dict:
             "max_stht_phase_difference_deg": worst("stht_phase_difference_deg"),
             "suspension_locked": all(r["suspension_locked"] for r in rows),
             "settled": all(r["settled"] for r in rows)}
+
+
+# --------------------------------------------------------------------------
+# Bodies scaled to a person's mass
+# --------------------------------------------------------------------------
+_MASSES = ("m0", "m1", "m2", *[f"body_mass_{i}" for i in range(1, 6)])
+_STIFFNESSES = ("K1", "K2", "contact_k", *[f"body_k_{i}" for i in range(1, 6)])
+_DAMPINGS = ("C1", "C2", "contact_c", *[f"body_c_{i}" for i in range(1, 6)])
+
+
+def _driver_file(preset) -> dict:
+    from ..fmu import presets
+
+    params = presets.load(preset, "driver") if not isinstance(preset, dict) else dict(preset)
+    if "driver" not in params:
+        raise ValueError(f"{preset!r} does not set driver: not a body model")
+    return params
+
+
+def scale_body(preset, person_mass_kg: float, seated_fraction: float = SEATED_FRACTION) -> tuple[dict, float]:
+    """A body model (a driver preset name, an .ssv path, or a driver file's
+    parameters) scaled to a person of ``person_mass_kg``; returns the
+    parameters and the factor ``r``.
+
+    The rule: the model's total mass is the seated share of the person it
+    stands for, ``seated_fraction`` of the person's mass (default 5/7, the
+    thesis's share of the driver's weight the seat carries), so
+    ``r = seated_fraction * person_mass_kg / total mass``; every mass, every
+    stiffness and every damping of the body (contact element included, the
+    seat's cushion not) is multiplied by ``r``.  The mass, stiffness and
+    damping matrices all scale by ``r``: the natural frequencies, the
+    damping ratios and the STHT are those of the model, the apparent mass is
+    ``r`` times the model's.
+    """
+    if not (math.isfinite(person_mass_kg) and person_mass_kg > 0):
+        raise ValueError(f"person mass {person_mass_kg!r} kg must be positive")
+    if not 0 < seated_fraction <= 1:
+        raise ValueError(f"seated_fraction {seated_fraction!r} must be in (0, 1]")
+    params = _driver_file(preset)
+    from ..fmu import presets
+
+    r = seated_fraction * person_mass_kg / total_mass(presets.parameters(overrides=params))
+    scaled = {k: (v * r if k in _MASSES + _STIFFNESSES + _DAMPINGS else v) for k, v in params.items()}
+    return scaled, r
+
+
+def _base_description(preset) -> str:
+    """" Base model: <its file's description>" for a preset name or path."""
+    if isinstance(preset, dict):
+        return ""
+    from lxml import etree
+
+    from ..fmu import presets
+
+    path = presets.available().get(str(preset), Path(str(preset)))
+    text = etree.parse(str(path)).getroot().get("description", "")
+    return f" Base model: {text}" if text else ""
+
+
+def write_scaled(preset, person_mass_kg: float, path, seated_fraction: float = SEATED_FRACTION,
+                 name: str | None = None) -> Path:
+    """Write :func:`scale_body` as an SSP parameter file (``--driver path``)."""
+    from ..fmu import ssv
+
+    base = _driver_file(preset)
+    scaled, r = scale_body(base, person_mass_kg, seated_fraction)
+    label = Path(str(preset)).stem if not isinstance(preset, dict) else "body"
+    seated = seated_fraction * person_mass_kg
+    outside = "" if iso5982.VALID_MASS_KG[0] <= person_mass_kg <= iso5982.VALID_MASS_KG[1] else (
+        f" {person_mass_kg:g} kg lies outside ISO 5982's {iso5982.VALID_MASS_KG[0]:g}-"
+        f"{iso5982.VALID_MASS_KG[1]:g} kg.")
+    description = (f"The {label} body scaled to a {person_mass_kg:g} kg person: its seated share "
+                   f"{seated_fraction:.4g} x {person_mass_kg:g} = {seated:.4g} kg (the part of the weight the seat "
+                   f"carries; the rest rests on the feet); every body mass, stiffness and damping times "
+                   f"r = {r:.6g} (the model's own {seated / r:.4g} kg standing for a {person_mass_kg / r:.4g} kg "
+                   f"person), which keeps the natural frequencies, damping ratios and STHT of {label}.{outside}"
+                   + _base_description(preset))
+    what = {"driver": "body model code, as in " + label}
+    sources = {k: (what.get(k) or (f"{label} value x {r:.6g} (scaled to {person_mass_kg:g} kg)"
+                                   if k in _MASSES + _STIFFNESSES + _DAMPINGS else f"as in {label}"))
+               for k in scaled}
+    return ssv.write(path, scaled, name or f"{label}_{person_mass_kg:g}kg", description, sources)
+
+
+# --------------------------------------------------------------------------
+# Writing the results, and the command
+# --------------------------------------------------------------------------
+CSV_COLUMNS = ("frequency_hz", "apparent_mass_kg", "apparent_mass_phase_deg", "stht", "stht_phase_deg",
+               "iso5982_stht")
+
+
+def rows(lin: BodyResponse) -> list[dict]:
+    """body.csv's rows (STHT NaN, written empty, without a head)."""
+    iso = iso5982.stht_modulus(lin.frequency_hz)
+    band = _iso_band(lin.frequency_hz)
+    return [{"frequency_hz": float(f), "apparent_mass_kg": float(abs(am)),
+             "apparent_mass_phase_deg": float(np.degrees(np.angle(am))),
+             "stht": float(abs(s)), "stht_phase_deg": float(np.degrees(np.angle(s))),
+             "iso5982_stht": float(iso[i]) if band[i] else math.nan}
+            for i, (f, am, s) in enumerate(zip(lin.frequency_hz, lin.apparent_mass, lin.stht))]
+
+
+def plot_body(lin: BodyResponse, path, title: str = "", check: BodyResponse | None = None) -> Path:
+    """Apparent mass (modulus, phase) and STHT with the ISO 5982 target; the
+    FMU check's points if given."""
+    from .. import report
+
+    plt = report.pyplot()
+    f = lin.frequency_hz
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4))
+    ax = axes[0]
+    ax.plot(f, np.abs(lin.apparent_mass), color="C0", label="|apparent mass|, linear")
+    if check is not None:
+        ax.plot(check.frequency_hz, np.abs(check.apparent_mass), "o", mfc="none", color="C0", label="FMU, sine runs")
+    ax.axhline(lin.total_mass_kg, color="0.6", lw=0.8, ls="--", label=f"total mass {lin.total_mass_kg:.4g} kg")
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("apparent mass (kg)")
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ph = ax.twinx()
+    phase = np.degrees(np.angle(lin.apparent_mass))
+    ph.plot(f, phase, color="C1", lw=1, label="phase")
+    ph.set_ylabel("apparent mass phase (deg)", color="C1")
+    ph.set_ylim(min(-100.0, float(phase.min()) - 10.0), 10)
+    lines = ax.get_legend_handles_labels()
+    more = ph.get_legend_handles_labels()
+    ax.legend(lines[0] + more[0], lines[1] + more[1], fontsize=8, loc="upper right")
+    ax.set_title("driving-point apparent mass, rigid seat")
+    ax = axes[1]
+    band = _iso_band(f)
+    ax.plot(f[band], iso5982.stht_modulus(f[band]), "k--", lw=1.2, label="ISO 5982:2001 target")
+    if lin.head:
+        ax.plot(f, np.abs(lin.stht), color="C0", label=f"STHT, linear (body mass {lin.head} = head)")
+        if check is not None:
+            ax.plot(check.frequency_hz, np.abs(check.stht), "o", mfc="none", color="C0", label="FMU, sine runs")
+        ax.set_title("seat-to-head transmissibility")
+    else:
+        ax.set_title("seat-to-head transmissibility: this model has no head mass")
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("STHT |a_head / a_seat|")
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return report.save_figure(fig, Path(path), title)
+
+
+def write_body(out_dir, lin: BodyResponse, comparison: list[dict] | None = None, check: BodyResponse | None = None,
+               params: dict | None = None, title: str = "") -> dict:
+    """body.csv, body.json, body.png (and body_fmu_check.csv, parameters.ssv)."""
+    from .. import report
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    files = {"csv": report.write_csv(out / "body.csv", rows(lin), list(CSV_COLUMNS))}
+    data = summary(lin, comparison)
+    files["json"] = report.write_json(out / "body.json", {**data, "title": title})
+    if comparison:
+        files["check"] = report.write_csv(out / "body_fmu_check.csv", comparison)
+    files["png"] = plot_body(lin, out / "body.png", title, check)
+    if params is not None:
+        files["parameters"] = report.write_parameters(out, params, "body")
+    return files
+
+
+def summary_lines(data: dict) -> list[str]:
+    out = [f"total mass {data['total_mass_kg']:.4g} kg; apparent mass peak {data['apparent_mass_peak_kg']:.4g} kg "
+           f"at {data['apparent_mass_peak_hz']:g} Hz"]
+    if data["stht_peak"] is None:
+        out.append(f"STHT {data['stht_note']}")
+    else:
+        out.append(f"STHT peak {data['stht_peak']:.3f} at {data['stht_peak_hz']:g} Hz "
+                   f"(ISO 5982 target: 1.50 at 4.5 Hz); largest deviation from the target "
+                   f"{data['iso5982_max_deviation']:+.3f} at {data['iso5982_max_deviation_hz']:g} Hz")
+    check = data.get("fmu_check")
+    if check:
+        stht = check["max_stht_difference_pct"]
+        out.append(f"FMU check ({len(check['frequencies_hz'])} sine runs, rigid seat): apparent mass within "
+                   f"{check['max_apparent_mass_difference_pct']:.2g} %"
+                   + ("" if stht is None else f", STHT within {stht:.2g} %")
+                   + ("" if check["suspension_locked"] else "; WARNING: the suspension slid")
+                   + ("" if check["settled"] else "; WARNING: not every run settled"))
+    out.append(f"seat surface over floor within {data['seat_base_max_deviation']:.1e} of 1 (rigid seat)")
+    return out
+
+
+def add_arguments(p) -> None:
+    """The arguments of ``seatfmu body`` (for seatfmu.cli)."""
+    from ..fmu import presets
+
+    p.add_argument("--driver", default="four_dof", metavar="NAME|FILE.ssv",
+                   help=f"body model: {', '.join(presets.drivers())}, or an .ssv file (default: four_dof)")
+    p.add_argument("--parameters", action="append", default=[], metavar="FILE.ssv",
+                   help="SSP parameter file applied after --driver, before --set (repeatable)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="override any FMU parameter (repeatable)")
+    p.add_argument("--frequencies", default="0.5:20:0.1", metavar="START:STOP:STEP",
+                   help="frequency grid of the linear model (Hz), inclusive, or a list (default 0.5:20:0.1)")
+    p.add_argument("--check-frequencies", default=",".join(f"{f:g}" for f in CHECK_FREQUENCIES_HZ), metavar="F,F,...",
+                   help="frequencies of the FMU sine runs that check the linear model")
+    p.add_argument("--no-fmu-check", action="store_true", help="linear model only, no FMU runs")
+    p.add_argument("--head", type=int, default=None, metavar="N",
+                   help="body mass taken as the head for the STHT (default: the last of a body tree; 0: none)")
+    p.add_argument("--out", required=True, metavar="DIR", help="directory for body.csv, body.json, body.png")
+    p.set_defaults(preset="isri")  # the seat is made rigid; its preset only fills the other parameters
+
+
+def body_command(args) -> int:
+    """``seatfmu body``: the body alone on a rigid seat (raises cli.UsageError on bad arguments)."""
+    from .. import cli
+    from ..fmu.parameters import code_name
+
+    params = cli._params(args)
+    frequencies = cli.parse_frequencies(args.frequencies)
+    try:
+        lin = linear_response(params, frequencies, args.head)
+    except ValueError as exc:
+        raise cli.UsageError(f"--head: {exc}" if "head" in str(exc) else str(exc)) from None
+    comparison = check = None
+    if not args.no_fmu_check:
+        f_check = cli._floats(args.check_frequencies, "--check-frequencies")
+        check = fmu_response(params, f_check, args.head)
+        comparison = compare(linear_response(params, f_check, args.head, over="floor"), check)
+    from pathlib import Path as _P
+
+    name = args.driver if args.driver in __import__("seatfmu.fmu.presets", fromlist=["x"]).available() \
+        else _P(args.driver).name
+    title = f"{name} body ({code_name('driver', params['driver'])}) on a rigid seat"
+    files = write_body(args.out, lin, comparison, check, rigid_seat(params), title)
+    data = summary(lin, comparison)
+    print(title)
+    print("\n".join(summary_lines(data)))
+    print("wrote " + ", ".join(str(p) for p in files.values()))
+    return 0
