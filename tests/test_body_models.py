@@ -225,3 +225,23 @@ def test_body_command_bad_head_is_one_line(tmp_path):
         run(["--driver", "four_dof", "--head", "7", "--no-fmu-check", "--out", str(tmp_path)])
     with pytest.raises(cli.UsageError, match="--driver"):
         run(["--driver", "nobody", "--out", str(tmp_path)])
+
+
+def test_example_runs_quick(tmp_path):
+    """examples/body_models.py, shortened (1 Hz sweep grid, 30 s random)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parent.parent / "examples" / "body_models.py"
+    proc = subprocess.run([sys.executable, str(script), str(tmp_path / "out"), "--quick"], capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "four_dof_98kg" in proc.stdout and (tmp_path / "out" / "body_models.csv").is_file()
+
+
+def test_rigid_body_has_a_flat_apparent_mass_and_no_peak(tmp_path):
+    out = tmp_path / "rigid"
+    assert run(["--driver", "rigid", "--check-frequencies", "2,20", "--out", str(out)]) == 0
+    data = json.loads((out / "body.json").read_text())
+    assert data["apparent_mass_peak_kg"] == pytest.approx(56.2, rel=1e-9) and data["apparent_mass_peak_hz"] is None

@@ -218,7 +218,8 @@ def _iso_band(f):
 
 
 def summary(lin: BodyResponse, comparison: list[dict] | None = None) -> dict:
-    """The body.json figures: peaks on the frequency grid (no interpolation);
+    """The body.json figures: peaks on the frequency grid (no interpolation;
+    ``apparent_mass_peak_hz`` null for a flat apparent mass, a rigid body);
     ``iso5982_max_deviation`` the largest |STHT| - |ISO 5982 target| in
     modulus (signed: the one of largest size) over the grid's 0.5-20 Hz."""
     f = lin.frequency_hz
@@ -231,6 +232,8 @@ def summary(lin: BodyResponse, comparison: list[dict] | None = None) -> dict:
            "seat_base_max_deviation": float(np.max(np.abs(lin.seat_over_floor - 1.0))),
            "stht_note": ("a_body%d / a_seat (body mass %d taken as the head)" % (lin.head, lin.head)) if lin.head
            else "left out: this body model has no head mass"}
+    if np.ptp(mod) <= 1e-9 * mod.max():  # a rigid mass: flat, no peak
+        out.update(apparent_mass_peak_hz=None, apparent_mass_note="flat: the body is one rigid mass")
     if lin.head:
         s = np.abs(lin.stht)
         j = int(np.argmax(s))
@@ -445,8 +448,10 @@ def write_body(out_dir, lin: BodyResponse, comparison: list[dict] | None = None,
 
 
 def summary_lines(data: dict) -> list[str]:
-    out = [f"total mass {data['total_mass_kg']:.4g} kg; apparent mass peak {data['apparent_mass_peak_kg']:.4g} kg "
-           f"at {data['apparent_mass_peak_hz']:g} Hz"]
+    peak = data["apparent_mass_peak_hz"]
+    out = [f"total mass {data['total_mass_kg']:.4g} kg; apparent mass "
+           + (f"peak {data['apparent_mass_peak_kg']:.4g} kg at {peak:g} Hz" if peak is not None
+              else f"{data['apparent_mass_peak_kg']:.4g} kg at every frequency (one rigid mass)")]
     if data["stht_peak"] is None:
         out.append(f"STHT {data['stht_note']}")
     else:
