@@ -329,17 +329,18 @@ def scale_body(preset, person_mass_kg: float, seated_fraction: float = SEATED_FR
     return scaled, r
 
 
-def _base_description(preset) -> str:
-    """" Base model: <its file's description>" for a preset name or path."""
+def _base_descriptions(preset) -> tuple[str, dict]:
+    """A preset file's own description and its parameters' (their sources)."""
     if isinstance(preset, dict):
-        return ""
+        return "", {}
     from lxml import etree
 
-    from ..fmu import presets
+    from ..fmu import presets, ssv
 
     path = presets.available().get(str(preset), Path(str(preset)))
-    text = etree.parse(str(path)).getroot().get("description", "")
-    return f" Base model: {text}" if text else ""
+    root = etree.parse(str(path)).getroot()
+    sources = {e.get("name"): e.get("description", "") for e in root.iter(f"{{{ssv.SSV}}}Parameter")}
+    return root.get("description", ""), sources
 
 
 def write_scaled(preset, person_mass_kg: float, path, seated_fraction: float = SEATED_FRACTION,
@@ -349,6 +350,7 @@ def write_scaled(preset, person_mass_kg: float, path, seated_fraction: float = S
 
     base = _driver_file(preset)
     scaled, r = scale_body(base, person_mass_kg, seated_fraction)
+    base_text, base_sources = _base_descriptions(preset)
     label = Path(str(preset)).stem if not isinstance(preset, dict) else "body"
     seated = seated_fraction * person_mass_kg
     outside = "" if iso5982.VALID_MASS_KG[0] <= person_mass_kg <= iso5982.VALID_MASS_KG[1] else (
@@ -359,11 +361,12 @@ def write_scaled(preset, person_mass_kg: float, path, seated_fraction: float = S
                    f"carries; the rest rests on the feet); every body mass, stiffness and damping times "
                    f"r = {r:.6g} (the model's own {seated / r:.4g} kg standing for a {person_mass_kg / r:.4g} kg "
                    f"person), which keeps the natural frequencies, damping ratios and STHT of {label}.{outside}"
-                   + _base_description(preset))
-    what = {"driver": "body model code, as in " + label}
-    sources = {k: (what.get(k) or (f"{label} value x {r:.6g} (scaled to {person_mass_kg:g} kg)"
-                                   if k in _MASSES + _STIFFNESSES + _DAMPINGS else f"as in {label}"))
-               for k in scaled}
+                   + (f" Base model: {base_text}" if base_text else ""))
+    sources = {}
+    for k in scaled:
+        origin = f"{label}: {base_sources[k]}" if base_sources.get(k) else f"as in {label}"
+        sources[k] = (f"{origin}; times {r:.6g} (scaled to {person_mass_kg:g} kg)"
+                      if k in _MASSES + _STIFFNESSES + _DAMPINGS else origin)
     return ssv.write(path, scaled, name or f"{label}_{person_mass_kg:g}kg", description, sources)
 
 
