@@ -34,6 +34,7 @@ takes the ratios of the fundamentals, as the laboratory sweep does.
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -90,8 +91,7 @@ def rigid_seat(params: dict) -> dict:
     cushion rigid (module docstring)."""
     from ..fmu import presets
 
-    p = presets.parameters(overrides=params) if "driver" in params else dict(params)
-    p = dict(p, FCD=LOCKING_FRICTION, Kc=RIGID_CUSHION_K)
+    p = dict(presets.parameters(overrides=params), FCD=LOCKING_FRICTION, Kc=RIGID_CUSHION_K)
     if body_tree(p).contact_k > 0:
         p["Cc"] = RIGID_CUSHION_C_WITH_CONTACT
     else:
@@ -497,6 +497,7 @@ def add_arguments(p) -> None:
 def body_command(args) -> int:
     """``seatfmu body``: the body alone on a rigid seat (raises cli.UsageError on bad arguments)."""
     from .. import cli
+    from ..fmu import presets
     from ..fmu.parameters import code_name
 
     params = cli._params(args)
@@ -510,14 +511,17 @@ def body_command(args) -> int:
         f_check = cli._floats(args.check_frequencies, "--check-frequencies")
         check = fmu_response(params, f_check, args.head)
         comparison = compare(linear_response(params, f_check, args.head, over="floor"), check)
-    from pathlib import Path as _P
-
-    name = args.driver if args.driver in __import__("seatfmu.fmu.presets", fromlist=["x"]).available() \
-        else _P(args.driver).name
+    name = args.driver if args.driver in presets.available() else Path(args.driver).name
     title = f"{name} body ({code_name('driver', params['driver'])}) on a rigid seat"
     files = write_body(args.out, lin, comparison, check, rigid_seat(params), title)
     data = summary(lin, comparison)
     print(title)
     print("\n".join(summary_lines(data)))
+    check_data = data.get("fmu_check") or {}
+    worst = max((v for v in (check_data.get("max_apparent_mass_difference_pct"),
+                             check_data.get("max_stht_difference_pct")) if v is not None), default=0.0)
+    if worst > 1.0:
+        print(f"warning: the FMU differs from the linear model by up to {worst:.3g} % (see body_fmu_check.csv)",
+              file=sys.stderr)
     print("wrote " + ", ".join(str(p) for p in files.values()))
     return 0
