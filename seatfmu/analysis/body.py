@@ -423,7 +423,7 @@ def plot_body(lin: BodyResponse, path, title: str = "", check: BodyResponse | No
             ax.plot(check.frequency_hz, np.abs(check.stht), "o", mfc="none", color="C0", label="FMU, sine runs")
         ax.set_title("seat-to-head transmissibility")
     else:
-        ax.set_title("seat-to-head transmissibility: this model has no head mass")
+        ax.set_title("seat-to-head transmissibility\n(left out: this model has no head mass)", fontsize=10)
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("STHT |a_head / a_seat|")
     ax.set_ylim(bottom=0)
