@@ -604,6 +604,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the default experiment's fixed step size (s), for libcosim (OSP annotation)")
     p.set_defaults(func=cmd_ssp)
 
+    from .analysis import body
+
+    p = sub.add_parser("body", help="the seated body alone on a rigid seat: apparent mass, STHT, ISO 5982 target")
+    body.add_arguments(p)
+    p.set_defaults(func=body.body_command)
+
     p = sub.add_parser("fmu", help="print the path of SeatSuspension.fmu (building it if needed)")
     p.add_argument("--rebuild", action="store_true")
     p.set_defaults(func=cmd_fmu)

@@ -30,7 +30,7 @@ def test_shipped_preset_is_valid_ssp(name, schema):
 
 def test_the_thesis_presets_are_shipped():
     assert set(presets.seats()) == {"isri", "sifra"}
-    assert set(presets.drivers()) == {"rigid", "one_dof", "two_dof"}
+    assert set(presets.drivers()) == {"rigid", "one_dof", "two_dof", "four_dof", "four_dof_55kg", "four_dof_98kg"}
     assert tuple(presets.SEATS) == presets.seats() and tuple(presets.DRIVERS) == presets.drivers()
 
 
@@ -47,6 +47,7 @@ def test_every_value_has_the_fmus_type_unit_and_a_source():
                 assert value.get("unit") == v.unit, (name, v.name)
             source = entry.get("description", "")
             assert "Table 4.3" in source or "Table 2.3" in source or "our choice" in source \
+                or "Boileau & Rakheja (1998)" in source \
                 or v.name == "stiction_ratio" or v.name == "driver", (name, v.name, source)
 
 
