@@ -496,9 +496,43 @@ def cmd_verify(args) -> int:
 
 
 def cmd_fmu(args) -> int:
-    from .fmu import fmu_path
+    """``seatfmu fmu``: the FMU's path, or a copy of it at ``--out FILE`` (for another tool),
+    after either install form: a checkout (editable install) builds it into build/, an
+    installed package carries a prebuilt one inside the package."""
+    import shutil
+    import tempfile
 
-    print(fmu_path(rebuild=args.rebuild))
+    from .fmu import fmu_path, slave
+
+    if args.rebuild and not slave._in_checkout():
+        raise UsageError(f"--rebuild: this seatfmu is an installed package and carries a prebuilt FMU "
+                         f"({fmu_path()}); nothing here to rebuild it from: reinstall the package to rebuild "
+                         "(pip install --force-reinstall PATH-TO-CHECKOUT), or install a checkout editable "
+                         "(pip install -e .), where --rebuild works")
+    target = None
+    if args.out is not None:
+        target = Path(os.path.expanduser(str(args.out).strip())) if str(args.out).strip() else None
+        if target is None or target.is_dir() or str(args.out).endswith(("/", os.sep)):
+            raise UsageError(f"--out {args.out!r}: give a file name (e.g. SeatSuspension.fmu), not a directory")
+        if not target.parent.is_dir():
+            raise UsageError(f"--out {args.out}: no such directory {target.parent}")
+        if not os.access(target.parent, os.W_OK):
+            raise UsageError(f"--out {args.out}: directory {target.parent} is not writable")
+    path = fmu_path(rebuild=args.rebuild)
+    if target is None:
+        print(path)
+        return 0
+    # a temporary name beside the target, then one rename: the target is the whole FMU or untouched
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    os.close(fd)
+    try:
+        shutil.copyfile(path, tmp)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, target)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+    print(target)
     return 0
 
 
@@ -604,8 +638,13 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the default experiment's fixed step size (s), for libcosim (OSP annotation)")
     p.set_defaults(func=cmd_ssp)
 
-    p = sub.add_parser("fmu", help="print the path of SeatSuspension.fmu (building it if needed)")
-    p.add_argument("--rebuild", action="store_true")
+    p = sub.add_parser("fmu", help="print the path of SeatSuspension.fmu (building it in a checkout if needed), "
+                                   "or copy it to --out FILE")
+    p.add_argument("--out", default=None, metavar="FILE.fmu",
+                   help="copy the FMU to this file (for another tool: OMSimulator, Simulink, Dymola, ...)")
+    p.add_argument("--rebuild", action="store_true",
+                   help="rebuild it from modelDescription.xml and fmu_src/ (in a checkout; an installed "
+                        "package carries a prebuilt FMU: reinstall to rebuild)")
     p.set_defaults(func=cmd_fmu)
     return parser
 

@@ -229,3 +229,73 @@ def test_parse_overrides_reads_the_description_only(monkeypatch):
     monkeypatch.setattr(slave, "fmu_path", refuse)
     monkeypatch.setattr(slave.SeatFMU, "__init__", refuse)
     assert cli.parse_overrides(["Kc=8e4", "damper_mount=fixed_angle"]) == {"Kc": 80000.0, "damper_mount": 1}
+
+
+def _valid_fmu(path):
+    from fmpy import read_model_description
+
+    md = read_model_description(str(path))
+    assert md.modelName and md.coSimulation is not None
+    assert {"a_seat", "driver"} <= {v.name for v in md.modelVariables}
+
+
+def test_fmu_out_copies_the_fmu_in_a_checkout(tmp_path, capsys):
+    target = tmp_path / "x.fmu"
+    assert main(["fmu", "--out", str(target)]) == 0
+    assert capsys.readouterr().out.strip() == str(target)
+    _valid_fmu(target)
+    assert not [p for p in tmp_path.iterdir() if p.name != "x.fmu"]  # no temporary file left beside it
+    assert main(["fmu", "--out", str(target)]) == 0  # replaces an existing file
+    _valid_fmu(target)
+
+
+def test_fmu_rebuild_in_a_checkout_rebuilds(capsys):
+    from seatfmu.fmu import fmu_path
+
+    before = fmu_path().stat().st_mtime_ns
+    assert main(["fmu", "--rebuild"]) == 0
+    path = capsys.readouterr().out.strip()
+    assert path == str(fmu_path()) and fmu_path().stat().st_mtime_ns > before
+    _valid_fmu(path)
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["fmu", "--out", "/nonexistent-dir/x.fmu"], "no such directory"),
+    (["fmu", "--out", "."], "not a directory"),
+])
+def test_fmu_out_errors_are_one_line(argv, needle, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("seatfmu: error: ") and needle in err and err.count("\n") == 1, err
+
+
+def test_fmu_out_and_rebuild_from_an_installed_package(tmp_path):
+    """An installed package (a wheel: the package alone, the FMU inside it, no
+    build_fmu.py beside it): --out copies the packaged FMU, --rebuild says
+    that it is prebuilt and exits 2."""
+    import shutil
+    from pathlib import Path
+
+    import seatfmu
+    from seatfmu.fmu import fmu_path
+
+    site = tmp_path / "site-packages"
+    package = Path(seatfmu.__file__).parent
+    shutil.copytree(package, site / "seatfmu", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copyfile(fmu_path(), site / "seatfmu" / "SeatSuspension.fmu")
+    env = {k: v for k, v in __import__("os").environ.items() if k != "PYTHONPATH"}
+    env["PYTHONPATH"] = str(site)
+
+    def run(*argv):
+        return subprocess.run([sys.executable, "-c", "import sys; from seatfmu.cli import main; sys.exit(main())",
+                               *argv], capture_output=True, text=True, env=env, cwd=tmp_path)
+
+    proc = run("fmu")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == str(site / "seatfmu" / "SeatSuspension.fmu")  # not the checkout's build/
+    proc = run("fmu", "--out", str(tmp_path / "x.fmu"))
+    assert proc.returncode == 0, proc.stderr
+    _valid_fmu(tmp_path / "x.fmu")
+    proc = run("fmu", "--rebuild")
+    assert proc.returncode == 2 and "prebuilt FMU" in proc.stderr and "reinstall" in proc.stderr, proc.stderr
+    assert proc.stderr.count("\n") == 1
