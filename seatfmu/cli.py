@@ -53,7 +53,24 @@ class Terminated(BaseException):
     """SIGTERM, raised in the main thread like KeyboardInterrupt for SIGINT."""
 
 
+class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Shows an option's default after its help, unless the help already says
+    it or there is none to show (a flag, an unset option, an empty list)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if ("default:" in text or "(default" in text or not action.option_strings
+                or action.default is None or action.default is False or action.default == []
+                or action.default is argparse.SUPPRESS):
+            return text
+        return f"{text} (default: %(default)s)"
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _HelpFormatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message):  # one line instead of argparse's usage block
         command = self.prog.partition(" ")[2]
         raise UsageError(f"{command}: {message}" if command else message)
@@ -308,9 +325,7 @@ def cmd_random(args) -> int:
     from .lab.excitation import spectrum_names
     from .lab.random_test import floor_record, random_test, summary_lines, write_random
 
-    spectrum = args.spectrum
-    if args.floor_csv is None and spectrum is None:
-        raise UsageError("give --spectrum NAME (or a PSD CSV path) or --floor-csv PATH")
+    spectrum = args.spectrum if args.floor_csv is None else None  # a measured record has no target spectrum
     if spectrum is not None and spectrum.lower() not in [n.lower() for n in spectrum_names()] \
             and not spectrum.lower().endswith(".csv"):
         raise UsageError(f"--spectrum {spectrum!r}: not one of {', '.join(spectrum_names())} nor a .csv file")
@@ -538,7 +553,7 @@ def cmd_fmu(args) -> int:
 
 def _guard(p: argparse.ArgumentParser, default: int, what: str) -> None:
     p.add_argument("--max-runs", type=int, default=default, metavar="N",
-                   help=f"refuse to start more than N {what} (default {default})")
+                   help=f"refuse to start more than N {what} (default: {default})")
 
 
 def cmd_ssp(args) -> int:
@@ -581,8 +596,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("random", help="random cab-floor vibration: PSDs and ride metrics")
     _common(p)
-    p.add_argument("--spectrum", default=None,
-                   help="class1, class2, AG1..AG3, EM1..EM9, or a CSV of frequency_hz,psd")
+    p.add_argument("--spectrum", default="class2",
+                   help="target floor PSD: class1, class2, AG1..AG3, EM1..EM9, or a CSV of frequency_hz,psd "
+                        "(default: class2; not used with --floor-csv)")
     p.add_argument("--phi-max", type=float, default=None, help="peak PSD of the thesis classes ((m/s2)2/Hz)")
     p.add_argument("--duration", type=float, default=120.0, help="record length (s)")
     p.add_argument("--seed", type=int, default=0, help="seed of the synthesis")
@@ -591,19 +607,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--floor-csv", default=None, metavar="PATH",
                    help="measured floor acceleration (columns time_s,a_floor) instead of a spectrum")
     p.add_argument("--max-duration", type=float, default=DEFAULT_MAX_DURATION_S, metavar="S",
-                   help=f"refuse a longer record (default {DEFAULT_MAX_DURATION_S:g} s; 8 bytes a sample)")
+                   help=f"refuse a longer record (default: {DEFAULT_MAX_DURATION_S:g} s; 8 bytes a sample)")
     p.set_defaults(func=cmd_random)
 
     p = sub.add_parser("study", help="parametric study (one at a time or grid) on Dask")
     _common(p)
-    p.add_argument("--method", default="linearized", choices=["linearized", "fmu"])
+    p.add_argument("--method", default="linearized", choices=["linearized", "fmu"],
+                   help="metrics by equivalent linearisation (fast) or by FMU simulation")
     p.add_argument("--vary", action="append", default=[], metavar="NAME=v1,v2,...",
                    help="values, or factors of the preset value as x0.5,x1.5 (repeatable); default: "
                         f"{', '.join(DEFAULT_VARY)} by {', '.join(f'x{f:g}' for f in DEFAULT_FACTORS)}")
     p.add_argument("--grid", action="store_true", help="every combination of the --vary values")
     p.add_argument("--amplitude-pp", type=float, default=0.025, help="sine amplitude for harmonic metrics (m)")
     p.add_argument("--spectrum", default="class2", help="floor spectrum for the random metrics")
-    p.add_argument("--vehicle-frequency", type=float, default=DEFAULT_VEHICLE_FREQUENCY_HZ, metavar="HZ")
+    p.add_argument("--vehicle-frequency", type=float, default=DEFAULT_VEHICLE_FREQUENCY_HZ, metavar="HZ",
+                   help="frequency at which to report the transmissibility (Hz)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="address of a running Dask scheduler (default: a local cluster)")
     p.add_argument("--workers", type=int, default=None, help="local cluster workers (default: all cores)")
@@ -615,8 +633,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("crosscheck", help="the same sweep linearised and by the FMU, difference per frequency")
     _common(p)
     p.add_argument("--amplitude-pp", type=float, default=0.025, help="peak-to-peak floor displacement (m)")
-    p.add_argument("--frequencies", default=grid, metavar="START:STOP:STEP")
-    p.add_argument("--workers", type=int, default=None)
+    p.add_argument("--frequencies", default=grid, metavar="START:STOP:STEP",
+                   help="frequency grid (Hz), inclusive, or a comma-separated list")
+    p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
     _guard(p, DEFAULT_MAX_RUNS, "FMU runs (one per frequency)")
     p.set_defaults(func=cmd_crosscheck)
 

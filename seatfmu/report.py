@@ -60,16 +60,88 @@ def write_parameters(out_dir, params: dict, command: str) -> Path:
                                  f"--preset parameters.ssv (the FMU's start values for any parameter not listed)")
 
 
+PROGRESS_INTERVAL_S = 5.0  # without a terminal: one progress line this often
+
+
 def progress_bar(total: int, desc: str, unit: str, enabled: bool = True, **kw):
-    """A tqdm bar on stderr, shown only on a terminal. Its monitor thread is
-    off: a live thread would make the sweep's worker processes start by
-    spawn instead of the much faster fork."""
+    """Progress on stderr: on a terminal a tqdm bar; elsewhere (a CI log, a
+    pipe) a line every PROGRESS_INTERVAL_S seconds with the percent done and
+    the time left. The bar's monitor thread is off: a live thread would make
+    the sweep's worker processes start by spawn instead of the much faster fork."""
+    import sys
+
     from tqdm import tqdm
 
     class _Bar(tqdm):
         monitor_interval = 0
 
+    if enabled and not _is_tty(sys.stderr):
+        return LineProgress(total, desc, unit, initial=kw.get("initial", 0))
     return _Bar(total=total, desc=desc, unit=unit, leave=False, disable=None if enabled else True, **kw)
+
+
+def _is_tty(stream) -> bool:
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):  # no such method, or a closed stream
+        return False
+
+
+def _now() -> float:
+    import time
+
+    return time.monotonic()
+
+
+def _duration(seconds: float) -> str:
+    """E.g. "45 s", "3 min 20 s", "1 h 05 min"."""
+    s = int(round(max(seconds, 0.0)))
+    if s < 60:
+        return f"{s} s"
+    if s < 3600:
+        return f"{s // 60} min {s % 60:02d} s"
+    return f"{s // 3600} h {s % 3600 // 60:02d} min"
+
+
+class LineProgress:
+    """Progress for a log: a line "random: 42 % (25200/60000 steps), 1 min 10 s
+    elapsed, about 1 min 37 s left" on stderr every ``interval`` seconds (none
+    for work that ends sooner). The time left is the rate of this run's work
+    (not of points resumed from a checkpoint) times the work still to do."""
+
+    def __init__(self, total: int, desc: str, unit: str, initial: int = 0, interval: float = None):
+        self.total, self.desc, self.unit = int(total), desc, unit
+        self.n = self.initial = int(initial)
+        self.interval = PROGRESS_INTERVAL_S if interval is None else interval
+        self.start = self.last = _now()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    def close(self) -> None:
+        pass
+
+    def update(self, n: int = 1) -> None:
+        self.n += n
+        now = _now()
+        if now - self.last >= self.interval:
+            self.last = now
+            self._print(now)
+
+    def _print(self, now: float) -> None:
+        import sys
+
+        elapsed = now - self.start
+        done = self.n - self.initial
+        pct = 100.0 * self.n / self.total if self.total else 100.0
+        left = elapsed / done * (self.total - self.n) if done > 0 else None
+        tail = f", about {_duration(left)} left" if left is not None else ""
+        print(f"{self.desc}: {pct:.0f} % ({self.n}/{self.total} {self.unit}s), {_duration(elapsed)} elapsed{tail}",
+              file=sys.stderr, flush=True)
 
 
 def pyplot():

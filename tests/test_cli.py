@@ -76,7 +76,6 @@ def test_random_from_a_measured_floor_record(tmp_path):
         (["random", "--spectrum", "EM12", "--out", "x"], "'EM12'"),
         (["random", "--spectrum", "EM2", "--phi-max", "4", "--out", "x"], "phi_max applies"),
         (["random", "--floor-csv", "/nonexistent.csv", "--out", "x"], "nonexistent"),
-        (["random", "--out", "x"], "--spectrum"),
         (["launch"], "invalid choice"),
     ],
 )
@@ -299,3 +298,68 @@ def test_fmu_out_and_rebuild_from_an_installed_package(tmp_path):
     proc = run("fmu", "--rebuild")
     assert proc.returncode == 2 and "prebuilt FMU" in proc.stderr and "reinstall" in proc.stderr, proc.stderr
     assert proc.stderr.count("\n") == 1
+
+
+def _subparsers():
+    import argparse
+
+    from seatfmu.cli import build_parser
+
+    action = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return action.choices
+
+
+def test_help_shows_every_default_it_uses():
+    """Each option's --help entry names the value the command uses when it is not given."""
+    import argparse
+
+    for name, parser in _subparsers().items():
+        for action in parser._actions:
+            if not action.option_strings or action.default in (None, [], argparse.SUPPRESS) \
+                    or action.default is False:
+                continue
+            entry = " ".join(parser._get_formatter()._format_action(action).split())
+            values = {str(action.default)} | ({format(action.default, "g")} if isinstance(action.default, float)
+                                              else set())
+            assert "default: " in entry and any(v in entry for v in values), (name, entry)
+
+
+def test_random_without_spectrum_runs_class2(tmp_path, capsys):
+    # usage shows --spectrum as optional: it is, with class2 as its default
+    assert main(["random", "--duration", "10", "--out", str(tmp_path / "r")]) == 0
+    summary = json.loads((tmp_path / "r" / "summary.json").read_text())
+    assert summary["input"].startswith("class2")
+
+
+def test_progress_without_a_terminal_is_a_line_every_few_seconds(monkeypatch, capsys):
+    """In a CI log (stderr not a terminal) progress is a line every
+    PROGRESS_INTERVAL_S with percent done and time left, none for short work."""
+    from seatfmu import report
+
+    clock = [100.0]
+    monkeypatch.setattr(report, "_now", lambda: clock[0])
+    with report.progress_bar(200, "sweep", "run", initial=20) as bar:
+        assert isinstance(bar, report.LineProgress)
+        for _ in range(180):
+            clock[0] += 0.5  # 2 runs a second
+            bar.update()
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 180 * 0.5 // report.PROGRESS_INTERVAL_S
+    # after 10 s: 20 resumed + 20 done of 200; 160 to go at 2 a second
+    assert lines[1] == "sweep: 20 % (40/200 runs), 10 s elapsed, about 1 min 20 s left"
+    with report.progress_bar(200, "sweep", "run") as bar:  # ends within the interval: silent
+        bar.update(200)
+    assert capsys.readouterr().err == ""
+    with report.progress_bar(200, "sweep", "run", enabled=False) as bar:
+        bar.update(200)
+    assert capsys.readouterr().err == ""
+
+
+def test_progress_on_a_terminal_is_the_tqdm_bar(monkeypatch):
+    import tqdm
+
+    from seatfmu import report
+
+    monkeypatch.setattr(report, "_is_tty", lambda stream: True)
+    with report.progress_bar(10, "random", "step", unit_scale=True) as bar:
+        assert isinstance(bar, tqdm.tqdm)
