@@ -168,24 +168,34 @@ def save_figure(fig, path: Path, title: str = "") -> Path:
 
 def plot_transmissibility(result, path: Path, measured: dict | None = None, title: str = "") -> Path:
     """Suspension and seat transmissibility against frequency, one line per
-    amplitude; ``measured`` optionally adds points
+    amplitude, with the vehicle frequency (grey line) and each amplitude's
+    break-away frequency (dotted, in its colour: below it friction locks the
+    suspension); ``measured`` optionally adds points
     {label: {"suspension": (f, T), "seat": (f, T)}} (either panel may be absent)."""
     plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharey=True)
     amps = sorted({r["amplitude_pp_m"] for r in result.rows})
+    summary = {s["amplitude_pp_m"]: s for s in result.summary.values()}
+    vehicle = next((s["vehicle_frequency_hz"] for s in summary.values()), None)
     for ax, panel, name in ((axes[0], "suspension", "suspension  z1''/z0''"), (axes[1], "seat", "seat  z2''/z0''")):
         for i, a in enumerate(amps):
             f, v = result.table(a, f"transmissibility_{panel}")
             ax.plot(f, v, color=f"C{i}", label=f"{a * 100:g} cm p-p")
+            fb = summary.get(a, {}).get("breakaway_frequency_hz")
+            if fb is not None:
+                ax.axvline(fb, color=f"C{i}", ls=":", lw=1.2,
+                           label=f"break-away {a * 100:g} cm: {fb:.2f} Hz (locked below)")
         for i, (label, points) in enumerate((measured or {}).items()):
             if panel in points:
-                ax.plot(*points[panel], "o", mfc="none", color=f"C{i}", label=label)
+                ax.plot(*points[panel], "o", mfc="none", ms=7, mew=1.5, color=f"C{i}", label=label)
+        if vehicle is not None:
+            ax.axvline(vehicle, color="0.35", ls="--", lw=1, label=f"vehicle frequency {vehicle:g} Hz")
         ax.axhline(1.0, color="0.6", lw=0.8)
         ax.set_xlabel("frequency (Hz)")
         ax.set_title(name)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("acceleration transmissibility")
-    axes[1].legend(fontsize=8)
+    axes[1].legend(fontsize=7)
     return save_figure(fig, path, title)
 
 
