@@ -200,36 +200,62 @@ def plot_transmissibility(result, path: Path, measured: dict | None = None, titl
 
 
 def plot_psds(path: Path, f: np.ndarray, curves: dict[str, np.ndarray], limits: dict[str, tuple] | None = None,
-              title: str = "", ylabel: str = "PSD ((m/s2)2/Hz)") -> Path:
-    """PSDs on log axes; ``limits`` adds dashed reference lines {label: (f, psd)}."""
+              title: str = "", ylabel: str = "PSD ((m/s2)2/Hz)", target: tuple | None = None) -> Path:
+    """PSDs on log axes; ``limits`` adds thin dashed reference lines {label: (f, psd)};
+    ``target`` = (f, psd, label) the target input PSD (thick black dashed), or
+    (f, psd, low, high, label) with its tolerance band shaded."""
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    fig, ax = plt.subplots(figsize=(10, 5))
     band = (f > 0) & (f <= 20)
+    if target is not None:
+        ft, gt, *band_lh, label = target
+        keep = (ft > 0) & (ft <= 20) & (gt > 0)
+        if band_lh:
+            ax.fill_between(ft[keep], band_lh[0][keep], band_lh[1][keep], color="0.85", label="input tolerance band")
+        ax.loglog(ft[keep], gt[keep], "k--", lw=1.8, label=label)
     for label, psd in curves.items():
         ax.loglog(f[band], np.maximum(psd[band], 1e-12), label=label)
-    for label, (fl, gl) in (limits or {}).items():
-        ax.loglog(fl, gl, "--", lw=1, label=label)
+    for i, (label, (fl, gl)) in enumerate((limits or {}).items()):
+        ax.loglog(fl, gl, ls=(0, (4, 3)), lw=0.8, color=str(0.25 + 0.15 * i), label=label)
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel(ylabel)
     ax.set_xlim(0.3, 20)
     top = max(float(np.max(p[band])) for p in curves.values())
     ax.set_ylim(top * 1e-5, top * 5)
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside: the curves stay visible
     ax.set_title(title)
     return save_figure(fig, path)
 
 
 def plot_time_history(path: Path, t: np.ndarray, series: dict[str, np.ndarray], travel: np.ndarray | None = None,
-                      beta: float | None = None, title: str = "") -> Path:
+                      beta: float | None = None, title: str = "", mark: str | None = None) -> Path:
+    """Acceleration series (and the travel against the end stops +-beta) over
+    ``t``; ``mark`` names the series whose largest |value| is marked (the
+    worst event), and the stop contacts (|travel| >= beta) are shaded."""
     plt = pyplot()
     rows = 2 if travel is not None else 1
-    fig, axes = plt.subplots(rows, 1, figsize=(9, 2.6 * rows + 0.6), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(rows, 1, figsize=(11, 2.6 * rows + 0.8), sharex=True, squeeze=False)
+    ax = axes[0, 0]
     for label, x in series.items():
-        axes[0, 0].plot(t, x, lw=0.8, label=label)
-    axes[0, 0].set_ylabel("acceleration (m/s2)")
-    axes[0, 0].legend(fontsize=8, loc="upper right")
-    axes[0, 0].grid(alpha=0.3)
+        ax.plot(t, x, lw=0.8, label=label)
+    heading = ""
+    if mark is not None and len(t):
+        k = int(np.argmax(np.abs(series[mark])))
+        ax.plot(t[k], series[mark][k], "v" if series[mark][k] < 0 else "^", color="C3", ms=8,
+                label=f"largest |a_{mark}|\n{abs(series[mark][k]):.3g} m/s2 at {t[k]:.2f} s")
+        heading = f"the worst event: largest |a_{mark}| at t = {t[k]:.2f} s"
+    contact = travel is not None and beta and np.abs(travel) >= beta
+    if contact is not False and contact is not None and np.any(contact):
+        for a in axes[:, 0]:
+            a.fill_between(t, 0, 1, where=contact, color="C3", alpha=0.15, lw=0, transform=a.get_xaxis_transform(),
+                           label="end-stop contact" if a is ax else None)
+        heading += ", with end-stop contact" if heading else "end-stop contact"
+    ax.set_ylabel("acceleration (m/s2)")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside: the event stays visible
+    ax.grid(alpha=0.3)
+    if heading:
+        ax.set_title(heading, fontsize=10)
     if travel is not None:
         ax = axes[1, 0]
         ax.plot(t, travel * 1000, lw=0.8, color="C3")

@@ -29,10 +29,11 @@ class RandomResult:
     metrics: dict
     psd: dict              # frequency_hz and the Welch PSDs of floor, seat, suspension, travel
     bands: dict            # third-octave band rms of the seat and the FDP limits
-    excerpt: dict          # the first seconds after settling: time_s, a_floor, a_seat, a_suspension, travel
+    excerpt: dict          # the window around the worst event (largest |a_seat|): time_s, a_floor, a_seat, ...
     fs: float
     input_label: str
     params: dict = field(default_factory=dict)
+    target_psd: np.ndarray | None = None  # the target floor PSD at psd["frequency_hz"] (None: a measured record)
 
 
 # Bounds of a floor record that a random test can assess: ISO 2631-1's Wk
@@ -40,6 +41,7 @@ class RandomResult:
 # sample rate must be well above 200 Hz), and a sample rate far above what the
 # seat can respond to only multiplies the work.
 MIN_SAMPLE_RATE_HZ, MAX_SAMPLE_RATE_HZ = 250.0, 100_000.0
+SYNTHESIS_BAND_HZ = (0.2, 40.0)  # a synthesised record's components lie in this band
 MIN_RECORD_S = 2.0  # a PSD needs whole segments after the settling time
 MAX_ABS_FLOOR = 1000.0  # m/s2, about 100 g: beyond any cab floor or shaker
 _BLOCK = 65536  # components or samples handled at once: constant working memory
@@ -222,7 +224,7 @@ def _check_band_power(psd, f_min: float, f_max: float, what) -> None:
 
 def floor_record(spectrum=None, duration: float = 120.0, fs: float = 1000.0, seed: int = 0,
                  floor_csv=None, method: str = "sines", phi_max: float | None = None,
-                 f_min: float = 0.2, f_max: float = 40.0) -> FloorRecord:
+                 f_min: float = SYNTHESIS_BAND_HZ[0], f_max: float = SYNTHESIS_BAND_HZ[1]) -> FloorRecord:
     """The floor input of a random test, as a :class:`FloorRecord`; see :func:`floor_input`."""
     if floor_csv is not None:
         return _MeasuredRecord(floor_csv)
@@ -389,6 +391,59 @@ def _record_warnings(params: dict, settle_s: float, f: np.ndarray) -> list[str]:
     return warnings
 
 
+class WorstWindow:
+    """The ``n`` samples around the largest |a_seat| seen so far, kept while
+    the record streams by in chunks (memory: two windows, never the record).
+    The window is centred on that sample where the record allows, else moved
+    to lie within it; ties keep the earliest."""
+
+    KEYS = ("time_s", "a_floor", "a_seat", "a_suspension", "travel")
+
+    def __init__(self, n: int):
+        self.n, self.half = max(int(n), 1), max(int(n), 1) // 2
+        self.peak = -1.0
+        self.window = None                      # the finished window of the best peak
+        self.pending, self.need = None, 0       # its start, still waiting for ``need`` samples
+        self.recent = {k: np.empty(0) for k in self.KEYS}  # the last n samples seen
+
+    def add(self, chunk: dict) -> None:
+        if self.pending is not None:
+            for k in self.KEYS:
+                self.pending[k] = np.concatenate([self.pending[k], chunk[k][: self.need]])
+            self.need -= min(self.need, len(chunk["a_seat"]))
+            if self.need == 0:
+                self.window, self.pending = self.pending, None
+        seen = len(self.recent["a_seat"])  # samples before this chunk, at most n
+        p = int(np.argmax(np.abs(chunk["a_seat"])))
+        if abs(float(chunk["a_seat"][p])) > self.peak:
+            self.peak = abs(float(chunk["a_seat"][p]))
+            self.window = self.pending = None  # released first: one window at a time in memory
+            start = max(seen + p - self.half, 0)  # in recent + chunk
+            end = start + self.n
+            part = {k: np.concatenate([self.recent[k][start:], chunk[k][max(start - seen, 0): end - seen]])
+                    for k in self.KEYS}
+            if end <= seen + len(chunk["a_seat"]):
+                self.window = part
+            else:  # the rest comes with the next chunks
+                self.pending, self.need = part, end - seen - len(chunk["a_seat"])
+        # copies: a view would keep the whole chunk alive
+        self.recent = {k: np.concatenate([self.recent[k], chunk[k][-self.n:]])[-self.n:] for k in self.KEYS}
+
+    def result(self) -> dict:
+        """The window; one whose peak lies within n/2 of the record's end is
+        its last n samples (which hold that peak)."""
+        return self.recent if self.pending is not None else self.window
+
+
+def _target_psd(spectrum, phi_max, f: np.ndarray) -> np.ndarray:
+    """The target PSD of a synthesised record at ``f``, zero outside the band
+    floor_record synthesises."""
+    name = excitation.read_psd_csv(spectrum) if str(spectrum).lower().endswith(".csv") else spectrum
+    fun = excitation._as_psd_function(name, **({} if phi_max is None else {"phi_max": phi_max}))
+    band = (f >= SYNTHESIS_BAND_HZ[0]) & (f <= SYNTHESIS_BAND_HZ[1])
+    return np.where(band, np.asarray(fun(f), dtype=float), 0.0)
+
+
 def random_test(params: dict | None = None, spectrum="class2", duration: float = 120.0, fs: float = 1000.0,
                 seed: int = 0, floor_csv=None, method: str = "sines", phi_max: float | None = None,
                 settle_s: float | None = None, fmu=None, chunk_s: float = 60.0, excerpt_s: float = 10.0,
@@ -411,8 +466,7 @@ def random_test(params: dict | None = None, spectrum="class2", duration: float =
     # first kept sample: the first at or after settle_s (np.searchsorted(t, settle_s) on the whole record)
     k0 = max(_first_at_or_after(record, settle_s), 1)
     assessor = Assessor(fs, t_end - float(record.times(k0, k0)[0]), params["beta"])
-    excerpt = {k: [] for k in ("time_s", "a_floor", "a_seat", "a_suspension", "travel")}
-    n_excerpt = int(round(excerpt_s * fs))
+    worst = WorstWindow(int(round(excerpt_s * fs)))
     # chunks of steps; one ends where the settling ends (outputs of steps
     # i..j-1 are the samples i+1..j), so that each chunk is wholly one or the other
     chunk = max(int(round(chunk_s * fs)), 1)
@@ -429,11 +483,9 @@ def random_test(params: dict | None = None, spectrum="class2", duration: float =
                 out = fmu.advance(t, a[:-1], slope)
                 settling = j < k0
                 assessor.add(a[1:], out, fmu.get(["stop_impacts"])["stop_impacts"], settling)
-                got = sum(len(x) for x in excerpt["time_s"])
-                if not settling and got < n_excerpt:
-                    for key, x in (("time_s", t[1:]), ("a_floor", a[1:]), ("a_seat", out["a_seat"]),
-                                   ("a_suspension", out["a_suspension"]), ("travel", out["travel"])):
-                        excerpt[key].append(x[: n_excerpt - got])
+                if not settling:
+                    worst.add({"time_s": t[1:], "a_floor": a[1:], "a_seat": out["a_seat"],
+                               "a_suspension": out["a_suspension"], "travel": out["travel"]})
                 bar.update(j - i)
     finally:
         if own:
@@ -443,8 +495,9 @@ def random_test(params: dict | None = None, spectrum="class2", duration: float =
     bad = [k for k, v in metrics.items() if isinstance(v, float) and not math.isfinite(v)]
     if bad:  # e.g. an absurd input the FMU followed to overflow: no result to report
         raise ValueError(f"the random test gave non-finite {', '.join(bad)}: check the input record and parameters")
-    return RandomResult(metrics=metrics, psd=psd, bands=bands, excerpt={k: np.concatenate(v) for k, v in excerpt.items()},
-                        fs=fs, input_label=record.label, params=params)
+    target = None if floor_csv is not None else _target_psd(spectrum, phi_max, psd["frequency_hz"])
+    return RandomResult(metrics=metrics, psd=psd, bands=bands, excerpt=dict(worst.result()),
+                        fs=fs, input_label=record.label, params=params, target_psd=target)
 
 
 def _first_at_or_after(record: FloorRecord, time_s: float) -> int:
@@ -481,7 +534,8 @@ RANDOM_FILES = ("summary.json", "psd.csv", "third_octave.csv", "time_history.csv
 
 
 def write_random(result: RandomResult, out_dir, title: str = "") -> dict:
-    """summary.json, psd.csv, third_octave.csv, time_history.csv (excerpt), plots and parameters.ssv,
+    """summary.json, psd.csv, third_octave.csv, time_history.csv (the window around the worst event),
+    plots and parameters.ssv,
     written whole or not at all, with manifest.json last (seatfmu.results)."""
     from .. import report, results
 
@@ -502,13 +556,15 @@ def write_random(result: RandomResult, out_dir, title: str = "") -> dict:
             "time_history": report.write_columns_csv(out / "time_history.csv", {
                 "time_s": ex["time_s"], "a_floor": ex["a_floor"], "a_seat": ex["a_seat"],
                 "a_suspension": ex["a_suspension"], "travel_m": ex["travel"]}),
-            "psd_plot": report.plot_psds(out / "psd.png", f, {"floor": result.psd["floor"],
-                                                              "seat": result.psd["seat"],
-                                                              "suspension": result.psd["suspension"]},
-                                         limits, title=title),
+            "psd_plot": report.plot_psds(out / "psd.png", f, {
+                "floor": result.psd["floor"], "seat": result.psd["seat"],
+                "seat, Wk-weighted": np.abs(iso2631.weighting_response(f, "Wk")) ** 2 * result.psd["seat"]},
+                limits, title=f"{title}\ninput: {result.input_label}" if title else f"input: {result.input_label}",
+                target=None if result.target_psd is None else
+                (f, result.target_psd, "target floor PSD\n(no tolerance band known)")),
             "time_plot": report.plot_time_history(out / "time_history.png", ex["time_s"],
                                                   {"floor": ex["a_floor"], "seat": ex["a_seat"]},
-                                                  ex["travel"], result.metrics["beta_m"], title=title),
+                                                  ex["travel"], result.metrics["beta_m"], title=title, mark="seat"),
             "parameters": report.write_parameters(out, result.params, "random"),
         }
 
