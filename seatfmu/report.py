@@ -60,16 +60,88 @@ def write_parameters(out_dir, params: dict, command: str) -> Path:
                                  f"--preset parameters.ssv (the FMU's start values for any parameter not listed)")
 
 
+PROGRESS_INTERVAL_S = 5.0  # without a terminal: one progress line this often
+
+
 def progress_bar(total: int, desc: str, unit: str, enabled: bool = True, **kw):
-    """A tqdm bar on stderr, shown only on a terminal. Its monitor thread is
-    off: a live thread would make the sweep's worker processes start by
-    spawn instead of the much faster fork."""
+    """Progress on stderr: on a terminal a tqdm bar; elsewhere (a CI log, a
+    pipe) a line every PROGRESS_INTERVAL_S seconds with the percent done and
+    the time left. The bar's monitor thread is off: a live thread would make
+    the sweep's worker processes start by spawn instead of the much faster fork."""
+    import sys
+
     from tqdm import tqdm
 
     class _Bar(tqdm):
         monitor_interval = 0
 
+    if enabled and not _is_tty(sys.stderr):
+        return LineProgress(total, desc, unit, initial=kw.get("initial", 0))
     return _Bar(total=total, desc=desc, unit=unit, leave=False, disable=None if enabled else True, **kw)
+
+
+def _is_tty(stream) -> bool:
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):  # no such method, or a closed stream
+        return False
+
+
+def _now() -> float:
+    import time
+
+    return time.monotonic()
+
+
+def _duration(seconds: float) -> str:
+    """E.g. "45 s", "3 min 20 s", "1 h 05 min"."""
+    s = int(round(max(seconds, 0.0)))
+    if s < 60:
+        return f"{s} s"
+    if s < 3600:
+        return f"{s // 60} min {s % 60:02d} s"
+    return f"{s // 3600} h {s % 3600 // 60:02d} min"
+
+
+class LineProgress:
+    """Progress for a log: a line "random: 42 % (25200/60000 steps), 1 min 10 s
+    elapsed, about 1 min 37 s left" on stderr every ``interval`` seconds (none
+    for work that ends sooner). The time left is the rate of this run's work
+    (not of points resumed from a checkpoint) times the work still to do."""
+
+    def __init__(self, total: int, desc: str, unit: str, initial: int = 0, interval: float = None):
+        self.total, self.desc, self.unit = int(total), desc, unit
+        self.n = self.initial = int(initial)
+        self.interval = PROGRESS_INTERVAL_S if interval is None else interval
+        self.start = self.last = _now()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    def close(self) -> None:
+        pass
+
+    def update(self, n: int = 1) -> None:
+        self.n += n
+        now = _now()
+        if now - self.last >= self.interval:
+            self.last = now
+            self._print(now)
+
+    def _print(self, now: float) -> None:
+        import sys
+
+        elapsed = now - self.start
+        done = self.n - self.initial
+        pct = 100.0 * self.n / self.total if self.total else 100.0
+        left = elapsed / done * (self.total - self.n) if done > 0 else None
+        tail = f", about {_duration(left)} left" if left is not None else ""
+        print(f"{self.desc}: {pct:.0f} % ({self.n}/{self.total} {self.unit}s), {_duration(elapsed)} elapsed{tail}",
+              file=sys.stderr, flush=True)
 
 
 def pyplot():
@@ -96,58 +168,94 @@ def save_figure(fig, path: Path, title: str = "") -> Path:
 
 def plot_transmissibility(result, path: Path, measured: dict | None = None, title: str = "") -> Path:
     """Suspension and seat transmissibility against frequency, one line per
-    amplitude; ``measured`` optionally adds points
+    amplitude, with the vehicle frequency (grey line) and each amplitude's
+    break-away frequency (dotted, in its colour: below it friction locks the
+    suspension); ``measured`` optionally adds points
     {label: {"suspension": (f, T), "seat": (f, T)}} (either panel may be absent)."""
     plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharey=True)
     amps = sorted({r["amplitude_pp_m"] for r in result.rows})
+    summary = {s["amplitude_pp_m"]: s for s in result.summary.values()}
+    vehicle = next((s["vehicle_frequency_hz"] for s in summary.values()), None)
     for ax, panel, name in ((axes[0], "suspension", "suspension  z1''/z0''"), (axes[1], "seat", "seat  z2''/z0''")):
         for i, a in enumerate(amps):
             f, v = result.table(a, f"transmissibility_{panel}")
             ax.plot(f, v, color=f"C{i}", label=f"{a * 100:g} cm p-p")
+            fb = summary.get(a, {}).get("breakaway_frequency_hz")
+            if fb is not None:
+                ax.axvline(fb, color=f"C{i}", ls=":", lw=1.2,
+                           label=f"break-away {a * 100:g} cm: {fb:.2f} Hz (locked below)")
         for i, (label, points) in enumerate((measured or {}).items()):
             if panel in points:
-                ax.plot(*points[panel], "o", mfc="none", color=f"C{i}", label=label)
+                ax.plot(*points[panel], "o", mfc="none", ms=7, mew=1.5, color=f"C{i}", label=label)
+        if vehicle is not None:
+            ax.axvline(vehicle, color="0.35", ls="--", lw=1, label=f"vehicle frequency {vehicle:g} Hz")
         ax.axhline(1.0, color="0.6", lw=0.8)
         ax.set_xlabel("frequency (Hz)")
         ax.set_title(name)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("acceleration transmissibility")
-    axes[1].legend(fontsize=8)
+    axes[1].legend(fontsize=7)
     return save_figure(fig, path, title)
 
 
 def plot_psds(path: Path, f: np.ndarray, curves: dict[str, np.ndarray], limits: dict[str, tuple] | None = None,
-              title: str = "", ylabel: str = "PSD ((m/s2)2/Hz)") -> Path:
-    """PSDs on log axes; ``limits`` adds dashed reference lines {label: (f, psd)}."""
+              title: str = "", ylabel: str = "PSD ((m/s2)2/Hz)", target: tuple | None = None) -> Path:
+    """PSDs on log axes; ``limits`` adds thin dashed reference lines {label: (f, psd)};
+    ``target`` = (f, psd, label) the target input PSD (thick black dashed), or
+    (f, psd, low, high, label) with its tolerance band shaded."""
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    fig, ax = plt.subplots(figsize=(10, 5))
     band = (f > 0) & (f <= 20)
+    if target is not None:
+        ft, gt, *band_lh, label = target
+        keep = (ft > 0) & (ft <= 20) & (gt > 0)
+        if band_lh:
+            ax.fill_between(ft[keep], band_lh[0][keep], band_lh[1][keep], color="0.85", label="input tolerance band")
+        ax.loglog(ft[keep], gt[keep], "k--", lw=1.8, label=label)
     for label, psd in curves.items():
         ax.loglog(f[band], np.maximum(psd[band], 1e-12), label=label)
-    for label, (fl, gl) in (limits or {}).items():
-        ax.loglog(fl, gl, "--", lw=1, label=label)
+    for i, (label, (fl, gl)) in enumerate((limits or {}).items()):
+        ax.loglog(fl, gl, ls=(0, (4, 3)), lw=0.8, color=str(0.25 + 0.15 * i), label=label)
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel(ylabel)
     ax.set_xlim(0.3, 20)
     top = max(float(np.max(p[band])) for p in curves.values())
     ax.set_ylim(top * 1e-5, top * 5)
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside: the curves stay visible
     ax.set_title(title)
     return save_figure(fig, path)
 
 
 def plot_time_history(path: Path, t: np.ndarray, series: dict[str, np.ndarray], travel: np.ndarray | None = None,
-                      beta: float | None = None, title: str = "") -> Path:
+                      beta: float | None = None, title: str = "", mark: str | None = None) -> Path:
+    """Acceleration series (and the travel against the end stops +-beta) over
+    ``t``; ``mark`` names the series whose largest |value| is marked (the
+    worst event), and the stop contacts (|travel| >= beta) are shaded."""
     plt = pyplot()
     rows = 2 if travel is not None else 1
-    fig, axes = plt.subplots(rows, 1, figsize=(9, 2.6 * rows + 0.6), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(rows, 1, figsize=(11, 2.6 * rows + 0.8), sharex=True, squeeze=False)
+    ax = axes[0, 0]
     for label, x in series.items():
-        axes[0, 0].plot(t, x, lw=0.8, label=label)
-    axes[0, 0].set_ylabel("acceleration (m/s2)")
-    axes[0, 0].legend(fontsize=8, loc="upper right")
-    axes[0, 0].grid(alpha=0.3)
+        ax.plot(t, x, lw=0.8, label=label)
+    heading = ""
+    if mark is not None and len(t):
+        k = int(np.argmax(np.abs(series[mark])))
+        ax.plot(t[k], series[mark][k], "v" if series[mark][k] < 0 else "^", color="C3", ms=8,
+                label=f"largest |a_{mark}|\n{abs(series[mark][k]):.3g} m/s2 at {t[k]:.2f} s")
+        heading = f"the worst event: largest |a_{mark}| at t = {t[k]:.2f} s"
+    contact = travel is not None and beta and np.abs(travel) >= beta
+    if contact is not False and contact is not None and np.any(contact):
+        for a in axes[:, 0]:
+            a.fill_between(t, 0, 1, where=contact, color="C3", alpha=0.15, lw=0, transform=a.get_xaxis_transform(),
+                           label="end-stop contact" if a is ax else None)
+        heading += ", with end-stop contact" if heading else "end-stop contact"
+    ax.set_ylabel("acceleration (m/s2)")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside: the event stays visible
+    ax.grid(alpha=0.3)
+    if heading:
+        ax.set_title(heading, fontsize=10)
     if travel is not None:
         ax = axes[1, 0]
         ax.plot(t, travel * 1000, lw=0.8, color="C3")

@@ -76,7 +76,6 @@ def test_random_from_a_measured_floor_record(tmp_path):
         (["random", "--spectrum", "EM12", "--out", "x"], "'EM12'"),
         (["random", "--spectrum", "EM2", "--phi-max", "4", "--out", "x"], "phi_max applies"),
         (["random", "--floor-csv", "/nonexistent.csv", "--out", "x"], "nonexistent"),
-        (["random", "--out", "x"], "--spectrum"),
         (["launch"], "invalid choice"),
     ],
 )
@@ -229,3 +228,138 @@ def test_parse_overrides_reads_the_description_only(monkeypatch):
     monkeypatch.setattr(slave, "fmu_path", refuse)
     monkeypatch.setattr(slave.SeatFMU, "__init__", refuse)
     assert cli.parse_overrides(["Kc=8e4", "damper_mount=fixed_angle"]) == {"Kc": 80000.0, "damper_mount": 1}
+
+
+def _valid_fmu(path):
+    from fmpy import read_model_description
+
+    md = read_model_description(str(path))
+    assert md.modelName and md.coSimulation is not None
+    assert {"a_seat", "driver"} <= {v.name for v in md.modelVariables}
+
+
+def test_fmu_out_copies_the_fmu_in_a_checkout(tmp_path, capsys):
+    target = tmp_path / "x.fmu"
+    assert main(["fmu", "--out", str(target)]) == 0
+    assert capsys.readouterr().out.strip() == str(target)
+    _valid_fmu(target)
+    assert not [p for p in tmp_path.iterdir() if p.name != "x.fmu"]  # no temporary file left beside it
+    assert main(["fmu", "--out", str(target)]) == 0  # replaces an existing file
+    _valid_fmu(target)
+
+
+def test_fmu_rebuild_in_a_checkout_rebuilds(capsys):
+    from seatfmu.fmu import fmu_path
+
+    before = fmu_path().stat().st_mtime_ns
+    assert main(["fmu", "--rebuild"]) == 0
+    path = capsys.readouterr().out.strip()
+    assert path == str(fmu_path()) and fmu_path().stat().st_mtime_ns > before
+    _valid_fmu(path)
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["fmu", "--out", "/nonexistent-dir/x.fmu"], "no such directory"),
+    (["fmu", "--out", "."], "not a directory"),
+])
+def test_fmu_out_errors_are_one_line(argv, needle, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("seatfmu: error: ") and needle in err and err.count("\n") == 1, err
+
+
+def test_fmu_out_and_rebuild_from_an_installed_package(tmp_path):
+    """An installed package (a wheel: the package alone, the FMU inside it, no
+    build_fmu.py beside it): --out copies the packaged FMU, --rebuild says
+    that it is prebuilt and exits 2."""
+    import shutil
+    from pathlib import Path
+
+    import seatfmu
+    from seatfmu.fmu import fmu_path
+
+    site = tmp_path / "site-packages"
+    package = Path(seatfmu.__file__).parent
+    shutil.copytree(package, site / "seatfmu", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copyfile(fmu_path(), site / "seatfmu" / "SeatSuspension.fmu")
+    env = {k: v for k, v in __import__("os").environ.items() if k != "PYTHONPATH"}
+    env["PYTHONPATH"] = str(site)
+
+    def run(*argv):
+        return subprocess.run([sys.executable, "-c", "import sys; from seatfmu.cli import main; sys.exit(main())",
+                               *argv], capture_output=True, text=True, env=env, cwd=tmp_path)
+
+    proc = run("fmu")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == str(site / "seatfmu" / "SeatSuspension.fmu")  # not the checkout's build/
+    proc = run("fmu", "--out", str(tmp_path / "x.fmu"))
+    assert proc.returncode == 0, proc.stderr
+    _valid_fmu(tmp_path / "x.fmu")
+    proc = run("fmu", "--rebuild")
+    assert proc.returncode == 2 and "prebuilt FMU" in proc.stderr and "reinstall" in proc.stderr, proc.stderr
+    assert proc.stderr.count("\n") == 1
+
+
+def _subparsers():
+    import argparse
+
+    from seatfmu.cli import build_parser
+
+    action = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return action.choices
+
+
+def test_help_shows_every_default_it_uses():
+    """Each option's --help entry names the value the command uses when it is not given."""
+    import argparse
+
+    for name, parser in _subparsers().items():
+        for action in parser._actions:
+            if not action.option_strings or action.default in (None, [], argparse.SUPPRESS) \
+                    or action.default is False:
+                continue
+            entry = " ".join(parser._get_formatter()._format_action(action).split())
+            values = {str(action.default)} | ({format(action.default, "g")} if isinstance(action.default, float)
+                                              else set())
+            assert "default: " in entry and any(v in entry for v in values), (name, entry)
+
+
+def test_random_without_spectrum_runs_class2(tmp_path, capsys):
+    # usage shows --spectrum as optional: it is, with class2 as its default
+    assert main(["random", "--duration", "10", "--out", str(tmp_path / "r")]) == 0
+    summary = json.loads((tmp_path / "r" / "summary.json").read_text())
+    assert summary["input"].startswith("class2")
+
+
+def test_progress_without_a_terminal_is_a_line_every_few_seconds(monkeypatch, capsys):
+    """In a CI log (stderr not a terminal) progress is a line every
+    PROGRESS_INTERVAL_S with percent done and time left, none for short work."""
+    from seatfmu import report
+
+    clock = [100.0]
+    monkeypatch.setattr(report, "_now", lambda: clock[0])
+    with report.progress_bar(200, "sweep", "run", initial=20) as bar:
+        assert isinstance(bar, report.LineProgress)
+        for _ in range(180):
+            clock[0] += 0.5  # 2 runs a second
+            bar.update()
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 180 * 0.5 // report.PROGRESS_INTERVAL_S
+    # after 10 s: 20 resumed + 20 done of 200; 160 to go at 2 a second
+    assert lines[1] == "sweep: 20 % (40/200 runs), 10 s elapsed, about 1 min 20 s left"
+    with report.progress_bar(200, "sweep", "run") as bar:  # ends within the interval: silent
+        bar.update(200)
+    assert capsys.readouterr().err == ""
+    with report.progress_bar(200, "sweep", "run", enabled=False) as bar:
+        bar.update(200)
+    assert capsys.readouterr().err == ""
+
+
+def test_progress_on_a_terminal_is_the_tqdm_bar(monkeypatch):
+    import tqdm
+
+    from seatfmu import report
+
+    monkeypatch.setattr(report, "_is_tty", lambda stream: True)
+    with report.progress_bar(10, "random", "step", unit_scale=True) as bar:
+        assert isinstance(bar, tqdm.tqdm)
