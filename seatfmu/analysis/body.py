@@ -484,7 +484,7 @@ def add_arguments(p) -> None:
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="override any FMU parameter (repeatable)")
     p.add_argument("--frequencies", default="0.5:20:0.1", metavar="START:STOP:STEP",
-                   help="frequency grid of the linear model (Hz), inclusive, or a list (default 0.5:20:0.1)")
+                   help="frequency grid of the linear model (Hz), inclusive, or a list (default: 0.5:20:0.1)")
     p.add_argument("--check-frequencies", default=",".join(f"{f:g}" for f in CHECK_FREQUENCIES_HZ), metavar="F,F,...",
                    help="frequencies of the FMU sine runs that check the linear model")
     p.add_argument("--no-fmu-check", action="store_true", help="linear model only, no FMU runs")

@@ -380,6 +380,20 @@ def _band_integrals(fun, fk, df, n_gauss: int = 5):
     return 0.5 * df * (s @ w)
 
 
+def component_indices(fs: float, df: float, f_min: float = 0.0, f_max: float | None = None) -> np.ndarray:
+    """Indices k of the sum-of-sines components k*df within [f_min, f_max]
+    (at most below Nyquist: a component there cannot be represented)."""
+    f_hi = fs / 2 if f_max is None else min(float(f_max), fs / 2)
+    eps = 1e-9
+    k_lo = max(1, math.ceil(f_min / df - eps))
+    k_hi = math.floor(f_hi / df + eps)
+    if k_hi * df >= fs / 2 * (1 - 1e-12):
+        k_hi -= 1
+    if k_hi < k_lo:
+        raise ValueError(f"no component frequency k*df in [{f_min}, {f_hi}] Hz (df = {df} Hz)")
+    return np.arange(k_lo, k_hi + 1)
+
+
 def sum_of_sines(psd, duration: float, fs: float, seed=None, f_min: float = 0.0,
                  f_max: float | None = None, df: float | None = None,
                  return_derivative: bool = False):
@@ -431,15 +445,7 @@ def sum_of_sines(psd, duration: float, fs: float, seed=None, f_min: float = 0.0,
     df = fs / n if df is None else float(df)
     if not df > 0:
         raise ValueError("df must be positive")
-    f_hi = fs / 2 if f_max is None else min(float(f_max), fs / 2)
-    eps = 1e-9
-    k_lo = max(1, math.ceil(f_min / df - eps))
-    k_hi = math.floor(f_hi / df + eps)
-    if k_hi * df >= fs / 2 * (1 - 1e-12):
-        k_hi -= 1  # a component at Nyquist cannot be represented
-    if k_hi < k_lo:
-        raise ValueError(f"no component frequency k*df in [{f_min}, {f_hi}] Hz (df = {df} Hz)")
-    k = np.arange(k_lo, k_hi + 1)
+    k = component_indices(fs, df, f_min, f_max)
     fk = k * df
     amp = np.sqrt(2.0 * np.maximum(_band_integrals(fun, fk, df), 0.0))
     rng = np.random.default_rng(seed)

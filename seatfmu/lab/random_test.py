@@ -84,21 +84,14 @@ class _SinesRecord(FloorRecord):
     sum_of_sines does."""
 
     def __init__(self, psd, duration, fs, seed, f_min, f_max, df):
-        from .excitation import _as_psd_function, _band_integrals, _n_samples
+        from .excitation import _as_psd_function, _band_integrals, _n_samples, component_indices
 
         fun = _as_psd_function(psd)
         self.n = _n_samples(duration, fs)
         self.fs = fs = float(fs)
         df = float(df)
-        f_hi = fs / 2 if f_max is None else min(float(f_max), fs / 2)
-        eps = 1e-9
-        k_lo = max(1, math.ceil(f_min / df - eps))
-        k_hi = math.floor(f_hi / df + eps)
-        if k_hi * df >= fs / 2 * (1 - 1e-12):
-            k_hi -= 1  # a component at Nyquist cannot be represented
-        if k_hi < k_lo:
-            raise ValueError(f"no component frequency k*df in [{f_min}, {f_hi}] Hz (df = {df} Hz)")
-        self.k = np.arange(k_lo, k_hi + 1)
+        self.k = component_indices(fs, df, f_min, f_max)
+        k_hi = int(self.k[-1])
         fk = self.k * df
         self.amp = np.empty(self.k.size)
         for b in range(0, self.k.size, _BLOCK):
