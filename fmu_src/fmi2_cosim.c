@@ -54,9 +54,9 @@ Instance *fmu_check(fmi2Component c, const char *function, int allowed)
     if (!registry_has(inst, HANDLE_INSTANCE)) return NULL; /* never read through a dead handle */
     if (!(inst->state & allowed)) {
         static const char *const names[] = {"instantiated", "initialization mode", "stepping", "terminated",
-                                            "error", "fatal"};
+                                            "error", "fatal", "step failed"};
         const char *sname = "unknown";
-        for (int b = 0; b < 6; b++)
+        for (int b = 0; b < 7; b++)
             if (inst->state == 1 << b) sname = names[b];
         fmu_fail(inst, "%s is not allowed in state %s", function, sname);
         return NULL;
@@ -308,7 +308,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 
 fmi2Status fmi2Terminate(fmi2Component c)
 {
-    CHECK(c, ST_STEP);
+    CHECK(c, ST_STEP | ST_STEP_FAILED);
     inst->state = ST_TERMINATED;
     return fmi2OK;
 }
@@ -363,7 +363,7 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                         const fmi2Integer order[], fmi2Real value[])
 {
-    CHECK(c, ST_STEP | ST_TERMINATED | ST_ERROR);
+    CHECK(c, ST_STEP | ST_TERMINATED | ST_ERROR | ST_STEP_FAILED);
     (void)vr, (void)order, (void)value;
     if (nvr == 0) return fmi2OK;
     return fmu_fail(inst, "fmi2GetRealOutputDerivatives: not provided (maxOutputDerivativeOrder = 0)");
@@ -398,7 +398,25 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     inst->mc.t_u = t;
     const OdeSystem sys = ode_system(inst);
     const long steps0 = inst->solver.steps, rejected0 = inst->solver.rejected, switches0 = inst->solver.switches;
+    /* The point the step starts from, to go back to if it is discarded. */
+    const Solver before = inst->solver;
+    const ModelModes modes_before = inst->mc.modes;
     const SolverStatus status = solver_advance(&inst->solver, &sys, t_end, inst->mc.m.p.max_internal_steps);
+    if (status == SOLVER_TOO_MANY_STEPS || status == SOLVER_STEP_TOO_SMALL) {
+        /* The integrator gave up, the model did not break: fmi2Discard, so
+         * that the master can restore a state saved before this step and
+         * retry with a shorter one (FMI 2.0, stepFailed). The instance goes
+         * back to the step's start, the last successful time. */
+        const double t_stopped = inst->solver.t;
+        inst->solver = before;
+        inst->mc.modes = modes_before;
+        inst->state = ST_STEP_FAILED;
+        fmu_log(inst, fmi2Discard, LOG_logStatusWarning,
+                "fmi2DoStep from t = %.12g s, step %g s: discarded at t = %.12g s: %s; restore a state saved "
+                "before the step and retry with a shorter one",
+                t, h, t_stopped, solver_status_text(status));
+        return fmi2Discard;
+    }
     if (status != SOLVER_OK)
         return fmu_fail(inst, "fmi2DoStep from t = %.12g s, step %g s: stopped at t = %.12g s: %s", t, h,
                     inst->solver.t, solver_status_text(status));
@@ -420,8 +438,11 @@ fmi2Status fmi2CancelStep(fmi2Component c)
 
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
 {
-    CHECK(c, ST_STEP | ST_TERMINATED);
-    (void)s, (void)value;
+    CHECK(c, ST_STEP | ST_TERMINATED | ST_STEP_FAILED);
+    if (s == fmi2DoStepStatus && value && inst->state == ST_STEP_FAILED) {
+        *value = fmi2Discard; /* the status the last fmi2DoStep returned */
+        return fmi2OK;
+    }
     /* logged with the status returned, so that the importer's log and the return value agree */
     fmu_log(inst, fmi2Discard, LOG_logStatusWarning,
             "fmi2GetStatus: no status to report (fmi2DoStep is synchronous)");
@@ -430,9 +451,9 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *va
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
 {
-    CHECK(c, ST_STEP | ST_TERMINATED);
+    CHECK(c, ST_STEP | ST_TERMINATED | ST_STEP_FAILED);
     if (s == fmi2LastSuccessfulTime && value) {
-        *value = inst->solver.t;
+        *value = inst->solver.t; /* after a discarded step: that step's start */
         return fmi2OK;
     }
     return fmi2Discard;
@@ -440,14 +461,14 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
 {
-    CHECK(c, ST_STEP | ST_TERMINATED);
+    CHECK(c, ST_STEP | ST_TERMINATED | ST_STEP_FAILED);
     (void)s, (void)value;
     return fmi2Discard;
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
 {
-    CHECK(c, ST_STEP | ST_TERMINATED);
+    CHECK(c, ST_STEP | ST_TERMINATED | ST_STEP_FAILED);
     if (s == fmi2Terminated && value) {
         *value = fmi2False; /* the FMU never asks to stop the simulation */
         return fmi2OK;
@@ -457,7 +478,7 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boo
 
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
 {
-    CHECK(c, ST_STEP | ST_TERMINATED);
+    CHECK(c, ST_STEP | ST_TERMINATED | ST_STEP_FAILED);
     (void)s, (void)value;
     return fmi2Discard;
 }

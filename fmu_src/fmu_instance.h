@@ -26,10 +26,15 @@ enum {
     ST_STEP = 1 << 2, /* stepComplete; doStep is synchronous, so never in progress */
     ST_TERMINATED = 1 << 3,
     ST_ERROR = 1 << 4,
-    ST_FATAL = 1 << 5
+    ST_FATAL = 1 << 5,
+    /* stepFailed: fmi2DoStep returned fmi2Discard; the instance holds the
+     * state at the failed step's start, to be read, restored to a saved
+     * FMU state, reset or terminated. (The values of the bits are part of
+     * the serialised FMU state: never renumber.) */
+    ST_STEP_FAILED = 1 << 6
 };
-#define ST_ANY_BUT_FATAL (ST_INSTANTIATED | ST_INIT | ST_STEP | ST_TERMINATED | ST_ERROR)
-#define ST_READABLE (ST_INIT | ST_STEP | ST_TERMINATED | ST_ERROR)
+#define ST_ANY_BUT_FATAL (ST_INSTANTIATED | ST_INIT | ST_STEP | ST_TERMINATED | ST_ERROR | ST_STEP_FAILED)
+#define ST_READABLE (ST_INIT | ST_STEP | ST_TERMINATED | ST_ERROR | ST_STEP_FAILED)
 
 typedef struct StateBlob StateBlob;
 

@@ -290,7 +290,10 @@ void fmu_free_states(Instance *inst)
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
 {
-    CHECK(c, ST_ANY_BUT_FATAL);
+    /* Not after a discarded step (FMI 2.0 allows it): such a state could
+     * only be restored into stepFailed, and a master saving "before the
+     * retry" would overwrite the state it must go back to. */
+    CHECK(c, ST_ANY_BUT_FATAL & ~ST_STEP_FAILED);
     if (!FMUstate) return fmu_fail(inst, "fmi2GetFMUstate: FMUstate is NULL");
     StateBlob *blob = (StateBlob *)*FMUstate;
     if (blob && !LIVE(blob)) return fmu_fail(inst, "fmi2GetFMUstate: not a state of this FMU");

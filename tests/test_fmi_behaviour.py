@@ -59,6 +59,27 @@ def step_sine(fmu, t0, n, dt=1e-3, f=1.5, names=("a_seat", "travel", "a_suspensi
     return np.array(out)
 
 
+def discards(fmu):
+    return " ".join(m for m in fmu.messages if m.startswith("[discard]"))
+
+
+def assert_step_failed(fmu, t_start):
+    """After a discarded step, FMI 2.0's stepFailed: the status queries
+    answer, the time is the failed step's start, the getters work, and a
+    further fmi2DoStep is refused until a state is restored."""
+    dll, c = fmu.dll, fmu.component
+    value, kind = fmi2Real(), ctypes.c_int(-1)
+    assert dll.fmi2GetRealStatus(c, 2, ctypes.byref(value)) == OK  # fmi2LastSuccessfulTime
+    assert value.value == t_start
+    assert dll.fmi2GetStatus(c, 0, ctypes.byref(kind)) == OK and kind.value == DISCARD  # fmi2DoStepStatus
+    flag = ctypes.c_int(7)
+    assert dll.fmi2GetBooleanStatus(c, 3, ctypes.byref(flag)) == OK and flag.value == 0  # fmi2Terminated
+    assert get_real(fmu, "a_seat")[0] == OK
+    fmu.messages.clear()
+    assert dll.fmi2DoStep(c, t_start, 1e-3, 1) == ERROR
+    assert "fmi2DoStep is not allowed in state step failed" in errors(fmu)
+
+
 def errors(fmu):
     return " | ".join(m for m in fmu.messages if m.startswith("[error]"))
 
@@ -147,8 +168,9 @@ def test_runaway_is_capped_with_a_reason(fmu):
     assert set_real(fmu, "rtol", 1e-12) == OK
     assert initialize(fmu) == OK
     set_real(fmu, "a_floor", 50.0)
-    assert fmu.dll.fmi2DoStep(fmu.component, 0.0, 5.0, 1) == ERROR
-    assert "too many internal steps" in errors(fmu)
+    assert fmu.dll.fmi2DoStep(fmu.component, 0.0, 5.0, 1) == DISCARD
+    assert "too many internal steps" in discards(fmu)
+    assert_step_failed(fmu, 0.0)
 
 
 def test_fmu_state_get_set_continues_bit_identically(fmu):
@@ -295,20 +317,22 @@ def test_unsupported_calls_answer_cleanly(fmu):
 
 def test_hard_input_with_tiny_tolerance_ends_with_a_reason(fmu):
     """A 1e6 m/s2 step in acceleration at rtol 1e-13: one long doStep ends at
-    the default step cap with fmi2Error and a message (bench/run.py measures
-    how long that takes); a tolerance below the time resolution is refused
+    the default step cap with fmi2Discard and a message (bench/run.py measures
+    how long that takes); a tolerance below the time resolution is discarded
     as such, not reported as a non-finite state."""
     assert set_real(fmu, "rtol", 1e-13) == OK and set_real(fmu, "atol", 1e-16) == OK
     assert initialize(fmu) == OK
     set_real(fmu, "a_floor", 1e6)
-    assert fmu.dll.fmi2DoStep(fmu.component, 0.0, 1000.0, 1) == ERROR
-    assert "too many internal steps" in errors(fmu)
+    assert fmu.dll.fmi2DoStep(fmu.component, 0.0, 1000.0, 1) == DISCARD
+    assert "too many internal steps" in discards(fmu)
+    assert_step_failed(fmu, 0.0)
     fmu.dll.fmi2Reset(fmu.component)
     assert set_real(fmu, "rtol", 1e-15) == OK and set_real(fmu, "atol", 1e-300) == OK
     assert initialize(fmu) == OK
     set_real(fmu, "a_floor", 1e6)
-    assert fmu.dll.fmi2DoStep(fmu.component, 0.0, 1.0, 1) == ERROR
-    assert "below the time resolution" in errors(fmu)
+    assert fmu.dll.fmi2DoStep(fmu.component, 0.0, 1.0, 1) == DISCARD
+    assert "below the time resolution" in discards(fmu)
+    assert_step_failed(fmu, 0.0)
 
 
 def test_importer_tolerance_only_tightens_rtol(fmu):
@@ -429,8 +453,9 @@ def test_max_internal_steps_is_a_bounded_work_budget(fmu):
     assert initialize(fmu, presets.parameters("isri", "two_dof", {"Kc": 1e12, "m0": 1e-6,
                                                                  "max_internal_steps": cap})) == OK
     set_real(fmu, "a_floor", 5.0)
-    assert fmu.dll.fmi2DoStep(fmu.component, 0.0, 0.5, 1) == ERROR
-    assert "too many internal steps" in errors(fmu)
+    assert fmu.dll.fmi2DoStep(fmu.component, 0.0, 0.5, 1) == DISCARD
+    assert "too many internal steps" in discards(fmu)
+    assert_step_failed(fmu, 0.0)
 
 
 # ---- freed handles (issue 10 item 8) ------------------------------------
