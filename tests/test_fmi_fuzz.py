@@ -12,6 +12,10 @@ model of the FMI 2.0 co-simulation state machine kept in this file:
 * in the error state only getters, fmi2Reset and fmi2FreeInstance work (plus
   the FMU-state functions, logging control and output derivatives that FMI
   2.0 also allows there);
+* a step the integrator cannot finish (extreme but legal settings) may
+  return fmi2Discard: the instance is then in stepFailed at the step's start
+  (fmi2LastSuccessfulTime), where fmi2DoStep is refused until a saved state
+  is restored (or fmi2Reset / fmi2Terminate);
 * parameter values are judged by their start, min and max in the model
   description (plus the few rules it cannot state, see BODY_TREE);
 * fmi2Reset always returns to the instantiated state with the start values;
@@ -75,6 +79,8 @@ CO_SIMULATION = 1
 LAST_SUCCESSFUL_TIME, TERMINATED_KIND = 2, 3
 
 INST, INIT, STEP, TERM, ERR = "instantiated", "initializationMode", "stepComplete", "terminated", "error"
+FAILED = "stepFailed"  # fmi2DoStep returned fmi2Discard (FMI 2.0 stepFailed)
+DO_STEP_STATUS = 0
 
 FUZZ_EXAMPLES = int(os.environ.get("SEATFMU_FUZZ_EXAMPLES", "700"))
 FUZZ_STEPS = int(os.environ.get("SEATFMU_FUZZ_STEPS", "60"))
@@ -97,7 +103,7 @@ def strict(reason: str) -> bool:
 # The same file drives tests/c/fmi_driver's states scenario.
 STATE_TABLE_FILE = Path(__file__).resolve().parent / "fmi2_states.json"
 _TABLE = json.loads(STATE_TABLE_FILE.read_text())
-assert _TABLE["states"] == [INST, INIT, STEP, TERM, ERR], _TABLE["states"]
+assert _TABLE["states"] == [INST, INIT, STEP, FAILED, TERM, ERR], _TABLE["states"]
 _INSTANCE_FUNCTIONS = {name: e for name, e in _TABLE["functions"].items() if e["fmi"] is not None}
 FMI_TABLE = {name: frozenset(e["fmi"]) for name, e in _INSTANCE_FUNCTIONS.items()}
 ALLOWED = {name: frozenset(e.get("fmu", e["fmi"])) for name, e in _INSTANCE_FUNCTIONS.items()}
@@ -451,7 +457,7 @@ class FMIModel(RuleBasedStateMachine):
 
     @invariant()
     def time_is_the_models(self):
-        if self.c is None or self.m["state"] not in (STEP, TERM):
+        if self.c is None or self.m["state"] not in (STEP, TERM, FAILED):
             return
         value = fmi2Real()
         self.checking = True
@@ -745,7 +751,7 @@ class FMIModel(RuleBasedStateMachine):
             tracked = m["reals"].get(vr)
             if tracked is not None and state != ERR:
                 assert bits(buf[i]) == bits(tracked), f"GetReal({vr}) = {buf[i]!r}, set {tracked!r}"
-            if (vr in REAL_OUTPUTS and state in (STEP, TERM) and m["trusted"] and m["u_tag"] == "good"):
+            if (vr in REAL_OUTPUTS and state in (STEP, TERM, FAILED) and m["trusted"] and m["u_tag"] == "good"):
                 assert math.isfinite(buf[i]), f"output {vr} = {buf[i]!r} after well-conditioned steps"
 
     @rule(vrs=st.lists(st.one_of(st.sampled_from(INT_VRS), VALUE_REFERENCE), max_size=6),
@@ -784,6 +790,28 @@ class FMIModel(RuleBasedStateMachine):
         self._set_integer([(VARS[k].valueReference, int(v), "good") for k, v in preset.items()
                            if VARS[k].type == "Integer"])
         self.exit_initialization_mode()
+
+    @rule(preset=st.sampled_from(PRESETS), budget=st.integers(1, 3), h=st.sampled_from([0.2, 0.5, 1.0]),
+          u=st.sampled_from([-8.0, 3.0, 10.0]))
+    def run_out_of_budget(self, preset, budget, h, u):
+        """A run whose internal-step budget (max_internal_steps) cannot cover
+        a long step: fmi2Discard, and the instance in stepFailed -- so that
+        the other rules get to call everything there."""
+        self.start_simulation(preset, True, False, 1e-6, 0.0, False, 5.0, u)
+        vr = VARS["max_internal_steps"].valueReference
+        if self.m["state"] != INIT:  # (exit_initialization_mode already ran: redo with the budget)
+            self.reset()
+        self.enter_initialization_mode()
+        reals = [(VARS[k].valueReference, float(v), "good") for k, v in preset.items() if VARS[k].type == "Real"]
+        self._set_real(reals + [(INPUT_VR, u, "good")])
+        self._set_integer([(VARS[k].valueReference, int(v), "good") for k, v in preset.items()
+                           if VARS[k].type == "Integer"] + [(vr, budget, "unk")])
+        self.exit_initialization_mode()
+        if self.m["state"] != STEP:
+            return
+        self.do_step("exact", (h, "good"), 1, True, (0.0, "good"))
+        # a step of 0.2 s or more from rest with a 3 m/s2 floor takes more than 3 internal steps
+        assert self.m["state"] == FAILED, f"a {h} s step with max_internal_steps = {budget} was not discarded"
 
     @precondition(lambda self: self.m is not None and self.m["state"] == STEP)
     @rule(n=st.integers(1, 60), h=st.sampled_from([1e-3, 1e-3, 2e-3, 5e-3, 0.02, 0.05]),
@@ -858,10 +886,10 @@ class FMIModel(RuleBasedStateMachine):
         assert first == second, "restoring an FMU state did not reproduce the run bit for bit"
         STATS["rewinds compared"] += 1
 
-    @precondition(lambda self: self.m is not None and self.m["state"] == ERR)
+    @precondition(lambda self: self.m is not None and self.m["state"] in (ERR, FAILED))
     @rule(use_state=st.booleans(), slot=st.integers(0, 3))
     def recover(self, use_state, slot):
-        """Out of the error state: restore a saved FMU state, or reset."""
+        """Out of the error state or stepFailed: restore a saved FMU state, or reset."""
         if use_state and any(h[0].value for h in self.handles):
             self.set_fmu_state(slot)
         else:
@@ -961,11 +989,16 @@ class FMIModel(RuleBasedStateMachine):
             if well and not past_stop and fmu_refuses_stop:
                 self.expect("fmi2DoStep", status, OK, tolerated={ERROR: "negative_stop_time"})
             elif well and m["poisoned"]:
-                self.expect("fmi2DoStep", status, OK, tolerated={ERROR: "tiny_first_step"})
+                self.expect("fmi2DoStep", status, OK, tolerated={DISCARD: "tiny_first_step"})
             elif well:
                 self.expect("fmi2DoStep", status, OK)
-            else:  # extreme but legal: success, or an error with its reason
-                self.expect("fmi2DoStep", status, {OK, ERROR})
+            else:  # extreme but legal: success, a discarded step, or an error (non-finite state), with a reason
+                self.expect("fmi2DoStep", status, {OK, DISCARD, ERROR})
+            if status == DISCARD:
+                assert any(msg.startswith("[discard]") and "discarded at t" in msg for msg in self.new_messages), \
+                    f"fmi2DoStep returned fmi2Discard without logging a reason: {self.new_messages}"
+                STATS["steps discarded"] += 1
+                m["state"] = FAILED  # at the step's start: m["t"] stays
             if status == OK:
                 if m["fresh_solver"] and h < 1e-13 * max(1.0, abs(t)):
                     m["poisoned"] = True
@@ -984,7 +1017,11 @@ class FMIModel(RuleBasedStateMachine):
         status = self.call(kind, self.c, status_kind, ctypes.byref(value))
         if not self.allowed(kind):
             return self.refuse(kind, status)
-        if kind == "fmi2GetRealStatus" and status_kind == LAST_SUCCESSFUL_TIME:
+        if kind == "fmi2GetStatus" and status_kind == DO_STEP_STATUS and self.m["state"] == FAILED:
+            self.expect(kind, status, OK)
+            assert value.value == DISCARD  # what the failed fmi2DoStep returned
+            STATS["stepFailed status read"] += 1
+        elif kind == "fmi2GetRealStatus" and status_kind == LAST_SUCCESSFUL_TIME:
             self.expect(kind, status, OK)
             assert bits(value.value) == bits(self.m["t"])
         elif kind == "fmi2GetBooleanStatus" and status_kind == TERMINATED_KIND:
@@ -1467,7 +1504,8 @@ def test_zz_report_fuzz_counts():
     calls = sorted(((v, k[5:]) for k, v in STATS.items() if k.startswith("call:")), reverse=True)
     lines.append("  calls: " + ", ".join(f"{name}={v}" for v, name in calls))
     for k, v in sorted(STATS.items()):
-        if k.startswith(("known deviation", "blob probes", "rewinds", "states mirrored")):
+        if k.startswith(("known deviation", "blob probes", "rewinds", "states mirrored", "steps discarded",
+                         "stepFailed")):
             lines.append(f"  {k}: {v}")
     print("\n" + "\n".join(lines))
     if STATS["sequences"]:  # the fuzz test ran in this session
