@@ -176,7 +176,9 @@ class SeatFMU:
 
     def _check(self, function: str, status: int) -> None:
         if status > 1:
-            raise FMIError(function, status, [m for m in self.messages if m.startswith(("[error]", "[fatal]"))])
+            # (an fmi2Discard's reason is logged with that status)
+            raise FMIError(function, status, [m for m in self.messages
+                                              if m.startswith(("[error]", "[fatal]", "[discard]"))])
 
     # -- variables --------------------------------------------------------
 
@@ -258,12 +260,19 @@ class SeatFMU:
             initial.update(zip(names, buf))
         return initial
 
+    # A discarded step is retried in halves this many times at most.
+    MAX_HALVINGS = 10
+
     def advance(self, t: np.ndarray, a_floor: np.ndarray, a_floor_slope: np.ndarray | None = None) -> dict:
         """Step over the communication points ``t`` (t[0] = the current time).
 
         On [t[k], t[k+1]) the FMU gets a_floor[k] (m/s2) and, if given, the
         slope a_floor_slope[k] (m/s3) through fmi2SetRealInputDerivatives.
         Returns each output at t[1:], read right after the step to it.
+
+        A step the FMU discards (fmi2Discard: its integrator could not finish
+        it) is retried in halves, up to MAX_HALVINGS times, when the FMU can
+        save and restore its state; the outputs are still read at t[k+1].
         """
         t = np.asarray(t, dtype=float)
         a = np.asarray(a_floor, dtype=float)
@@ -271,32 +280,30 @@ class SeatFMU:
         if n_steps < 1 or len(a) < n_steps:
             raise ValueError("need at least two communication points and one input value per step")
         slope = None if a_floor_slope is None else np.asarray(a_floor_slope, dtype=float)
-        if self._native_loop is not None:
-            return self._advance_native(t, a[:n_steps], None if slope is None else slope[:n_steps])
-        comp = self.component
-        vr_in, value_in, value_der, order = self._vr_in, self._value_in, self._value_der, self._order
-        set_real, set_der, do_step = self.dll.fmi2SetReal, self.dll.fmi2SetRealInputDerivatives, self.dll.fmi2DoStep
+        a = a[:n_steps]
+        slope = None if slope is None else slope[:n_steps]
         stores = [np.empty((n_steps, len(names))) for names, *_ in self._groups]
-        groups = [(getter, vrs, len(names), buf, store)
-                  for (names, getter, vrs, buf), store in zip(self._groups, stores)]
-        for k in range(n_steps):
-            value_in[0] = a[k]
-            status = set_real(comp, vr_in, 1, value_in)
-            if status > 1:
-                self._check(f"fmi2SetReal at t = {t[k]:.6g} s", status)
-            if slope is not None:
-                value_der[0] = slope[k]
-                status = set_der(comp, vr_in, 1, order, value_der)
-                if status > 1:
-                    self._check(f"fmi2SetRealInputDerivatives at t = {t[k]:.6g} s", status)
-            status = do_step(comp, t[k], t[k + 1] - t[k], 1)
-            if status > 1:
-                self._check(f"fmi2DoStep at t = {t[k]:.6g} s", status)
-            for getter, vrs, n, buf, store in groups:
-                status = getter(comp, vrs, n, buf)
-                if status > 1:
-                    self._check(f"{getter.__name__} at t = {t[k + 1]:.6g} s", status)
-                store[k] = buf
+        can_retry = bool(getattr(self.model_description.coSimulation, "canGetAndSetFMUstate", False))
+        k0 = 0
+        while k0 < n_steps:
+            # The state at the segment's start, so that a discarded step can be
+            # reached again: one fmi2GetFMUstate per segment, none per step.
+            if can_retry:
+                self._save_state("_segment_state")
+            failure = self._run_segment(t, a, slope, k0, n_steps, stores)
+            if failure is None:
+                break
+            status, k, call = failure
+            if not (status == 2 and call == "fmi2DoStep" and can_retry):
+                when = t[k + 1] if call.startswith("fmi2Get") else t[k]
+                self._check(f"{call} at t = {when:.6g} s", status)
+            # back to step k's start: restore the segment's start and repeat
+            # its steps (the same calls, so the same values), then halve step k
+            self._restore_state("_segment_state")
+            if k > k0 and self._run_segment(t, a, slope, k0, k, stores) is not None:
+                raise RuntimeError(f"repeating the steps from t = {t[k0]:.6g} s to {t[k]:.6g} s did not repeat them")
+            self._retry_in_halves(t, a, slope, k, stores)
+            k0 = k + 1
         self.time = float(t[-1])
         result = {}
         for (names, *_), store in zip(self._groups, stores):
@@ -304,24 +311,93 @@ class SeatFMU:
                 result[name] = store[:, j].copy()
         return result
 
-    def _advance_native(self, t: np.ndarray, a: np.ndarray, slope: np.ndarray | None) -> dict:
-        """``advance`` through the native loop: the same FMI calls in the same order."""
+    def _save_state(self, slot: str) -> None:
+        state = getattr(self, slot, None)
+        if state is None:
+            state = ctypes.c_void_p()
+            setattr(self, slot, state)
+        # into the same handle each time (FMI 2.0: an existing state is overwritten)
+        self._check("fmi2GetFMUstate", self.dll.fmi2GetFMUstate(self.component, ctypes.byref(state)))
+
+    def _restore_state(self, slot: str) -> None:
+        self._check("fmi2SetFMUstate", self.dll.fmi2SetFMUstate(self.component, getattr(self, slot)))
+
+    def _run_segment(self, t, a, slope, k0: int, k1: int, stores):
+        """Steps k0..k1-1, outputs into stores; None, or (status, step, call)
+        of the call that returned worse than fmi2Warning."""
+        if self._native_loop is not None:
+            return self._segment_native(t, a, slope, k0, k1, stores)
+        comp = self.component
+        vr_in, value_in, value_der, order = self._vr_in, self._value_in, self._value_der, self._order
+        set_real, set_der, do_step = self.dll.fmi2SetReal, self.dll.fmi2SetRealInputDerivatives, self.dll.fmi2DoStep
+        groups = [(getter, vrs, len(names), buf, store)
+                  for (names, getter, vrs, buf), store in zip(self._groups, stores)]
+        for k in range(k0, k1):
+            value_in[0] = a[k]
+            status = set_real(comp, vr_in, 1, value_in)
+            if status > 1:
+                return status, k, "fmi2SetReal"
+            if slope is not None:
+                value_der[0] = slope[k]
+                status = set_der(comp, vr_in, 1, order, value_der)
+                if status > 1:
+                    return status, k, "fmi2SetRealInputDerivatives"
+            status = do_step(comp, t[k], t[k + 1] - t[k], 1)
+            if status > 1:
+                return status, k, "fmi2DoStep"
+            for getter, vrs, n, buf, store in groups:
+                status = getter(comp, vrs, n, buf)
+                if status > 1:
+                    return status, k, getter.__name__
+                store[k] = buf
+        return None
+
+    def _segment_native(self, t, a, slope, k0: int, k1: int, stores):
+        """``_run_segment`` through the native loop: the same FMI calls in the same order."""
         from . import native
 
         kinds = {"fmi2GetReal": "Real", "fmi2GetInteger": "Integer", "fmi2GetBoolean": "Boolean"}
         vrs = {kinds[getter.__name__]: list(refs) for _, getter, refs, _ in self._groups}
         out, status, k, call = native.step(self._native_loop, self.dll, self.component, self._vr_in[0],
-                                           t, a, slope, vrs)
-        if status > 1:
-            when = t[k + 1] if call.startswith("fmi2Get") else t[k]
-            self._check(f"{call} at t = {when:.6g} s", status)
-        self.time = float(t[-1])
-        result = {}
-        for names, getter, _, _ in self._groups:
-            block = out[kinds[getter.__name__]]
-            for j, name in enumerate(names):
-                result[name] = block[:, j].astype(float)  # as the Python loop stores them
-        return result
+                                           t[k0:k1 + 1], a[k0:k1], None if slope is None else slope[k0:k1], vrs)
+        done = k if status > 1 else k1 - k0  # rows filled
+        for (names, getter, _, _), store in zip(self._groups, stores):
+            store[k0:k0 + done] = out[kinds[getter.__name__]][:done].astype(float)  # as the Python loop stores them
+        return (status, k0 + k, call) if status > 1 else None
+
+    def _retry_in_halves(self, t, a, slope, k: int, stores) -> None:
+        """Step k again from its start in 2, 4, ... equal parts (the input held,
+        or continued along its slope), each part restored and halved again if
+        discarded; then read the outputs at t[k+1] into stores[k]."""
+        from fmpy.fmi2 import fmi2Real
+
+        dll, comp = self.dll, self.component
+        t0, t1 = float(t[k]), float(t[k + 1])
+        level, done = 1, 0  # done parts of 2**level
+        value, der = (fmi2Real * 1)(), (fmi2Real * 1)()
+        while done < 2 ** level:
+            ts = t0 + done * (t1 - t0) / 2 ** level
+            te = t1 if done + 1 == 2 ** level else t0 + (done + 1) * (t1 - t0) / 2 ** level
+            self._save_state("_part_state")
+            value[0] = a[k] if slope is None else a[k] + slope[k] * (ts - t0)
+            self._check(f"fmi2SetReal at t = {ts:.6g} s", dll.fmi2SetReal(comp, self._vr_in, 1, value))
+            if slope is not None:
+                der[0] = slope[k]
+                self._check(f"fmi2SetRealInputDerivatives at t = {ts:.6g} s",
+                            dll.fmi2SetRealInputDerivatives(comp, self._vr_in, 1, self._order, der))
+            status = dll.fmi2DoStep(comp, ts, te - ts, 0)
+            if status == 2:
+                if level == self.MAX_HALVINGS:
+                    self._check(f"fmi2DoStep at t = {ts:.6g} s (the step from {t0:.6g} s to {t1:.6g} s halved "
+                                f"{level} times, to {te - ts:.3g} s)", status)
+                self._restore_state("_part_state")
+                level, done = level + 1, 2 * done
+                continue
+            self._check(f"fmi2DoStep at t = {ts:.6g} s", status)
+            done += 1
+        for (names, getter, vrs, buf), store in zip(self._groups, stores):
+            self._check(f"{getter.__name__} at t = {t1:.6g} s", getter(comp, vrs, len(names), buf))
+            store[k] = buf
 
     def get(self, names) -> dict:
         """Current values of any variables, by name (one call per type)."""
