@@ -283,7 +283,7 @@
       <Real unit="1" start="1e-9" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="max_internal_steps" valueReference="212" causality="parameter" variability="fixed" initial="exact"
-      description="Cap on internal integrator steps (accepted and rejected, and mode switches) in one fmi2DoStep; exceeding it ends the step with fmi2Error. At most 1000000: a work budget that keeps the worst step within a few seconds">
+      description="Cap on internal integrator steps (accepted and rejected, and mode switches) in one fmi2DoStep; exceeding it ends the step with fmi2Discard (the instance stays at the step's start, in the FMI 2.0 stepFailed state, so that a master can restore a saved state and retry with a shorter step). At most 1000000: a work budget that keeps the worst step within a few seconds">
       <Integer start="100000" min="1" max="1000000"/>
     </ScalarVariable>
     <!-- the body tree (driver = 4) and its contact element (added in 0.2) -->

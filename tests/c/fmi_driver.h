@@ -31,7 +31,9 @@ void unload_api(void);
 
 /* ---- the FMI state table (tests/fmi2_states.json) ----------------------- */
 
-enum { ST_I, ST_N, ST_S, ST_T, ST_E }; /* instantiated, initialization mode, stepComplete, terminated, error */
+/* instantiated, initialization mode, stepComplete, stepFailed (fmi2DoStep
+ * returned fmi2Discard), terminated, error: the order of the JSON's states */
+enum { ST_I, ST_N, ST_S, ST_F, ST_T, ST_E };
 extern const char *const STATE_NAMES[FMI2_N_STATES];
 
 typedef struct {
@@ -123,6 +125,11 @@ void check_log_hygiene(const Inst *in); /* text, declared category, instance nam
         EXPECT((in)->log.empty == empty_before_, "%s: logged an empty message", (what));                    \
     } while (0)
 
+/* After fmi2DoStep from t_start returned fmi2Discard: the reason was logged
+ * with that status (more than discards0 such messages), and the instance
+ * says it is back at the step's start. */
+void expect_discarded(Inst *in, double t_start, int discards0, const char *what);
+
 #define EXPECT_OK(call, what)                                                                               \
     do {                                                                                                    \
         const fmi2Status s_ = (call);                                                                       \
@@ -151,7 +158,11 @@ fmi2Status set_int(fmi2Component c, fmi2ValueReference vr, int value);
 fmi2Status set_real(fmi2Component c, fmi2ValueReference vr, double value);
 fmi2Status set_driver(fmi2Component c, int driver); /* with a body model's frame mass */
 fmi2Status initialize(fmi2Component c, double t0);  /* setup, enter and exit initialization mode */
-int bring_to(Inst *in, int state);                  /* from instantiated to the state; 0 if it failed */
+/* From instantiated to the state; 0 if it failed. stepFailed: with a stiff
+ * seat and a small internal-step budget (set before initialization), a
+ * long step after the first one is discarded, at t = STEP_FAILED_AT. */
+int bring_to(Inst *in, int state);
+#define STEP_FAILED_AT 1e-3
 
 /* The shaker's sine a = amp sin(2 pi f t) at the communication points. */
 double sine_at(int k, double dt, double amp, double freq);

@@ -288,7 +288,7 @@ void scenario_inputs(void)
         for (int alternating = 0; alternating < 2; alternating++) {
             EXPECT_OK(api.Reset(in.c), "fmi2Reset");
             EXPECT_OK(initialize(in.c, 0.0), "initialize");
-            const int errors0 = in.log.count[fmi2Error];
+            const int errors0 = in.log.count[fmi2Error], discards0 = in.log.count[fmi2Discard];
             const double t0 = now_seconds();
             int k_done = 0, finite = 1;
             fmi2Status st = fmi2OK;
@@ -311,6 +311,10 @@ void scenario_inputs(void)
             if (st == fmi2OK && finite) {
                 info("%-22s x %d steps of 1 ms: OK, outputs finite (travel %.3g m, a_seat %.3g m/s2) in %.2f s",
                      what, nsteps, out[output_index("travel")], out[output_index("a_seat")], now_seconds() - t0);
+            } else if (st == fmi2Discard) { /* the integrator could not finish the step */
+                expect_discarded(&in, k_done * 1e-3, discards0, what);
+                info("%-22s: fmi2Discard at step %d (t = %g s), logged: %s", what, k_done, k_done * 1e-3,
+                     in.log.last);
             } else if (st == fmi2Error) {
                 EXPECT(in.log.count[fmi2Error] > errors0, "%s: fmi2Error without a logged message", what);
                 info("%-22s: fmi2Error at step %d (t = %g s), logged: %s", what, k_done, k_done * 1e-3,
@@ -355,7 +359,7 @@ void scenario_steps(void)
         EXPECT_OK(api.Reset(in.c), "fmi2Reset");
         if (cases[k].max_steps) EXPECT_OK(set_int(in.c, VR_max_internal_steps, cases[k].max_steps), "max steps");
         EXPECT_OK(initialize(in.c, t0), "initialize");
-        const int errors0 = in.log.count[fmi2Error];
+        const int errors0 = in.log.count[fmi2Error], discards0 = in.log.count[fmi2Discard];
         const double wall0 = now_seconds();
         int done = 0, finite = 1;
         fmi2Status st = fmi2OK;
@@ -374,8 +378,9 @@ void scenario_steps(void)
         const double wall = now_seconds() - wall0;
         char reason[1024];
         memcpy(reason, in.log.last_error, sizeof reason);
+        if (st == fmi2Discard) memcpy(reason, in.log.last, sizeof reason); /* logged with fmi2Discard */
         fmi2Real t_last = NAN;
-        if (st == fmi2OK) api.GetRealStatus(in.c, fmi2LastSuccessfulTime, &t_last);
+        if (st == fmi2OK || st == fmi2Discard) api.GetRealStatus(in.c, fmi2LastSuccessfulTime, &t_last);
         char what[96];
         snprintf(what, sizeof what, "h = %g s x %d from t0 = %g s%s", h, n, t0,
                  cases[k].max_steps ? " (max_internal_steps 5)" : "");
@@ -383,6 +388,9 @@ void scenario_steps(void)
             info("%-48s OK, outputs finite, travel %.4g m, last time %.17g (%.3f s)", what,
                  out[output_index("travel")], t_last, wall);
             if (t0 + n * h == t0) info("  note: t0 + h == t0 in floating point; the FMU time did not advance");
+        } else if (st == fmi2Discard && cases[k].max_steps) {
+            info("%-48s fmi2Discard at step %d, last successful time %.17g: %s (%.3f s)", what, done, t_last,
+                 reason, wall);
         } else if (st == fmi2Error) {
             EXPECT(in.log.count[fmi2Error] > errors0, "%s: fmi2Error without a logged message", what);
             info("%-48s fmi2Error at step %d: %s (%.3f s)", what, done, reason, wall);
@@ -390,8 +398,14 @@ void scenario_steps(void)
             FAILED("%s: step %d returned %s, outputs %s", what, done, status_name(st),
                          finite ? "finite" : "NON-FINITE");
         }
-        if (cases[k].max_steps)
-            EXPECT(st == fmi2Error, "a 10 s step within 5 internal steps should be refused");
+        if (cases[k].max_steps) {
+            /* the integrator runs out of its budget: a step the master may retry shorter */
+            EXPECT(st == fmi2Discard, "a 10 s step within 5 internal steps should be discarded, got %s",
+                   status_name(st));
+            EXPECT(done == 0, "discarded at step %d, expected the first", done);
+            if (st == fmi2Discard) expect_discarded(&in, t0, discards0, what);
+            EXPECT(strstr(reason, "too many internal steps") != NULL, "the reason is not the budget: %s", reason);
+        }
         else if (t0 == 0.0)
             EXPECT(st == fmi2OK && finite, "%s should succeed", what);
     }
@@ -441,7 +455,7 @@ void scenario_extremes(void)
             EXPECT_OK(api.Reset(in.c), "fmi2Reset");
             set_driver(in.c, drv);
             EXPECT_OK(api.SetReal(in.c, cases[k].vr, (size_t)cases[k].n, cases[k].value), cases[k].what);
-            const int errors0 = in.log.count[fmi2Error];
+            const int errors0 = in.log.count[fmi2Error], discards0 = in.log.count[fmi2Discard];
             const double wall0 = now_seconds();
             fmi2Status st = initialize(in.c, 0.0);
             int done = 0, finite = 1;
@@ -458,6 +472,10 @@ void scenario_extremes(void)
             const double wall = now_seconds() - wall0;
             if (st == fmi2OK && finite) {
                 info("%-30s driver %d: OK, %d steps, outputs finite (%.2f s)", cases[k].what, drv, n, wall);
+            } else if (st == fmi2Discard) { /* the integrator could not finish the step */
+                expect_discarded(&in, done * 1e-3, discards0, cases[k].what);
+                info("%-30s driver %d: fmi2Discard at step %d: %s (%.2f s)", cases[k].what, drv, done, in.log.last,
+                     wall);
             } else if (st == fmi2Error) {
                 EXPECT(in.log.count[fmi2Error] > errors0, "%s: fmi2Error without a logged message", cases[k].what);
                 info("%-30s driver %d: fmi2Error at step %d: %s (%.2f s)", cases[k].what, drv, done,

@@ -354,11 +354,29 @@ int bring_to(Inst *in, int state)
     if (api.SetupExperiment(in->c, fmi2False, 0.0, 0.0, fmi2False, 0.0) != fmi2OK) return 0;
     if (api.EnterInitializationMode(in->c) != fmi2OK) return 0;
     if (state == ST_N) return 1;
+    /* A 1 g mass on a 1e9 N/m cushion: the explicit integrator's stable step
+     * is set by that ~160 kHz mode, some 400 internal steps per ms, so the
+     * first 1 ms step fits a budget of 2000 and a 1 s step does not. */
+    if (state == ST_F && (set_real(in->c, VR_m0, 1e-3) != fmi2OK || set_real(in->c, VR_Kc, 1e9) != fmi2OK ||
+                          set_int(in->c, VR_max_internal_steps, 2000) != fmi2OK))
+        return 0;
     if (api.ExitInitializationMode(in->c) != fmi2OK) return 0;
-    if (set_input(in->c, 1.0) != fmi2OK || api.DoStep(in->c, 0.0, 1e-3, fmi2True) != fmi2OK) return 0;
+    if (set_input(in->c, 1.0) != fmi2OK || api.DoStep(in->c, 0.0, STEP_FAILED_AT, fmi2True) != fmi2OK) return 0;
     if (state == ST_S) return 1;
+    if (state == ST_F) return api.DoStep(in->c, STEP_FAILED_AT, 1.0, fmi2True) == fmi2Discard;
     if (state == ST_E) return api.ExitInitializationMode(in->c) == fmi2Error; /* any refused call */
     return api.Terminate(in->c) == fmi2OK;
+}
+
+void expect_discarded(Inst *in, double t_start, int discards0, const char *what)
+{
+    fmi2Real t_last = NAN;
+    fmi2Status kind = fmi2OK;
+    EXPECT(in->log.count[fmi2Discard] > discards0, "%s: fmi2Discard without a logged reason", what);
+    EXPECT(api.GetRealStatus(in->c, fmi2LastSuccessfulTime, &t_last) == fmi2OK && t_last == t_start,
+           "%s: fmi2LastSuccessfulTime = %.17g, expected the step's start %.17g", what, t_last, t_start);
+    EXPECT(api.GetStatus(in->c, fmi2DoStepStatus, &kind) == fmi2OK && kind == fmi2Discard,
+           "%s: fmi2GetStatus(fmi2DoStepStatus) does not answer fmi2Discard", what);
 }
 
 double sine_at(int k, double dt, double amp, double freq)

@@ -248,8 +248,8 @@ static void free_instance_in_every_state(void)
             return;
         }
         EXPECT(bring_to(&in, state), "could not reach state %s", STATE_NAMES[state]);
-        fmi2FMUstate fs = NULL;
-        api.GetFMUstate(in.c, &fs); /* left for fmi2FreeInstance to free */
+        fmi2FMUstate fs = NULL; /* left for fmi2FreeInstance to free */
+        if (fmi2_function("fmi2GetFMUstate")->fmu_mask & 1 << state) api.GetFMUstate(in.c, &fs);
         inst_free(&in);
         EXPECT(live_blocks() == blocks0, "fmi2FreeInstance in state %s left %ld blocks", STATE_NAMES[state],
                live_blocks() - blocks0);
@@ -285,14 +285,15 @@ void scenario_states(void)
                 continue;
             }
             /* at the FMU's own time, so that only the state can be the reason */
-            const double t = state == ST_I || state == ST_N ? 0.0 : 1e-3;
+            const double t = state == ST_I || state == ST_N ? 0.0 : STEP_FAILED_AT;
             if (mask & 1 << state) {
                 char what[200];
                 snprintf(what, sizeof what, "%s in state %s", PROBES[p].what, STATE_NAMES[state]);
                 const int errors0 = in.log.count[fmi2Error];
                 const fmi2Status st = probe(&in, p, t, &prep);
-                EXPECT(st == PROBES[p].allowed, "%s: expected %s, got %s (%s)", what,
-                       status_name(PROBES[p].allowed), status_name(st),
+                /* after a discarded step fmi2DoStepStatus has an answer (fmi2Discard) */
+                const fmi2Status expected = p == P_GET_STATUS && state == ST_F ? fmi2OK : PROBES[p].allowed;
+                EXPECT(st == expected, "%s: expected %s, got %s (%s)", what, status_name(expected), status_name(st),
                        in.log.count[fmi2Error] > errors0 ? in.log.last_error : "no error logged");
                 accepted++;
             } else {
@@ -305,6 +306,42 @@ void scenario_states(void)
     if (prep.fs) EXPECT_OK(api.FreeFMUstate(in.c, &prep.fs), "fmi2FreeFMUstate");
     free(prep.blob);
     free_instance_in_every_state();
+
+    /* A discarded step: the instance stays at the step's start (the last
+     * successful time, the outputs there), says why, and continues from a
+     * state saved before the step. */
+    {
+        fmi2FMUstate fs = NULL;
+        double before[N_OUT], after[N_OUT];
+        fmi2Real t_last = -1.0;
+        fmi2Status kind = fmi2OK;
+        /* as bring_to(ST_F), with the state saved before the long step */
+        EXPECT_OK(set_real(in.c, VR_m0, 1e-3), "m0");
+        EXPECT_OK(set_real(in.c, VR_Kc, 1e9), "Kc");
+        EXPECT_OK(set_int(in.c, VR_max_internal_steps, 2000), "max_internal_steps");
+        EXPECT_OK(initialize(in.c, 0.0), "initialize");
+        EXPECT_OK(set_input(in.c, 1.0), "a_floor");
+        EXPECT_OK(api.DoStep(in.c, 0.0, STEP_FAILED_AT, fmi2True), "the first 1 ms step of the stiff seat");
+        EXPECT(read_outputs(in.c, before) == fmi2OK, "outputs before the long step");
+        EXPECT_OK(api.GetFMUstate(in.c, &fs), "fmi2GetFMUstate before the long step");
+        const int discards0 = in.log.count[fmi2Discard];
+        const fmi2Status st = api.DoStep(in.c, STEP_FAILED_AT, 1.0, fmi2True);
+        EXPECT(st == fmi2Discard, "a 1 s step over a budget of 2000 internal steps: %s", status_name(st));
+        EXPECT(in.log.count[fmi2Discard] > discards0, "fmi2Discard without a logged reason");
+        EXPECT(strstr(in.log.last, "too many internal steps") != NULL, "the reason is not the budget: %s",
+               in.log.last);
+        EXPECT_OK(api.GetRealStatus(in.c, fmi2LastSuccessfulTime, &t_last), "fmi2GetRealStatus in stepFailed");
+        EXPECT(t_last == STEP_FAILED_AT, "fmi2LastSuccessfulTime = %.17g after the discarded step, expected %g",
+               t_last, STEP_FAILED_AT);
+        EXPECT_OK(api.GetStatus(in.c, fmi2DoStepStatus, &kind), "fmi2GetStatus(fmi2DoStepStatus) in stepFailed");
+        EXPECT(kind == fmi2Discard, "fmi2DoStepStatus = %s, expected fmi2Discard", status_name(kind));
+        EXPECT(read_outputs(in.c, after) == fmi2OK && memcmp(before, after, sizeof before) == 0,
+               "the outputs in stepFailed are not those at the last successful time");
+        EXPECT_OK(api.SetFMUstate(in.c, fs), "fmi2SetFMUstate (saved before the step) in stepFailed");
+        EXPECT_OK(api.DoStep(in.c, STEP_FAILED_AT, STEP_FAILED_AT, fmi2True), "a 1 ms step after the restore");
+        EXPECT_OK(api.FreeFMUstate(in.c, &fs), "fmi2FreeFMUstate");
+        api.Reset(in.c);
+    }
 
     /* Fixed parameters: settable before initialization ends, not after
      * (variability, not the state table, which allows fmi2SetReal there). */

@@ -22,7 +22,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 # The driver's bring_to() reaches these states, in this order (bit k of a mask = state k).
-DRIVER_STATES = ["instantiated", "initializationMode", "stepComplete", "terminated", "error"]
+DRIVER_STATES = ["instantiated", "initializationMode", "stepComplete", "stepFailed", "terminated", "error"]
 TYPE_LETTER = {"Real": "R", "Integer": "I", "Enumeration": "I", "Boolean": "B"}
 
 
