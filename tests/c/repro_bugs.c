@@ -15,7 +15,8 @@
  *   tight-tolerance-message  rtol = atol = 1e-300 ends fmi2DoStep with "the
  *                            state became NaN or infinite" although the state
  *                            and every output stay finite (the RMS error norm
- *                            overflows).
+ *                            overflows). Now a step-size underflow,
+ *                            answered with fmi2Discard.
  *
  * Build: see the Makefile (target repro). */
 #include <math.h>
@@ -152,11 +153,17 @@ static int repro_tight_tolerance_message(void)
     api.SetReal(c, &vr_in, 1, &u);
     st = api.DoStep(c, 0.001, 0.001, fmi2True);
     const double travel = get(c, VR_travel), a_seat = get(c, VR_a_seat);
-    printf("fmi2DoStep -> %d, logged: %s\n", (int)st, in.log.last_error);
-    printf("outputs after the error: travel %g m, a_seat %g m/s2\n", travel, a_seat);
-    const int nan_message = strstr(in.log.last_error, "NaN") != NULL;
+    /* the reason is logged with the status returned (fmi2Discard or fmi2Error) */
+    const char *reason = st == fmi2Error ? in.log.last_error : in.log.last;
+    printf("fmi2DoStep -> %d, logged: %s\n", (int)st, reason);
+    printf("outputs after the failed step: travel %g m, a_seat %g m/s2\n", travel, a_seat);
+    const int nan_message = strstr(reason, "NaN") != NULL;
     inst_free(&in);
-    if (st == fmi2Error && nan_message && isfinite(travel) && isfinite(a_seat)) {
+    if (st == fmi2OK) {
+        printf("the step went through: the reproduction no longer reaches the failure\n");
+        return 2;
+    }
+    if (nan_message && isfinite(travel) && isfinite(a_seat)) {
         printf("BUG: an unattainable tolerance is reported as a non-finite state\n");
         return 1;
     }
