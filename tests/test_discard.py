@@ -2,11 +2,25 @@
 retry it: one written here on the raw FMI calls, and the harness's own
 (seatfmu.fmu.slave.SeatFMU.advance).
 
-The stiff case: a 1 g m0 on a 1e9 N/m cushion. The explicit integrator's
-stable step is then set by that ~160 kHz mode, so the work per communication
-step grows with its length: a 10 ms step takes about 4100 internal attempts
-(accepted and rejected, logged by logSolver), a 5 ms step about half. With
-max_internal_steps = 3000 the full step is discarded and half steps are not.
+The stiff case: a 1 g m0 on a 1e9 N/m cushion (a numerical device, not a
+seat: it puts a ~160 kHz mode into the model). The explicit integrator's
+stable step is then set by that mode, so the work per communication step is
+proportional to its length. Measured with logSolver (accepted + rejected
+steps + mode switches, what max_internal_steps counts) over the 8 steps of
+this input: every 10 ms step takes 4134..4166, every 5 ms step 2053..2092.
+With max_internal_steps = 3000 every full step is discarded and every half
+step fits, so a master that halves on Discard does exactly one halving per
+step.
+
+What a retry must give: the same result as a run that had made those shorter
+steps in the first place, because restoring the state saved before the step
+undoes the discarded attempt completely. So the retried run is compared
+with a plain run (no budget) over the very communication points the retry
+used, t_k and t_k + (t_{k+1} - t_k) / 2, bit for bit: the same FMI calls with
+the same arguments. (Not with a grid k h / 2: 0.03 + 0.005 != 7 * 0.005 in
+floating point, and on this stiff seat a communication point one ulp off
+changes a_seat by ~1e-3 within the integrator's tolerance, which would test
+the integrator, not the retry.)
 """
 
 from __future__ import annotations
@@ -49,37 +63,48 @@ def a_seat(fmu) -> float:
     return out[0]
 
 
-def master_run(fmu, params, h, n, retry: bool):
-    """A master loop on the raw calls: save the state before each step; on
-    fmi2Discard (when retry) restore it and do the step as two halves, each
-    retried the same way. Returns a_seat at t = h, 2h, ..., or the time of
-    the first discarded step."""
+def halves(t: np.ndarray) -> np.ndarray:
+    """The communication points t with each step's midpoint, as computed by
+    the masters here: t_k + (t_{k+1} - t_k) / 2."""
+    mid = t[:-1] + (t[1:] - t[:-1]) / 2
+    return np.column_stack((t[:-1], mid)).ravel().tolist() + [t[-1]]
+
+
+def master_run(fmu, params, t, retry: bool):
+    """A master loop on the raw calls over the communication points t: save
+    the state before each step; on fmi2Discard (when retry) restore it and do
+    the step as two halves, each retried the same way. Returns a_seat and
+    the points the steps ended at, or the time of the first discarded step."""
     dll, c = fmu.dll, fmu.component
     fmu.start(params, A_FLOOR)
     state = ctypes.c_void_p()
+    out, ends = [], []
 
-    def step(t, dt, depth=0):
+    def step(t0, t1, depth=0):
         assert dll.fmi2GetFMUstate(c, ctypes.byref(state)) == OK
         assert dll.fmi2SetReal(c, vr(fmu, "a_floor"), 1, (fmi2Real * 1)(A_FLOOR)) == OK
-        status = dll.fmi2DoStep(c, t, dt, 0)
+        status = dll.fmi2DoStep(c, t0, t1 - t0, 0)
         if status == DISCARD and retry and depth < 10:
             assert dll.fmi2SetFMUstate(c, state) == OK
-            return step(t, dt / 2, depth + 1) and step(t + dt / 2, dt / 2, depth + 1)
+            mid = t0 + (t1 - t0) / 2
+            return step(t0, mid, depth + 1) and step(mid, t1, depth + 1)
         assert status in (OK, DISCARD), fmu.messages[-1:]
+        if status == OK:
+            out.append(a_seat(fmu))
+            ends.append(t1)
         return status == OK
 
-    out = []
-    for k in range(n):
-        if not step(k * h, h):
-            return k * h
-        out.append(a_seat(fmu))
-    return np.array(out)
+    for t0, t1 in zip(t[:-1], t[1:]):
+        if not step(t0, t1):
+            return t0
+    return np.array(out), ends
 
 
 def test_plain_loop_is_discarded_into_step_failed(fmu):
     """The full step is discarded with the reason; the instance is in
     stepFailed at the step's start."""
-    assert master_run(fmu, stiff(), H, N_STEPS, retry=False) == 0.0
+    grid = np.arange(N_STEPS + 1) * H
+    assert master_run(fmu, stiff(), grid, retry=False) == 0.0
     dll, c = fmu.dll, fmu.component
     assert any(m.startswith("[discard]") and "too many internal steps" in m for m in fmu.messages), fmu.messages
     t, kind = fmi2Real(), ctypes.c_int(-1)
@@ -87,24 +112,33 @@ def test_plain_loop_is_discarded_into_step_failed(fmu):
     assert dll.fmi2GetStatus(c, DO_STEP_STATUS, ctypes.byref(kind)) == OK and kind.value == DISCARD
     assert dll.fmi2Terminate(c) == OK
     assert dll.fmi2Reset(c) == OK
-    assert master_run(fmu, stiff(), H, N_STEPS, retry=False) == 0.0
+    assert master_run(fmu, stiff(), grid, retry=False) == 0.0
     state = ctypes.c_void_p()  # refused (the FMU's choice, tests/fmi2_states.json), which is an error
     assert dll.fmi2GetFMUstate(c, ctypes.byref(state)) == ERROR
     assert "fmi2GetFMUstate is not allowed in state step failed" in fmu.messages[-1]
 
 
-def test_master_that_halves_on_discard_matches_small_steps(fmu):
-    retried = master_run(fmu, stiff(), H, N_STEPS, retry=True)
-    fine = master_run(fmu, stiff(None), H / 2, 2 * N_STEPS, retry=False)[1::2]
-    assert isinstance(retried, np.ndarray) and len(retried) == N_STEPS
-    assert np.max(np.abs(retried - fine)) < 1e-6, np.max(np.abs(retried - fine))
+def test_master_that_halves_on_discard_equals_the_half_steps(fmu):
+    """Every full step is discarded and retried as two halves (see the module
+    docstring); the result is that of a plain run over those halves."""
+    t = np.arange(N_STEPS + 1) * H
+    retried, ends = master_run(fmu, stiff(), t, retry=True)
+    discarded = [m for m in fmu.messages if m.startswith("[discard]")]
+    assert len(discarded) == N_STEPS, discarded  # one per full step, none for a half
+    assert ends == halves(t)[1:]
+    plain, plain_ends = master_run(fmu, stiff(None), halves(t), retry=False)
+    assert plain_ends == ends
+    assert np.array_equal(retried, plain), np.max(np.abs(retried - plain))
 
 
 @pytest.mark.parametrize("native", [False, True])
 def test_harness_retries_a_discarded_step_in_halves(native):
+    """The harness retries each discarded step in halves (its own midpoints,
+    t_k + (t_{k+1} - t_k) / 2): the outputs at t equal those of a plain run
+    over t and the midpoints, bit for bit."""
     t = np.arange(N_STEPS + 1) * H
     a = np.full(N_STEPS + 1, A_FLOOR)
-    fine_t = np.arange(2 * N_STEPS + 1) * (H / 2)
+    fine_t = np.array(halves(t))
     try:
         fmu = seatfmu.SeatFMU(native=native)
     except RuntimeError as e:
@@ -113,8 +147,9 @@ def test_harness_retries_a_discarded_step_in_halves(native):
         out = fmu.simulate(t, a, params=stiff())
         assert any(m.startswith("[discard]") for m in fmu.messages)  # it did retry
         fine = fmu.simulate(fine_t, np.full(len(fine_t), A_FLOOR), params=stiff(None))
+    assert fine_t[::2].tolist() == t.tolist()
     for name in out:
-        assert np.max(np.abs(out[name] - fine[name][::2])) < 1e-6 * max(1.0, np.max(np.abs(fine[name]))), name
+        assert np.array_equal(out[name], fine[name][::2]), (name, np.max(np.abs(out[name] - fine[name][::2])))
 
 
 def test_harness_gives_up_after_bounded_halvings():
