@@ -163,17 +163,32 @@ def test_harness_gives_up_after_bounded_halvings():
 
 
 def test_sweep_completes_on_a_stiff_seat():
-    """One sweep frequency on the stiff seat: steps are discarded and retried,
-    and the transmissibility equals that of the same seat without a budget."""
+    """One sweep frequency on the stiff seat: steps are discarded and retried
+    (10 ms steps, budget 1500: quarters fit), and the result is the plain
+    run's (no budget, whole steps) as closely as the integrator itself can
+    tell.
+
+    The retried steps are quarters, the plain run's whole steps, so the two
+    take different internal step sequences and are equal only within what
+    the integrator resolves. That resolution is measured here, not assumed:
+    two plain runs at rtol 1e-6 and 1e-9 are both answers the integrator may
+    give, and their difference is its scatter on each number. A retry is one
+    more such answer: it must differ from the plain run by no more than that
+    scatter, within an order of magnitude (measured: at most 2.3 times it,
+    on phase_seat_deg; the suspension's numbers agree to ~1e-10 relative,
+    the seat's, from a_seat, which samples the ~160 kHz cushion mode, to
+    ~1e-5). Where the scatter is zero (the input, integer counts) the
+    numbers must be equal."""
     settings = sweep.SweepSettings(samples_per_cycle=50, ramp_cycles=1.0, min_cycles=3, max_time_s=3.0,
                                    steady_cycles=1, measure_cycles=1)
     with seatfmu.SeatFMU() as fmu:
         row = sweep.run_frequency(fmu, stiff(1500), 2.0, 1.0, settings)
         discarded = any(m.startswith("[discard]") and "discarded at" in m for m in fmu.messages)
         plain = sweep.run_frequency(fmu, stiff(None), 2.0, 1.0, settings)
+        tight = sweep.run_frequency(fmu, dict(stiff(None), rtol=1e-9), 2.0, 1.0, settings)
     assert discarded
-    # Not compared to 1e-6: the retried steps are halves, the plain run's are
-    # whole, and on this stiff seat the integrator's own error (rtol) shows.
     for key, value in plain.items():
         if isinstance(value, float):
-            assert abs(row[key] - value) <= 1e-3 * max(1.0, abs(value)), key
+            scatter = abs(tight[key] - value)
+            assert abs(row[key] - value) <= 10 * scatter + 1e-12 * max(1.0, abs(value)), (key, row[key], value,
+                                                                                          scatter)
