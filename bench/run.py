@@ -386,7 +386,7 @@ def main(argv=None):
     for name, v in plans.items():
         rows.append((f"verify {name}", f"{v['serial_s']:.1f} s", "", f"{v['two_workers_s']:.1f} s on 2 workers"))
     rows.append(("runaway doStep, time to the step cap", f"{runaway['seconds'] * 1e3:.0f} ms", "bounded",
-                 "fmi2Error, logged: too many internal steps" if runaway["status"] == 3 else str(runaway)))
+                 "fmi2Discard, logged: too many internal steps" if runaway["status"] == 2 else str(runaway)))
     for d, r in rtf.items():
         rows.append((f"real-time factor, {d}", f"{r['rtf_1ms']:.0f}x", "",
                      f"1 ms steps; {r['rtf_10ms']:.0f}x at 10 ms steps; 100x tighter tolerance costs "
