@@ -265,21 +265,28 @@ def bench_runaway():
         return {"status": status, "seconds": wall, "message": fmu.messages[-1] if fmu.messages else ""}
 
 
+# Runs the command, then prints its own peak resident set (VmHWM belongs to
+# the process's memory map, which exec makes anew; ru_maxrss would carry the
+# forking parent's size over exec on Linux).
+_PEAK_CHILD = ("import sys\nfrom seatfmu.cli import main\nrc = main(sys.argv[1:])\n"
+               "hwm = [l for l in open('/proc/self/status') if l.startswith('VmHWM:')][0].split()[1]\n"
+               "print('VmHWM', hwm)\nsys.exit(rc)\n")
+
+
 def _random_peak_rss(duration, method, out):
     """(peak resident MB, wall s) of one `seatfmu random` run in its own child process."""
     import tempfile
 
     with tempfile.TemporaryDirectory(dir=HERE) as tmp:
-        cmd = [sys.executable, "-m", "seatfmu.cli", "random", "--spectrum", "class2", "--duration", str(duration),
+        cmd = [sys.executable, "-c", _PEAK_CHILD, "random", "--spectrum", "class2", "--duration", str(duration),
                "--method", method, "--out", str(Path(tmp) / out)]
         t0 = time.perf_counter()
-        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        _, status, usage = os.wait4(proc.pid, 0)  # this child's own peak, not the largest of all children
+        proc = subprocess.run(cmd, capture_output=True, text=True)
         wall = time.perf_counter() - t0
-        proc.returncode = os.waitstatus_to_exitcode(status)
         if proc.returncode != 0:
-            raise RuntimeError(f"{' '.join(cmd)} failed: {proc.stderr.read().decode()[-500:]}")
-    return usage.ru_maxrss / 1024, wall
+            raise RuntimeError(f"{' '.join(cmd[3:])} failed: {proc.stderr[-500:]}")
+    kb = [line.split()[1] for line in proc.stdout.splitlines() if line.startswith("VmHWM ")][-1]
+    return int(kb) / 1024, wall
 
 
 def bench_memory(duration=3600.0):
