@@ -241,3 +241,20 @@ def test_ramped_sine_integrates_to_the_faded_displacement():
     assert a[0] == 0.0 and da[0] == 0.0
     steady = t > ramp
     np.testing.assert_allclose(a[steady], ex.sine_floor(t[steady], f, pp)[0], atol=1e-12)
+
+
+def test_en13490_spectra_are_the_published_butterworth_shapes():
+    """IT2 is EM8 and IT3 is EM4 (EN 13490 reuses them); IT1 and IT4 from
+    their filter orders, corners and gains, computed here independently."""
+    f = np.linspace(0.1, 20.0, 400)
+    np.testing.assert_array_equal(ex.standard_spectrum_psd(f, "IT2"), ex.standard_spectrum_psd(f, "EM8"))
+    np.testing.assert_array_equal(ex.standard_spectrum_psd(f, "IT3"), ex.standard_spectrum_psd(f, "EM4"))
+
+    def butterworth(f, fh, n, fl, m, g0):
+        hp = 1.0 / np.abs(1.0 + (fh / f) ** (2 * n))  # |HP_n|^2 = 1 / (1 + (fh/f)^2n)
+        lp = 1.0 / (1.0 + (f / fl) ** (2 * m))
+        return g0 * hp * lp
+
+    np.testing.assert_allclose(ex.standard_spectrum_psd(f, "IT1"), butterworth(f, 4.5, 4, 5.0, 2, 1.66), rtol=1e-12)
+    np.testing.assert_allclose(ex.standard_spectrum_psd(f, "it4"), butterworth(f, 1.5, 4, 3.0, 4, 1.64), rtol=1e-12)
+    assert {"IT1", "IT2", "IT3", "IT4"} <= set(ex.spectrum_names())

@@ -73,6 +73,12 @@ TEST_SPECTRA: dict[str, tuple[float, int, float, int, float]] = {
     "EM7": (3.0, 8, 3.5, 8, 9.25),
     "EM8": (3.0, 4, 3.0, 2, 1.45),
     "EM9": (3.5, 4, 4.0, 2, 2.10),
+    # EN 13490 (industrial trucks), in the same Butterworth form and source as
+    # the EM table: IT2 = EM8, IT3 = EM4.
+    "IT1": (4.5, 4, 5.0, 2, 1.66),
+    "IT2": (3.0, 4, 3.0, 2, 1.45),
+    "IT3": (1.5, 4, 3.0, 4, 0.60),
+    "IT4": (1.5, 4, 3.0, 4, 1.64),
 }
 
 _CLASS_ALIASES = {"class1": "class1", "classi": "class1", "i": "class1", "1": "class1",
@@ -80,9 +86,9 @@ _CLASS_ALIASES = {"class1": "class1", "classi": "class1", "i": "class1", "1": "c
 
 
 def spectrum_names() -> list[str]:
-    """Names accepted by :func:`spectrum_psd`: class1, class2, AG1-AG3, EM1-EM9."""
+    """Names accepted by :func:`spectrum_psd`: class1, class2, AG1-AG3, EM1-EM9, IT1-IT4."""
     return ["class1", "class2"] + sorted(k for k in TEST_SPECTRA if k.startswith("AG")) \
-        + sorted(k for k in TEST_SPECTRA if k.startswith("EM"))
+        + sorted(k for k in TEST_SPECTRA if k.startswith("EM")) + sorted(k for k in TEST_SPECTRA if k.startswith("IT"))
 
 
 def _bad_name(name) -> ValueError:
@@ -122,7 +128,7 @@ def thesis_class_psd(f, cls: str = "class2", phi_max: float | None = None):
 
 
 def standard_spectrum_psd(f, name: str):
-    """ISO 5007 (AG1-AG3) / ISO 7096 (EM1-EM9) target PSD.
+    """ISO 5007 (AG1-AG3) / ISO 7096 (EM1-EM9) / EN 13490 (IT1-IT4) target PSD.
 
     ``G(f) = G0 |HP_n|^2 |LP_m|^2`` with Butterworth shapes
     ``|HP_n|^2 = (f/fh)^(2n) / (1 + (f/fh)^(2n))`` and
@@ -134,7 +140,7 @@ def standard_spectrum_psd(f, name: str):
     f : array_like
         Frequencies (Hz), ``f >= 0``.
     name : str
-        "AG1".."AG3", "EM1".."EM9", case-insensitive.
+        "AG1".."AG3", "EM1".."EM9", "IT1".."IT4", case-insensitive.
 
     Returns
     -------
