@@ -46,7 +46,8 @@ def test_thesis_classes():
 
 def test_spectrum_psd_dispatch_and_names():
     names = ex.spectrum_names()
-    assert names == ["class1", "class2", "AG1", "AG2", "AG3"] + [f"EM{i}" for i in range(1, 10)]
+    assert names == ["class1", "class2", "AG1", "AG2", "AG3"] + [f"EM{i}" for i in range(1, 10)] \
+        + [f"IT{i}" for i in range(1, 5)]
     f = np.linspace(0.5, 10, 50)
     np.testing.assert_array_equal(ex.spectrum_psd(f, "em3"), ex.standard_spectrum_psd(f, "EM3"))
     np.testing.assert_array_equal(ex.spectrum_psd(f, "Class2"), ex.thesis_class_psd(f, "class2"))
