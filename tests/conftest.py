@@ -87,9 +87,15 @@ def linear_transmissibility(p, f, body=1):
     if p["driver"] == 3:  # two_dof
         masses.append(p["m2"])
         links.append((1, 3, p["K2"], p["C2"]))
-    n = len(masses)
-    A = np.diag(-(w**2) * np.array(masses)).astype(complex)
-    b = np.zeros(n, complex)
+    return abs(linear_node_response(masses, links, w)[body])
+
+
+def linear_node_response(masses, links, w):
+    """Complex response Z (per unit floor displacement) of masses joined by
+    linear springs and dampers, at angular frequency w: ``links`` holds
+    (i, j, k, c), an element between nodes i and j, i = -1 the floor."""
+    A = np.diag(-(w**2) * np.asarray(masses, dtype=float)).astype(complex)
+    b = np.zeros(len(masses), complex)
     for i, j, k, c in links:
         z = k + 1j * w * c
         A[j, j] += z
@@ -99,4 +105,4 @@ def linear_transmissibility(p, f, body=1):
             A[j, i] -= z
         else:
             b[j] += z  # floor displacement Z0 = 1
-    return abs(np.linalg.solve(A, b)[body])
+    return np.linalg.solve(A, b)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from fmpy.fmi2 import fmi2Integer, fmi2Real, fmi2ValueReference
 
-from conftest import fundamental_amplitude, sine_input
+from conftest import fundamental_amplitude, linear_node_response, sine_input
 from seatfmu import presets
 from seatfmu.fmu import FMIError, SeatFMU
 
@@ -66,19 +66,7 @@ def linear_response(p, f):
     """|Z_node / Z_floor| (= acceleration ratio) of every node at f Hz:
     numpy's complex solve of the equations of motion."""
     masses, links, names = linear_system(p)
-    w = 2 * np.pi * f
-    A = np.diag(-(w**2) * masses).astype(complex)
-    b = np.zeros(len(masses), complex)
-    for i, j, k, c in links:
-        z = k + 1j * w * c
-        A[j, j] += z
-        if i >= 0:
-            A[i, i] += z
-            A[i, j] -= z
-            A[j, i] -= z
-        else:
-            b[j] += z  # floor displacement 1
-    Z = np.linalg.solve(A, b)
+    Z = linear_node_response(masses, links, 2 * np.pi * f)
     out = dict(zip(names, np.abs(Z)))
     out["a_seat"] = out.get("interface", out["a_body0"])
     return out
