@@ -3,9 +3,7 @@ grids, by either method (the FMU in the time domain or the equivalent
 linearisation), run on dask.distributed.
 
 By default a local cluster starts (no set-up); ``scheduler`` connects to an
-existing one instead. Tasks carry plain parameter dicts and the FMU path,
-never FMU objects; each worker thread loads the FMU once and reuses it. A
-failing case is reported in its row (``error``) with its parameters and
+existing one instead (seatfmu.workflows.cluster). A failing case is reported in its row (``error``) with its parameters and
 does not stop the study.
 
 Metrics per case:
@@ -19,7 +17,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import threading
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -27,6 +24,7 @@ import numpy as np
 from ..analysis import linearized
 from ..lab import excitation
 from ..lab.sweep import DEFAULT_FREQUENCIES, DEFAULT_VEHICLE_FREQUENCY_HZ
+from .cluster import cluster, worker_fmu
 
 DEFAULT_VARY = ("Kc", "Cc", "K1A", "C1A", "C1B", "Vs", "FCD", "ms", "beta")
 DEFAULT_FACTORS = (0.5, 0.75, 1.25, 1.5)
@@ -119,20 +117,6 @@ def grid(base: dict, vary: dict[str, list[tuple[float, float | None]]]) -> list[
 
 # -- one case -----------------------------------------------------------------
 
-_local = threading.local()
-
-
-def _worker_fmu(fmu_file: str):
-    """One SeatFMU per worker thread and FMU file, loaded on first use."""
-    from ..fmu import SeatFMU
-
-    cache = getattr(_local, "fmus", None)
-    if cache is None:
-        cache = _local.fmus = {}
-    if fmu_file not in cache:
-        cache[fmu_file] = SeatFMU(fmu_file, instance_name=f"study-{threading.get_ident()}")
-    return cache[fmu_file]
-
 
 def _metrics_linearized(p: dict, s: StudySettings) -> dict:
     h = linearized.harmonic_response(p, np.asarray(s.frequencies_hz), s.amplitude_pp)
@@ -153,7 +137,7 @@ def _metrics_fmu(p: dict, s: StudySettings, fmu_file: str) -> dict:
     from ..lab.random_test import random_test
     from ..lab.sweep import run_frequency
 
-    fmu = _worker_fmu(fmu_file)
+    fmu = worker_fmu(fmu_file)
     rows = [run_frequency(fmu, p, f, s.amplitude_pp) for f in s.frequencies_hz]
     vehicle = next((r for r in rows if r["frequency_hz"] == s.vehicle_frequency_hz), None)
     vehicle = vehicle or run_frequency(fmu, p, s.vehicle_frequency_hz, s.amplitude_pp)
@@ -223,7 +207,7 @@ def run_study(cases: list[Case], settings: StudySettings = StudySettings(), sche
     seatfmu.results.Checkpoint that records each finished case and supplies
     those an interrupted study already finished.
     """
-    from dask.distributed import Client, LocalCluster, as_completed
+    from dask.distributed import as_completed
 
     rows: list[dict | None] = [None] * len(cases)
     for i, row in refused(cases, settings).items():
@@ -234,35 +218,10 @@ def run_study(cases: list[Case], settings: StudySettings = StudySettings(), sche
     todo = [i for i, r in enumerate(rows) if r is None]
     if not todo:
         return rows
-    fmu_file = unzip_dir = None
-    own_cluster = own_client = None
-    try:
-        if settings.method == "fmu":
-            from ..fmu import fmu_path
+    from ..report import progress_bar
 
-            fmu_file = str(fmu_path())
-            if client is None and not scheduler:
-                # local workers load one unpacked copy in place, removed here when the study ends
-                # (a worker process killed at the end cannot remove a copy of its own)
-                import tempfile
-                import zipfile
-
-                unzip_dir = tempfile.mkdtemp(prefix="seatfmu-study-")
-                with zipfile.ZipFile(fmu_file) as zf:
-                    zf.extractall(unzip_dir)
-                fmu_file = unzip_dir
-        if client is None:
-            if scheduler:
-                client = own_client = Client(scheduler, timeout=10)
-            else:
-                import os
-
-                own_cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                                           processes=True, dashboard_address=None)
-                client = own_client = Client(own_cluster)
-        from ..report import progress_bar
-
-        futures = [client.submit(run_case, cases[i], settings, fmu_file, pure=False) for i in todo]
+    with cluster(settings.method == "fmu", scheduler, workers, client) as pool:
+        futures = [pool.client.submit(run_case, cases[i], settings, pool.fmu_file, pure=False) for i in todo]
         order = {f.key: i for i, f in zip(todo, futures)}
         with progress_bar(len(cases), "study", "case", progress, initial=len(cases) - len(todo)) as bar:
             for future in as_completed(futures):
@@ -274,16 +233,7 @@ def run_study(cases: list[Case], settings: StudySettings = StudySettings(), sche
                 if checkpoint is not None and not rows[i]["error"].startswith("worker failed"):
                     checkpoint.put(_case_key(i), rows[i])  # a lost worker is tried again on --resume
                 bar.update()
-        return rows
-    finally:
-        if own_client is not None:
-            own_client.close()
-        if own_cluster is not None:
-            own_cluster.close()
-        if unzip_dir is not None:
-            import shutil
-
-            shutil.rmtree(unzip_dir, ignore_errors=True)
+    return rows
 
 
 def run_serial(cases: list[Case], settings: StudySettings = StudySettings()) -> list[dict]:

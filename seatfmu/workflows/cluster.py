@@ -1,0 +1,98 @@
+"""Where a workflow's many FMU runs execute: a Dask cluster, or this process.
+
+Studies, fits and optimisations all hand plain parameter dicts and the FMU's
+path to the workers, never FMU objects; each worker thread loads the FMU once
+(``worker_fmu``) and reuses it.
+
+``cluster()`` opens the place to run:
+- ``client``: an existing dask.distributed Client (the caller keeps it);
+- else ``scheduler``: the address of a running Dask scheduler;
+- else, with ``inline=True``: this process, one run after another (no start-up cost;
+  what ``--workers 1`` means for fits and optimisations);
+- else a local cluster of ``workers`` single-threaded worker processes
+  (default: all cores), which load one unpacked copy of the FMU in place,
+  removed when the cluster closes (a worker process killed at the end cannot
+  remove a copy of its own).
+
+``Pool.map`` returns results in the order of its items whatever order the
+workers finish in, so a batch's outcome does not depend on the number of
+workers.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+import threading
+import zipfile
+from contextlib import contextmanager
+
+_local = threading.local()
+
+
+def worker_fmu(fmu_file: str):
+    """One SeatFMU per worker thread and FMU file, loaded on first use."""
+    from ..fmu import SeatFMU
+
+    cache = getattr(_local, "fmus", None)
+    if cache is None:
+        cache = _local.fmus = {}
+    if fmu_file not in cache:
+        cache[fmu_file] = SeatFMU(fmu_file, instance_name=f"worker-{threading.get_ident()}")
+    return cache[fmu_file]
+
+
+class Pool:
+    """An open place to run: ``client`` (None when inline) and ``fmu_file``
+    (the path the workers load, None when the runs need no FMU)."""
+
+    def __init__(self, client, fmu_file: str | None):
+        self.client = client
+        self.fmu_file = fmu_file
+
+    def map(self, fn, items, *args) -> list:
+        """[fn(item, *args) for item in items], on the workers; in item order.
+        An exception in ``fn`` propagates (let ``fn`` catch what it can report)."""
+        items = list(items)
+        if self.client is None:
+            return [fn(item, *args) for item in items]
+        futures = [self.client.submit(fn, item, *args, pure=False) for item in items]
+        return self.client.gather(futures)
+
+
+@contextmanager
+def cluster(fmu: bool = True, scheduler: str | None = None, workers: int | None = None, client=None,
+            inline: bool = False):
+    """Yield a Pool; close what was opened here when the block ends.
+    ``fmu``: whether the runs need the FMU (its path is then ``pool.fmu_file``)."""
+    inline = inline and client is None and not scheduler
+    fmu_file = unzip_dir = None
+    own_cluster = own_client = None
+    try:
+        if fmu:
+            from ..fmu import fmu_path
+
+            fmu_file = str(fmu_path())
+            if client is None and not scheduler and not inline:
+                unzip_dir = tempfile.mkdtemp(prefix="seatfmu-workers-")
+                with zipfile.ZipFile(fmu_file) as zf:
+                    zf.extractall(unzip_dir)
+                fmu_file = unzip_dir
+        if client is None and not inline:
+            from dask.distributed import Client, LocalCluster
+
+            if scheduler:
+                client = own_client = Client(scheduler, timeout=10)
+            else:
+                own_cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                                           processes=True, dashboard_address=None)
+                client = own_client = Client(own_cluster)
+        yield Pool(client, fmu_file)
+    finally:
+        if own_client is not None:
+            own_client.close()
+        if own_cluster is not None:
+            own_cluster.close()
+        if unzip_dir is not None:
+            shutil.rmtree(unzip_dir, ignore_errors=True)
