@@ -42,3 +42,22 @@ def test_every_named_file_exists(page):
 @pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
 def test_no_page_sends_users_outside_the_repository(page):
     assert "../shared" not in page.read_text()
+
+
+# Debian packages that a skip may name but neither the README nor .ci/run
+# lists: they come with Debian itself or with a listed package.
+COMES_WITH = {"libc-bin": "essential in every Debian system", "binutils-mingw-w64-x86-64": "mingw-w64"}
+
+
+def test_every_package_a_test_skips_for_is_listed():
+    """A user who installs the README's packages (and CI, which installs
+    .ci/run's) runs every test: no package a skip names is missing there."""
+    named = {m.group(1) for f in (ROOT / "tests").rglob("*.py")
+             for m in re.finditer(r'require_tool\(\s*"[^"]+",\s*"([^"]+)"', f.read_text())}
+    assert {"gcc", "wine", "chromium-driver"} <= named  # the pattern still finds the calls
+    readme = re.search(r"`apt-get install ([^`]+)`", (ROOT / "README.md").read_text()).group(1).split()
+    ci = set(re.findall(r"\S+:(\S+)", re.search(r"for pair in (.*?); do", (ROOT / ".ci/run").read_text(),
+                                                 re.S).group(1).replace("\\\n", " ")))
+    for package in sorted(named - set(COMES_WITH)):
+        assert package in readme, f"README's apt-get line lacks {package}"
+        assert package in ci, f".ci/run does not install {package}"
