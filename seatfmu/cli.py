@@ -412,7 +412,7 @@ def _scheduler(address: str | None) -> str | None:
 
 def cmd_study(args) -> int:
     from .lab.excitation import spectrum_names
-    from .workflows.study import StudySettings, grid, one_at_a_time, run_study, write_study
+    from .workflows.study import StudySettings, grid, one_at_a_time, plot_problems, run_study, write_study
 
     if args.spectrum.lower() not in [n.lower() for n in spectrum_names()]:
         raise UsageError(f"--spectrum {args.spectrum!r}: not one of {', '.join(spectrum_names())}")
@@ -455,6 +455,8 @@ def cmd_study(args) -> int:
                                      ("seat_value", "SEAT", ".3f"), ("max_abs_travel_m", "max |travel|", ".4f")]))
     for r in failed:
         print(f"failed: {r['parameter']} = {r['value']}: {r['error']}", file=sys.stderr)
+    for note in plot_problems(rows):  # also written in the plot
+        print(f"note: {note}", file=sys.stderr)
     print("wrote " + ", ".join(str(p) for p in files.values()))
     return 1 if failed and len(failed) == len(rows) else 0
 

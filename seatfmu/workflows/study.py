@@ -299,59 +299,307 @@ def run_serial(cases: list[Case], settings: StudySettings = StudySettings()) -> 
 
 # -- output -----------------------------------------------------------------------
 
+# Units of the plotted metrics (docs/metrics.md); "1": a ratio, no unit on the axis.
+METRIC_UNITS = {"peak_seat": "1", "seat_at_vehicle_frequency": "1", "seat_value": "1", "max_abs_travel_m": "m"}
+GRID_CELL_TEXT_MAX = 8  # values printed in the heat-map cells up to this many per axis
+GRID_MAX_SLICES = 4  # grids of more than 2 parameters: heat maps for this many combinations of the others
+
+
+def _is_grid(rows: list[dict]) -> bool:
+    return bool(rows) and rows[0]["parameter"] != "baseline"  # one_at_a_time() puts the baseline first
+
+
+def _baseline(rows: list[dict]) -> dict | None:
+    return next((r for r in rows if r["parameter"] == "baseline" and not r["error"]), None)
+
+
+def _value(row: dict, name: str) -> float:
+    """The value of parameter ``name`` (a tied pair: its first member) in a case."""
+    return float(row["params"][TIED.get(name, (name,))[0]])
+
+
+def _change_pct(row: dict, base: dict, metric: str) -> float | None:
+    if not base[metric]:
+        return None  # no relative change from zero
+    return 100 * (row[metric] / base[metric] - 1)
+
+
+def _extremes(rows: list[dict], name: str) -> tuple[dict, dict] | None:
+    """The successful cases of ``name`` (one at a time) at its lowest and highest value."""
+    sel = sorted((r for r in rows if r["parameter"] == name and not r["error"]), key=lambda r: _value(r, name))
+    return (sel[0], sel[-1]) if sel else None
+
+
+def _varied_alone(rows: list[dict]) -> list[str]:
+    return list(dict.fromkeys(r["parameter"] for r in rows if r["parameter"] != "baseline"))
+
 
 def sensitivity(rows: list[dict]) -> list[dict]:
     """Direction of change of each metric per one-at-a-time parameter:
-    relative change from the baseline at the lowest and highest value."""
-    base = next((r for r in rows if r["parameter"] == "baseline" and not r["error"]), None)
-    if base is None:
+    relative change (%) from the baseline at the lowest and highest value
+    (one value: both the same; None where the baseline metric is 0)."""
+    base = _baseline(rows)
+    if base is None or _is_grid(rows):
         return []
     out = []
-    for name in dict.fromkeys(r["parameter"] for r in rows if r["parameter"] != "baseline"):
-        sel = sorted((r for r in rows if r["parameter"] == name and not r["error"]), key=lambda r: float(r["value"]))
-        if len(sel) < 2:
+    for name in _varied_alone(rows):
+        ends = _extremes(rows, name)
+        if ends is None:
             continue
-        lo, hi = sel[0], sel[-1]
+        lo, hi = ends
         entry = {"parameter": name, "low": lo["value"], "high": hi["value"]}
         for m in SENSITIVITY_METRICS:
-            entry[f"{m}_change_pct_low"] = 100 * (lo[m] / base[m] - 1)
-            entry[f"{m}_change_pct_high"] = 100 * (hi[m] / base[m] - 1)
+            entry[f"{m}_change_pct_low"] = _change_pct(lo, base, m)
+            entry[f"{m}_change_pct_high"] = _change_pct(hi, base, m)
         out.append(entry)
     return out
 
 
+def _unit(name: str) -> str:
+    """A parameter's unit from the model description ("" if it has none)."""
+    from ..fmu.parameters import variables
+
+    v = variables().get(TIED.get(name, (name,))[0])
+    return (v.unit or "") if v is not None else ""
+
+
+def _axis_label(name: str) -> str:
+    unit = _unit(name)
+    return f"{name} ({unit})" if unit else name
+
+
+def _metric_label(metric: str) -> str:
+    unit = METRIC_UNITS.get(metric, "1")
+    return SENSITIVITY_METRICS[metric] + ("" if unit == "1" else f" ({unit})")
+
+
+def _level(row: dict, name: str) -> str:
+    """A tornado bar's label: the factor if the case gave one, else the value and unit."""
+    if row["factor"] is not None:
+        return f"×{row['factor']:g}"
+    unit = _unit(name)
+    return f"{_value(row, name):g}" + (f" {unit}" if unit else "")
+
+
+def tornado(rows: list[dict], metric: str) -> list[dict]:
+    """What the tornado panel of ``metric`` draws, top bar first: per
+    parameter varied one at a time, ``low_pct`` and ``high_pct`` (the
+    sensitivity table's change from the baseline at the lowest and highest
+    value), ``swing`` (the width of the pair, 0 included), the labels, and
+    ``note``: why a parameter has no bars ("n/a ..."), or which of its cases
+    failed. Sorted by swing, largest first; parameters without bars last."""
+    base = _baseline(rows)
+    table = {s["parameter"]: s for s in sensitivity(rows)}
+    bars, missing = [], []
+    for name in _varied_alone(rows):
+        cases = [r for r in rows if r["parameter"] == name]
+        failed = [r for r in cases if r["error"]]
+        note = f"{len(failed)} of {len(cases)} cases failed, left out" if failed else ""
+        ends = _extremes(rows, name)
+        low = table[name][f"{metric}_change_pct_low"] if name in table else None
+        high = table[name][f"{metric}_change_pct_high"] if name in table else None
+        if base is None or ends is None or low is None:
+            why = ("the baseline failed" if base is None else "all its cases failed" if ends is None
+                   else "baseline value is 0")
+            missing.append({"parameter": name, "low_pct": None, "high_pct": None, "swing": None,
+                            "low_label": "", "high_label": "", "note": f"n/a: {why}"})
+            continue
+        single = ends[0] is ends[1]
+        bars.append({"parameter": name, "low_pct": low, "high_pct": None if single else high,
+                     "swing": max(low, high, 0.0) - min(low, high, 0.0),
+                     "low_label": _level(ends[0], name), "high_label": "" if single else _level(ends[1], name),
+                     "note": note})
+    return sorted(bars, key=lambda b: -b["swing"]) + missing
+
+
+def plot_problems(rows: list[dict]) -> list[str]:
+    """What the study's plot cannot show, in words (also written in the plot)."""
+    if not rows:
+        return ["no cases, nothing to plot"]
+    if _is_grid(rows):
+        out = []
+        failed = sum(1 for r in rows if r["error"])
+        if failed:
+            out.append(f"grid.png: {failed} of {len(rows)} cases failed, shown as n/a")
+        names = rows[0]["parameter"].split("+")
+        if len(names) > 2:
+            slices = len({tuple(_value(r, n) for n in names[2:]) for r in rows})
+            out.append(f"grid.png: heat maps over {names[0]} and {names[1]} for "
+                       + (f"the first {GRID_MAX_SLICES} of {slices}" if slices > GRID_MAX_SLICES else f"all {slices}")
+                       + f" combinations of {', '.join(names[2:])} (every case is in study.csv)")
+        return out
+    if _baseline(rows) is None:
+        return ["sensitivity.png: no tornado chart: the baseline case failed"]
+    out = []
+    for m in SENSITIVITY_METRICS:
+        for t in tornado(rows, m):
+            if t["note"].startswith("n/a"):
+                out.append(f"sensitivity.png: {t['parameter']} {t['note']} ({SENSITIVITY_METRICS[m]})")
+    return list(dict.fromkeys(out))
+
+
 def plot_sensitivity(rows: list[dict], path) -> None:
+    """Tornado chart, one panel per metric: the change (%) from the baseline
+    at each parameter's lowest and highest value."""
     from ..report import pyplot, save_figure
 
     plt = pyplot()
-    base = next((r for r in rows if r["parameter"] == "baseline" and not r["error"]), None)
-    metrics = SENSITIVITY_METRICS.items()
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
-    names = list(dict.fromkeys(r["parameter"] for r in rows if r["parameter"] != "baseline" and r["factor"]))
-    for ax, (m, label) in zip(axes.flat, metrics):
-        for name in names:
-            sel = sorted((r for r in rows if r["parameter"] == name and not r["error"] and r["factor"]),
-                         key=lambda r: r["factor"])
-            if base is not None:
-                sel = sorted(sel + [{**base, "factor": 1.0}], key=lambda r: r["factor"])
-            ax.plot([r["factor"] for r in sel], [r[m] / base[m] if base else r[m] for r in sel], "o-", ms=3,
-                    label=name)
-        ax.axhline(1.0, color="0.6", lw=0.8)
-        ax.set_title(f"{label} / baseline")
-        ax.grid(alpha=0.3)
-    for ax in axes[1]:
-        ax.set_xlabel("parameter / baseline value")
-    axes[0, 0].legend(fontsize=8, ncol=2)
-    save_figure(fig, path)
+    panels = {m: tornado(rows, m) for m in SENSITIVITY_METRICS}
+    n = max((len(p) for p in panels.values()), default=0)
+    fig, axes = plt.subplots(2, 2, figsize=(12, 3.0 + 0.55 * max(n, 1) * 2))
+    base = _baseline(rows)
+    for ax, (m, entries) in zip(axes.flat, panels.items()):
+        y = np.arange(len(entries))[::-1]  # the first entry on top
+        for yi, e in zip(y, entries):
+            for pct, label, dy, colour in ((e["low_pct"], e["low_label"], 0.2, "tab:blue"),
+                                           (e["high_pct"], e["high_label"], -0.2, "tab:red")):
+                if pct is None:
+                    continue
+                ax.barh(yi + dy, pct, height=0.38, color=colour)
+                ax.annotate(f"{label}: {pct:+.1f} %", (pct, yi + dy), xytext=(3 if pct >= 0 else -3, 0),
+                            textcoords="offset points", ha="left" if pct >= 0 else "right", va="center",
+                            fontsize=7)
+            if e["low_pct"] is None:
+                ax.text(0, yi, f"  {e['note']}", va="center", fontsize=8, color="0.4")
+        ax.set_yticks(y, [e["parameter"] + (f"\n({e['note']})" if e["note"] and e["low_pct"] is not None else "")
+                          for e in entries], fontsize=8)
+        ax.set_ylim(-0.7, max(len(entries), 1) - 0.3)
+        ax.axvline(0.0, color="k", lw=0.8)
+        lo, hi = ax.get_xlim()
+        pad = 0.35 * (hi - lo)  # room for the bar labels
+        ax.set_xlim(lo - pad if lo < 0 else lo, hi + pad)
+        ax.set_xlabel("change from the baseline (%)")
+        ax.grid(axis="x", alpha=0.3)
+        unit = METRIC_UNITS.get(m, "1")
+        ax.set_title(SENSITIVITY_METRICS[m] + (f", baseline {base[m]:.4g}" + ("" if unit == "1" else f" {unit}")
+                                               if base is not None else ""), fontsize=10)
+    from matplotlib.patches import Patch
+
+    fig.legend(handles=[Patch(color="tab:blue", label="lowest value"), Patch(color="tab:red", label="highest value")],
+               loc="upper right", fontsize=8)
+    problems = plot_problems(rows)
+    title = "One at a time: change of each metric from the baseline"
+    if base is None:
+        title += "\n" + "; ".join(p.partition(": ")[2] for p in problems)
+    save_figure(fig, path, title)
 
 
-STUDY_FILES = ("study.csv", "sensitivity.csv", "sensitivity.png", "summary.json", "parameters.ssv")
+def _grid_levels(rows: list[dict]) -> tuple[list[str], list[list[float]]]:
+    names = rows[0]["parameter"].split("+")
+    return names, [sorted({_value(r, n) for r in rows}) for n in names]
+
+
+def grid_maps(rows: list[dict], metric: str) -> list[tuple[dict, np.ndarray]]:
+    """What the grid heat maps of ``metric`` draw: per combination of the
+    parameters after the first two (up to GRID_MAX_SLICES; one combination,
+    ``{}``, for a 2-parameter grid), the array [i2, i1] of the metric over
+    the sorted values of parameter 2 (rows) and 1 (columns); NaN where a case
+    failed. A 1-parameter grid: one array of shape (1, n)."""
+    names, levels = _grid_levels(rows)
+    rest = names[2:]
+    slices = list(dict.fromkeys(tuple(_value(r, n) for n in rest) for r in rows))[:GRID_MAX_SLICES]
+    out = []
+    for combo in slices:
+        a = np.full((len(levels[1]) if len(names) > 1 else 1, len(levels[0])), np.nan)
+        for r in rows:
+            if r["error"] or tuple(_value(r, n) for n in rest) != combo:
+                continue
+            i = levels[1].index(_value(r, names[1])) if len(names) > 1 else 0
+            a[i, levels[0].index(_value(r, names[0]))] = r[metric]
+        out.append((dict(zip(rest, combo)), a))
+    return out
+
+
+def _ticks(name: str, values: list[float], base: dict | None, factors: bool) -> list[str]:
+    """Tick labels: the values, and the factors of the base value when the study gave factors."""
+    if factors and base is not None and _value({"params": base}, name):
+        b = _value({"params": base}, name)
+        return [f"{v:g}\n×{v / b:.3g}" for v in values]
+    return [f"{v:g}" for v in values]
+
+
+def plot_grid(rows: list[dict], path, base: dict | None = None) -> None:
+    """A 2-parameter grid: one heat map per metric over the two parameters'
+    values. More parameters: one row of heat maps per combination of the
+    others (up to GRID_MAX_SLICES, one colour scale per metric). One
+    parameter: each metric against the value."""
+    from ..report import pyplot, save_figure
+
+    plt = pyplot()
+    names, levels = _grid_levels(rows)
+    factors = all(r["factor"] is not None for r in rows)
+    metrics = list(SENSITIVITY_METRICS)
+    problems = plot_problems(rows)
+    if len(names) == 1:
+        fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+        x = np.array(levels[0])
+        for ax, m in zip(axes.flat, metrics):
+            y = grid_maps(rows, m)[0][1][0]
+            ok = ~np.isnan(y)
+            ax.plot(x[ok], y[ok], "o-", ms=4)
+            for xf in x[~ok]:
+                ax.annotate("n/a", (xf, 0.02), xycoords=("data", "axes fraction"), ha="center", fontsize=8, color="0.4")
+            ax.set_title(SENSITIVITY_METRICS[m], fontsize=10)
+            ax.set_ylabel(_metric_label(m))
+            ax.grid(alpha=0.3)
+            if len(x) <= 12:
+                ax.set_xticks(x, _ticks(names[0], list(x), base, factors), fontsize=8)
+        for ax in axes[1]:
+            ax.set_xlabel(_axis_label(names[0]))
+        save_figure(fig, path, "\n".join(["Grid over " + names[0]] + [p.partition(": ")[2] for p in problems]))
+        return
+    maps = {m: grid_maps(rows, m) for m in metrics}
+    n_rows = len(maps[metrics[0]])
+    nx, ny = len(levels[0]), len(levels[1])
+    if n_rows == 1:  # a 2 x 2 page: larger cells than one row of four
+        fig, axes = plt.subplots(2, 2, figsize=(11, 8.5))
+        axes = axes.reshape(1, 4)
+    else:
+        fig, axes = plt.subplots(n_rows, len(metrics), squeeze=False, figsize=(4.6 * len(metrics), 1.2 + 3.6 * n_rows))
+    text = nx <= GRID_CELL_TEXT_MAX and ny <= GRID_CELL_TEXT_MAX
+    for j, m in enumerate(metrics):
+        arrays = [a for _, a in maps[m]]
+        finite = np.concatenate([a[~np.isnan(a)] for a in arrays])
+        vmin, vmax = (finite.min(), finite.max()) if finite.size else (0.0, 1.0)
+        # three significant digits at the largest value, the same decimals in every cell
+        decimals = max(0, 2 - math.floor(math.log10(max(abs(vmin), abs(vmax))))) if finite.size and vmax else 3
+        cmap = plt.get_cmap("viridis").copy()
+        cmap.set_bad("0.85")
+        for i, (fixed, a) in enumerate(maps[m]):
+            ax = axes[i, j]
+            im = ax.imshow(a, origin="lower", aspect="auto", cmap=cmap, vmin=vmin, vmax=vmax)
+            if text:
+                for (iy, ix), v in np.ndenumerate(a):
+                    if np.isnan(v):
+                        ax.text(ix, iy, "n/a", ha="center", va="center", fontsize=7, color="0.3")
+                    else:
+                        dark = (v - vmin) / ((vmax - vmin) or 1.0) < 0.6  # viridis: light text on the dark end
+                        ax.text(ix, iy, f"{v:.{decimals}f}", ha="center", va="center", fontsize=8,
+                                color="w" if dark else "k")
+            step_x, step_y = max(1, nx // 10), max(1, ny // 10)
+            ax.set_xticks(range(0, nx, step_x), _ticks(names[0], levels[0][::step_x], base, factors), fontsize=7)
+            ax.set_yticks(range(0, ny, step_y), _ticks(names[1], levels[1][::step_y], base, factors), fontsize=7)
+            ax.set_xlabel(_axis_label(names[0]), fontsize=8)
+            ax.set_ylabel(_axis_label(names[1]), fontsize=8)
+            title = SENSITIVITY_METRICS[m]
+            if fixed:
+                title += "\n" + ", ".join(f"{k} = {v:g}" for k, v in fixed.items())
+            ax.set_title(title, fontsize=9)
+            bar = fig.colorbar(im, ax=ax)
+            bar.set_label(_metric_label(m), fontsize=8)
+            bar.ax.tick_params(labelsize=7)
+    save_figure(fig, path, "\n".join([f"Grid over {', '.join(names)}"] + [p.partition(": ")[2] for p in problems]))
+
+
+STUDY_FILES = ("study.csv", "sensitivity.csv", "sensitivity.png", "grid.png", "summary.json", "parameters.ssv")
 
 
 def write_study(rows: list[dict], out_dir, settings: StudySettings, base: dict | None = None) -> dict:
-    """study.csv, sensitivity.csv and .png (one at a time), summary.json and
-    parameters.ssv (``base``, the set the cases vary; default: the first case's),
-    written whole or not at all, with manifest.json last (seatfmu.results)."""
+    """study.csv; one at a time: sensitivity.csv and sensitivity.png (tornado
+    chart); a grid: grid.png (heat maps); summary.json and parameters.ssv
+    (``base``, the set the cases vary; default: the first case's), written
+    whole or not at all, with manifest.json last (seatfmu.results). What a
+    plot cannot show is written in it and listed by plot_problems(rows)."""
     from .. import report, results
 
     base = dict(base if base is not None else rows[0]["params"])
@@ -363,7 +611,10 @@ def write_study(rows: list[dict], out_dir, settings: StudySettings, base: dict |
         written = {"table": report.write_csv(out / "study.csv", table, CSV_COLUMNS + varied)}
         if sens:
             written["sensitivity"] = report.write_csv(out / "sensitivity.csv", sens)
-        if any(r["factor"] for r in rows if r["parameter"] != "baseline"):
+        if _is_grid(rows):
+            plot_grid(rows, out / "grid.png", base)
+            written["plot"] = out / "grid.png"
+        elif rows:
             plot_sensitivity(rows, out / "sensitivity.png")
             written["plot"] = out / "sensitivity.png"
         written["summary"] = report.write_json(out / "summary.json", {
