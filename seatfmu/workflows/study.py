@@ -394,13 +394,13 @@ def tornado(rows: list[dict], metric: str) -> list[dict]:
     for name in _varied_alone(rows):
         cases = [r for r in rows if r["parameter"] == name]
         failed = [r for r in cases if r["error"]]
-        note = f"{len(failed)} of {len(cases)} cases failed, left out" if failed else ""
+        note = f"{len(failed)} of {len(cases)} failed" if failed else ""
         ends = _extremes(rows, name)
         low = table[name][f"{metric}_change_pct_low"] if name in table else None
         high = table[name][f"{metric}_change_pct_high"] if name in table else None
         if base is None or ends is None or low is None:
             why = ("the baseline failed" if base is None else "all its cases failed" if ends is None
-                   else "baseline value is 0")
+                   else f"the baseline's {metric} is 0")
             missing.append({"parameter": name, "low_pct": None, "high_pct": None, "swing": None,
                             "low_label": "", "high_label": "", "note": f"n/a: {why}"})
             continue
@@ -434,7 +434,7 @@ def plot_problems(rows: list[dict]) -> list[str]:
     for m in SENSITIVITY_METRICS:
         for t in tornado(rows, m):
             if t["note"].startswith("n/a"):
-                out.append(f"sensitivity.png: {t['parameter']} {t['note']} ({SENSITIVITY_METRICS[m]})")
+                out.append(f"sensitivity.png: {t['parameter']} {t['note']}")
     return list(dict.fromkeys(out))
 
 
@@ -456,7 +456,7 @@ def plot_sensitivity(rows: list[dict], path) -> None:
                 if pct is None:
                     continue
                 ax.barh(yi + dy, pct, height=0.38, color=colour)
-                ax.annotate(f"{label}: {pct:+.1f} %", (pct, yi + dy), xytext=(3 if pct >= 0 else -3, 0),
+                ax.annotate(f"{label}: {pct:+.1f} %".replace("-", "\u2212"), (pct, yi + dy), xytext=(3 if pct >= 0 else -3, 0),
                             textcoords="offset points", ha="left" if pct >= 0 else "right", va="center",
                             fontsize=7)
             if e["low_pct"] is None:
@@ -465,9 +465,9 @@ def plot_sensitivity(rows: list[dict], path) -> None:
                           for e in entries], fontsize=8)
         ax.set_ylim(-0.7, max(len(entries), 1) - 0.3)
         ax.axvline(0.0, color="k", lw=0.8)
-        lo, hi = ax.get_xlim()
-        pad = 0.35 * (hi - lo)  # room for the bar labels
-        ax.set_xlim(lo - pad if lo < 0 else lo, hi + pad)
+        widest = max([abs(e[k]) for e in entries for k in ("low_pct", "high_pct") if e[k] is not None], default=0.0)
+        half = widest / 0.55 or 1.0  # symmetric about 0, room for the bar labels beyond the longest bar
+        ax.set_xlim(-half, half)
         ax.set_xlabel("change from the baseline (%)")
         ax.grid(axis="x", alpha=0.3)
         unit = METRIC_UNITS.get(m, "1")
