@@ -124,3 +124,134 @@ def test_crosscheck_rows_pair_each_frequency_with_its_own_linearisation():
     assert rows[1]["seat_linearized"] == pytest.approx(float(lin.T_seat_abs[0]), rel=1e-9)
     assert rows[0]["seat_linearized"] == pytest.approx(float(lin.T_seat_abs[1]), rel=1e-9)
     assert rows[1]["seat_fmu"] == fmu.rows[0]["transmissibility_seat"]
+
+
+# -- the study plots: what is drawn is the study's numbers ---------------------------------------------------------
+
+
+@pytest.fixture
+def figures(monkeypatch):
+    """The figures the study plots draw, kept open instead of only written."""
+    import seatfmu.report
+
+    drawn = []
+
+    def keep(fig, path, title=""):
+        drawn.append(fig)
+        fig.savefig(path)  # the file, without closing the figure
+        return path
+
+    monkeypatch.setattr(seatfmu.report, "save_figure", keep)
+    yield drawn
+    import matplotlib.pyplot as plt
+
+    for fig in drawn:
+        plt.close(fig)
+
+
+def _oat_rows():
+    """One at a time, by factors, by absolute values (given unsorted), one value alone,
+    and a parameter whose every case fails (the FMU refuses ms < 0)."""
+    base = presets.parameters("isri")
+    vary = {"K1A": parse_values("x0.5,x1.5", base["K1A"]), "FCD": parse_values("40,10,25", 0),
+            "Kc": parse_values("x2", base["Kc"]), "ms": parse_values("-1,-2", 0)}
+    return base, run_serial(one_at_a_time(base, vary))
+
+
+def test_tornado_bars_are_the_change_from_the_baseline_sorted_by_swing(figures, tmp_path):
+    from seatfmu.workflows.study import SENSITIVITY_METRICS, plot_sensitivity, tornado
+
+    _, rows = _oat_rows()
+    base = rows[0]
+    plot_sensitivity(rows, tmp_path / "s.png")
+    table = {s["parameter"]: s for s in sensitivity(rows)}
+    assert set(table) == {"K1A", "FCD", "Kc"}  # ms: every case failed
+    for ax, m in zip(figures[0].axes, SENSITIVITY_METRICS):
+        entries = tornado(rows, m)
+        assert [e["parameter"] for e in entries][-1] == "ms" and entries[-1]["low_pct"] is None
+        swings = [e["swing"] for e in entries[:-1]]
+        assert swings == sorted(swings, reverse=True)
+        expected = []
+        for e in entries[:-1]:
+            sel = sorted((r for r in rows if r["parameter"] == e["parameter"]), key=lambda r: float(r["value"]))
+            lo, hi = (100 * (r[m] / base[m] - 1) for r in (sel[0], sel[-1]))  # straight from the rows
+            assert e["low_pct"] == pytest.approx(table[e["parameter"]][f"{m}_change_pct_low"], rel=1e-12)
+            assert e["low_pct"] == pytest.approx(lo, rel=1e-12)
+            assert e["swing"] == pytest.approx(max(lo, hi, 0) - min(lo, hi, 0), rel=1e-12)
+            expected += [lo] if len(sel) == 1 else [lo, hi]
+        bars = sorted(ax.patches, key=lambda p: -p.get_y())  # drawn top down
+        assert [b.get_width() for b in bars] == pytest.approx(expected, rel=1e-12)
+        ticks = sorted(zip(ax.get_yticks(), (t.get_text() for t in ax.get_yticklabels())), reverse=True)
+        assert [label for _, label in ticks] == [e["parameter"] for e in entries]  # the largest swing on top
+        assert ax.get_xlim()[0] < 0 < ax.get_xlim()[1]
+    k1a = next(e for e in tornado(rows, "peak_seat") if e["parameter"] == "K1A")
+    fcd = next(e for e in tornado(rows, "peak_seat") if e["parameter"] == "FCD")
+    assert (k1a["low_label"], k1a["high_label"]) == ("×0.5", "×1.5")
+    assert (fcd["low_label"], fcd["high_label"]) == ("10 N", "40 N")  # absolute values, sorted
+
+
+def test_grid_heat_maps_hold_the_study_rows_on_sorted_axes(figures, tmp_path):
+    """Absolute values given out of order, one failing column: each cell is its
+    case's metric, NaN where the case failed, the ticks the values in order."""
+    from seatfmu.workflows.study import SENSITIVITY_METRICS, plot_grid, plot_problems
+
+    base = presets.parameters("isri")
+    rows = run_serial(grid(base, {"K1A": parse_values("6000,3000,-5", 0), "FCD": parse_values("40,20", 0)}))
+    plot_grid(rows, tmp_path / "g.png", base)
+    axes = [ax for ax in figures[0].axes if ax.images]
+    assert len(axes) == len(SENSITIVITY_METRICS)
+    for ax, m in zip(axes, SENSITIVITY_METRICS):
+        cells = np.ma.filled(ax.images[0].get_array().astype(float), np.nan)
+        assert [t.get_text() for t in ax.get_xticklabels()] == ["-5", "3000", "6000"]
+        assert [t.get_text() for t in ax.get_yticklabels()] == ["20", "40"]
+        for r in rows:
+            k1a, fcd = r["params"]["K1A"], r["params"]["FCD"]
+            cell = cells[[20, 40].index(fcd), [-5, 3000, 6000].index(k1a)]
+            assert np.isnan(cell) if r["error"] else cell == r[m]
+        assert np.isnan(cells[:, 0]).all() and not np.isnan(cells[:, 1:]).any()
+    assert plot_problems(rows) == ["grid.png: 2 of 6 cases failed, shown as n/a"]
+
+
+def test_grids_of_one_and_of_three_parameters(figures, tmp_path):
+    from seatfmu.workflows.study import GRID_MAX_SLICES, plot_grid, plot_problems
+
+    base = presets.parameters("isri")
+    rows = run_serial(grid(base, {"FCD": parse_values("40,10,20", 0)}))
+    plot_grid(rows, tmp_path / "g1.png", base)
+    line = figures[0].axes[0].lines[0]
+    assert list(line.get_xdata()) == [10, 20, 40]  # a monotonic axis
+    by_fcd = {r["params"]["FCD"]: r["peak_seat"] for r in rows}
+    assert list(line.get_ydata()) == [by_fcd[10], by_fcd[20], by_fcd[40]]
+    rows = run_serial(grid(base, {"K1A": parse_values("x0.9,x1.1", base["K1A"]), "FCD": parse_values("x1", base["FCD"]),
+                                  "ms": parse_values("x0.8,x1,x1.2", base["ms"]),
+                                  "Kc": parse_values("x1,x2", base["Kc"])}))
+    plot_grid(rows, tmp_path / "g3.png", base)
+    assert sum(1 for ax in figures[1].axes if ax.images) == 4 * GRID_MAX_SLICES  # 6 combinations, the first 4 drawn
+    assert plot_problems(rows) == ["grid.png: heat maps over K1A and FCD for the first 4 of 6 combinations of ms, Kc "
+                                   "(every case is in study.csv)"]
+    xticks = [t.get_text() for t in figures[1].axes[0].get_xticklabels()]
+    assert xticks == ["4410\n×0.9", "5390\n×1.1"]  # factors: the value and its factor
+
+
+def test_study_writes_the_plot_of_its_kind_and_lists_it(tmp_path):
+    """A grid of absolute values writes grid.png; one at a time,
+    sensitivity.png; a new result in the same directory leaves no plot of the
+    old one behind; the manifest lists what is there."""
+    import json
+
+    from seatfmu.workflows.study import plot_problems, write_study
+
+    base = presets.parameters("isri")
+    rows = run_serial(grid(base, {"K1A": parse_values("3000,5000", 0), "C1A": parse_values("500,900", 0)}))
+    write_study(rows, tmp_path, StudySettings(), base)
+    manifest = json.loads((tmp_path / "manifest.json").read_text())["files"]
+    assert "grid.png" in manifest and (tmp_path / "grid.png").stat().st_size > 10_000
+    assert not (tmp_path / "sensitivity.png").exists() and "sensitivity.png" not in manifest
+    _, rows = _oat_rows()
+    write_study(rows, tmp_path, StudySettings(), base)
+    manifest = json.loads((tmp_path / "manifest.json").read_text())["files"]
+    assert {"sensitivity.png", "sensitivity.csv"} <= set(manifest) and "grid.png" not in manifest
+    assert not (tmp_path / "grid.png").exists()
+    assert plot_problems(rows) == ["sensitivity.png: ms n/a: all its cases failed"]
+    bad = run_serial(one_at_a_time({**base, "ms": -1.0}, {"FCD": parse_values("10,30", 0)}))
+    assert plot_problems(bad) == ["sensitivity.png: no tornado chart: the baseline case failed"]

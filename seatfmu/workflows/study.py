@@ -456,9 +456,9 @@ def plot_sensitivity(rows: list[dict], path) -> None:
                 if pct is None:
                     continue
                 ax.barh(yi + dy, pct, height=0.38, color=colour)
-                ax.annotate(f"{label}: {pct:+.1f} %".replace("-", "\u2212"), (pct, yi + dy), xytext=(3 if pct >= 0 else -3, 0),
-                            textcoords="offset points", ha="left" if pct >= 0 else "right", va="center",
-                            fontsize=7)
+                text = f"{label}: {pct:+.1f} %".replace("-", "\u2212")  # the minus sign of the axis ticks
+                ax.annotate(text, (pct, yi + dy), xytext=(3 if pct >= 0 else -3, 0), textcoords="offset points",
+                            ha="left" if pct >= 0 else "right", va="center", fontsize=7)
             if e["low_pct"] is None:
                 ax.text(0, yi, f"  {e['note']}", va="center", fontsize=8, color="0.4")
         ax.set_yticks(y, [e["parameter"] + (f"\n({e['note']})" if e["note"] and e["low_pct"] is not None else "")
@@ -563,8 +563,7 @@ def plot_grid(rows: list[dict], path, base: dict | None = None) -> None:
         vmin, vmax = (finite.min(), finite.max()) if finite.size else (0.0, 1.0)
         # three significant digits at the largest value, the same decimals in every cell
         decimals = max(0, 2 - math.floor(math.log10(max(abs(vmin), abs(vmax))))) if finite.size and vmax else 3
-        cmap = plt.get_cmap("viridis").copy()
-        cmap.set_bad("0.85")
+        cmap = plt.get_cmap("viridis").with_extremes(bad="0.85")  # failed cases grey
         for i, (fixed, a) in enumerate(maps[m]):
             ax = axes[i, j]
             im = ax.imshow(a, origin="lower", aspect="auto", cmap=cmap, vmin=vmin, vmax=vmax)
