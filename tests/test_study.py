@@ -255,3 +255,20 @@ def test_study_writes_the_plot_of_its_kind_and_lists_it(tmp_path):
     assert plot_problems(rows) == ["sensitivity.png: ms n/a: all its cases failed"]
     bad = run_serial(one_at_a_time({**base, "ms": -1.0}, {"FCD": parse_values("10,30", 0)}))
     assert plot_problems(bad) == ["sensitivity.png: no tornado chart: the baseline case failed"]
+
+
+def test_a_heat_map_of_constant_values_says_so(figures, tmp_path):
+    """K1A of about 1 N/m and C1A of about 1 N.s/m (absolute values) are negligible
+    in the model: the seat peak stays the same, drawn in one colour, and the title
+    says the values are constant."""
+    from seatfmu.workflows.study import plot_grid
+
+    base = presets.parameters("isri")
+    rows = run_serial(grid(base, {"K1A": parse_values("0.75,1.25", 0), "C1A": parse_values("0.5,1.5", 0)}))
+    peaks = [r["peak_seat"] for r in rows]
+    assert max(peaks) - min(peaks) < 1e-4 * max(peaks)
+    plot_grid(rows, tmp_path / "g.png", base)
+    ax = next(ax for ax in figures[0].axes if ax.images)
+    assert "constant" in ax.get_title()
+    lo, hi = ax.images[0].get_clim()
+    assert lo < min(peaks) and max(peaks) < hi and (hi - lo) > 100 * (max(peaks) - min(peaks))

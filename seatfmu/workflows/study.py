@@ -456,7 +456,8 @@ def plot_sensitivity(rows: list[dict], path) -> None:
                 if pct is None:
                     continue
                 ax.barh(yi + dy, pct, height=0.38, color=colour)
-                text = f"{label}: {pct:+.1f} %".replace("-", "\u2212")  # the minus sign of the axis ticks
+                size = "0.0" if pct == 0 else f"{pct:+.1f}" if abs(pct) >= 0.1 else f"{pct:+.2g}"  # no "-0.0"
+                text = f"{label}: {size} %".replace("-", "\u2212")  # the minus sign of the axis ticks
                 ax.annotate(text, (pct, yi + dy), xytext=(3 if pct >= 0 else -3, 0), textcoords="offset points",
                             ha="left" if pct >= 0 else "right", va="center", fontsize=7)
             if e["low_pct"] is None:
@@ -518,6 +519,26 @@ def _ticks(name: str, values: list[float], base: dict | None, factors: bool) -> 
     return [f"{v:g}" for v in values]
 
 
+FLAT_SPREAD = 1e-4  # a heat map whose values spread less (relative) is drawn in one colour
+
+
+def _colour_range(values: np.ndarray) -> tuple[float, float, int, bool]:
+    """Colour limits, decimals for the cells (three significant digits at the
+    largest value, more, up to two, to tell the cells apart) and whether the
+    values are constant (relative spread below FLAT_SPREAD: a flat map)."""
+    if not values.size:
+        return 0.0, 1.0, 3, False
+    lo, hi = float(values.min()), float(values.max())
+    scale = max(abs(lo), abs(hi))
+    if scale == 0:
+        return -1.0, 1.0, 3, True
+    sig3 = 2 - math.floor(math.log10(scale))
+    if hi - lo <= FLAT_SPREAD * scale:
+        mid = (lo + hi) / 2
+        return mid - 0.01 * scale, mid + 0.01 * scale, max(0, sig3 + 1), True
+    return lo, hi, max(0, min(sig3 + 2, max(sig3, 1 - math.floor(math.log10(hi - lo))))), False
+
+
 def plot_grid(rows: list[dict], path, base: dict | None = None) -> None:
     """A 2-parameter grid: one heat map per metric over the two parameters'
     values. More parameters: one row of heat maps per combination of the
@@ -560,9 +581,7 @@ def plot_grid(rows: list[dict], path, base: dict | None = None) -> None:
     for j, m in enumerate(metrics):
         arrays = [a for _, a in maps[m]]
         finite = np.concatenate([a[~np.isnan(a)] for a in arrays])
-        vmin, vmax = (finite.min(), finite.max()) if finite.size else (0.0, 1.0)
-        # three significant digits at the largest value, the same decimals in every cell
-        decimals = max(0, 2 - math.floor(math.log10(max(abs(vmin), abs(vmax))))) if finite.size and vmax else 3
+        vmin, vmax, decimals, flat = _colour_range(finite)
         cmap = plt.get_cmap("viridis").with_extremes(bad="0.85")  # failed cases grey
         for i, (fixed, a) in enumerate(maps[m]):
             ax = axes[i, j]
@@ -580,11 +599,11 @@ def plot_grid(rows: list[dict], path, base: dict | None = None) -> None:
             ax.set_yticks(range(0, ny, step_y), _ticks(names[1], levels[1][::step_y], base, factors), fontsize=7)
             ax.set_xlabel(_axis_label(names[0]), fontsize=8)
             ax.set_ylabel(_axis_label(names[1]), fontsize=8)
-            title = SENSITIVITY_METRICS[m]
+            title = SENSITIVITY_METRICS[m] + (f" (constant to {100 * FLAT_SPREAD:g} %)" if flat else "")
             if fixed:
                 title += "\n" + ", ".join(f"{k} = {v:g}" for k, v in fixed.items())
             ax.set_title(title, fontsize=9)
-            bar = fig.colorbar(im, ax=ax)
+            bar = fig.colorbar(im, ax=ax, format=f"%.{decimals}f")  # as the cells, no offset notation
             bar.set_label(_metric_label(m), fontsize=8)
             bar.ax.tick_params(labelsize=7)
     save_figure(fig, path, "\n".join([f"Grid over {', '.join(names)}"] + [p.partition(": ")[2] for p in problems]))
