@@ -94,7 +94,7 @@ def test_study_notes_an_absolute_value_that_looks_like_a_factor(tmp_path, capsys
     base = presets.parameters()
     _vary(["K1A=0.75,1.25", "FCD=30,50"], base)  # K1A 0.75 N/m: surely meant x0.75; FCD 30 N: plausible
     err = capsys.readouterr().err
-    assert f"--vary K1A: 0.75 is an absolute value" in err and "write x0.75" in err and "FCD" not in err
+    assert "--vary K1A: 0.75 is an absolute value" in err and "write x0.75" in err and "FCD" not in err
 
 
 def test_study_and_crosscheck_commands(tmp_path):
