@@ -1,0 +1,883 @@
+"""Parameter identification: a seat's FMU parameters from its measurements
+(``seatfmu fit``).
+
+Data: sweep points or a time record (seatfmu.lab.measurements). The free
+parameters are fitted by bounded nonlinear least squares
+(``scipy.optimize.least_squares``, trust-region reflective) in the scaled
+coordinates ``x = log(p / p_base)``: every parameter moves in relative terms
+and the bounds stay bounds.
+
+Residuals (one scale for all: a residual of 0.01 is a 1 % error):
+
+- ``log(T_model) - log(T_measured)`` at every point (natural log of the
+  transmissibility magnitude);
+- where a point gives ``phase_deg``: the phase difference in radians,
+  wrapped to (-pi, pi] (the imaginary part of ``log(H_model / H_measured)``),
+  times ``FitSettings.phase_weight``;
+- for a ``peak`` point also ``log(f_peak_model / f_measured)`` times
+  ``peak_frequency_weight``: the frequency where the curve peaks is data too.
+
+A ``peak`` point's model value is the peak of the model's curve near the
+measured frequency: on a grid of frequencies around it a parabola through the
+highest value and its two neighbours, in log frequency and log
+transmissibility (on the FMU a stencil of 5 frequencies 6 % apart, widened by
+one frequency at a time while the highest is at its edge, at most 6 times;
+on the linearisation 41 frequencies over a factor of 1.65 either way).
+
+Stages (``FitSettings``):
+
+1. on the equivalent linearisation (seatfmu.analysis.linearized.harmonic_response,
+   a few milliseconds an evaluation) from the base values and from
+   ``starts`` points of a seeded Latin hypercube over the log bounds; the
+   best of these goes on to
+2. the FMU in the time domain (seatfmu.lab.sweep.run_frequency, one run per
+   frequency and amplitude, run on the workers of seatfmu.workflows.cluster);
+   its Jacobian by forward differences of ``fd_step`` in ``x``, all the
+   perturbed parameter sets of one Jacobian run as one batch in parallel.
+   Without the linearised stage the FMU stage runs from every start.
+
+The final residual is always the FMU's. Time records skip the linearised
+stage (the FMU is driven by the measured floor acceleration, and the H1
+transmissibility estimated from its output is compared with that of the
+record, weighted by the coherence).
+
+Statistics, at the optimum, from the Jacobian ``J`` of the stage that gave
+it (the FMU's unless its refinement is off): ``s^2 = SSR / (m - p)``,
+``cov = s^2 (J^T J)^-1`` in the parameters' own units, 95 % intervals
+``value +- t(0.975, m - p) * stderr``. A parameter the residuals do not
+depend on (``J^T J`` singular along it) or whose interval covers its whole
+bounded range is reported "not determined by these data"; a pair with
+``|correlation| > 0.95`` is named.
+
+Every FMU evaluation (a parameter vector: the model at all points) can be
+kept in a seatfmu.results.Checkpoint: the fit is deterministic, so a resumed
+fit retraces the same path and finds each evaluation already done.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..lab.measurements import SweepPoints, TimeRecord
+
+
+class FitError(ValueError):
+    """A fit that cannot be set up (free names, bounds, too few data); one line."""
+
+
+@dataclass(frozen=True)
+class FitSettings:
+    """How a fit is done; every knob with its default."""
+
+    starts: int = 8  # Latin hypercube starts (besides the base values)
+    seed: int = 0  # of the Latin hypercube
+    linearized: bool = True  # stage 1 on the equivalent linearisation (sweep points only)
+    fmu: bool = True  # stage 2: refine on the FMU
+    max_evaluations: int = 40  # residual evaluations per least-squares run on the FMU (Jacobians not counted)
+    max_evaluations_linearized: int = 300  # the same, per run on the linearisation
+    fd_step: float = 0.01  # forward-difference step of the FMU Jacobian, in log(p): 1 %
+    steady_tol: float = 1e-4  # a sweep run's steadiness (SweepSettings.steady_tol): well below fd_step's effect
+    phase_weight: float = 1.0  # a phase residual in radians counts as much as a log-magnitude one
+    peak_frequency_weight: float = 1.0  # log(f_peak) residual of a peak point (0: the value alone)
+    curve_points: int = 30  # frequencies per amplitude of the curves in fit.png (FMU runs)
+    runs_per_task: int = 8  # FMU runs handed to a worker at a time (a run takes milliseconds)
+    # time records
+    band_hz: tuple[float, float] = (0.5, 10.0)  # where the H1 transmissibility is fitted
+    nperseg: int = 0  # Welch segment length (0: 20 s of the record, at most a quarter of it)
+    settle_s: float = 5.0  # the start of a record left out (the model starts at rest)
+
+
+CORRELATION_LIMIT = 0.95
+_RANK_TOL = 1e-8  # singular value of J (log scale), relative to the largest, below which J^T J is singular
+
+# Physical ranges (lo, hi) of the parameters a fit is usually asked to free,
+# narrower than the model description's min 0 / no max. lo > 0 always: the fit
+# works in log(p), and a parameter at 0 (no friction, no damper) is a
+# different seat, to be set, not fitted.
+_PHYSICAL = {
+    # suspension natural frequency sqrt(K1A / m) about 0.3-5 Hz for 40-150 kg on it
+    "K1A": (300.0, 60000.0),
+    # bump-stop rates: soft buffers to steel stops
+    "K1B_ext": (1000.0, 1e6), "K1B_comp": (1000.0, 1e6),
+    # axial damper rates: almost none to a damper that locks the seat up to several Hz
+    "C1A": (10.0, 20000.0), "C1B": (10.0, 20000.0),
+    "Vs": (1e-3, 1.0),  # bleed/blow-off transition: a few mm/s to a damper that never blows off
+    # linkage friction: well greased to most of a driver's weight
+    "FCD": (0.1, 500.0),
+    # cushion: soft foam on 40-150 kg (about 2 Hz) to a hard seat pan (about 25 Hz)
+    "Kc": (5000.0, 1e6), "Cc": (1.0, 10000.0),
+    "ms": (1.0, 100.0),  # suspended seat frame: a light pan to a heavy air-suspended seat
+}
+_RANGE_FACTOR = 10.0  # any other Real parameter: a factor of 10 either way of its base value
+
+
+def default_bounds(name: str, base_value: float) -> tuple[float, float]:
+    """The physical range a free parameter is fitted in: the table above
+    (else a factor of 10 about the base value), always including the base
+    value (a factor of 2 around it), within the model description's min/max."""
+    from ..fmu.parameters import bounds, variables
+
+    v = variables().get(name)
+    if v is None:
+        raise FitError(f"--free {name}: not a parameter of the FMU")
+    if v.type != "Real":
+        raise FitError(f"--free {name}: only Real parameters can be fitted, {name} is {v.type}")
+    base_value = float(base_value)
+    if name in _PHYSICAL:
+        lo, hi = _PHYSICAL[name]
+    elif base_value > 0:
+        lo, hi = base_value / _RANGE_FACTOR, base_value * _RANGE_FACTOR
+    else:
+        raise FitError(f"--free {name}: base value {base_value:g} is not positive: give bounds ({name}=lo:hi, lo > 0)")
+    if base_value > 0:
+        lo, hi = min(lo, base_value / 2.0), max(hi, base_value * 2.0)
+    mlo, mhi = bounds(name)
+    lo, hi = max(lo, mlo), min(hi, mhi)
+    if lo <= 0:  # a model minimum of 0 is allowed by the FMU but not in log(p)
+        lo = hi / 1e6
+    return lo, hi
+
+
+def check_free(base: dict, free: dict) -> dict[str, tuple[float, float]]:
+    """{name: (lo, hi)} of the free parameters, the defaults filled in;
+    FitError naming a name that is not a Real parameter, or bad bounds."""
+    from ..fmu.parameters import bounds, variables
+
+    if not free:
+        raise FitError("--free: no parameter to fit")
+    known = variables()
+    out = {}
+    for name, given in free.items():
+        if name not in known:
+            raise FitError(f"--free {name}: not a parameter of the FMU (known: {', '.join(sorted(known))})")
+        if known[name].type != "Real":
+            raise FitError(f"--free {name}: only Real parameters can be fitted, {name} is {known[name].type}")
+        if given is None:
+            out[name] = default_bounds(name, base[name])
+            continue
+        lo, hi = (float(v) for v in given)
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            raise FitError(f"--free {name}={lo:g}:{hi:g}: bounds must be finite")
+        if lo >= hi:
+            raise FitError(f"--free {name}={lo:g}:{hi:g}: need lo < hi")
+        if lo <= 0:
+            raise FitError(f"--free {name}={lo:g}:{hi:g}: need lo > 0 (the fit works in log of the parameter)")
+        mlo, mhi = bounds(name)
+        if lo < mlo or hi > mhi:
+            raise FitError(f"--free {name}={lo:g}:{hi:g}: outside the model's range [{mlo:g}, {mhi:g}] "
+                           "(modelDescription.xml)")
+        out[name] = (lo, hi)
+    return out
+
+
+# -- the model at the points ---------------------------------------------------
+
+_FMU_STEP = 0.06  # log-frequency spacing of the FMU stencil around a peak point
+_FMU_HALF, _FMU_EXTEND = 2, 6
+_LIN_GRID = np.linspace(-0.5, 0.5, 41)  # log-frequency grid of the linearisation around a peak point
+
+
+def _parabola_peak(logf: np.ndarray, logt: np.ndarray) -> tuple[float, float]:
+    """(log f, log T) of the top of the parabola through the highest sample
+    and its neighbours; the highest sample itself at an edge."""
+    i = int(np.argmax(logt))
+    if i == 0 or i == len(logt) - 1:
+        return float(logf[i]), float(logt[i])
+    x, y = logf[i - 1:i + 2], logt[i - 1:i + 2]
+    a, b, c = np.polyfit(x - x[1], y, 2)
+    if a >= 0:
+        return float(logf[i]), float(logt[i])
+    dx = -b / (2 * a)
+    return float(x[1] + dx), float(c - b * b / (4 * a))
+
+
+@dataclass
+class _Values:
+    """The model at every point: magnitude, phase (rad; NaN at a peak point),
+    peak frequency (Hz; NaN at an ``at`` point); FMU runs made, not settled."""
+
+    magnitude: np.ndarray
+    phase: np.ndarray
+    peak_hz: np.ndarray
+    runs: int = 0
+    unsettled: int = 0
+
+    def to_json(self):
+        return [self.magnitude.tolist(), self.phase.tolist(), self.peak_hz.tolist(), self.runs, self.unsettled]
+
+    @classmethod
+    def from_json(cls, v):
+        return cls(np.array(v[0], float), np.array(v[1], float), np.array(v[2], float), v[3], v[4])
+
+
+def _linear_values(params: dict, pts: SweepPoints) -> _Values:
+    from ..analysis.linearized import harmonic_response
+
+    is_peak = np.array([p == "peak" for p in pts.point])
+    freqs, amps = [pts.frequency_hz[~is_peak]], [pts.amplitude_pp_m[~is_peak]]
+    for j in np.flatnonzero(is_peak):
+        freqs.append(pts.frequency_hz[j] * np.exp(_LIN_GRID))
+        amps.append(np.full(len(_LIN_GRID), pts.amplitude_pp_m[j]))
+    h = harmonic_response(params, np.concatenate(freqs), np.concatenate(amps))
+    seat, susp = np.asarray(h.T_seat), np.asarray(h.T_suspension)
+    n = pts.n
+    mag, phase, peak = np.full(n, np.nan), np.full(n, np.nan), np.full(n, np.nan)
+    k = 0
+    for j in np.flatnonzero(~is_peak):
+        t = seat[k] if pts.quantity[j] == "seat" else susp[k]
+        mag[j], phase[j] = abs(t), np.angle(t)
+        k += 1
+    for j in np.flatnonzero(is_peak):
+        t = np.abs(seat[k:k + len(_LIN_GRID)] if pts.quantity[j] == "seat" else susp[k:k + len(_LIN_GRID)])
+        lf, lt = _parabola_peak(np.log(pts.frequency_hz[j]) + _LIN_GRID, np.log(t))
+        peak[j], mag[j] = math.exp(lf), math.exp(lt)
+        k += len(_LIN_GRID)
+    return _Values(mag, phase, peak)
+
+
+def _fmu_task(chunk: list, fmu_file: str, settings) -> list:
+    """Worker: one sweep run per (params, frequency, amplitude); the seat and
+    suspension transmissibilities as complex numbers, and whether it settled."""
+    from ..lab.sweep import run_frequency
+    from .cluster import worker_fmu
+
+    fmu = worker_fmu(fmu_file)
+    out = []
+    for params, f, a in chunk:
+        r = run_frequency(fmu, params, f, a, settings)
+        out.append((r["transmissibility_seat"] * np.exp(1j * np.radians(r["phase_seat_deg"])),
+                    r["transmissibility_suspension"] * np.exp(1j * np.radians(r["phase_suspension_deg"])),
+                    bool(r["settled"])))
+    return out
+
+
+def _fmu_runs(pool, items: list, settings, runs_per_task: int) -> list:
+    chunks = [items[i:i + runs_per_task] for i in range(0, len(items), runs_per_task)]
+    return [r for part in pool.map(_fmu_task, chunks, pool.fmu_file, settings) for r in part]
+
+
+def _fmu_values(param_sets: list[dict], pts: SweepPoints, pool, sweep_settings, runs_per_task: int = 8
+                ) -> list[_Values]:
+    """The FMU at every point, for several parameter sets at once: every run
+    of every set in one batch (then one more batch for each widening of a
+    peak stencil)."""
+    is_peak = [p == "peak" for p in pts.point]
+    span = [[-_FMU_HALF, _FMU_HALF] for _ in range(pts.n)]  # per set below
+    spans = [[list(s) for s in span] for _ in param_sets]
+    runs: list[dict] = [{} for _ in param_sets]
+
+    def freq(j, k):
+        return float(pts.frequency_hz[j] * math.exp(k * _FMU_STEP)) if k else float(pts.frequency_hz[j])
+
+    def needed(s):
+        for j in range(pts.n):
+            ks = range(spans[s][j][0], spans[s][j][1] + 1) if is_peak[j] else (0,)
+            for k in ks:
+                key = (freq(j, k), float(pts.amplitude_pp_m[j]))
+                if key not in runs[s]:
+                    yield key
+
+    n_runs = [0] * len(param_sets)
+    for _ in range(_FMU_EXTEND + 1):
+        todo = [(s, key) for s in range(len(param_sets)) for key in dict.fromkeys(needed(s))]
+        if not todo:
+            break
+        results = _fmu_runs(pool, [(param_sets[s], f, a) for s, (f, a) in todo], sweep_settings, runs_per_task)
+        for (s, key), r in zip(todo, results):
+            runs[s][key] = r
+            n_runs[s] += 1
+        for s in range(len(param_sets)):  # widen a stencil whose highest value is at its edge
+            for j in np.flatnonzero(is_peak):
+                lo, hi = spans[s][j]
+                t = [abs(runs[s][(freq(j, k), float(pts.amplitude_pp_m[j]))][0 if pts.quantity[j] == "seat" else 1])
+                     for k in range(lo, hi + 1)]
+                i = int(np.argmax(t))
+                if i == 0 and lo > -_FMU_HALF - _FMU_EXTEND:
+                    spans[s][j][0] -= 1
+                elif i == len(t) - 1 and hi < _FMU_HALF + _FMU_EXTEND:
+                    spans[s][j][1] += 1
+    out = []
+    for s in range(len(param_sets)):
+        mag, phase, peak = np.full(pts.n, np.nan), np.full(pts.n, np.nan), np.full(pts.n, np.nan)
+        unsettled = sum(not r[2] for r in runs[s].values())
+        for j in range(pts.n):
+            q = 0 if pts.quantity[j] == "seat" else 1
+            a = float(pts.amplitude_pp_m[j])
+            if is_peak[j]:
+                ks = np.arange(spans[s][j][0], spans[s][j][1] + 1)
+                t = np.array([abs(runs[s][(freq(j, k), a)][q]) for k in ks])
+                lf, lt = _parabola_peak(math.log(pts.frequency_hz[j]) + ks * _FMU_STEP, np.log(t))
+                peak[j], mag[j] = math.exp(lf), math.exp(lt)
+            else:
+                t = runs[s][(freq(j, 0), a)][q]
+                mag[j], phase[j] = abs(t), np.angle(t)
+        out.append(_Values(mag, phase, peak, n_runs[s], unsettled))
+    return out
+
+
+def _sweep_settings(settings: FitSettings):
+    from ..lab.sweep import SweepSettings
+
+    return SweepSettings(steady_tol=settings.steady_tol)
+
+
+def model_points(params: dict, points: SweepPoints, method: str = "fmu", pool=None,
+                 settings: FitSettings = FitSettings()) -> np.ndarray:
+    """The model's transmissibility at every point (its quantity; ``at``: the
+    value at its frequency, ``peak``: the curve's peak near it), by the FMU
+    (``pool``: an open seatfmu.workflows.cluster pool, else this process) or
+    the linearisation (``method="linearized"``): to predict unseen points."""
+    from ..fmu import presets
+
+    params = {**presets.parameters(), **params}
+    if method == "linearized":
+        return _linear_values(params, points).magnitude
+    if method != "fmu":
+        raise ValueError(f"method must be fmu or linearized, not {method!r}")
+    if pool is None:
+        from .cluster import cluster
+
+        with cluster(fmu=True, inline=True) as own:
+            return _fmu_values([params], points, own, _sweep_settings(settings), settings.runs_per_task)[0].magnitude
+    return _fmu_values([params], points, pool, _sweep_settings(settings), settings.runs_per_task)[0].magnitude
+
+
+# -- the least-squares problem ---------------------------------------------------
+
+
+class _Problem:
+    """Residuals and Jacobians of a fit in x = log(p / p_base), with every
+    evaluation counted and (FMU) kept in the checkpoint."""
+
+    def __init__(self, data, base: dict, bounds: dict, settings: FitSettings, pool, checkpoint):
+        self.data, self.settings, self.pool, self.checkpoint = data, settings, pool, checkpoint
+        self.names = list(bounds)
+        self.base = dict(base)
+        # the scale: the base value, pulled into the bounds
+        self.scale = np.array([min(max(float(base[n]), bounds[n][0]), bounds[n][1]) for n in self.names])
+        self.lo = np.log(np.array([bounds[n][0] for n in self.names]) / self.scale)
+        self.hi = np.log(np.array([bounds[n][1] for n in self.names]) / self.scale)
+        self.evaluations = {"linearized": 0, "fmu": 0, "fmu_runs": 0, "from_checkpoint": 0}
+        self.cache: dict = {}
+        self.unsettled = 0
+        self.sweep_settings = _sweep_settings(settings)
+        self._labels()
+
+    def _labels(self):
+        """Which residual is what: its amplitude and kind, in residual order."""
+        d = self.data
+        amp, kind, index = [], [], []
+        if isinstance(d, SweepPoints):
+            for j in range(d.n):
+                amp.append(d.amplitude_pp_m[j]), kind.append("log"), index.append(j)
+            for j in range(d.n):
+                if d.point[j] == "at" and np.isfinite(d.phase_deg[j]) and self.settings.phase_weight > 0:
+                    amp.append(d.amplitude_pp_m[j]), kind.append("phase"), index.append(j)
+            for j in range(d.n):
+                if d.point[j] == "peak" and self.settings.peak_frequency_weight > 0:
+                    amp.append(d.amplitude_pp_m[j]), kind.append("log_peak_frequency"), index.append(j)
+        else:
+            self.h1 = _record_h1(d, self.settings)
+            n = len(self.h1["f"])
+            amp, kind, index = [np.nan] * 2 * n, ["log"] * n + ["phase"] * n, list(range(n)) * 2
+        self.res_amplitude, self.res_kind, self.res_index = np.array(amp, float), kind, np.array(index)
+
+    @property
+    def m(self) -> int:
+        return len(self.res_kind)
+
+    def params(self, x) -> dict:
+        p = dict(self.base)
+        for n, v in zip(self.names, self.scale * np.exp(np.asarray(x, float))):
+            p[n] = float(v)
+        return p
+
+    def _key(self, method, x) -> str:
+        # the free values exactly (repr round trip): the same x gives the same key in a resumed fit
+        return method + ":" + json.dumps([self.params(x)[n] for n in self.names])
+
+    def values(self, xs: list, method: str) -> list:
+        """The model at every point for each x (cached; FMU ones in one batch)."""
+        keys = [self._key(method, x) for x in xs]
+        todo = []
+        for i, k in enumerate(keys):
+            if k in self.cache:
+                continue
+            held = self.checkpoint.get(k) if (self.checkpoint is not None and method == "fmu") else None
+            if held is not None:
+                self.cache[k] = _Values.from_json(held) if isinstance(self.data, SweepPoints) else np.array(held)
+                self.evaluations["from_checkpoint"] += 1
+            elif i not in todo and k not in [keys[t] for t in todo]:
+                todo.append(i)
+        if todo:
+            sets = [self.params(xs[i]) for i in todo]
+            if isinstance(self.data, TimeRecord):
+                new = _record_values(sets, self.data, self.h1, self.pool, self.settings)
+            elif method == "linearized":
+                new = [_linear_values(p, self.data) for p in sets]
+            else:
+                new = _fmu_values(sets, self.data, self.pool, self.sweep_settings, self.settings.runs_per_task)
+            for i, v in zip(todo, new):
+                self.cache[keys[i]] = v
+                self.evaluations[method] += 1
+                if method == "fmu" and isinstance(v, _Values):
+                    self.evaluations["fmu_runs"] += v.runs
+                if method == "fmu" and self.checkpoint is not None:
+                    self.checkpoint.put(keys[i], v.to_json() if isinstance(v, _Values) else np.asarray(v).tolist())
+        return [self.cache[k] for k in keys]
+
+    def residual_of(self, v) -> np.ndarray:
+        if isinstance(self.data, TimeRecord):
+            return np.asarray(v, float)
+        d, s = self.data, self.settings
+        out = []
+        for kind, j in zip(self.res_kind, self.res_index):
+            if kind == "log":
+                out.append(math.log(v.magnitude[j]) - math.log(d.transmissibility[j]))
+            elif kind == "phase":
+                out.append(s.phase_weight * _wrap(v.phase[j] - math.radians(d.phase_deg[j])))
+            else:
+                out.append(s.peak_frequency_weight * (math.log(v.peak_hz[j]) - math.log(d.frequency_hz[j])))
+        r = np.array(out)
+        if not np.all(np.isfinite(r)):
+            raise FitError("the model gave a transmissibility that is zero or not finite at some point")
+        return r
+
+    def residuals(self, x, method: str) -> np.ndarray:
+        return self.residual_of(self.values([x], method)[0])
+
+    def jacobian(self, x, method: str) -> np.ndarray:
+        """Forward differences of ``fd_step`` in x (backward at an upper bound), one batch."""
+        x = np.asarray(x, float)
+        h = self.settings.fd_step
+        steps = np.where(x + h <= self.hi, h, -h)
+        xs = [x] + [x + steps[i] * np.eye(len(x))[i] for i in range(len(x))]
+        vals = self.values(xs, method)
+        r0 = self.residual_of(vals[0])
+        return np.column_stack([(self.residual_of(v) - r0) / steps[i] for i, v in enumerate(vals[1:])])
+
+
+def _wrap(angle: float) -> float:
+    return float((angle + math.pi) % (2 * math.pi) - math.pi)
+
+
+# -- time records -----------------------------------------------------------------
+
+
+def _nperseg(record: TimeRecord, settings: FitSettings) -> int:
+    n = len(record.time_s) - int(settings.settle_s * record.fs)
+    return settings.nperseg or int(min(20.0 * record.fs, n // 4))
+
+
+def _record_h1(record: TimeRecord, settings: FitSettings) -> dict:
+    """The measured H1 transmissibility and coherence in the fitted band, and the weights."""
+    from ..lab.measurements import h1_transmissibility
+
+    k0 = int(settings.settle_s * record.fs)
+    if len(record.time_s) - k0 < 8 * 64:
+        raise FitError(f"{record.path}: the record is too short to estimate a transmissibility "
+                       f"({len(record.time_s)} samples, {settings.settle_s:g} s of them left out as settling)")
+    f, H, coh = h1_transmissibility(record.a_floor[k0:], record.a_seat[k0:], record.fs, _nperseg(record, settings))
+    band = (f >= settings.band_hz[0]) & (f <= settings.band_hz[1]) & (coh > 0)
+    # the H1 estimate's relative standard deviation goes as sqrt((1 - coh) / coh)
+    w = np.sqrt(np.clip(coh[band], 0, 0.999) / (1 - np.clip(coh[band], 0, 0.999)))
+    return {"f": f[band], "H": H[band], "coherence": coh[band], "weight": w / np.sqrt(np.mean(w ** 2)), "k0": k0,
+            "band": band}
+
+
+def _record_task(params: dict, fmu_file: str, record: TimeRecord) -> np.ndarray:
+    from .cluster import worker_fmu
+
+    fmu = worker_fmu(fmu_file)
+    t, a = record.time_s, record.a_floor
+    # chord slopes: the FMU sees the piecewise-linear signal through the samples
+    out = fmu.simulate(t, a[:-1], np.diff(a) / np.diff(t), params=params, outputs=("a_seat",))
+    return out["a_seat"]
+
+
+def _record_values(sets, record: TimeRecord, h1: dict, pool, settings: FitSettings) -> list:
+    from ..lab.measurements import h1_transmissibility
+
+    out = []
+    for a_seat in pool.map(_record_task, sets, pool.fmu_file, record):
+        k0 = h1["k0"]
+        f, H, _ = h1_transmissibility(record.a_floor[k0:], a_seat[k0:], record.fs, _nperseg(record, settings))
+        ratio = H[h1["band"]] / h1["H"]
+        w = h1["weight"]
+        out.append(np.concatenate([w * np.log(np.abs(ratio)), w * settings.phase_weight * np.angle(ratio)]))
+    return out
+
+
+# -- statistics ---------------------------------------------------------------------
+
+
+def statistics(jac: np.ndarray, residuals: np.ndarray, names: list[str], values, bounds) -> dict:
+    """Standard errors, 95 % intervals, correlations and warnings from the
+    Jacobian ``jac`` (m x p, d residual / d parameter in its own units) and
+    the residuals at the optimum ``values`` (see the module docstring)."""
+    from scipy.stats import t as student_t
+
+    jac, r = np.asarray(jac, float), np.asarray(residuals, float)
+    m, p = jac.shape
+    values = np.asarray(values, float)
+    dof = m - p
+    s2 = float(r @ r) / dof if dof > 0 else math.nan
+    # the SVD of the Jacobian scaled to relative changes (columns times the value): singular = not determined
+    js = jac * values
+    _, sv, vt = np.linalg.svd(js, full_matrices=False)
+    rank_ok = sv > _RANK_TOL * (sv[0] if sv.size and sv[0] > 0 else 1.0)
+    null = vt[~rank_ok]
+    undetermined = [bool(np.any(np.abs(null[:, i]) > 1e-6)) if null.size else False for i in range(p)]
+    inv_sv2 = np.where(rank_ok, 1.0 / np.where(rank_ok, sv, 1.0) ** 2, 0.0)
+    cov_rel = (vt.T * inv_sv2) @ vt * s2
+    cov = cov_rel * np.outer(values, values)
+    tq = float(student_t.ppf(0.975, dof)) if dof > 0 else math.nan
+    warnings, table = [], {}
+    stderr = np.sqrt(np.clip(np.diag(cov), 0, None))
+    for i, n in enumerate(names):
+        lo, hi = bounds[i]
+        if undetermined[i] or not math.isfinite(stderr[i]):
+            se, ci = math.nan, [math.nan, math.nan]
+        else:
+            se, ci = float(stderr[i]), [float(values[i] - tq * stderr[i]), float(values[i] + tq * stderr[i])]
+        table[n] = {"value": float(values[i]), "stderr": se, "ci95": ci, "bounds": [float(lo), float(hi)]}
+        if undetermined[i]:
+            warnings.append(f"{n}: not determined by these data (the residuals do not depend on it: "
+                            "J^T J is singular)")
+        elif dof > 0 and ci[0] <= lo and ci[1] >= hi:
+            warnings.append(f"{n}: not determined by these data (its 95 % interval "
+                            f"[{ci[0]:.4g}, {ci[1]:.4g}] spans its bounds [{lo:.4g}, {hi:.4g}])")
+        if not undetermined[i]:
+            span = math.log(hi / lo)
+            for side, bound in (("lower", lo), ("upper", hi)):
+                if abs(math.log(values[i] / bound)) < 1e-3 * span:
+                    warnings.append(f"{n} = {values[i]:.4g} is at its {side} bound: the optimum may lie "
+                                    "beyond it (widen the bounds, or fix it); its interval assumes an inner optimum")
+    if dof <= 0:
+        warnings.append(f"{m} residuals for {p} free parameters: no degrees of freedom left, no standard errors")
+    d = np.sqrt(np.diag(cov_rel))
+    corr = {}
+    for i, a in enumerate(names):
+        corr[a] = {}
+        for j, b in enumerate(names):
+            ok = not (undetermined[i] or undetermined[j]) and d[i] > 0 and d[j] > 0
+            corr[a][b] = float(cov_rel[i, j] / (d[i] * d[j])) if ok else (1.0 if i == j else math.nan)
+    for i, a in enumerate(names):
+        for j in range(i + 1, p):
+            c = corr[a][names[j]]
+            if math.isfinite(c) and abs(c) > CORRELATION_LIMIT:
+                warnings.append(f"{a} and {names[j]} are correlated ({c:+.3f}): these data determine a "
+                                "combination of the two rather than each")
+    return {"parameters": table, "correlation": corr, "warnings": warnings, "s2": s2, "dof": dof,
+            "covariance": cov}
+
+
+# -- the fit ---------------------------------------------------------------------------
+
+
+@dataclass
+class FitResult:
+    """A fit: ``params`` the whole fitted parameter set; ``parameters``
+    {name: {value, stderr, ci95, start, bounds}}; ``to_json()`` fit.json."""
+
+    params: dict
+    parameters: dict
+    correlation: dict
+    rms_log_residual: float
+    per_amplitude: dict
+    evaluations: dict
+    method: dict
+    warnings: list
+    start_params: dict
+    residuals: np.ndarray = field(repr=False)
+    start_residuals: np.ndarray = field(repr=False)
+    residual_kind: list = field(repr=False, default_factory=list)
+    residual_amplitude: np.ndarray = field(repr=False, default=None)
+    residual_index: np.ndarray = field(repr=False, default=None)
+    fitted_values: object = field(repr=False, default=None)  # the FMU at the points (sweep points)
+    start_values: object = field(repr=False, default=None)
+    curves: dict = field(repr=False, default_factory=dict)
+
+    def to_json(self) -> dict:
+        return {"parameters": self.parameters, "correlation": self.correlation,
+                "rms_log_residual": self.rms_log_residual, "per_amplitude": self.per_amplitude,
+                "evaluations": self.evaluations, "method": self.method}
+
+
+def _check_data(data, n_free: int, m: int) -> None:
+    if isinstance(data, SweepPoints):
+        if data.n < 2:
+            raise FitError(f"{data.path}: {data.n} point: a fit needs at least two")
+        if data.n < n_free:
+            raise FitError(f"{data.path}: {data.n} points for {n_free} free parameters: need at least as many "
+                           "points as free parameters")
+    elif not isinstance(data, TimeRecord):
+        raise FitError(f"data must be SweepPoints or a TimeRecord, not {type(data).__name__}")
+    if m <= n_free:
+        raise FitError(f"{data.path}: {m} residuals for {n_free} free parameters: a fit needs more residuals "
+                       "than free parameters")
+
+
+def _latin_hypercube(n: int, lo: np.ndarray, hi: np.ndarray, seed: int) -> list[np.ndarray]:
+    if n <= 0:
+        return []
+    from scipy.stats import qmc
+
+    u = qmc.LatinHypercube(d=len(lo), seed=seed).random(n)
+    return [lo + row * (hi - lo) for row in u]
+
+
+def _per_amplitude(problem: _Problem, r: np.ndarray) -> dict:
+    if isinstance(problem.data, TimeRecord):
+        sel = [k == "log" for k in problem.res_kind]
+        return {"record": {"rms_log_residual": float(np.sqrt(np.mean(r[sel] ** 2))), "points": int(sum(sel))}}
+    out = {}
+    for a in problem.data.amplitudes():
+        sel = np.array([k == "log" for k in problem.res_kind]) & (problem.res_amplitude == a)
+        out[f"{a:g}"] = {"rms_log_residual": float(np.sqrt(np.mean(r[sel] ** 2))), "points": int(sel.sum())}
+    return out
+
+
+def _rms_log(problem: _Problem, r: np.ndarray) -> float:
+    sel = np.array([k == "log" for k in problem.res_kind])
+    return float(np.sqrt(np.mean(r[sel] ** 2)))
+
+
+def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), workers: int | None = None,
+        scheduler: str | None = None, checkpoint=None, progress: bool = False) -> FitResult:
+    """Fit the ``free`` parameters ({name: (lo, hi) or None for the default
+    bounds}) of the full parameter set ``base`` to ``data`` (SweepPoints or
+    a TimeRecord). ``workers`` / ``scheduler``: where the FMU runs
+    (seatfmu.workflows.cluster; ``workers=1``: this process).
+    ``checkpoint``: a seatfmu.results.Checkpoint keeping every FMU evaluation."""
+    from scipy.optimize import least_squares
+
+    from ..fmu import presets
+    from .cluster import cluster
+
+    base = {**presets.parameters(), **base}
+    bounds = check_free(base, free)
+    record = isinstance(data, TimeRecord)
+    with cluster(fmu=True, workers=workers, scheduler=scheduler, inline=(workers == 1)) as pool:
+        problem = _Problem(data, base, bounds, settings, pool, checkpoint)
+        _check_data(data, len(bounds), problem.m)
+        p = len(problem.names)
+        x_base = np.clip(np.zeros(p), problem.lo, problem.hi)
+        starts = [x_base] + _latin_hypercube(settings.starts, problem.lo, problem.hi, settings.seed)
+        stages = []
+        linear = settings.linearized and not record
+        if not (linear or settings.fmu):
+            raise FitError("FitSettings: neither the linearised stage nor the FMU refinement is on")
+        if linear:
+            best = None
+            for i, x0 in enumerate(starts):
+                res = least_squares(lambda x: problem.residuals(x, "linearized"), x0, bounds=(problem.lo, problem.hi),
+                                    method="trf", diff_step=1e-6, max_nfev=settings.max_evaluations_linearized)
+                if best is None or res.cost < best[1].cost:
+                    best = (i, res)
+            stages.append({"stage": "linearized", "starts": len(starts), "best_start": best[0],
+                           "cost": float(best[1].cost), "status": best[1].message})
+            fmu_starts, x_best, jac_method = [best[1].x], best[1].x, "linearized"
+        else:
+            fmu_starts = starts
+        if settings.fmu:
+            best = None
+            for x0 in fmu_starts:
+                res = least_squares(lambda x: problem.residuals(x, "fmu"), x0,
+                                    jac=lambda x: problem.jacobian(x, "fmu"), bounds=(problem.lo, problem.hi),
+                                    method="trf", xtol=1e-4, ftol=1e-6, max_nfev=settings.max_evaluations)
+                if best is None or res.cost < best.cost:
+                    best = res
+            x_best, jac_method = best.x, "fmu"
+            stages.append({"stage": "fmu", "starts": len(fmu_starts), "cost": float(best.cost),
+                           "status": best.message})
+        if jac_method == "fmu":
+            J = problem.jacobian(x_best, "fmu")
+        else:
+            from scipy.optimize._numdiff import approx_derivative
+
+            J = approx_derivative(lambda x: problem.residuals(x, "linearized"), x_best, rel_step=1e-6,
+                                  bounds=(problem.lo, problem.hi))
+        r = problem.residuals(x_best, "fmu")
+        r0 = problem.residuals(x_base, "fmu")
+        values = problem.scale * np.exp(x_best)
+        stats = statistics(J / values, r, problem.names, values, [bounds[n] for n in problem.names])
+        fitted, start = problem.params(x_best), problem.params(np.zeros(p))
+        fitted_v, start_v = problem.values([x_best, np.zeros(p)], "fmu") if not record else (None, None)
+        warnings = list(stats["warnings"])
+        if isinstance(fitted_v, _Values) and (fitted_v.unsettled or start_v.unsettled):
+            warnings.append(f"{fitted_v.unsettled} FMU runs at the optimum did not settle within the time cap")
+        curves = _curves(data, start, fitted, pool, settings) if settings.curve_points > 0 else {}
+    table = {}
+    for n in problem.names:
+        e = stats["parameters"][n]
+        table[n] = {"value": e["value"], "stderr": e["stderr"], "ci95": e["ci95"], "start": float(base[n]),
+                    "bounds": e["bounds"]}
+    method = {
+        "optimizer": "scipy.optimize.least_squares (trf), bounded, in x = log(p / start)",
+        "residuals": "log transmissibility; phase in rad (x phase_weight) where given; "
+                     "log peak frequency (x peak_frequency_weight) at peak points"
+                     if not record else "H1 transmissibility from the record: coherence-weighted log ratio and "
+                                        "phase (rad) in the band",
+        "stages": stages,
+        "statistics": f"from the {jac_method} Jacobian at the optimum; s^2 = SSR/(m - p) with the FMU residual, "
+                      f"m = {problem.m}, p = {p}; 95 % intervals with Student's t",
+        "final_residual": "fmu",
+        "settings": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(settings).items()},
+        "warnings": warnings,
+    }
+    return FitResult(params=fitted, parameters=table, correlation=stats["correlation"],
+                     rms_log_residual=_rms_log(problem, r), per_amplitude=_per_amplitude(problem, r),
+                     evaluations=dict(problem.evaluations), method=method, warnings=warnings, start_params=start,
+                     residuals=r, start_residuals=r0, residual_kind=problem.res_kind,
+                     residual_amplitude=problem.res_amplitude, residual_index=problem.res_index,
+                     fitted_values=fitted_v, start_values=start_v, curves=curves)
+
+
+def _curves(data, start: dict, fitted: dict, pool, settings: FitSettings) -> dict:
+    """The FMU's curves for fit.png: {amplitude: {"f", "start_seat", ...}} on a
+    log grid over the measured frequencies (sweep points); for a record the H1
+    transmissibility of the measurement and of the model at start and fit."""
+    if isinstance(data, TimeRecord):
+        h1 = _record_h1(data, settings)
+        from ..lab.measurements import h1_transmissibility
+
+        out = {"f": h1["f"], "measured": h1["H"], "coherence": h1["coherence"]}
+        for label, seat in zip(("start", "fitted"), pool.map(_record_task, [start, fitted], pool.fmu_file, data)):
+            _, H, _ = h1_transmissibility(data.a_floor[h1["k0"]:], seat[h1["k0"]:], data.fs, _nperseg(data, settings))
+            out[label] = H[h1["band"]]
+        return out
+    f = np.geomspace(data.frequency_hz.min() / 1.25, data.frequency_hz.max() * 1.25, settings.curve_points)
+    items = [(p, float(fi), a) for p in (start, fitted) for a in data.amplitudes() for fi in f]
+    runs = _fmu_runs(pool, items, _sweep_settings(settings), settings.runs_per_task)
+    out, k = {}, 0
+    for label in ("start", "fitted"):
+        for a in data.amplitudes():
+            block = runs[k:k + len(f)]
+            k += len(f)
+            c = out.setdefault(a, {"f": f})
+            c[f"{label}_seat"] = np.array([abs(r[0]) for r in block])
+            c[f"{label}_suspension"] = np.array([abs(r[1]) for r in block])
+    return out
+
+
+# -- outputs ---------------------------------------------------------------------------
+
+FILES = ("fit.json", "fitted.ssv", "fit.png", "fit_points.csv")
+
+
+def write_fit(result: FitResult, data, out_dir, title: str = "") -> dict:
+    """fit.json, fitted.ssv (the whole fitted parameter set), fit_points.csv
+    (sweep points: measured, start and fitted model values) and fit.png, whole
+    or not at all (seatfmu.results.write)."""
+    from .. import report, results
+    from ..fmu import ssv
+
+    def writer(d: Path) -> dict:
+        files = {"fit": report.write_json(d / "fit.json", result.to_json())}
+        sources = {n: f"fitted by seatfmu fit to {Path(getattr(data, 'path', '')).name}: "
+                      f"{e['value']:.6g} +- {e['stderr']:.3g} (1 s.e.)" for n, e in result.parameters.items()}
+        files["fitted"] = ssv.write(d / "fitted.ssv", result.params, name="fitted",
+                                    description="Every FMU parameter after seatfmu fit; use it with "
+                                                "--preset fitted.ssv", sources=sources)
+        if isinstance(data, SweepPoints):
+            rows = []
+            for j in range(data.n):
+                rows.append({"frequency_hz": data.frequency_hz[j], "amplitude_pp_m": data.amplitude_pp_m[j],
+                             "quantity": data.quantity[j], "point": data.point[j],
+                             "transmissibility": data.transmissibility[j],
+                             "start": result.start_values.magnitude[j], "fitted": result.fitted_values.magnitude[j],
+                             "fitted_peak_hz": result.fitted_values.peak_hz[j],
+                             "log_residual": math.log(result.fitted_values.magnitude[j] / data.transmissibility[j])})
+            files["points"] = report.write_csv(d / "fit_points.csv", rows)
+        files["plot"] = plot_fit(result, data, d / "fit.png", title)
+        return files
+
+    return results.write(out_dir, "fit", writer, known=FILES)
+
+
+def plot_fit(result: FitResult, data, path: Path, title: str = "") -> Path:
+    """Measured vs model (start dashed, fitted solid) per amplitude and
+    quantity, and the log residuals before and after."""
+    from .. import report
+
+    plt = report.pyplot()
+    if isinstance(data, TimeRecord):
+        c = result.curves
+        fig, (ax, axr) = plt.subplots(2, 1, figsize=(8, 7), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
+        if c:
+            ax.loglog(c["f"], np.abs(c["measured"]), "k.", ms=3, label="measured (H1)")
+            ax.loglog(c["f"], np.abs(c["start"]), "--", color="0.5", label="start")
+            ax.loglog(c["f"], np.abs(c["fitted"]), "-", color="C0", label="fitted")
+        ax.set_ylabel("seat transmissibility")
+        ax.legend()
+        n = len(result.residuals) // 2
+        f = c["f"] if c else np.arange(n)
+        axr.semilogx(f, result.start_residuals[:n], ".", color="0.5", label="start")
+        axr.semilogx(f, result.residuals[:n], ".", color="C0", label="fitted")
+        axr.axhline(0, color="k", lw=0.5)
+        axr.set_xlabel("frequency (Hz)")
+        axr.set_ylabel("weighted log residual")
+        return report.save_figure(fig, path, title or "seatfmu fit")
+    amps = data.amplitudes()
+    quantities = [q for q in ("seat", "suspension") if q in data.quantity]
+    fig = plt.figure(figsize=(4.2 * len(amps), 3.2 * len(quantities) + 2.6))
+    gs = fig.add_gridspec(len(quantities) + 1, len(amps))
+    for ci, a in enumerate(amps):
+        for qi, q in enumerate(quantities):
+            ax = fig.add_subplot(gs[qi, ci])
+            c = result.curves.get(a)
+            if c is not None:
+                ax.plot(c["f"], c[f"start_{q}"], "--", color="0.5", label="start (FMU)")
+                ax.plot(c["f"], c[f"fitted_{q}"], "-", color="C0", label="fitted (FMU)")
+            for point, marker in (("at", "o"), ("peak", "^")):
+                sel = [j for j in range(data.n) if data.amplitude_pp_m[j] == a and data.quantity[j] == q
+                       and data.point[j] == point]
+                if sel:
+                    ax.plot(data.frequency_hz[sel], data.transmissibility[sel], marker, color="k", mfc="none",
+                            label=f"measured ({point})")
+                    f_model = [result.fitted_values.peak_hz[j] if point == "peak" else data.frequency_hz[j]
+                               for j in sel]
+                    ax.plot(f_model, result.fitted_values.magnitude[sel], "x", color="C1", label=f"fitted ({point})")
+            ax.set_xscale("log")
+            ax.set_title(f"{q}, {a * 1000:g} mm p-p")
+            ax.set_xlabel("frequency (Hz)")
+            ax.set_ylabel("transmissibility")
+            ax.grid(True, which="both", alpha=0.3)
+            if ci == 0 and qi == 0:
+                ax.legend(fontsize=7)
+    axr = fig.add_subplot(gs[len(quantities), :])
+    sel = [i for i, k in enumerate(result.residual_kind) if k == "log"]
+    idx = result.residual_index[sel]
+    for ai, a in enumerate(amps):
+        s = [i for i, j in zip(sel, idx) if data.amplitude_pp_m[j] == a]
+        fj = data.frequency_hz[result.residual_index[s]]
+        axr.plot(fj, result.start_residuals[s], "o", color=f"C{ai}", mfc="none", alpha=0.6)
+        axr.plot(fj, result.residuals[s], "o", color=f"C{ai}", label=f"{a * 1000:g} mm p-p")
+    axr.axhline(0, color="k", lw=0.5)
+    axr.set_xscale("log")
+    axr.set_xlabel("frequency (Hz)")
+    axr.set_ylabel("log residual (open: start, filled: fitted)")
+    axr.legend(fontsize=7, ncol=len(amps))
+    axr.grid(True, which="both", alpha=0.3)
+    return report.save_figure(fig, path, title or "seatfmu fit: measured and model transmissibility")
+
+
+def parameter_table(result: FitResult) -> str:
+    """The printed table of the fitted parameters."""
+    from ..report import format_table
+
+    rows = []
+    for n, e in result.parameters.items():
+        rows.append({"name": n, "value": e["value"], "start": e["start"],
+                     "stderr": e["stderr"] if math.isfinite(e["stderr"]) else None,
+                     "ci": ("[" + ", ".join(f"{v:.4g}" for v in e["ci95"]) + "]") if all(
+                         math.isfinite(v) for v in e["ci95"]) else "not determined",
+                     "bounds": f"[{e['bounds'][0]:.4g}, {e['bounds'][1]:.4g}]"})
+    return format_table(rows, [("name", "parameter", ""), ("value", "fitted", ".5g"), ("stderr", "stderr", ".3g"),
+                               ("ci", "95 % interval", ""), ("start", "start", ".5g"), ("bounds", "bounds", "")])
