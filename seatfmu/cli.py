@@ -494,6 +494,85 @@ def cmd_crosscheck(args) -> int:
     return 0
 
 
+def _free(texts: list[str]) -> dict:
+    """``--free NAME[=lo:hi],...`` (repeatable): {name: (lo, hi) or None for the default bounds}."""
+    free = {}
+    for item in (v.strip() for text in texts for v in text.split(",")):
+        if not item:
+            continue
+        name, sep, span = item.partition("=")
+        name = name.strip()
+        if name in free:
+            raise UsageError(f"--free {name}: given twice")
+        if not sep:
+            free[name] = None
+            continue
+        lo, colon, hi = span.partition(":")
+        try:
+            free[name] = (float(lo), float(hi))
+        except ValueError:
+            colon = ""
+        if not colon:
+            raise UsageError(f"--free {item!r}: expects NAME or NAME=lo:hi (e.g. K1A=2000:10000)")
+    if not free:
+        raise UsageError("--free: give the parameters to fit, e.g. --free K1A,C1A,FCD")
+    return free
+
+
+def cmd_fit(args) -> int:
+    """``seatfmu fit``: the free parameters of a parameter set fitted to measurements."""
+    from .lab.measurements import MeasurementError, load
+    from .workflows import fit as fitting
+
+    try:
+        data = load(args.data)
+    except MeasurementError as exc:
+        raise UsageError(str(exc)) from None
+    free = _free(args.free)
+    if args.seed < 0:
+        raise UsageError(f"--seed {args.seed}: must be a non-negative integer")
+    if args.starts < 0:
+        raise UsageError(f"--starts {args.starts}: must be 0 or more")
+    scheduler = _scheduler(args.scheduler)
+    _workers(args.workers)
+    base = _params(args)
+    settings = fitting.FitSettings(starts=args.starts, seed=args.seed)
+    try:
+        bounds = fitting.check(data, base, free, settings)
+    except fitting.FitError as exc:
+        raise UsageError(str(exc)) from None
+    out = _out(args)
+    _fmu_check([base])
+    kind = "sweep points" if isinstance(data, fitting.SweepPoints) else "a time record"
+    print(f"fit: {', '.join(bounds)} to {kind} ({args.data}); {args.starts} Latin hypercube starts "
+          f"(seed {args.seed})", file=sys.stderr)
+    identity = {"data": {k: (v.tolist() if hasattr(v, "tolist") else v) for k, v in vars(data).items()
+                         if k != "path"},
+                "params": base, "free": bounds, "settings": settings.__dict__}
+    cp = _checkpoint(args, out, "fit", identity)
+    try:
+        result = fitting.fit(data, base, free, settings, workers=args.workers, scheduler=scheduler, checkpoint=cp)
+    except fitting.FitError as exc:
+        raise RunError(str(exc)) from None
+    except (OSError, TimeoutError) as exc:  # e.g. no scheduler at that address
+        if scheduler is None:
+            raise
+        raise UsageError(f"--scheduler {args.scheduler}: {exc}") from None
+    title = f"seatfmu fit: {_title(args, base)}, to {Path(args.data).name}"
+    files = fitting.write_fit(result, data, out, title=title)
+    cp.remove()
+    print(f"Fit of {_title(args, base)} to {args.data}: rms log residual {result.rms_log_residual:.4f}")
+    print(fitting.parameter_table(result))
+    for a, e in result.per_amplitude.items():
+        print(f"  {a}: rms log residual {e['rms_log_residual']:.4f} over {e['points']} points")
+    print(f"evaluations: {result.evaluations['linearized']} linearised, {result.evaluations['fmu']} FMU "
+          f"({result.evaluations['fmu_runs']} runs, {result.evaluations['from_checkpoint']} from the checkpoint)")
+    for w in result.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    print("wrote " + ", ".join(str(p) for p in files.values()))
+    return 0
+
+
 def cmd_verify(args) -> int:
     """``seatfmu verify``: its generic arguments checked here, the plan by seatfmu.workflows.verify."""
     from .workflows import verify
@@ -638,6 +717,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
     _guard(p, DEFAULT_MAX_RUNS, "FMU runs (one per frequency)")
     p.set_defaults(func=cmd_crosscheck)
+
+    p = sub.add_parser("fit", help="fit parameters to measured transmissibility points or a time record")
+    p.add_argument("data", metavar="DATA.csv",
+                   help="sweep points (frequency_hz,amplitude_pp_m,quantity,transmissibility[,phase_deg][,point]) "
+                        "or a time record (time_s,a_floor,a_seat[,travel_m])")
+    p.add_argument("--free", action="append", required=True, metavar="NAME[=lo:hi],...",
+                   help="the parameters to fit, each with its bounds or the default physical range (repeatable)")
+    _common(p)
+    p.add_argument("--starts", type=int, default=8, help="Latin hypercube starts of the linearised stage")
+    p.add_argument("--seed", type=int, default=0, help="seed of the Latin hypercube")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="address of a running Dask scheduler (default: a local cluster)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="worker processes for the FMU runs (default: all cores; 1: this process)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue an interrupted fit in --out from its finished FMU evaluations (same result)")
+    p.set_defaults(func=cmd_fit)
 
     from .workflows import verify
 

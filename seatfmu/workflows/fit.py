@@ -18,11 +18,11 @@ Residuals (one scale for all: a residual of 0.01 is a 1 % error):
   ``peak_frequency_weight``: the frequency where the curve peaks is data too.
 
 A ``peak`` point's model value is the peak of the model's curve near the
-measured frequency: on a grid of frequencies around it a parabola through the
-highest value and its two neighbours, in log frequency and log
-transmissibility (on the FMU a stencil of 5 frequencies 6 % apart, widened by
-one frequency at a time while the highest is at its edge, at most 6 times;
-on the linearisation 41 frequencies over a factor of 1.65 either way).
+measured frequency: the top of a cubic spline, in log frequency and log
+transmissibility, through the model on a grid of frequencies around it (on
+the FMU a stencil of 5 frequencies 6 % apart, widened by one frequency at a
+time while the highest is at its edge, at most 6 times each way; on the
+linearisation 41 frequencies over a factor of 1.65 either way).
 
 Stages (``FitSettings``):
 
@@ -88,7 +88,7 @@ class FitSettings:
     runs_per_task: int = 8  # FMU runs handed to a worker at a time (a run takes milliseconds)
     # time records
     band_hz: tuple[float, float] = (0.5, 10.0)  # where the H1 transmissibility is fitted
-    nperseg: int = 0  # Welch segment length (0: 20 s of the record, at most a quarter of it)
+    nperseg: int | None = None  # Welch segment length (None: measurements.h1_transmissibility's default)
     settle_s: float = 5.0  # the start of a record left out (the model starts at rest)
 
 
@@ -182,18 +182,23 @@ _FMU_HALF, _FMU_EXTEND = 2, 6
 _LIN_GRID = np.linspace(-0.5, 0.5, 41)  # log-frequency grid of the linearisation around a peak point
 
 
-def _parabola_peak(logf: np.ndarray, logt: np.ndarray) -> tuple[float, float]:
-    """(log f, log T) of the top of the parabola through the highest sample
-    and its neighbours; the highest sample itself at an edge."""
-    i = int(np.argmax(logt))
-    if i == 0 or i == len(logt) - 1:
-        return float(logf[i]), float(logt[i])
-    x, y = logf[i - 1:i + 2], logt[i - 1:i + 2]
-    a, b, c = np.polyfit(x - x[1], y, 2)
+def _curve_peak(logf: np.ndarray, logt: np.ndarray) -> tuple[float, float]:
+    """(log f, log T) of the top of the cubic spline through the samples (in
+    log f and log T), found on a grid of 400 intervals and refined by the
+    parabola through the grid's highest value and its neighbours: it moves
+    continuously with the samples (a parabola through the three highest
+    samples jumps when the highest changes). At an end: that end."""
+    from scipy.interpolate import CubicSpline
+
+    x = np.linspace(logf[0], logf[-1], 401)
+    y = CubicSpline(logf, logt)(x)
+    i = int(np.argmax(y))
+    if i == 0 or i == len(x) - 1:
+        return float(x[i]), float(y[i])
+    a, b, c = np.polyfit(x[i - 1:i + 2] - x[i], y[i - 1:i + 2], 2)
     if a >= 0:
-        return float(logf[i]), float(logt[i])
-    dx = -b / (2 * a)
-    return float(x[1] + dx), float(c - b * b / (4 * a))
+        return float(x[i]), float(y[i])
+    return float(x[i] - b / (2 * a)), float(c - b * b / (4 * a))
 
 
 @dataclass
@@ -234,7 +239,7 @@ def _linear_values(params: dict, pts: SweepPoints) -> _Values:
         k += 1
     for j in np.flatnonzero(is_peak):
         t = np.abs(seat[k:k + len(_LIN_GRID)] if pts.quantity[j] == "seat" else susp[k:k + len(_LIN_GRID)])
-        lf, lt = _parabola_peak(np.log(pts.frequency_hz[j]) + _LIN_GRID, np.log(t))
+        lf, lt = _curve_peak(np.log(pts.frequency_hz[j]) + _LIN_GRID, np.log(t))
         peak[j], mag[j] = math.exp(lf), math.exp(lt)
         k += len(_LIN_GRID)
     return _Values(mag, phase, peak)
@@ -311,7 +316,7 @@ def _fmu_values(param_sets: list[dict], pts: SweepPoints, pool, sweep_settings, 
             if is_peak[j]:
                 ks = np.arange(spans[s][j][0], spans[s][j][1] + 1)
                 t = np.array([abs(runs[s][(freq(j, k), a)][q]) for k in ks])
-                lf, lt = _parabola_peak(math.log(pts.frequency_hz[j]) + ks * _FMU_STEP, np.log(t))
+                lf, lt = _curve_peak(math.log(pts.frequency_hz[j]) + ks * _FMU_STEP, np.log(t))
                 peak[j], mag[j] = math.exp(lf), math.exp(lt)
             else:
                 t = runs[s][(freq(j, 0), a)][q]
@@ -350,6 +355,38 @@ def model_points(params: dict, points: SweepPoints, method: str = "fmu", pool=No
 # -- the least-squares problem ---------------------------------------------------
 
 
+def _residual_labels(data, settings: FitSettings):
+    """Which residual is what: its amplitude, kind and point, in residual
+    order (and, for a record, its measured H1 transmissibility)."""
+    amp, kind, index, h1 = [], [], [], None
+    if isinstance(data, SweepPoints):
+        for j in range(data.n):
+            amp.append(data.amplitude_pp_m[j]), kind.append("log"), index.append(j)
+        for j in range(data.n):
+            if data.point[j] == "at" and np.isfinite(data.phase_deg[j]) and settings.phase_weight > 0:
+                amp.append(data.amplitude_pp_m[j]), kind.append("phase"), index.append(j)
+        for j in range(data.n):
+            if data.point[j] == "peak" and settings.peak_frequency_weight > 0:
+                amp.append(data.amplitude_pp_m[j]), kind.append("log_peak_frequency"), index.append(j)
+    elif isinstance(data, TimeRecord):
+        h1 = _record_h1(data, settings)
+        n = len(h1["f"])
+        amp, kind, index = [np.nan] * 2 * n, ["log"] * n + ["phase"] * n, list(range(n)) * 2
+    else:
+        raise FitError(f"data must be SweepPoints or a TimeRecord, not {type(data).__name__}")
+    return np.array(amp, float), kind, np.array(index, int), h1
+
+
+def check(data, base: dict, free: dict, settings: FitSettings = FitSettings()) -> dict[str, tuple[float, float]]:
+    """Everything a fit can refuse before it runs: the free names and their
+    bounds (:func:`check_free`), and enough data for them; FitError otherwise.
+    Returns {name: (lo, hi)}."""
+    bounds = check_free(base, free)
+    _, kind, _, _ = _residual_labels(data, settings)
+    _check_data(data, len(bounds), len(kind))
+    return bounds
+
+
 class _Problem:
     """Residuals and Jacobians of a fit in x = log(p / p_base), with every
     evaluation counted and (FMU) kept in the checkpoint."""
@@ -366,26 +403,7 @@ class _Problem:
         self.cache: dict = {}
         self.unsettled = 0
         self.sweep_settings = _sweep_settings(settings)
-        self._labels()
-
-    def _labels(self):
-        """Which residual is what: its amplitude and kind, in residual order."""
-        d = self.data
-        amp, kind, index = [], [], []
-        if isinstance(d, SweepPoints):
-            for j in range(d.n):
-                amp.append(d.amplitude_pp_m[j]), kind.append("log"), index.append(j)
-            for j in range(d.n):
-                if d.point[j] == "at" and np.isfinite(d.phase_deg[j]) and self.settings.phase_weight > 0:
-                    amp.append(d.amplitude_pp_m[j]), kind.append("phase"), index.append(j)
-            for j in range(d.n):
-                if d.point[j] == "peak" and self.settings.peak_frequency_weight > 0:
-                    amp.append(d.amplitude_pp_m[j]), kind.append("log_peak_frequency"), index.append(j)
-        else:
-            self.h1 = _record_h1(d, self.settings)
-            n = len(self.h1["f"])
-            amp, kind, index = [np.nan] * 2 * n, ["log"] * n + ["phase"] * n, list(range(n)) * 2
-        self.res_amplitude, self.res_kind, self.res_index = np.array(amp, float), kind, np.array(index)
+        self.res_amplitude, self.res_kind, self.res_index, self.h1 = _residual_labels(data, settings)
 
     @property
     def m(self) -> int:
@@ -469,21 +487,17 @@ def _wrap(angle: float) -> float:
 # -- time records -----------------------------------------------------------------
 
 
-def _nperseg(record: TimeRecord, settings: FitSettings) -> int:
-    n = len(record.time_s) - int(settings.settle_s * record.fs)
-    return settings.nperseg or int(min(20.0 * record.fs, n // 4))
-
-
 def _record_h1(record: TimeRecord, settings: FitSettings) -> dict:
     """The measured H1 transmissibility and coherence in the fitted band, and the weights."""
     from ..lab.measurements import h1_transmissibility
 
     k0 = int(settings.settle_s * record.fs)
-    if len(record.time_s) - k0 < 8 * 64:
-        raise FitError(f"{record.path}: the record is too short to estimate a transmissibility "
-                       f"({len(record.time_s)} samples, {settings.settle_s:g} s of them left out as settling)")
-    f, H, coh = h1_transmissibility(record.a_floor[k0:], record.a_seat[k0:], record.fs, _nperseg(record, settings))
-    band = (f >= settings.band_hz[0]) & (f <= settings.band_hz[1]) & (coh > 0)
+    try:
+        f, H, coh = h1_transmissibility(record.a_floor[k0:], record.a_seat[k0:], record.fs, settings.nperseg)
+    except ValueError as exc:
+        raise FitError(f"{record.path}: no transmissibility from the record after its first {settings.settle_s:g} s "
+                       f"(left out as settling): {exc}") from None
+    band = (f >= settings.band_hz[0]) & (f <= settings.band_hz[1]) & (coh > 0) & np.isfinite(H) & (np.abs(H) > 0)
     # the H1 estimate's relative standard deviation goes as sqrt((1 - coh) / coh)
     w = np.sqrt(np.clip(coh[band], 0, 0.999) / (1 - np.clip(coh[band], 0, 0.999)))
     return {"f": f[band], "H": H[band], "coherence": coh[band], "weight": w / np.sqrt(np.mean(w ** 2)), "k0": k0,
@@ -506,7 +520,7 @@ def _record_values(sets, record: TimeRecord, h1: dict, pool, settings: FitSettin
     out = []
     for a_seat in pool.map(_record_task, sets, pool.fmu_file, record):
         k0 = h1["k0"]
-        f, H, _ = h1_transmissibility(record.a_floor[k0:], a_seat[k0:], record.fs, _nperseg(record, settings))
+        f, H, _ = h1_transmissibility(record.a_floor[k0:], a_seat[k0:], record.fs, settings.nperseg)
         ratio = H[h1["band"]] / h1["H"]
         w = h1["weight"]
         out.append(np.concatenate([w * np.log(np.abs(ratio)), w * settings.phase_weight * np.angle(ratio)]))
@@ -553,9 +567,8 @@ def statistics(jac: np.ndarray, residuals: np.ndarray, names: list[str], values,
             warnings.append(f"{n}: not determined by these data (its 95 % interval "
                             f"[{ci[0]:.4g}, {ci[1]:.4g}] spans its bounds [{lo:.4g}, {hi:.4g}])")
         if not undetermined[i]:
-            span = math.log(hi / lo)
             for side, bound in (("lower", lo), ("upper", hi)):
-                if abs(math.log(values[i] / bound)) < 1e-3 * span:
+                if abs(values[i] - bound) <= 1e-6 * max(abs(bound), hi - lo):  # the optimiser stops on the bound
                     warnings.append(f"{n} = {values[i]:.4g} is at its {side} bound: the optimum may lie "
                                     "beyond it (widen the bounds, or fix it); its interval assumes an inner optimum")
     if dof <= 0:
@@ -616,8 +629,6 @@ def _check_data(data, n_free: int, m: int) -> None:
         if data.n < n_free:
             raise FitError(f"{data.path}: {data.n} points for {n_free} free parameters: need at least as many "
                            "points as free parameters")
-    elif not isinstance(data, TimeRecord):
-        raise FitError(f"data must be SweepPoints or a TimeRecord, not {type(data).__name__}")
     if m <= n_free:
         raise FitError(f"{data.path}: {m} residuals for {n_free} free parameters: a fit needs more residuals "
                        "than free parameters")
@@ -661,11 +672,10 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
     from .cluster import cluster
 
     base = {**presets.parameters(), **base}
-    bounds = check_free(base, free)
+    bounds = check(data, base, free, settings)
     record = isinstance(data, TimeRecord)
     with cluster(fmu=True, workers=workers, scheduler=scheduler, inline=(workers == 1)) as pool:
         problem = _Problem(data, base, bounds, settings, pool, checkpoint)
-        _check_data(data, len(bounds), problem.m)
         p = len(problem.names)
         x_base = np.clip(np.zeros(p), problem.lo, problem.hi)
         starts = [x_base] + _latin_hypercube(settings.starts, problem.lo, problem.hi, settings.seed)
@@ -749,7 +759,7 @@ def _curves(data, start: dict, fitted: dict, pool, settings: FitSettings) -> dic
 
         out = {"f": h1["f"], "measured": h1["H"], "coherence": h1["coherence"]}
         for label, seat in zip(("start", "fitted"), pool.map(_record_task, [start, fitted], pool.fmu_file, data)):
-            _, H, _ = h1_transmissibility(data.a_floor[h1["k0"]:], seat[h1["k0"]:], data.fs, _nperseg(data, settings))
+            _, H, _ = h1_transmissibility(data.a_floor[h1["k0"]:], seat[h1["k0"]:], data.fs, settings.nperseg)
             out[label] = H[h1["band"]]
         return out
     f = np.geomspace(data.frequency_hz.min() / 1.25, data.frequency_hz.max() * 1.25, settings.curve_points)
@@ -801,6 +811,16 @@ def write_fit(result: FitResult, data, out_dir, title: str = "") -> dict:
     return results.write(out_dir, "fit", writer, known=FILES)
 
 
+def _log_frequency_axis(ax) -> None:
+    """A log frequency axis labelled 0.5, 1, 2, 3, 5 ... (not 2 x 10^0)."""
+    from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
+
+    ax.set_xscale("log")
+    ax.xaxis.set_major_locator(FixedLocator([0.2, 0.3, 0.5, 1, 2, 3, 5, 10, 20, 30, 50, 100]))
+    ax.xaxis.set_major_formatter(ScalarFormatter())
+    ax.xaxis.set_minor_formatter(NullFormatter())
+
+
 def plot_fit(result: FitResult, data, path: Path, title: str = "") -> Path:
     """Measured vs model (start dashed, fitted solid) per amplitude and
     quantity, and the log residuals before and after."""
@@ -844,7 +864,7 @@ def plot_fit(result: FitResult, data, path: Path, title: str = "") -> Path:
                     f_model = [result.fitted_values.peak_hz[j] if point == "peak" else data.frequency_hz[j]
                                for j in sel]
                     ax.plot(f_model, result.fitted_values.magnitude[sel], "x", color="C1", label=f"fitted ({point})")
-            ax.set_xscale("log")
+            _log_frequency_axis(ax)
             ax.set_title(f"{q}, {a * 1000:g} mm p-p")
             ax.set_xlabel("frequency (Hz)")
             ax.set_ylabel("transmissibility")
@@ -860,7 +880,7 @@ def plot_fit(result: FitResult, data, path: Path, title: str = "") -> Path:
         axr.plot(fj, result.start_residuals[s], "o", color=f"C{ai}", mfc="none", alpha=0.6)
         axr.plot(fj, result.residuals[s], "o", color=f"C{ai}", label=f"{a * 1000:g} mm p-p")
     axr.axhline(0, color="k", lw=0.5)
-    axr.set_xscale("log")
+    _log_frequency_axis(axr)
     axr.set_xlabel("frequency (Hz)")
     axr.set_ylabel("log residual (open: start, filled: fitted)")
     axr.legend(fontsize=7, ncol=len(amps))

@@ -1,0 +1,177 @@
+"""seatfmu fit: recovery of known parameters from FMU-made sweep points,
+identifiability warnings, the statistics against textbook formulas, the
+peak of a curve, and the command's errors, outputs and --resume."""
+
+import json
+import math
+import re
+
+import numpy as np
+import pytest
+
+from seatfmu import cli
+from seatfmu.fmu import presets
+from seatfmu.lab.measurements import SweepPoints
+from seatfmu.workflows import fit as F
+
+BASE = presets.parameters("isri", "rigid")
+FAST = F.FitSettings(starts=2, curve_points=0)
+
+
+def _points(freqs, amps, quantities=("seat", "suspension"), values=None, point="at"):
+    rows = [(f, a, q) for q in quantities for a in amps for f in freqs]
+    f = np.array([r[0] for r in rows], float)
+    return SweepPoints("synthetic", f, np.array([r[1] for r in rows], float), tuple(r[2] for r in rows),
+                       np.ones(len(rows)) if values is None else np.asarray(values, float),
+                       np.full(len(rows), np.nan), tuple([point] * len(rows)))
+
+
+def _with_values(pts, values):
+    return SweepPoints(pts.path, pts.frequency_hz, pts.amplitude_pp_m, pts.quantity, np.asarray(values, float),
+                       pts.phase_deg, pts.point)
+
+
+def _write(path, pts):
+    with open(path, "w") as f:
+        f.write("frequency_hz,amplitude_pp_m,quantity,transmissibility,point\n")
+        for j in range(pts.n):
+            f.write(f"{float(pts.frequency_hz[j])!r},{float(pts.amplitude_pp_m[j])!r},{pts.quantity[j]},"
+                    f"{float(pts.transmissibility[j])!r},{pts.point[j]}\n")
+    return path
+
+
+def test_recovery_of_perturbed_isri_parameters_from_noisy_fmu_points():
+    """Issue 16, 5a: sweep points made by the FMU from known parameters
+    (ISRI seat, stiffness, bleed damping and friction moved 15-20 %), three
+    amplitudes, 2.5 % multiplicative noise (seed: the issue's date), are
+    fitted back within 10 %; the residual is the noise's size."""
+    truth = dict(BASE, K1A=BASE["K1A"] * 1.15, C1A=BASE["C1A"] * 0.85, FCD=BASE["FCD"] * 1.2)
+    pts = _points([1.0, 1.4, 1.8, 2.2, 2.6, 3.5, 5.0], [0.0125, 0.025, 0.0375])
+    exact = F.model_points(truth, pts)
+    noise = 0.025
+    noisy = _with_values(pts, exact * np.exp(noise * np.random.default_rng(20261216).standard_normal(pts.n)))
+    result = F.fit(noisy, BASE, {"K1A": None, "C1A": None, "FCD": None}, FAST, workers=1)
+    for name in ("K1A", "C1A", "FCD"):
+        assert result.params[name] == pytest.approx(truth[name], rel=0.10), name
+    # at the optimum the model fits to the noise: rms of the log residuals ~ the noise's sigma
+    assert 0.6 * noise < result.rms_log_residual < 1.4 * noise
+    assert result.evaluations["fmu"] > 0 and result.method["final_residual"] == "fmu"
+
+
+def test_a_parameter_the_points_do_not_depend_on_is_not_determined():
+    """With Vs far above any damper velocity the blow-off rate C1B never acts:
+    the fit says it is not determined, and still fits C1A."""
+    base = dict(BASE, Vs=1.0)
+    pts = _points([1.2, 1.8, 2.6, 4.0], [0.025], ("seat",))
+    pts = _with_values(pts, F.model_points(base, pts))
+    result = F.fit(pts, base, {"C1A": None, "C1B": None}, F.FitSettings(starts=0, curve_points=0), workers=1)
+    assert any(w.startswith("C1B: not determined") for w in result.warnings), result.warnings
+    assert math.isnan(result.parameters["C1B"]["stderr"])
+    assert result.params["C1A"] == pytest.approx(base["C1A"], rel=1e-3)
+
+
+def test_statistics_match_the_straight_line_formulas():
+    """y = a + b x fitted by least squares: the standard errors are the
+    textbook ones, s/sqrt(Sxx) and s sqrt(1/n + xbar^2/Sxx), the correlation
+    of a and b is -xbar / sqrt(mean(x^2)); x far from 0 makes it > 0.95."""
+    rng = np.random.default_rng(3)
+    x = np.linspace(100.0, 101.0, 12)
+    y = 2.0 + 0.5 * x + 0.01 * rng.standard_normal(x.size)
+    J = np.column_stack([np.ones_like(x), x])
+    coef = np.linalg.lstsq(J, y, rcond=None)[0]
+    r = J @ coef - y
+    stats = F.statistics(J, r, ["a", "b"], coef, [(-1e3, 1e3), (-1e3, 1e3)])
+    n, sxx = x.size, np.sum((x - x.mean()) ** 2)
+    s = math.sqrt(r @ r / (n - 2))
+    assert stats["parameters"]["b"]["stderr"] == pytest.approx(s / math.sqrt(sxx), rel=1e-9)
+    assert stats["parameters"]["a"]["stderr"] == pytest.approx(s * math.sqrt(1 / n + x.mean() ** 2 / sxx), rel=1e-9)
+    assert stats["correlation"]["a"]["b"] == pytest.approx(-x.mean() / math.sqrt(np.mean(x ** 2)), rel=1e-9)
+    assert any("a and b are correlated" in w for w in stats["warnings"])
+    from scipy.stats import t
+
+    half = t.ppf(0.975, n - 2) * s / math.sqrt(sxx)
+    assert stats["parameters"]["b"]["ci95"] == pytest.approx([coef[1] - half, coef[1] + half], rel=1e-12)
+    # a column the residuals do not depend on: singular, not determined
+    stats = F.statistics(np.column_stack([J, np.zeros_like(x)]), r, ["a", "b", "c"], [*coef, 1.0],
+                         [(-1e3, 1e3)] * 3)
+    assert any(w.startswith("c: not determined") for w in stats["warnings"])
+    assert stats["parameters"]["b"]["stderr"] == pytest.approx(s / math.sqrt(sxx) * math.sqrt((n - 2) / (n - 3)))
+
+
+def test_a_peak_point_is_the_top_of_the_fmu_curve(seat):
+    """A peak point's FMU value is the maximum of a fine (0.005 Hz) FMU sweep
+    around it, and its frequency where that maximum is."""
+    from seatfmu.lab.sweep import SweepSettings, run_frequency
+    from seatfmu.workflows.cluster import cluster
+
+    pts = _points([1.3], [0.025], ("seat",), point="peak")
+    with cluster(fmu=True, inline=True) as pool:
+        v = F._fmu_values([BASE], pts, pool, SweepSettings(steady_tol=1e-4))[0]
+    fine = np.arange(v.peak_hz[0] - 0.1, v.peak_hz[0] + 0.1, 0.005)
+    t = [run_frequency(seat, BASE, f, 0.025, SweepSettings(steady_tol=1e-4))["transmissibility_seat"] for f in fine]
+    assert v.magnitude[0] == pytest.approx(max(t), rel=2e-3)
+    assert v.peak_hz[0] == pytest.approx(fine[int(np.argmax(t))], abs=0.02)
+
+
+@pytest.mark.parametrize("content, free, message", [
+    ("frequency_hz,amplitude_pp_m,transmissibility\n1,0.025,1.1\n2,0.025,0.9\n", "K1A", "neither sweep points"),
+    ("frequency_hz,amplitude_pp_m,quantity,transmissibility\n-1,0.025,seat,1.1\n2,0.025,seat,0.9\n", "K1A",
+     "frequency_hz"),
+    ("frequency_hz,amplitude_pp_m,quantity,transmissibility\nnan,0.025,seat,1.1\n2,0.025,seat,0.9\n", "K1A",
+     "frequency_hz"),
+    ("frequency_hz,amplitude_pp_m,quantity,transmissibility\n1.5,0.025,seat,1.1\n", "K1A", "1 point|only data row"),
+    ("frequency_hz,amplitude_pp_m,quantity,transmissibility\n1,0.025,seat,1.1\n2,0.025,seat,0.9\n",
+     "K1A,C1A,FCD", "free parameters"),
+    ("frequency_hz,amplitude_pp_m,quantity,transmissibility\n1,0.025,seat,1.1\n2,0.025,seat,0.9\n"
+     "3,0.025,seat,0.5\n", "K2A", "K2A"),
+    ("frequency_hz,amplitude_pp_m,quantity,transmissibility\n1,0.025,seat,1.1\n2,0.025,seat,0.9\n"
+     "3,0.025,seat,0.5\n", "theta=0.5:2", "outside the model's range"),
+    ("frequency_hz,amplitude_pp_m,quantity,transmissibility\n1,0.025,seat,1.1\n2,0.025,seat,0.9\n"
+     "3,0.025,seat,0.5\n", "K1A=5000:3000", "lo < hi"),
+    ("frequency_hz,amplitude_pp_m,quantity,transmissibility\n1,0.025,seat,1.1\n2,0.025,seat,0.9\n"
+     "3,0.025,seat,0.5\n", "K1A=3000", "NAME=lo:hi"),
+    ("frequency_hz,amplitude_pp_m,quantity,transmissibility\n1,0.025,seat,1.1\n2,0.025,seat,0.9\n"
+     "3,0.025,seat,0.5\n", "driver", "Real"),
+])
+def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, content, free, message):
+    data = tmp_path / "data.csv"
+    data.write_text(content)
+    code = cli.main(["fit", str(data), "--free", free, "--out", str(tmp_path / "out"), "--workers", "1"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2
+    assert len(err) == 1 and err[0].startswith("seatfmu: error: ") and re.search(message, err[0]), err
+    assert not (tmp_path / "out").exists()
+
+
+def test_command_outputs_and_resume(tmp_path, capsys, monkeypatch):
+    """fit.json has exactly the issue's keys; fitted.ssv is the whole fitted
+    parameter set and runs as --preset; an interrupted fit resumed with
+    --resume reruns no FMU evaluation and gives the same fit."""
+    truth = dict(BASE, K1A=BASE["K1A"] * 1.1)
+    pts = _points([1.2, 1.8, 2.6, 4.0], [0.025], ("seat",))
+    data = _write(tmp_path / "points.csv", _with_values(pts, F.model_points(truth, pts)))
+    out = tmp_path / "out"
+    args = ["fit", str(data), "--free", "K1A", "--out", str(out), "--workers", "1", "--starts", "1"]
+
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(F, "write_fit", interrupted)
+    assert cli.main(args) == cli.EXIT_INTERRUPTED
+    assert (out / ".resume-fit.jsonl").is_file() and not (out / "fit.json").exists()
+    monkeypatch.undo()
+    capsys.readouterr()
+    assert cli.main(args + ["--resume"]) == 0
+    printed = capsys.readouterr()
+    assert "K1A" in printed.out and "resuming" in printed.err
+    fit_json = json.loads((out / "fit.json").read_text())
+    assert set(fit_json) == {"parameters", "correlation", "rms_log_residual", "per_amplitude", "evaluations", "method"}
+    assert set(fit_json["parameters"]["K1A"]) == {"value", "stderr", "ci95", "start", "bounds"}
+    assert fit_json["evaluations"]["fmu"] == 0 and fit_json["evaluations"]["from_checkpoint"] > 0
+    assert fit_json["parameters"]["K1A"]["value"] == pytest.approx(truth["K1A"], rel=2e-3)
+    assert not (out / ".resume-fit.jsonl").exists()
+    fitted = presets.load(str(out / "fitted.ssv"))
+    assert set(fitted) == set(BASE) and fitted["K1A"] == fit_json["parameters"]["K1A"]["value"]
+    assert all(fitted[n] == BASE[n] for n in BASE if n != "K1A")
+    assert cli.main(["sweep", "--preset", str(out / "fitted.ssv"), "--frequencies", "2.6", "--amplitudes-pp", "0.025",
+                     "--out", str(tmp_path / "sweep"), "--workers", "1"]) == 0
