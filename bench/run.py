@@ -233,6 +233,47 @@ def bench_study(quick, smoke=False):
     return {"cases": len(cases), "serial_s": t_serial, "dask_2_workers_s": t_dask, "scaling": t_serial / t_dask}
 
 
+def bench_fit(quick, smoke=False):
+    """seatfmu fit on FMU-made ISRI sweep points (3 amplitudes, 7 frequencies,
+    seat and suspension): FMU evaluations (the model at every point for one
+    parameter vector) per second, in this process and on 2 Dask workers (a
+    Jacobian's batch), the linearised evaluation's speed-up over the FMU's,
+    and one whole fit."""
+    from seatfmu.lab.measurements import SweepPoints
+    from seatfmu.workflows import fit as F
+    from seatfmu.workflows.cluster import cluster
+
+    base = presets.parameters("isri")
+    truth = dict(base, K1A=base["K1A"] * 1.15, C1A=base["C1A"] * 0.85, FCD=base["FCD"] * 1.2)
+    rows = [(f, a, q) for q in ("seat", "suspension") for a in DEFAULT_AMPLITUDES_PP
+            for f in ((1.4, 2.6) if smoke else (1.0, 1.4, 1.8, 2.2, 2.6, 3.5, 5.0))]
+    n = len(rows)
+    pts = SweepPoints("bench", np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
+                      tuple(r[2] for r in rows), np.ones(n), np.full(n, np.nan), ("at",) * n)
+    pts = SweepPoints("bench", pts.frequency_hz, pts.amplitude_pp_m, pts.quantity,
+                      F.model_points(truth, pts) * np.exp(0.025 * np.random.default_rng(0).standard_normal(n)),
+                      pts.phase_deg, pts.point)
+    free = {"K1A": None, "C1A": None, "FCD": None}
+    batch = 2 if smoke else 8  # distinct parameter vectors, one batch
+    xs = [np.full(3, 0.01 * (i + 1)) for i in range(batch)]
+    settings = F.FitSettings(starts=1 if smoke else 4, curve_points=0)
+    out = {"points": n, "batch": batch}
+    for label, workers in (("1_worker", 1), ("2_workers", 2)):
+        with cluster(fmu=True, workers=workers, inline=(workers == 1)) as pool:
+            problem = F._Problem(pts, base, F.check_free(base, free), settings, pool, None)
+            problem.values([np.zeros(3)], "fmu")  # worker start-up and FMU loading not counted
+            t, _ = timed(problem.values, xs, "fmu")
+        out[f"fmu_evaluations_per_s_{label}"] = batch / t
+    t_lin, _ = timed(lambda: [F._linear_values(problem.params(x), pts) for x in xs])
+    out["linearized_evaluations_per_s"] = batch / t_lin
+    out["linearized_speedup"] = out["linearized_evaluations_per_s"] / out["fmu_evaluations_per_s_1_worker"]
+    t_fit, result = timed(F.fit, pts, base, free, settings, workers=1)
+    out.update({"fit_s_1_worker": t_fit, "fit_fmu_evaluations": result.evaluations["fmu"],
+                "fit_linearized_evaluations": result.evaluations["linearized"],
+                "fit_errors_pct": {k: 100 * (result.params[k] / truth[k] - 1) for k in free}})
+    return out
+
+
 def bench_real_time(duration):
     """Simulated seconds per wall second through the harness (1 ms steps)
     and with 10 ms steps (the FMU's own cost dominates), per driver model,
@@ -322,6 +363,7 @@ def main(argv=None):
     plans = bench_verify(smoke)
     lin = bench_linearized(harness.pop("result"), harness["sweep_s_1_worker"])
     study = bench_study(quick, smoke)
+    fit = bench_fit(quick, smoke)
     rtf = bench_real_time(2.0 if smoke else 20.0 if quick else 60.0)
     runaway = bench_runaway()
     memory = None if args.skip_memory else bench_memory(60.0 if smoke else 3600.0)
@@ -337,12 +379,14 @@ def main(argv=None):
         "linearized_vs_time_domain_speedup": lin["speedup"],
         "sweep_scaling_2_workers": harness["sweep_scaling_2_workers"],
         "study_scaling_2_workers": study["scaling"],
+        "fit_fmu_evaluations_per_s": fit["fmu_evaluations_per_s_1_worker"],
+        "fit_linearized_speedup": fit["linearized_speedup"],
         "peak_rss_mb_1h": memory["peak_rss_mb"] if memory and memory["duration_s"] == 3600.0 else None,
         "peak_rss_mb_4h": (memory["runs"]["sines_14400s"]["peak_rss_mb"]
                            if memory and memory["duration_s"] == 3600.0 else None),
         "memory_growth_mb_per_hour": memory["growth_mb_per_hour"] if memory else None,
         "details": {"fmu_vs_reference": ref, "harness": harness, "parallel_scaling": scaling,
-                    "random_command": random_cmd, "verify": plans, "linearized": lin, "study": study,
+                    "random_command": random_cmd, "verify": plans, "linearized": lin, "study": study, "fit": fit,
                     "real_time_factor": rtf, "memory_1h": memory, "runaway": runaway},
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version(),
                     "processor": platform.processor()},
@@ -378,6 +422,10 @@ def main(argv=None):
          f"{harness['sweep_frequencies']} frequencies x 3 amplitudes"),
         ("study, 2-worker Dask cluster vs serial", f"{study['scaling']:.2f}x", "",
          f"{study['cases']} FMU cases: {study['serial_s']:.1f} s vs {study['dask_2_workers_s']:.1f} s"),
+        ("fit: linearised vs FMU evaluation", f"{fit['linearized_speedup']:.0f}x", "",
+         f"FMU {fit['fmu_evaluations_per_s_1_worker']:.1f} evaluations/s in this process, "
+         f"{fit['fmu_evaluations_per_s_2_workers']:.1f}/s on 2 workers ({fit['points']} points); a fit of 3 "
+         f"parameters {fit['fit_s_1_worker']:.1f} s ({fit['fit_fmu_evaluations']} FMU evaluations)"),
         (f"peak memory, {memory['duration_s'] / 60 if memory else 60:.0f}-minute random test at 1 kHz",
          f"{memory['peak_rss_mb']:.0f} MB" if memory else "skipped", "< 500 MB",
          f"{memory['wall_s']:.0f} s wall" if memory else ""),
