@@ -841,6 +841,7 @@ def plot_fit(result: FitResult, data, path: Path, title: str = "") -> Path:
         axr.semilogx(f, result.start_residuals[:n], ".", color="0.5", label="start")
         axr.semilogx(f, result.residuals[:n], ".", color="C0", label="fitted")
         axr.axhline(0, color="k", lw=0.5)
+        _log_frequency_axis(axr)
         axr.set_xlabel("frequency (Hz)")
         axr.set_ylabel("weighted log residual")
         return report.save_figure(fig, path, title or "seatfmu fit")
