@@ -144,7 +144,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, content, free, messa
 
 
 def test_command_outputs_and_resume(tmp_path, capsys, monkeypatch):
-    """fit.json has exactly the issue's keys; fitted.ssv is the whole fitted
+    """fit.json has exactly the issue's keys (and the warnings); fitted.ssv is the whole fitted
     parameter set and runs as --preset; an interrupted fit resumed with
     --resume reruns no FMU evaluation and gives the same fit."""
     truth = dict(BASE, K1A=BASE["K1A"] * 1.1)
@@ -165,7 +165,8 @@ def test_command_outputs_and_resume(tmp_path, capsys, monkeypatch):
     printed = capsys.readouterr()
     assert "K1A" in printed.out and "resuming" in printed.err
     fit_json = json.loads((out / "fit.json").read_text())
-    assert set(fit_json) == {"parameters", "correlation", "rms_log_residual", "per_amplitude", "evaluations", "method"}
+    assert set(fit_json) == {"parameters", "correlation", "rms_log_residual", "per_amplitude", "evaluations", "method",
+                             "warnings"}
     assert set(fit_json["parameters"]["K1A"]) == {"value", "stderr", "ci95", "start", "bounds"}
     assert fit_json["evaluations"]["fmu"] == 0 and fit_json["evaluations"]["from_checkpoint"] > 0
     assert fit_json["parameters"]["K1A"]["value"] == pytest.approx(truth["K1A"], rel=2e-3)

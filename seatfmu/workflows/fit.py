@@ -619,7 +619,7 @@ class FitResult:
     def to_json(self) -> dict:
         return {"parameters": self.parameters, "correlation": self.correlation,
                 "rms_log_residual": self.rms_log_residual, "per_amplitude": self.per_amplitude,
-                "evaluations": self.evaluations, "method": self.method}
+                "evaluations": self.evaluations, "method": self.method, "warnings": self.warnings}
 
 
 def _check_data(data, n_free: int, m: int) -> None:
@@ -739,7 +739,6 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
                       f"m = {problem.m}, p = {p}; 95 % intervals with Student's t",
         "final_residual": "fmu",
         "settings": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(settings).items()},
-        "warnings": warnings,
     }
     return FitResult(params=fitted, parameters=table, correlation=stats["correlation"],
                      rms_log_residual=_rms_log(problem, r), per_amplitude=_per_amplitude(problem, r),
