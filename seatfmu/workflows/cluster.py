@@ -86,7 +86,7 @@ def cluster(fmu: bool = True, scheduler: str | None = None, workers: int | None 
                 client = own_client = Client(scheduler, timeout=10)
             else:
                 own_cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                                           processes=True, dashboard_address=None)
+                                           processes=True, dashboard_address=":0")
                 client = own_client = Client(own_cluster)
         yield Pool(client, fmu_file)
     finally:
