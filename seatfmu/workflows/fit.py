@@ -811,11 +811,12 @@ def write_fit(result: FitResult, data, out_dir, title: str = "") -> dict:
 
 
 def _log_frequency_axis(ax) -> None:
-    """A log frequency axis labelled 0.5, 1, 2, 3, 5 ... (not 2 x 10^0)."""
+    """A log frequency axis labelled 0.5, 1, 1.5, 2, 3 ... (not 2 x 10^0), dense
+    enough that a panel spanning one octave still has labels."""
     from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
 
     ax.set_xscale("log")
-    ax.xaxis.set_major_locator(FixedLocator([0.2, 0.3, 0.5, 1, 2, 3, 5, 10, 20, 30, 50, 100]))
+    ax.xaxis.set_major_locator(FixedLocator([0.2, 0.3, 0.5, 0.7, 1, 1.5, 2, 3, 4, 5, 7, 10, 15, 20, 30, 50, 100]))
     ax.xaxis.set_major_formatter(ScalarFormatter())
     ax.xaxis.set_minor_formatter(NullFormatter())
 
