@@ -572,6 +572,104 @@ def cmd_ssp(args) -> int:
     return 0
 
 
+def cmd_optimize(args) -> int:
+    """``seatfmu optimize``: the design that minimises a ride metric under constraints
+    (seatfmu.workflows.optimize). An infeasible problem writes its result (the
+    least-violating design, ``feasible: false``) and ends with status 1."""
+    from dataclasses import asdict
+
+    import optuna
+
+    from .lab.excitation import spectrum_names
+    from .workflows import optimize as opt
+
+    spectra = args.spectrum or ["class2"]
+    for s in spectra:
+        if s.lower() not in [n.lower() for n in spectrum_names()]:
+            raise UsageError(f"--spectrum {s!r}: not one of {', '.join(spectrum_names())}")
+    if args.objective not in opt.OBJECTIVES:
+        raise UsageError(f"--objective {args.objective!r}: not one of {', '.join(opt.OBJECTIVES)}")
+    if args.pareto is not None and args.pareto not in opt.METRICS:
+        raise UsageError(f"--pareto {args.pareto!r}: unknown metric (known: {', '.join(opt.METRICS)})")
+    if args.pareto == args.objective:
+        raise UsageError(f"--pareto {args.pareto}: is the objective itself; give a second metric")
+    duration = _number(args.duration, "--duration", 0.0, DEFAULT_MAX_DURATION_S)
+    if duration < 2.0:
+        raise UsageError(f"--duration {args.duration:g}: a random test needs at least 2 s")
+    amplitude = _number(args.amplitude_pp, "--amplitude-pp", 0.0, MAX_AMPLITUDE_PP_M)
+    vehicle = _number(args.vehicle_frequency, "--vehicle-frequency", MIN_FREQUENCY_HZ, MAX_FREQUENCY_HZ, False)
+    frequencies = parse_frequencies(args.frequencies, args.max_runs)
+    for flag, n, lo in (("--trials", args.trials, 1), ("--screen-trials", args.screen_trials, 0),
+                        ("--robust-seeds", args.robust_seeds, 0), ("--seed", args.seed, 0)):
+        if n < lo:
+            raise UsageError(f"{flag} {n}: must be at least {lo}")
+    _count(args.trials + args.screen_trials // 100, args.max_runs, f"optimize: {args.trials} FMU trials")
+    scheduler = _scheduler(args.scheduler)
+    _workers(args.workers)
+    base = _params(args)
+    try:
+        free = opt.parse_free(",".join(args.free), base)
+        constraints = [opt.parse_constraint(c) for c in args.constraint]
+    except opt.ProblemError as exc:
+        raise UsageError(str(exc)) from None
+    loads = [("base", ())]
+    if args.plan is not None:
+        from .workflows.plan import PlanError, load_plan
+
+        try:
+            plan = load_plan(args.plan)
+        except PlanError as exc:
+            raise UsageError(str(exc)) from None
+        loads = [(ld.name, tuple(sorted(ld.parameters.items()))) for ld in plan.loads]
+    out = _out(args)
+    corners = [{**base, **{f.name: getattr(f, side) for f in free}} for side in ("lo", "hi")]
+    _fmu_check([base] + [{**base, **dict(o)} for _, o in loads] + corners,
+               ["parameters"] + [f"--plan load {n!r}" for n, _ in loads] +
+               ["--free: every lower bound", "--free: every upper bound"])
+    problem = opt.Problem(base=base, free=tuple(free), objective=args.objective, constraints=tuple(constraints),
+                          spectra=tuple(spectra), loads=tuple(loads), combine=args.combine, duration_s=duration,
+                          seed=args.seed, amplitude_pp=amplitude, frequencies_hz=tuple(frequencies),
+                          vehicle_frequency_hz=vehicle, pareto=args.pareto)
+    print(f"optimize: {args.screen_trials} linearised screen trials, then {args.trials} FMU trials "
+          f"({len(loads)} loads x {len(spectra)} spectra, {duration:g} s records) and the robustness check",
+          file=sys.stderr)
+    cp = _checkpoint(args, out, "optimize", {"problem": asdict(problem), "trials": args.trials,
+                                             "screen_trials": args.screen_trials, "robust_seeds": args.robust_seeds,
+                                             "batch": opt.BATCH, "optuna": optuna.__version__})
+    try:
+        res = opt.optimize(problem, trials=args.trials, screen_trials=args.screen_trials,
+                           workers=1 if args.workers == 1 and not scheduler else args.workers, scheduler=scheduler,
+                           checkpoint=cp, robust_seeds=args.robust_seeds, progress=True)
+    except (OSError, TimeoutError) as exc:  # e.g. no scheduler at that address
+        raise UsageError(f"--scheduler {args.scheduler}: {exc}") from None
+    except RuntimeError as exc:
+        raise RunError(str(exc)) from None
+    files = opt.write_optimize(res, out)
+    cp.remove()
+    s = opt.summary(res)
+    print(f"Optimisation of {args.objective}, {_title(args, base)}: {s['status']}")
+    print(f"  best (trial {s['best']['trial']}): " +
+          ", ".join(f"{k} = {v:.6g}" for k, v in s["best"]["parameters"].items()))
+    print(f"  {args.objective}: {s['best']['objective']:.4f} (baseline {s['baseline']['objective']:.4f}, "
+          f"{s['gain_pct']:+.1f} % gained)")
+    for c in s["best"]["constraints"]:
+        print(f"  {c['constraint']}: {c['value']:.5g} (margin {c['margin']:+.3g}){'' if c['met'] else '  VIOLATED'}")
+    rob = s["robustness"]
+    if rob.get("objective_spread"):
+        sp = rob["objective_spread"]
+        print(f"  robustness: {args.objective} {sp['min']:.4f}-{sp['max']:.4f} over seeds {rob['seeds']}"
+              f"{'' if rob['constraints_hold_everywhere'] else '; a constraint fails in a robustness case'}")
+    for w in res.warnings + ([rob["flag"]] if rob.get("flag") else []):
+        print(f"warning: {w}", file=sys.stderr)
+    print("wrote " + ", ".join(str(p) for p in files.values()))
+    if not res.feasible:
+        print(f"seatfmu: error: infeasible: no design met every constraint in {args.trials} FMU trials; the "
+              f"least-violating one (trial {s['best']['trial']}, relative violation {s['best']['violation']:.3g}) "
+              f"is in {files['optimum']} and {files['best']}", file=sys.stderr)
+        return EXIT_FAILED
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .lab.sweep import DEFAULT_AMPLITUDES_PP, DEFAULT_FREQUENCY_GRID, DEFAULT_VEHICLE_FREQUENCY_HZ
     from .workflows.study import DEFAULT_FACTORS, DEFAULT_VARY
@@ -656,6 +754,45 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--step-size", type=float, default=1e-3,
                    help="the default experiment's fixed step size (s), for libcosim (OSP annotation)")
     p.set_defaults(func=cmd_ssp)
+
+    from .workflows import optimize as _opt
+
+    p = sub.add_parser("optimize", help="seat design optimisation: lowest ride metric under travel and impact "
+                                        "constraints (Optuna; FMU-verified)")
+    _common(p)
+    p.add_argument("--free", action="append", required=True, metavar="NAME=lo:hi,...",
+                   help="free parameters and their bounds (repeatable, or comma-separated)")
+    p.add_argument("--spectrum", action="append", default=[], metavar="S",
+                   help="floor spectrum of the random tests (repeatable; default: class2)")
+    p.add_argument("--plan", default=None, metavar="PLAN.toml",
+                   help="evaluate every design on the loads of this verification plan")
+    p.add_argument("--objective", default="seat_value", help=f"metric to minimise: {', '.join(_opt.OBJECTIVES)}")
+    p.add_argument("--constraint", action="append", default=[], metavar='"METRIC OP VALUE"',
+                   help=f"e.g. \"stop_impacts <= 0\" (repeatable); metrics: {', '.join(_opt.METRICS)}")
+    p.add_argument("--combine", default="worst", choices=list(_opt.COMBINE),
+                   help="several spectra or loads: worst case or mean")
+    p.add_argument("--trials", type=int, default=48, help="FMU trials")
+    p.add_argument("--screen-trials", type=int, default=200,
+                   help="linearised screen trials before the FMU trials (0: none)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sampler and of the floor synthesis")
+    p.add_argument("--duration", type=float, default=60.0, help="random record length (s)")
+    p.add_argument("--pareto", nargs="?", const="max_abs_travel_m", default=None, metavar="METRIC",
+                   help="Pareto front of the objective against METRIC (default metric: max_abs_travel_m), NSGA-II")
+    p.add_argument("--amplitude-pp", type=float, default=0.025,
+                   help="sine amplitude of peak_seat and seat_at_vehicle_frequency (m peak-to-peak)")
+    p.add_argument("--frequencies", default="0.5:6:0.1", metavar="START:STOP:STEP",
+                   help="grid on which peak_seat is the largest (Hz)")
+    p.add_argument("--vehicle-frequency", type=float, default=DEFAULT_VEHICLE_FREQUENCY_HZ, metavar="HZ",
+                   help="frequency of seat_at_vehicle_frequency (Hz)")
+    p.add_argument("--robust-seeds", type=int, default=3, help="other seeds the best design is re-run with")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="address of a running Dask scheduler (default: a local cluster)")
+    p.add_argument("--workers", type=int, default=None, help="local cluster workers (default: all cores; 1: "
+                                                             "in this process)")
+    _guard(p, DEFAULT_MAX_RUNS, "FMU trials")
+    p.add_argument("--resume", action="store_true",
+                   help="continue an interrupted optimisation in --out from its finished trials (same result)")
+    p.set_defaults(func=cmd_optimize)
 
     from .analysis import body
 

@@ -516,8 +516,8 @@ def _key(label) -> str:
 
 
 def optimize(problem: Problem, trials: int = 48, screen_trials: int = 200, workers: int | None = 1,
-             scheduler: str | None = None, checkpoint=None, robust_seeds: int = 3, curves: bool = True,
-             progress: bool = False) -> OptimizeResult:
+             scheduler: str | None = None, checkpoint=None, robust_seeds: int = 3, light_heavy: bool = True,
+             curves: bool = True, progress: bool = False) -> OptimizeResult:
     """Screen on the linearisation (``screen_trials``, in this process), then
     ``trials`` FMU trials warm-started by the screen's best designs, then the
     robustness check; the FMU runs on ``workers`` (1: in this process) or a
@@ -575,8 +575,8 @@ def optimize(problem: Problem, trials: int = 48, screen_trials: int = 200, worke
                                    f"{100 * obj_err:.0f} % (median) on these candidates: its warm start may "
                                    "mislead; try screen_trials 0 (--screen-trials 0)")
         robustness = {}
-        if robust_seeds > 0 or light_heavy_loads(problem.base):
-            robustness = _robustness(problem, best, cached_map, robust_seeds)
+        if robust_seeds > 0 or (light_heavy and light_heavy_loads(problem.base)):
+            robustness = _robustness(problem, best, cached_map, robust_seeds, light_heavy)
             counts["robustness"] = robustness.pop("_evaluations")
         extra = _curves(problem, best, pool, cached_map) if curves else {}
     counts["fmu_total"] = counts["fmu"] + counts["fmu_resumed"] + 1
@@ -585,11 +585,12 @@ def optimize(problem: Problem, trials: int = 48, screen_trials: int = 200, worke
                           time.perf_counter() - t0, counts, extra, result_warnings)
 
 
-def _robustness(problem: Problem, best: Trial, cached_map, n_seeds: int) -> dict:
+def _robustness(problem: Problem, best: Trial, cached_map, n_seeds: int, light_heavy: bool) -> dict:
     """The best design and the baseline with other seeds and the light/heavy loads."""
     seeds = [problem.seed + 1000 + i for i in range(n_seeds)]
     cases = [(f"seed {s}", s, problem.loads) for s in seeds]
-    cases += [(label, problem.seed, (("", overrides),)) for label, overrides in light_heavy_loads(problem.base)]
+    if light_heavy:
+        cases += [(label, problem.seed, ((label, overrides),)) for label, overrides in light_heavy_loads(problem.base)]
     best_p = problem.design(best.x)
     items = []
     for label, seed, loads in cases:
