@@ -305,6 +305,42 @@ def bench_memory(duration=3600.0):
             "runs": runs, "growth_mb_per_hour": growth}
 
 
+def bench_optimize(quick, smoke=False):
+    """seatfmu optimize's FMU trials per second, serial and on a 2-worker Dask
+    cluster (its start-up not counted), and the linearised screen against the
+    FMU on the same designs: time per design and the error of its SEAT value."""
+    from dask.distributed import Client, LocalCluster
+
+    from seatfmu.workflows import optimize as opt
+
+    base = presets.parameters("isri")
+    free = tuple(opt.Free(n, 0.5 * base[n], 1.5 * base[n]) for n in ("K1A", "C1A", "C1B", "FCD"))
+    problem = opt.Problem(base=base, free=free, duration_s=5.0 if smoke else 20.0 if quick else 60.0,
+                          constraints=(opt.parse_constraint("stop_impacts <= 0"),
+                                       opt.parse_constraint(f"max_abs_travel_m <= {base['beta']}")))
+    n = opt.BATCH if smoke else 2 * opt.BATCH if quick else 4 * opt.BATCH
+    kw = dict(trials=n, screen_trials=0, robust_seeds=0, light_heavy=False, curves=False)
+    t_serial, serial = timed(opt.optimize, problem, workers=1, **kw)
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster, Client(cluster) as c:
+        opt.optimize(problem, client=c, **{**kw, "trials": 2})  # FMU loading on the workers not counted
+        t_two, two = timed(opt.optimize, problem, client=c, **kw)
+    same = opt.best_trial(serial.trials, problem).x == opt.best_trial(two.trials, problem).x
+    designs = [problem.design(t.x) for t in serial.trials]
+    from seatfmu.fmu import fmu_path
+
+    fmu_file = str(fmu_path())
+    t_fmu, fmu_rows = timed(lambda: [opt.evaluate(p, problem, "fmu", fmu_file) for p in designs])
+    t_lin, lin_rows = timed(lambda: [opt.evaluate(p, problem, "linearized") for p in designs])
+    err = [abs(lr["combined"]["seat_value"] / fr["combined"]["seat_value"] - 1) for fr, lr in zip(fmu_rows, lin_rows)
+           if "error" not in fr and "error" not in lr]
+    return {"trials": n, "duration_s": problem.duration_s, "serial_s": t_serial, "two_workers_s": t_two,
+            "trials_per_s_serial": n / t_serial, "trials_per_s_2_workers": n / t_two,
+            "same_best_1_and_2_workers": same, "fmu_s_per_design": t_fmu / len(designs),
+            "linearized_s_per_design": t_lin / len(designs), "screen_speedup": t_fmu / t_lin,
+            "screen_seat_value_error_pct_median": 100 * float(np.median(err)),
+            "screen_seat_value_error_pct_max": 100 * float(np.max(err))}
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     mode = parser.add_mutually_exclusive_group()
@@ -324,6 +360,7 @@ def main(argv=None):
     study = bench_study(quick, smoke)
     rtf = bench_real_time(2.0 if smoke else 20.0 if quick else 60.0)
     runaway = bench_runaway()
+    optim = bench_optimize(quick, smoke)
     memory = None if args.skip_memory else bench_memory(60.0 if smoke else 3600.0)
 
     results = {
@@ -337,13 +374,17 @@ def main(argv=None):
         "linearized_vs_time_domain_speedup": lin["speedup"],
         "sweep_scaling_2_workers": harness["sweep_scaling_2_workers"],
         "study_scaling_2_workers": study["scaling"],
+        "optimize_trials_per_s_serial": optim["trials_per_s_serial"],
+        "optimize_trials_per_s_2_workers": optim["trials_per_s_2_workers"],
+        "optimize_screen_speedup": optim["screen_speedup"],
         "peak_rss_mb_1h": memory["peak_rss_mb"] if memory and memory["duration_s"] == 3600.0 else None,
         "peak_rss_mb_4h": (memory["runs"]["sines_14400s"]["peak_rss_mb"]
                            if memory and memory["duration_s"] == 3600.0 else None),
         "memory_growth_mb_per_hour": memory["growth_mb_per_hour"] if memory else None,
         "details": {"fmu_vs_reference": ref, "harness": harness, "parallel_scaling": scaling,
                     "random_command": random_cmd, "verify": plans, "linearized": lin, "study": study,
-                    "real_time_factor": rtf, "memory_1h": memory, "runaway": runaway},
+                    "real_time_factor": rtf, "memory_1h": memory, "runaway": runaway,
+                    "optimize": optim},
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version(),
                     "processor": platform.processor()},
         "quick": quick, "smoke": smoke,
@@ -392,6 +433,14 @@ def main(argv=None):
                          f"{4 * d / 3600:g} h"))
     for name, v in plans.items():
         rows.append((f"verify {name}", f"{v['serial_s']:.1f} s", "", f"{v['two_workers_s']:.1f} s on 2 workers"))
+    rows.append((f"optimize, FMU trials per second ({optim['duration_s']:g} s records)",
+                 f"{optim['trials_per_s_serial']:.2f}/s", "",
+                 f"{optim['trials_per_s_2_workers']:.2f}/s on 2 workers ({optim['trials']} trials; same best: "
+                 f"{optim['same_best_1_and_2_workers']})"))
+    rows.append(("optimize, linearised screen vs FMU per design", f"{optim['screen_speedup']:.0f}x", "",
+                 f"{1e3 * optim['linearized_s_per_design']:.1f} ms vs {1e3 * optim['fmu_s_per_design']:.0f} ms; "
+                 f"SEAT within {optim['screen_seat_value_error_pct_median']:.1f} % (median), "
+                 f"{optim['screen_seat_value_error_pct_max']:.1f} % (max)"))
     rows.append(("runaway doStep, time to the step cap", f"{runaway['seconds'] * 1e3:.0f} ms", "bounded",
                  "fmi2Discard, logged: too many internal steps" if runaway["status"] == 2 else str(runaway)))
     for d, r in rtf.items():

@@ -517,11 +517,11 @@ def _key(label) -> str:
 
 def optimize(problem: Problem, trials: int = 48, screen_trials: int = 200, workers: int | None = 1,
              scheduler: str | None = None, checkpoint=None, robust_seeds: int = 3, light_heavy: bool = True,
-             curves: bool = True, progress: bool = False) -> OptimizeResult:
+             curves: bool = True, progress: bool = False, client=None) -> OptimizeResult:
     """Screen on the linearisation (``screen_trials``, in this process), then
     ``trials`` FMU trials warm-started by the screen's best designs, then the
-    robustness check; the FMU runs on ``workers`` (1: in this process) or a
-    Dask ``scheduler``. ``checkpoint``: seatfmu.results.Checkpoint that keeps
+    robustness check; the FMU runs on ``workers`` (1: in this process), a
+    Dask ``scheduler`` or an open dask.distributed ``client``. ``checkpoint``: seatfmu.results.Checkpoint that keeps
     every finished FMU evaluation (a resumed run repeats the same asks and
     takes the kept results)."""
     from ..report import progress_bar
@@ -539,7 +539,7 @@ def optimize(problem: Problem, trials: int = 48, screen_trials: int = 200, worke
         screen = search(problem, screen_trials, "linearized", run_screen, problem.seed)
     picks = _screen_picks(screen, problem, BATCH) if screen else []
 
-    with cluster(fmu=True, workers=workers, scheduler=scheduler, inline=(workers == 1)) as pool:
+    with cluster(fmu=True, workers=workers, scheduler=scheduler, client=client, inline=(workers == 1)) as pool:
         def cached_map(fn, keyed_items):
             """pool.map over the items the checkpoint does not hold, in item order."""
             out = [checkpoint.get(_key(k)) if checkpoint is not None else None for k, _ in keyed_items]
