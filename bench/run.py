@@ -320,6 +320,7 @@ def bench_optimize(quick, smoke=False):
                                        opt.parse_constraint(f"max_abs_travel_m <= {base['beta']}")))
     n = opt.BATCH if smoke else 2 * opt.BATCH if quick else 4 * opt.BATCH
     kw = dict(trials=n, screen_trials=0, robust_seeds=0, light_heavy=False, curves=False)
+    opt.optimize(problem, workers=1, **{**kw, "trials": 2})  # imports and FMU loading not counted, as on 2 workers
     t_serial, serial = timed(opt.optimize, problem, workers=1, **kw)
     with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster, Client(cluster) as c:
         opt.optimize(problem, client=c, **{**kw, "trials": 2})  # FMU loading on the workers not counted
