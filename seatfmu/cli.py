@@ -603,7 +603,7 @@ def cmd_optimize(args) -> int:
                         ("--robust-seeds", args.robust_seeds, 0), ("--seed", args.seed, 0)):
         if n < lo:
             raise UsageError(f"{flag} {n}: must be at least {lo}")
-    _count(args.trials + args.screen_trials // 100, args.max_runs, f"optimize: {args.trials} FMU trials")
+    _count(args.trials, args.max_runs, f"optimize: {args.trials} FMU trials")
     scheduler = _scheduler(args.scheduler)
     _workers(args.workers)
     base = _params(args)
@@ -638,7 +638,7 @@ def cmd_optimize(args) -> int:
                                              "batch": opt.BATCH, "optuna": optuna.__version__})
     try:
         res = opt.optimize(problem, trials=args.trials, screen_trials=args.screen_trials,
-                           workers=1 if args.workers == 1 and not scheduler else args.workers, scheduler=scheduler,
+                           workers=args.workers, scheduler=scheduler,
                            checkpoint=cp, robust_seeds=args.robust_seeds, progress=True)
     except (OSError, TimeoutError) as exc:  # e.g. no scheduler at that address
         raise UsageError(f"--scheduler {args.scheduler}: {exc}") from None
