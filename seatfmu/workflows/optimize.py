@@ -604,7 +604,8 @@ def _robustness(problem: Problem, best: Trial, cached_map, n_seeds: int, light_h
             if "error" in r:
                 row[f"{who}_error"] = r["error"]
                 continue
-            row[f"{who}_{problem.objective}"] = r["combined"][problem.objective]
+            for m in problem.metrics():  # the objective, then each constrained metric
+                row[f"{who}_{m}"] = r["combined"][m]
             row[f"{who}_violations"] = [c.text() for c in problem.constraints if not c.holds(r["combined"][c.metric])]
         rows.append(row)
     obj = problem.objective
