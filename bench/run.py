@@ -375,21 +375,21 @@ def main(argv=None):
         "linearized_vs_time_domain_speedup": lin["speedup"],
         "sweep_scaling_2_workers": harness["sweep_scaling_2_workers"],
         "study_scaling_2_workers": study["scaling"],
-        "optimize_trials_per_s_serial": optim["trials_per_s_serial"],
-        "optimize_trials_per_s_2_workers": optim["trials_per_s_2_workers"],
-        "optimize_screen_speedup": optim["screen_speedup"],
         "peak_rss_mb_1h": memory["peak_rss_mb"] if memory and memory["duration_s"] == 3600.0 else None,
         "peak_rss_mb_4h": (memory["runs"]["sines_14400s"]["peak_rss_mb"]
                            if memory and memory["duration_s"] == 3600.0 else None),
         "memory_growth_mb_per_hour": memory["growth_mb_per_hour"] if memory else None,
         "details": {"fmu_vs_reference": ref, "harness": harness, "parallel_scaling": scaling,
                     "random_command": random_cmd, "verify": plans, "linearized": lin, "study": study,
-                    "real_time_factor": rtf, "memory_1h": memory, "runaway": runaway,
-                    "optimize": optim},
+                    "real_time_factor": rtf, "memory_1h": memory, "runaway": runaway},
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version(),
                     "processor": platform.processor()},
         "quick": quick, "smoke": smoke,
     }
+    results.update({"optimize_trials_per_s_serial": optim["trials_per_s_serial"],
+                    "optimize_trials_per_s_2_workers": optim["trials_per_s_2_workers"],
+                    "optimize_screen_speedup": optim["screen_speedup"]})
+    results["details"]["optimize"] = optim
     Path(args.out).write_text(json.dumps(results, indent=2) + "\n")
 
     rows = [
