@@ -1,6 +1,7 @@
 """ISRI seat, rigid 56.2 kg load: the laboratory sweep of the thesis,
-compared with its measurements (thesis Tables 4.1 and 4.2). Nothing is
-tuned: the differences are reported.
+compared with its measurements (thesis Tables 4.1 and 4.2, read from
+examples/data/isri_lab_points.csv). Nothing is tuned: the differences are
+reported.
 
     python examples/isri_lab_sweep.py [OUT_DIR]
 """
@@ -10,20 +11,31 @@ from pathlib import Path
 
 import seatfmu
 from seatfmu import presets, report
+from seatfmu.lab import measurements
 from seatfmu.lab.sweep import sweep, write_sweep
 
-# Measured peak transmissibility with its frequency (Hz), and the
-# transmissibility at the vehicle frequency (2.6 Hz), per peak-to-peak floor
-# displacement; named as the sweep's summary names the same quantities.
-MEASURED = {
-    0.0125: {"peak_seat": (1.32, 1.8), "peak_suspension": (1.05, 1.4),
-             "seat_at_vehicle_frequency": 0.71, "suspension_at_vehicle_frequency": 0.66},
-    0.025: {"peak_seat": (1.39, 1.4), "peak_suspension": (1.23, 1.6),
-            "seat_at_vehicle_frequency": 0.72, "suspension_at_vehicle_frequency": 0.60},
-    0.0375: {"peak_seat": (1.41, 1.2), "peak_suspension": (1.23, 1.6),
-             "seat_at_vehicle_frequency": 0.72, "suspension_at_vehicle_frequency": 0.57},
-}
 VEHICLE_FREQUENCY_HZ = 2.6  # where the thesis measured
+# The laboratory's points, with their source and caveats
+DATA = Path(__file__).resolve().parent / "data" / "isri_lab_points.csv"
+KEYS = ("peak_seat", "peak_suspension", "seat_at_vehicle_frequency", "suspension_at_vehicle_frequency")
+
+
+def by_amplitude(points) -> dict:
+    """Per peak-to-peak floor displacement, the measured peak transmissibility
+    with its frequency (Hz) and the transmissibility at the vehicle
+    frequency, named as the sweep's summary names the same quantities."""
+    table = {}
+    for k in range(points.n):
+        m = table.setdefault(float(points.amplitude_pp_m[k]), {})
+        q, f, value = points.quantity[k], float(points.frequency_hz[k]), float(points.transmissibility[k])
+        if points.point[k] == "peak":
+            m[f"peak_{q}"] = (value, f)
+        elif f == VEHICLE_FREQUENCY_HZ:
+            m[f"{q}_at_vehicle_frequency"] = value
+    return {a: {key: m[key] for key in KEYS if key in m} for a, m in sorted(table.items())}
+
+
+MEASURED = by_amplitude(measurements.load(DATA))
 
 
 def main(out_dir="results/isri_lab_sweep"):
