@@ -4,6 +4,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -20,3 +21,32 @@ def test_example_runs(script, expect, tmp_path):
                           text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert expect in proc.stdout
+
+
+def test_isri_lab_points_are_the_thesis_tables_form():
+    """The ISRI laboratory data file reads as sweep points: per amplitude, the
+    peak and the 2.6 Hz value of the seat and of the suspension."""
+    sys.path.insert(0, str(EXAMPLES))
+    try:
+        import isri_lab_sweep
+    finally:
+        sys.path.remove(str(EXAMPLES))
+    assert list(isri_lab_sweep.MEASURED) == [0.0125, 0.025, 0.0375]
+    for values in isri_lab_sweep.MEASURED.values():
+        assert tuple(values) == isri_lab_sweep.KEYS
+
+
+def test_time_record_example_is_what_its_script_makes(tmp_path):
+    """examples/data/time_record_example.csv is reproduced by the script that
+    documents it (to its written precision), and reads as a time record."""
+    from seatfmu.lab import measurements
+
+    made = tmp_path / "record.csv"
+    proc = subprocess.run([sys.executable, str(EXAMPLES / "data" / "make_time_record.py"), str(made)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    ours, shipped = measurements.load(made), measurements.load(EXAMPLES / "data" / "time_record_example.csv")
+    assert shipped.fs == 200.0 and shipped.travel_m is not None
+    for name in ("time_s", "a_floor", "a_seat", "travel_m"):
+        a, b = getattr(ours, name), getattr(shipped, name)
+        assert np.allclose(a, b, rtol=1e-5, atol=1e-5 * np.abs(b).max()), name
