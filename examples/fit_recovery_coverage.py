@@ -1,0 +1,90 @@
+"""Does `seatfmu fit` recover known parameters, and do its 95 % intervals
+hold the truth 95 % of the time?
+
+Synthetic sweeps: the FMU's transmissibility of the seat and of the
+suspension at three amplitudes (1.25, 2.5, 3.75 cm p-p) and FREQUENCIES_HZ,
+from the ISRI preset with five parameters perturbed (TRUTH), each value
+multiplied by exp(0.025 e), e standard normal (2.5 % multiplicative noise),
+one draw per seed. Each replicate is fitted from the preset with the five
+parameters free (default bounds). Reported per parameter: the error of the
+noise-free fit (the method's own bias), the replicates' largest error, how
+many recover the truth within 10 %, and how many 95 % intervals hold it
+(coverage; with 20 replicates, 17 to 20 is what 95 % coverage gives 9 times
+in 10). Whatever it is, it is reported.
+
+    python examples/fit_recovery_coverage.py [OUT_DIR] [REPLICATES] [WORKERS]
+"""
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from seatfmu import presets, report
+from seatfmu.lab.measurements import SweepPoints
+from seatfmu.workflows.fit import FitSettings, fit, model_points
+
+AMPLITUDES_PP_M = (0.0125, 0.025, 0.0375)
+FREQUENCIES_HZ = (0.8, 1.1, 1.4, 1.7, 2.0, 2.6, 3.5, 5.0)
+NOISE = 0.025  # standard deviation of the log-transmissibility noise
+# truth = preset x factor: stiffness, bleed and blow-off damping, friction, cushion
+FACTORS = {"K1A": 1.12, "C1A": 0.85, "C1B": 1.15, "FCD": 1.25, "Kc": 0.9}
+
+
+def sweep_points(values=None) -> SweepPoints:
+    """The synthetic points (transmissibility 1 until ``values`` are given)."""
+    grid = [(f, a, q) for a in AMPLITUDES_PP_M for q in ("seat", "suspension") for f in FREQUENCIES_HZ]
+    n = len(grid)
+    return SweepPoints("synthetic", np.array([g[0] for g in grid]), np.array([g[1] for g in grid]),
+                       tuple(g[2] for g in grid), np.ones(n) if values is None else np.asarray(values),
+                       np.full(n, np.nan), ("at",) * n)
+
+
+def main(out_dir="results/fit_recovery_coverage", replicates=20, workers=2):
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    replicates, workers = int(replicates), int(workers)
+    started = time.perf_counter()
+    base = presets.parameters("isri", "rigid")
+    truth = {**base, **{k: base[k] * f for k, f in FACTORS.items()}}
+    exact = model_points(truth, sweep_points())
+    free = {name: None for name in FACTORS}
+    rows = []
+    for seed in [None, *range(replicates)]:  # None: the noise-free data
+        noise = 0.0 if seed is None else NOISE * np.random.default_rng(seed).standard_normal(exact.size)
+        t0 = time.perf_counter()
+        result = fit(sweep_points(exact * np.exp(noise)), base, free, settings=FitSettings(), workers=workers)
+        row = {"seed": "none" if seed is None else seed, "rms_log_residual": result.rms_log_residual,
+               "evaluations": result.evaluations, "seconds": time.perf_counter() - t0}
+        for name in FACTORS:
+            p = result.parameters[name]
+            row[f"{name}_error_pct"] = 100 * (p["value"] / truth[name] - 1)
+            row[f"{name}_covered"] = bool(p["ci95"][0] <= truth[name] <= p["ci95"][1])
+            row[f"{name}_stderr_pct"] = 100 * p["stderr"] / p["value"]
+        rows.append(row)
+        print(f"seed {row['seed']}: " + ", ".join(f"{n} {row[f'{n}_error_pct']:+.1f} %"
+                                                   f"{'' if row[f'{n}_covered'] else ' (outside its interval)'}"
+                                                   for n in FACTORS) + f" [{row['seconds']:.0f} s]", flush=True)
+    report.write_csv(out / "replicates.csv", rows)
+    noisy = rows[1:]
+    summary = [{"parameter": name, "truth": truth[name], "preset": base[name],
+                "noise_free_error_pct": rows[0][f"{name}_error_pct"],
+                "max_abs_error_pct": max(abs(r[f"{name}_error_pct"]) for r in noisy),
+                "within_10pct": sum(abs(r[f"{name}_error_pct"]) <= 10 for r in noisy),
+                "median_stderr_pct": float(np.median([r[f"{name}_stderr_pct"] for r in noisy])),
+                "covered": sum(r[f"{name}_covered"] for r in noisy), "replicates": len(noisy)}
+               for name in FACTORS]
+    report.write_csv(out / "coverage.csv", summary)
+    print(report.format_table(summary, [("parameter", "parameter", ""), ("truth", "truth", ".4g"),
+                                        ("preset", "start", ".4g"), ("noise_free_error_pct", "noise-free (%)", "+.2f"),
+                                        ("max_abs_error_pct", "max |err| (%)", ".1f"),
+                                        ("within_10pct", "within 10 %", "d"),
+                                        ("median_stderr_pct", "stderr (%)", ".1f"),
+                                        ("covered", "95 % covers", "d"), ("replicates", "of", "d")]))
+    print(f"{len(rows)} fits, {sum(r['evaluations'] for r in rows)} model evaluations, "
+          f"{time.perf_counter() - started:.0f} s on {workers} workers; wrote {out}/")
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:])
