@@ -70,7 +70,9 @@ def main(out_dir="results/fit_isri_lab", workers=2):
         print(f"{name:>4} = {p['value']:.4g} (preset {base[name]:g}; 95 % interval {lo:.4g} to {hi:.4g})")
     for warning in result.warnings:
         print(f"warning: {warning}")
-    print(f"{result.evaluations} model evaluations, {time.perf_counter() - started:.0f} s; wrote {out}/")
+    e = result.evaluations
+    print(f"{e['linearized']} linearised and {e['fmu']} FMU evaluations ({e['fmu_runs']} FMU runs), "
+          f"{time.perf_counter() - started:.0f} s on {workers} workers; wrote {out}/")
 
 
 if __name__ == "__main__":

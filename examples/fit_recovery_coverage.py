@@ -56,18 +56,21 @@ def main(out_dir="results/fit_recovery_coverage", replicates=20, workers=2):
         t0 = time.perf_counter()
         result = fit(sweep_points(exact * np.exp(noise)), base, free, settings=FitSettings(), workers=workers)
         row = {"seed": "none" if seed is None else seed, "rms_log_residual": result.rms_log_residual,
-               "evaluations": result.evaluations, "seconds": time.perf_counter() - t0}
+               "fmu_evaluations": result.evaluations["fmu"], "seconds": time.perf_counter() - t0}
         for name in FACTORS:
             p = result.parameters[name]
             row[f"{name}_error_pct"] = 100 * (p["value"] / truth[name] - 1)
             row[f"{name}_covered"] = bool(p["ci95"][0] <= truth[name] <= p["ci95"][1])
             row[f"{name}_stderr_pct"] = 100 * p["stderr"] / p["value"]
         rows.append(row)
-        print(f"seed {row['seed']}: " + ", ".join(f"{n} {row[f'{n}_error_pct']:+.1f} %"
-                                                   f"{'' if row[f'{n}_covered'] else ' (outside its interval)'}"
-                                                   for n in FACTORS) + f" [{row['seconds']:.0f} s]", flush=True)
+        outside = [n for n in FACTORS if not row[f"{n}_covered"]] if seed is not None else []
+        print(f"seed {row['seed']}: " + ", ".join(f"{n} {row[f'{n}_error_pct']:+.1f} %" for n in FACTORS)
+              + (f"; truth outside the 95 % interval of {', '.join(outside)}" if outside else "")
+              + f" [{row['seconds']:.0f} s]", flush=True)
     report.write_csv(out / "replicates.csv", rows)
     noisy = rows[1:]
+    if not noisy:
+        return
     summary = [{"parameter": name, "truth": truth[name], "preset": base[name],
                 "noise_free_error_pct": rows[0][f"{name}_error_pct"],
                 "max_abs_error_pct": max(abs(r[f"{name}_error_pct"]) for r in noisy),
@@ -82,7 +85,7 @@ def main(out_dir="results/fit_recovery_coverage", replicates=20, workers=2):
                                         ("within_10pct", "within 10 %", "d"),
                                         ("median_stderr_pct", "stderr (%)", ".1f"),
                                         ("covered", "95 % covers", "d"), ("replicates", "of", "d")]))
-    print(f"{len(rows)} fits, {sum(r['evaluations'] for r in rows)} model evaluations, "
+    print(f"{len(rows)} fits, {sum(r['fmu_evaluations'] for r in rows)} FMU evaluations, "
           f"{time.perf_counter() - started:.0f} s on {workers} workers; wrote {out}/")
 
 
