@@ -91,7 +91,8 @@ def main(out_dir="results/fit_isri_lab", workers=2, settings=FitSettings()):
     print(report.format_table(summary, [("split", "split", ""), ("points", "points", ""),
                                         ("preset_rms_pct", "preset rms", ".1f"), ("preset_max_pct", "max", ".1f"),
                                         ("fit_rms_pct", "fit rms", ".1f"), ("fit_max_pct", "max", ".1f")]))
-    print(f"{time.perf_counter() - started:.0f} s on {workers} workers; wrote {out}/")
+    print(f"{time.perf_counter() - started:.0f} s on {workers} worker{'s' if int(workers) != 1 else ''}; "
+          f"wrote {out}/")
 
 
 if __name__ == "__main__":

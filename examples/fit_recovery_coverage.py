@@ -55,7 +55,11 @@ def main(out_dir="results/fit_recovery_coverage", replicates=20, workers=2):
         noise = 0.0 if seed is None else NOISE * np.random.default_rng(seed).standard_normal(exact.size)
         t0 = time.perf_counter()
         result = fit(sweep_points(exact * np.exp(noise)), base, free, settings=FitSettings(), workers=workers)
+        # the residual at the truth is the noise itself: a fit that ends above
+        # it has not found the least-squares optimum
         row = {"seed": "none" if seed is None else seed, "rms_log_residual": result.rms_log_residual,
+               "rms_log_residual_at_truth": float(np.sqrt(np.mean(noise**2))),
+               "corr_C1A_FCD": result.correlation["C1A"]["FCD"],
                "fmu_evaluations": result.evaluations["fmu"], "seconds": time.perf_counter() - t0}
         for name in FACTORS:
             p = result.parameters[name]
@@ -79,6 +83,10 @@ def main(out_dir="results/fit_recovery_coverage", replicates=20, workers=2):
                 "covered": sum(r[f"{name}_covered"] for r in noisy), "replicates": len(noisy)}
                for name in FACTORS]
     report.write_csv(out / "coverage.csv", summary)
+    below = sum(r["rms_log_residual"] <= r["rms_log_residual_at_truth"] for r in noisy)
+    print(f"fits ending at or below the truth's residual (the noise): {below} of {len(noisy)}; "
+          f"median correlation C1A-FCD {np.median([r['corr_C1A_FCD'] for r in noisy]):+.2f}; "
+          f"noise-free fit: rms log residual {rows[0]['rms_log_residual']:.4f}")
     print(report.format_table(summary, [("parameter", "parameter", ""), ("truth", "truth", ".4g"),
                                         ("preset", "start", ".4g"), ("noise_free_error_pct", "noise-free (%)", "+.2f"),
                                         ("max_abs_error_pct", "max |err| (%)", ".1f"),

@@ -50,3 +50,23 @@ def test_time_record_example_is_what_its_script_makes(tmp_path):
     for name in ("time_s", "a_floor", "a_seat", "travel_m"):
         a, b = getattr(ours, name), getattr(shipped, name)
         assert np.allclose(a, b, rtol=1e-5, atol=1e-5 * np.abs(b).max()), name
+
+
+def test_fit_isri_lab_short_form(tmp_path, capsys):
+    """The ISRI fit-and-predict example, with a short fit (no multistart, 3
+    FMU iterations): it fits, predicts and writes its tables and fit results."""
+    from seatfmu.workflows.fit import FitSettings
+
+    sys.path.insert(0, str(EXAMPLES))
+    try:
+        import fit_isri_lab
+    finally:
+        sys.path.remove(str(EXAMPLES))
+    fit_isri_lab.main(tmp_path, 1, FitSettings(starts=0, max_evaluations=3, curve_points=6))
+    printed = capsys.readouterr().out
+    assert printed.count("predicted (4)") == 2
+    rows = (tmp_path / "prediction.csv").read_text().strip().splitlines()
+    assert len(rows) == 1 + 2 * 12  # every point in both splits
+    for split in tmp_path.iterdir():
+        if split.is_dir():
+            assert (split / "fitted.ssv").exists() and (split / "fit.json").exists()
