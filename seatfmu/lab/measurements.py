@@ -171,9 +171,10 @@ def _columns(path, header_line, header, rows, required, optional, form, min_rows
                                f"(known: {', '.join(known)})")
     missing = [h for h in required if h not in header]
     if missing:
-        raise MeasurementError(f"{path}: line {header_line}, {form} without column"
+        raise MeasurementError(f"{path}: line {header_line}, header {','.join(header)!r} is neither sweep points "
+                               f"nor a time record: {form} lack{'s' if form.startswith('a ') else ''} column"
                                f"{'s' if len(missing) > 1 else ''} {', '.join(missing)} "
-                               f"(needs {','.join(required)})")
+                               f"(needs {','.join(required)}{''.join(f'[,{o}]' for o in optional)})")
     repeated = [h for h in header if header.count(h) > 1]
     if repeated:
         raise MeasurementError(f"{path}: line {header_line}, column {repeated[0]!r} appears twice")
