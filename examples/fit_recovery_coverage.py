@@ -3,14 +3,14 @@ hold the truth 95 % of the time?
 
 Synthetic sweeps: the FMU's transmissibility of the seat and of the
 suspension at three amplitudes (1.25, 2.5, 3.75 cm p-p) and FREQUENCIES_HZ,
-from the ISRI preset with five parameters perturbed (TRUTH), each value
+from the ISRI preset with five parameters perturbed (FACTORS), each value
 multiplied by exp(0.025 e), e standard normal (2.5 % multiplicative noise),
 one draw per seed. Each replicate is fitted from the preset with the five
 parameters free (default bounds). Reported per parameter: the error of the
 noise-free fit (the method's own bias), the replicates' largest error, how
 many recover the truth within 10 %, and how many 95 % intervals hold it
-(coverage; with 20 replicates, 17 to 20 is what 95 % coverage gives 9 times
-in 10). Whatever it is, it is reported.
+(coverage: with 20 replicates, true 95 % intervals hold it 17 to 20 times in
+98 experiments of 100). Whatever it is, it is reported.
 
     python examples/fit_recovery_coverage.py [OUT_DIR] [REPLICATES] [WORKERS]
 """
