@@ -42,6 +42,14 @@ def test_sweep_points_read(tmp_path):
     assert pts.amplitudes() == [0.0125]
 
 
+def test_spreadsheet_csv_reads(tmp_path):
+    # a spreadsheet's export: byte-order mark, CRLF line ends, spaces after commas
+    p = tmp_path / "points.csv"
+    p.write_bytes(b"\xef\xbb\xbf" + _sweep(*(r.replace(",", ", ") for r in GOOD)).replace("\n", "\r\n").encode())
+    pts = measurements.load(p)
+    assert pts.n == 3 and pts.quantity == ("seat", "seat", "suspension")
+
+
 def test_time_record_read(tmp_path):
     p = tmp_path / "record.csv"
     p.write_text("# rig 3\n" + _time())

@@ -124,7 +124,7 @@ def _rows(path: Path) -> tuple[int, list[str], list[tuple[int, list[str]]]]:
     """(header line number, header, [(line number, fields)]) with comments and
     blank lines skipped, every row keeping the file's line number."""
     try:
-        with open(path, newline="") as f:
+        with open(path, newline="", encoding="utf-8-sig") as f:  # a spreadsheet's byte-order mark is not a column name
             lines = [(i, line) for i, line in enumerate(f, start=1)
                      if line.strip() and not line.lstrip().startswith("#")]
     except OSError as exc:
