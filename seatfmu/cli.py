@@ -394,7 +394,7 @@ def _vary(pairs: list[str], base: dict) -> dict:
             if not math.isfinite(value) or (factor is not None and not math.isfinite(factor)):
                 raise UsageError(f"--vary {name}: {text!r} holds a value that is not a finite number")
         base_value = float(base[TIED[name][0]] if name in TIED else base[name])
-        odd = [v for v, factor in values if factor is None and base_value > 0 and not 0.01 <= v / base_value <= 100]
+        odd = [v for v, factor in values if factor is None and base_value > 0 and 0 < v / base_value < 0.01]
         if odd:  # likely meant as factors: "K1A=0.75,1.25" is 0.75 N/m, "x0.75,x1.25" is 3675 N/m
             print(f"note: --vary {name}: {odd[0]:g} is an absolute value, {odd[0] / base_value:.3g} times the "
                   f"base {base_value:g}; write x{odd[0]:g} for a factor", file=sys.stderr)
