@@ -1,4 +1,5 @@
-"""Command line: ``seatfmu sweep``, ``random``, ``study``, ``crosscheck``, ``ssp``, ``fmu``.
+"""Command line: ``seatfmu sweep``, ``random``, ``study``, ``crosscheck``, ``verify``, ``fit``,
+``optimize``, ``body``, ``ssp``, ``fmu``.
 
 Every run writes its tables (CSV), ``summary.json``, PNG plots, the
 ``parameters.ssv`` used and, last, ``manifest.json`` (the checksum of every
@@ -10,7 +11,7 @@ do; an absurd amount is refused unless ``--max-runs`` (``--max-duration``)
 allows it. A wrong argument ends with one line ``seatfmu: error: ...`` on
 stderr and exit status 2; a run that fails, with one such line and status 1;
 Ctrl-C with status 130 and SIGTERM with 143, the worker processes stopped and
-the finished points kept for ``--resume`` (sweep, study).
+the finished points kept for ``--resume`` (sweep, study, fit, optimize).
 """
 
 from __future__ import annotations
