@@ -253,33 +253,47 @@ def floor_input(spectrum=None, duration: float = 120.0, fs: float = 1000.0, seed
     return t, a, np.diff(a) / np.diff(t) if floor_csv is not None else np.diff(a) * record.fs, record.label
 
 
-class _Welch:
-    """Welch PSD (Hann, 50 % overlap, mean of segment periodograms) fed in
-    pieces: each call averages the whole segments it completes, so the
-    result equals one scipy.signal.welch call on the whole record."""
+def _sumsq(x: np.ndarray, y: np.ndarray | None = None) -> float:
+    """sum(x * y) (y = x by default) without BLAS: numpy's ``@`` calls a
+    multithreaded BLAS dot whose threads, on a busy machine, cost a hundred
+    times the sum itself."""
+    return float(np.einsum("i,i->", x, x if y is None else y))
 
-    def __init__(self, fs: float, nperseg: int):
+
+class _Welch:
+    """Welch PSDs (periodic Hann window, 50 % overlap, constant detrend, one
+    sided density, mean of the segment periodograms) of several channels
+    fed in pieces (rows of a 2-D array): each call adds the whole segments
+    it completes, so the result equals one scipy.signal.welch call on the
+    whole record, channel by channel."""
+
+    def __init__(self, fs: float, nperseg: int, channels: int):
         self.fs, self.nper = fs, nperseg
         self.hop = nperseg - int(round(0.5 * nperseg))
-        self.buf = np.empty(0)
-        self.acc, self.count, self.f = None, 0, None
+        self.window = 0.5 - 0.5 * np.cos(2 * math.pi * np.arange(nperseg) / nperseg)
+        self.buf = np.empty((channels, 0))
+        self.acc = np.zeros((channels, nperseg // 2 + 1))
+        self.count = 0
 
     def add(self, x: np.ndarray) -> None:
-        buf = np.concatenate([self.buf, x])
-        if len(buf) >= self.nper:
-            nseg = 1 + (len(buf) - self.nper) // self.hop
-            used = buf[: (nseg - 1) * self.hop + self.nper]
-            self.f, p = signal.welch(used, self.fs, window="hann", nperseg=self.nper,
-                                     noverlap=self.nper - self.hop, detrend="constant", scaling="density")
-            self.acc = p * nseg if self.acc is None else self.acc + p * nseg
+        buf = np.concatenate([self.buf, x], axis=1)
+        if buf.shape[1] >= self.nper:
+            nseg = 1 + (buf.shape[1] - self.nper) // self.hop
+            seg = np.lib.stride_tricks.sliding_window_view(buf, self.nper, axis=1)[:, ::self.hop][:, :nseg]
+            seg = (seg - seg.mean(axis=2, keepdims=True)) * self.window
+            spec = np.fft.rfft(seg, axis=2)
+            self.acc += (spec.real ** 2 + spec.imag ** 2).sum(axis=1)
             self.count += nseg
-            buf = buf[nseg * self.hop:]
+            buf = buf[:, nseg * self.hop:]
         self.buf = buf
 
     def result(self) -> tuple[np.ndarray, np.ndarray]:
+        """Frequencies and the PSDs, one row a channel."""
         if self.count == 0:
             raise ValueError("record shorter than one PSD segment")
-        return self.f, self.acc / self.count
+        psd = self.acc / (self.count * self.fs * _sumsq(self.window))
+        psd[:, 1:-1 if self.nper % 2 == 0 else None] *= 2  # one-sided: all but DC (and Nyquist) twice
+        return np.fft.rfftfreq(self.nper, 1.0 / self.fs), psd
 
 
 class Assessor:
@@ -291,13 +305,14 @@ class Assessor:
     ``settling=False``. Definitions as in seatfmu.iso2631.
     """
 
+    PSD_KEYS = ("floor", "seat", "suspension", "travel")
+
     def __init__(self, fs: float, kept_duration_s: float, beta: float, segment_s: float = 10.0, tau: float = 1.0):
         self.fs, self.beta = fs, beta
         self.sos = iso2631.weighting_sos(fs)
-        self.zi_floor = np.zeros((self.sos.shape[0], 2))
-        self.zi_seat = np.zeros((self.sos.shape[0], 2))
+        self.zi = np.zeros((self.sos.shape[0], 2, 2))  # floor and seat, filtered together
         nper = int(round(min(segment_s, kept_duration_s / 4) * fs))
-        self.welch = {k: _Welch(fs, nper) for k in ("floor", "seat", "suspension", "travel")}
+        self.welch = _Welch(fs, nper, len(self.PSD_KEYS))
         self.n_tau = max(int(round(tau * fs)), 1)
         self.tail = np.empty(0)  # last n_tau - 1 squared weighted seat samples, for the running rms
         self.sums = dict.fromkeys(("n", "floor2", "floor_w2", "seat2", "seat_w2", "seat_w4", "travel2"), 0.0)
@@ -307,40 +322,38 @@ class Assessor:
     def add(self, a_floor: np.ndarray, out: dict, impacts: int, settling: bool = False) -> None:
         """One chunk: floor acceleration and FMU outputs at its samples, and
         the stop-impact counter at its end."""
-        floor_w, self.zi_floor = signal.sosfilt(self.sos, a_floor, zi=self.zi_floor)
-        seat_w, self.zi_seat = signal.sosfilt(self.sos, out["a_seat"], zi=self.zi_seat)
+        (floor_w, seat_w), self.zi = signal.sosfilt(self.sos, np.stack([a_floor, out["a_seat"]]), zi=self.zi)
         if settling:
             self.impacts_start = self.impacts_end = int(impacts)
             return
         self.impacts_end = int(impacts)
         fl, fw, se, sw, tr = a_floor, floor_w, out["a_seat"], seat_w, out["travel"]
+        sw2 = sw * sw
         s = self.sums
         s["n"] += len(fl)
-        s["floor2"] += float(fl @ fl)
-        s["floor_w2"] += float(fw @ fw)
-        s["seat2"] += float(se @ se)
-        s["seat_w2"] += float(sw @ sw)
-        s["seat_w4"] += float(np.sum(sw**4))
-        s["travel2"] += float(tr @ tr)
+        s["floor2"] += _sumsq(fl)
+        s["floor_w2"] += _sumsq(fw)
+        s["seat2"] += _sumsq(se)
+        s["seat_w2"] += float(np.sum(sw2))
+        s["seat_w4"] += _sumsq(sw2)
+        s["travel2"] += _sumsq(tr)
         self.peak_seat_w = max(self.peak_seat_w, float(np.abs(sw).max()))
         self.max_travel = max(self.max_travel, float(np.abs(tr).max()))
         # running rms over tau, linear integration, zero before the record (iso2631.running_rms)
-        sq = np.concatenate([self.tail, sw * sw])
+        sq = np.concatenate([self.tail, sw2])
         c = np.concatenate([[0.0], np.cumsum(sq)])
         ends = np.arange(len(self.tail) + 1, len(sq) + 1)
         window = c[ends] - c[np.maximum(ends - self.n_tau, 0)]
         self.max_run = max(self.max_run, float(window.max()))
         self.tail = sq[-(self.n_tau - 1):] if self.n_tau > 1 else np.empty(0)
-        for key, x in (("floor", fl), ("seat", se), ("suspension", out["a_suspension"]), ("travel", tr)):
-            self.welch[key].add(x)
+        self.welch.add(np.stack([fl, se, out["a_suspension"], tr]))
 
     def result(self) -> tuple[dict, dict, dict]:
         s, fs = self.sums, self.fs
         n = s["n"]
-        psd = {}
-        for key, w in self.welch.items():
-            psd["frequency_hz"], psd[key] = w.result()
-        f, g_seat = psd["frequency_hz"], psd["seat"]
+        f, rows = self.welch.result()
+        psd = {"frequency_hz": f, **dict(zip(self.PSD_KEYS, rows))}
+        g_seat = psd["seat"]
         exposure = iso2631.fdp_exposure_hours(f, g_seat)
         bands = iso2631.third_octave_bands(1.0, 80.0)
         seat_w_rms = np.sqrt(s["seat_w2"] / n)
