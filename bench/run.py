@@ -154,14 +154,73 @@ def bench_harness(quick, smoke=False):
     }
 
 
-def bench_random_command(duration):
+# The random command in a child process, as ``python -m seatfmu.cli`` runs
+# it, with its parts timed (wall and the CPU time of the thread doing them):
+# start-up (interpreter, imports, argument and parameter checks, up to the
+# run), synthesis (the record's components and its period), FMU (stepping, in
+# the stepping thread), assessment (Wk filters, PSDs, metrics, worst window; in
+# the main thread while the FMU steps), files and plots. The FMU and the
+# assessment overlap, so the parts add up to more than the total.
+_PARTS_CHILD = r"""
+import json, sys, time
+t0 = time.perf_counter()
+import seatfmu.cli as cli
+from seatfmu.fmu import slave
+from seatfmu.lab import random_test as rt
+parts = {}
+def timed(owner, name, part):
+    fn = getattr(owner, name)
+    def wrapper(*args, **kw):
+        w, c = time.perf_counter(), time.thread_time()
+        try:
+            return fn(*args, **kw)
+        finally:
+            p = parts.setdefault(part, [0.0, 0.0])
+            p[0] += time.perf_counter() - w
+            p[1] += time.thread_time() - c
+    setattr(owner, name, wrapper)
+for owner, name, part in ((rt._SinesRecord, "__init__", "synthesis"), (rt._SinesRecord, "_period", "synthesis"),
+                          (slave.SeatFMU, "advance", "fmu"), (rt.Assessor, "__init__", "assessment"),
+                          (rt.Assessor, "add", "assessment"), (rt.Assessor, "result", "assessment"),
+                          (rt.WorstWindow, "add", "assessment"), (rt, "write_random", "files_plots")):
+    timed(owner, name, part)
+run = rt.random_test
+def random_test(*args, **kw):
+    parts["run_start"] = time.perf_counter() - t0
+    return run(*args, **kw)
+rt.random_test = random_test
+rc = cli.main(sys.argv[1:])
+parts["child_s"] = time.perf_counter() - t0
+print("PARTS", json.dumps(parts))
+sys.exit(rc)
+"""
+
+
+def bench_random_command(duration, repeats=3):
     """The whole ``seatfmu random --spectrum class2 --duration D`` command
-    (start-up, synthesis, FMU, assessment, files and plots), wall time."""
-    with tempfile.TemporaryDirectory() as tmp:
-        cmd = [sys.executable, "-m", "seatfmu.cli", "random", "--spectrum", "class2", "--duration", str(duration),
-               "--out", tmp]
-        wall, _ = timed(subprocess.run, cmd, check=True, capture_output=True)
-    return {"duration_s": duration, "wall_s": wall}
+    (start-up, synthesis, FMU, assessment, files and plots): wall and CPU
+    (user + sys) time of the best of ``repeats`` runs, and its parts."""
+    import resource
+
+    runs = []
+    for _ in range(repeats):
+        with tempfile.TemporaryDirectory() as tmp:
+            cmd = [sys.executable, "-c", _PARTS_CHILD, "random", "--spectrum", "class2", "--duration", str(duration),
+                   "--out", tmp]
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            wall, proc = timed(subprocess.run, cmd, check=True, capture_output=True, text=True)
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        parts = json.loads([line for line in proc.stdout.splitlines() if line.startswith("PARTS ")][-1][6:])
+        boot = wall - parts["child_s"]  # the interpreter's own start, before the first line
+        runs.append({
+            "wall_s": wall, "cpu_s": (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime),
+            "parts_wall_s": {"start_up": boot + parts["run_start"],
+                             **{k: parts[k][0] for k in ("synthesis", "fmu", "assessment", "files_plots")}},
+            "parts_cpu_s": {k: parts[k][1] for k in ("synthesis", "fmu", "assessment", "files_plots")},
+        })
+    best = min(runs, key=lambda r: r["wall_s"])
+    return {"duration_s": duration, **best, "walls_s": [r["wall_s"] for r in runs],
+            "cpus_s": [r["cpu_s"] for r in runs]}
 
 
 def bench_parallel_scaling(quick, smoke=False):
@@ -366,7 +425,10 @@ def main(argv=None):
          f"Python loop {harness['python_loop_us_per_step']:.2f} us per step (before the native loop)"),
         (f"seatfmu random, class II, {random_cmd['duration_s']:.0f} s record (whole command)",
          f"{random_cmd['wall_s']:.1f} s", "< 6 s" if random_cmd["duration_s"] == 3600.0 else "",
-         "start-up, synthesis, FMU, assessment, files and plots"),
+         f"best of {len(random_cmd['walls_s'])}; CPU {random_cmd['cpu_s']:.1f} s; wall of its parts: "
+         + ", ".join(f"{k.replace('_', ' ').replace('files plots', 'files+plots')} {v:.2f} s"
+                     for k, v in random_cmd["parts_wall_s"].items())
+         + " (the assessment runs while the FMU steps)"),
         ("parallel sweep, 2 workers vs 1", f"{scaling['speedup']:.2f}x", "",
          f"{scaling['runs']} runs: {scaling['serial_s']:.1f} s serial, {scaling['two_workers_s']:.1f} s on 2; "
          f"efficiency {100 * scaling['efficiency']:.0f} %"),

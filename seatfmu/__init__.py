@@ -10,15 +10,44 @@ The package's folders are its layers, each using only those above it:
 ``fmu`` (the FMU, its loop and parameter sets), ``lab`` (excitations, tests,
 ISO 2631 metrics), ``analysis`` (linearisation, reference model,
 cross-check), ``workflows`` (studies), then ``report`` and ``cli``.
+
+The names below are imported when first used, so that a command (``seatfmu
+random``) loads only what it needs: scipy's optimisers, dask and the
+reference model take longer to import than a short run takes.
 """
 
-from .analysis import crosscheck, linearized, reference
-from .fmu import FMIError, SeatFMU, fmu_path, presets
-from .lab import excitation, iso2631
-from .lab.random_test import random_test
-from .lab.sweep import sweep
-from .workflows import study
+import importlib
 
-__all__ = ["FMIError", "SeatFMU", "crosscheck", "excitation", "fmu_path", "iso2631", "linearized", "presets",
-           "random_test", "reference", "study", "sweep"]
+# name -> (module, attribute or None for the module itself)
+_LAZY = {
+    "crosscheck": (".analysis.crosscheck", None),
+    "linearized": (".analysis.linearized", None),
+    "reference": (".analysis.reference", None),
+    "FMIError": (".fmu", "FMIError"),
+    "SeatFMU": (".fmu", "SeatFMU"),
+    "fmu_path": (".fmu", "fmu_path"),
+    "presets": (".fmu.presets", None),
+    "excitation": (".lab.excitation", None),
+    "iso2631": (".lab.iso2631", None),
+    "random_test": (".lab.random_test", "random_test"),
+    "sweep": (".lab.sweep", "sweep"),
+    "study": (".workflows.study", None),
+}
+
+__all__ = sorted(_LAZY, key=str.lower)
 __version__ = "0.2.0"
+
+
+def __getattr__(name):
+    if name not in _LAZY:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    module, attribute = _LAZY[name]
+    value = importlib.import_module(module, __name__)
+    if attribute is not None:
+        value = getattr(value, attribute)
+    globals()[name] = value  # once: later look-ups are plain attributes
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))

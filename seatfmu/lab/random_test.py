@@ -14,7 +14,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import signal
 
 from ..fmu import presets
 from . import excitation, iso2631
@@ -100,10 +99,19 @@ class _SinesRecord(FloorRecord):
         self.w = 2 * math.pi * fk
         m_real = fs / df
         m = int(round(m_real))
-        self.period = None
-        if abs(m_real - m) <= 1e-9 * m_real:
-            self.period = self._period(m, k_hi)
+        # the period is computed when first read: a record made only to check
+        # the arguments (seatfmu random does so before it runs) costs nothing
+        self._period_args = (m, k_hi) if abs(m_real - m) <= 1e-9 * m_real else None
+        self._period_cache = None
+        if self._period_args is not None:
             self.w = None
+
+    @property
+    def period(self) -> np.ndarray | None:
+        """One period of the record (None: no integer period)."""
+        if self._period_cache is None and self._period_args is not None:
+            self._period_cache = self._period(*self._period_args)
+        return self._period_cache
 
     def _period(self, m: int, k_hi: int) -> np.ndarray:
         # the most pieces (least memory) that divide the period and keep every component below their Nyquist
@@ -125,8 +133,16 @@ class _SinesRecord(FloorRecord):
         return period
 
     def values(self, i, j):
-        if self.period is not None:  # periodic: a[k] = period[k mod M]
-            return self.period[np.arange(i, j + 1) % self.period.size]
+        period = self.period
+        if period is not None:  # periodic: a[k] = period[k mod M], copied a slice at a time
+            m, out = period.size, np.empty(j + 1 - i)
+            done = 0
+            while done < out.size:
+                start = (i + done) % m
+                take = min(m - start, out.size - done)
+                out[done:done + take] = period[start:start + take]
+                done += take
+            return out
         t = self.times(i, j)
         a = np.empty(t.size)
         block = max(1, int(2_000_000 // self.k.size))
@@ -308,7 +324,9 @@ class Assessor:
     PSD_KEYS = ("floor", "seat", "suspension", "travel")
 
     def __init__(self, fs: float, kept_duration_s: float, beta: float, segment_s: float = 10.0, tau: float = 1.0):
-        self.fs, self.beta = fs, beta
+        from scipy.signal import sosfilt  # here: importing scipy.signal takes longer than a short run
+
+        self.fs, self.beta, self.sosfilt = fs, beta, sosfilt
         self.sos = iso2631.weighting_sos(fs)
         self.zi = np.zeros((self.sos.shape[0], 2, 2))  # floor and seat, filtered together
         nper = int(round(min(segment_s, kept_duration_s / 4) * fs))
@@ -322,7 +340,7 @@ class Assessor:
     def add(self, a_floor: np.ndarray, out: dict, impacts: int, settling: bool = False) -> None:
         """One chunk: floor acceleration and FMU outputs at its samples, and
         the stop-impact counter at its end."""
-        (floor_w, seat_w), self.zi = signal.sosfilt(self.sos, np.stack([a_floor, out["a_seat"]]), zi=self.zi)
+        (floor_w, seat_w), self.zi = self.sosfilt(self.sos, np.stack([a_floor, out["a_seat"]]), zi=self.zi)
         if settling:
             self.impacts_start = self.impacts_end = int(impacts)
             return
