@@ -42,7 +42,6 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from scipy import signal as _sig
 
 _trapz = getattr(np, "trapezoid", None) or np.trapz  # numpy < 2 fallback
 
@@ -244,6 +243,8 @@ def _fitted_sos(fs, weighting, band_limiting):
         f_hi, n_extra = min(1.5 * par["f2"], fs / 4), 2
     else:
         f_hi, n_extra = fs / 8, 4
+    from scipy import signal as _sig  # here: importing scipy.signal takes longer than a short run
+
     f = np.geomspace(0.1, f_hi, 400)
     zinv = np.exp(-2j * np.pi * f / fs)
     _, h_flat = _sig.sosfreqz(sos_flat, worN=f, fs=fs) if len(sos_flat) else (None, 1.0)
@@ -344,6 +345,8 @@ def weighting_error(fs: float, weighting: str = "Wk", f_min: float = 0.5,
     """
     if not 0 < f_min < f_max < fs / 2:
         raise ValueError("need 0 < f_min < f_max < fs/2")
+    from scipy import signal as _sig
+
     f = np.geomspace(f_min, f_max, int(n))
     _, hd = _sig.sosfreqz(weighting_sos(fs, weighting, band_limiting, method),
                           worN=f, fs=fs)
@@ -376,6 +379,8 @@ def weight(signal, fs: float, weighting: str = "Wk", axis: int = -1,
     a_w : ndarray
         Weighted acceleration (m/s^2), same shape; zero initial state.
     """
+    from scipy import signal as _sig
+
     x = np.asarray(signal, dtype=float)
     return _sig.sosfilt(weighting_sos(fs, weighting, band_limiting, method), x, axis=axis)
 
