@@ -34,20 +34,34 @@ _LAZY = {
     "study": (".workflows.study", None),
 }
 
+# subpackage -> the modules in it that ``import seatfmu`` used to load, so
+# that ``seatfmu.lab.sweep`` still works after a bare ``import seatfmu``
+_SUBPACKAGES = {
+    "fmu": (),
+    "lab": ("excitation", "iso2631", "random_test", "sweep"),
+    "analysis": ("crosscheck", "linearized", "reference"),
+    "workflows": ("study",),
+}
+
 __all__ = sorted(_LAZY, key=str.lower)
 __version__ = "0.2.0"
 
 
 def __getattr__(name):
-    if name not in _LAZY:
+    if name in _SUBPACKAGES:
+        value = importlib.import_module(f".{name}", __name__)
+        for module in _SUBPACKAGES[name]:
+            importlib.import_module(f".{name}.{module}", __name__)
+    elif name in _LAZY:
+        module, attribute = _LAZY[name]
+        value = importlib.import_module(module, __name__)
+        if attribute is not None:
+            value = getattr(value, attribute)
+    else:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    module, attribute = _LAZY[name]
-    value = importlib.import_module(module, __name__)
-    if attribute is not None:
-        value = getattr(value, attribute)
     globals()[name] = value  # once: later look-ups are plain attributes
     return value
 
 
 def __dir__():
-    return sorted(set(globals()) | set(_LAZY))
+    return sorted(set(globals()) | set(_LAZY) | set(_SUBPACKAGES))
