@@ -90,6 +90,38 @@ def test_streamed_assessment_equals_whole_record_definitions():
         np.testing.assert_allclose(psd["seat"][: len(g)], g, rtol=1e-10)
 
 
+def test_streamed_psds_of_every_channel_equal_scipy_welch():
+    """The Welch accumulator (all four channels together, fed in uneven
+    pieces) gives scipy.signal.welch of each whole channel, also for an odd
+    segment length (no Nyquist bin) and a record that ends mid-segment."""
+    from scipy import signal
+
+    from seatfmu.lab.random_test import _Welch
+
+    rng = np.random.default_rng(3)
+    x = signal.lfilter([1.0], [1.0, -0.9], rng.normal(size=(4, 7777)), axis=1) * [[1.0], [3.0], [0.01], [1e-4]]
+    for nper in (1000, 999):
+        welch = _Welch(250.0, nper, 4)
+        for i, j in zip((0, 1, 998, 2500), (1, 998, 2500, x.shape[1])):
+            welch.add(x[:, i:j])
+        f, got = welch.result()
+        f_ref, want = signal.welch(x, 250.0, window="hann", nperseg=nper, noverlap=nper - (nper - round(nper / 2)))
+        np.testing.assert_array_equal(f, f_ref)
+        np.testing.assert_allclose(got, want, rtol=1e-10, atol=0)
+
+
+def test_a_sum_of_sines_read_in_pieces_is_the_whole_record():
+    """The periodic record is the same read whole or in pieces, across the
+    end of its period (its last sample is the first of the next period)."""
+    import seatfmu.lab.random_test as rt
+
+    record = rt.floor_record("class2", 30.0, 1000.0, seed=2)
+    t, a = record.whole()
+    assert len(a) == record.period.size + 1 and a[-1] == a[0]
+    for i, j in ((0, 0), (5, 29999), (29990, 30000), (30000, 30000), (12345, 23456)):
+        np.testing.assert_array_equal(record.values(i, j), a[i:j + 1])
+
+
 def _peak_traced_bytes(**kw):
     import tracemalloc
 
