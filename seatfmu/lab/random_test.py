@@ -271,8 +271,8 @@ def floor_input(spectrum=None, duration: float = 120.0, fs: float = 1000.0, seed
 
 def _sumsq(x: np.ndarray, y: np.ndarray | None = None) -> float:
     """sum(x * y) (y = x by default) without BLAS: numpy's ``@`` calls a
-    multithreaded BLAS dot whose threads, on a busy machine, cost a hundred
-    times the sum itself."""
+    multithreaded BLAS dot whose threads, on a busy machine, cost some fifty
+    times the sum itself (2.8 ms against 0.06 ms for 60 000 samples)."""
     return float(np.einsum("i,i->", x, x if y is None else y))
 
 
