@@ -157,10 +157,10 @@ def bench_harness(quick, smoke=False):
 # The random command in a child process, as ``python -m seatfmu.cli`` runs
 # it, with its parts timed (wall and the CPU time of the thread doing them):
 # start-up (interpreter, imports, argument and parameter checks, up to the
-# run), synthesis (the record's components and its period), FMU (stepping, in
-# the stepping thread), assessment (Wk filters, PSDs, metrics, worst window; in
-# the main thread while the FMU steps), files and plots. The FMU and the
-# assessment overlap, so the parts add up to more than the total.
+# run), synthesis (the record's components and its period), FMU (stepping),
+# assessment (Wk filters, PSDs, metrics, worst window), files and plots.
+# matplotlib is imported in a thread of its own while the FMU steps: its CPU
+# time is in the command's total, in no part.
 _PARTS_CHILD = r"""
 import json, sys, time
 t0 = time.perf_counter()
@@ -194,6 +194,10 @@ parts["child_s"] = time.perf_counter() - t0
 print("PARTS", json.dumps(parts))
 sys.exit(rc)
 """
+
+
+RANDOM_PARTS = {"start_up": "start-up", "synthesis": "synthesis", "fmu": "FMU", "assessment": "assessment",
+                "files_plots": "files+plots"}
 
 
 def bench_random_command(duration, repeats=3):
@@ -425,10 +429,8 @@ def main(argv=None):
          f"Python loop {harness['python_loop_us_per_step']:.2f} us per step (before the native loop)"),
         (f"seatfmu random, class II, {random_cmd['duration_s']:.0f} s record (whole command)",
          f"{random_cmd['wall_s']:.1f} s", "< 6 s" if random_cmd["duration_s"] == 3600.0 else "",
-         f"best of {len(random_cmd['walls_s'])}; CPU {random_cmd['cpu_s']:.1f} s; wall of its parts: "
-         + ", ".join(f"{k.replace('_', ' ').replace('files plots', 'files+plots')} {v:.2f} s"
-                     for k, v in random_cmd["parts_wall_s"].items())
-         + " (the assessment runs while the FMU steps)"),
+         f"best of {len(random_cmd['walls_s'])}; CPU (user + sys) {random_cmd['cpu_s']:.1f} s; wall of its parts: "
+         + ", ".join(f"{label} {random_cmd['parts_wall_s'][k]:.2f} s" for k, label in RANDOM_PARTS.items())),
         ("parallel sweep, 2 workers vs 1", f"{scaling['speedup']:.2f}x", "",
          f"{scaling['runs']} runs: {scaling['serial_s']:.1f} s serial, {scaling['two_workers_s']:.1f} s on 2; "
          f"efficiency {100 * scaling['efficiency']:.0f} %"),
