@@ -159,8 +159,6 @@ def bench_harness(quick, smoke=False):
 # start-up (interpreter, imports, argument and parameter checks, up to the
 # run), synthesis (the record's components and its period), FMU (stepping),
 # assessment (Wk filters, PSDs, metrics, worst window), files and plots.
-# matplotlib is imported in a thread of its own while the FMU steps: its CPU
-# time is in the command's total, in no part.
 _PARTS_CHILD = r"""
 import json, sys, time
 t0 = time.perf_counter()

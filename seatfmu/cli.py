@@ -356,9 +356,6 @@ def cmd_random(args) -> int:
     print(f"random: {record.n - 1} FMU steps ({(record.n - 1) / record.fs:g} s at {record.fs:g} Hz)",
           file=sys.stderr)
     del record
-    from .report import import_pyplot_in_background
-
-    import_pyplot_in_background()  # for the plots, while the FMU steps
     try:
         result = random_test(params, spectrum=spectrum, duration=duration, seed=args.seed,
                              floor_csv=args.floor_csv, method=args.method, phi_max=args.phi_max, progress=True)

@@ -154,24 +154,6 @@ def pyplot():
     return plt
 
 
-def import_pyplot_in_background():
-    """Start importing matplotlib (about a third of a second) in a daemon
-    thread, to overlap work that releases the GIL (the FMU's native stepping
-    loop); :func:`pyplot` then finds it imported (or waits for it). Returns
-    the thread. A failing import is left for :func:`pyplot` to report."""
-    import threading
-
-    def load():
-        try:
-            pyplot()
-        except Exception:  # noqa: BLE001 - pyplot() raises it again where it is needed
-            pass
-
-    thread = threading.Thread(target=load, name="seatfmu-import-matplotlib", daemon=True)
-    thread.start()
-    return thread
-
-
 def save_figure(fig, path: Path, title: str = "") -> Path:
     """Lay out, write the PNG and release the figure."""
     import matplotlib.pyplot as plt
