@@ -269,11 +269,11 @@ def floor_input(spectrum=None, duration: float = 120.0, fs: float = 1000.0, seed
     return t, a, np.diff(a) / np.diff(t) if floor_csv is not None else np.diff(a) * record.fs, record.label
 
 
-def _sumsq(x: np.ndarray, y: np.ndarray | None = None) -> float:
-    """sum(x * y) (y = x by default) without BLAS: numpy's ``@`` calls a
-    multithreaded BLAS dot whose threads, on a busy machine, cost some fifty
-    times the sum itself (2.8 ms against 0.06 ms for 60 000 samples)."""
-    return float(np.einsum("i,i->", x, x if y is None else y))
+def _sumsq(x: np.ndarray) -> float:
+    """sum(x * x) without BLAS: numpy's ``x @ x`` calls a multithreaded BLAS
+    dot whose threads, on a busy machine, cost some fifty times the sum
+    itself (2.8 ms against 0.06 ms for 60 000 samples)."""
+    return float(np.einsum("i,i->", x, x))
 
 
 class _Welch:
