@@ -70,7 +70,6 @@ from collections import deque
 from typing import Mapping, NamedTuple
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ..fmu import parameters
 from ..fmu.parameters import code_name
@@ -532,6 +531,8 @@ def _advance(model: _Model, y: np.ndarray, m: Modes, tk: float, tk1: float, a: f
 
     Returns (y, modes, impacts, h_hint) at tk1.
     """
+    from scipy.integrate import solve_ivp  # here, not at the top: commands that never call it start faster
+
     n = model.n
     t = tk
 

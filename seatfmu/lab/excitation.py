@@ -30,7 +30,6 @@ import os
 from typing import Callable, Iterator
 
 import numpy as np
-from scipy import signal as _sig
 
 __all__ = [
     "THESIS_CLASSES",
@@ -605,6 +604,8 @@ def welch_psd(x, fs: float, segment_s: float = 10.0, overlap: float = 0.5,
     S : ndarray
         PSD (unit of x squared per Hz, e.g. (m/s^2)^2/Hz).
     """
+    from scipy import signal as _sig  # here: importing scipy.signal costs a command 0.7 s of start-up
+
     x = np.asarray(x, dtype=float)
     if not 0 <= overlap < 1:
         raise ValueError("overlap must be in [0, 1)")
