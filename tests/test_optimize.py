@@ -89,12 +89,19 @@ def _comparable(res) -> dict:
     return s
 
 
-def test_same_result_on_one_and_two_workers():
+def test_same_result_on_one_and_two_workers_and_on_a_running_cluster():
+    """The same optimum in this process, on a local cluster of 2 and on a
+    running Dask scheduler (--scheduler), which is left running."""
+    from dask.distributed import LocalCluster
+
     problem = _small_problem()
     kw = dict(trials=16, screen_trials=16, robust_seeds=1, light_heavy=False, curves=False)
-    one = opt.optimize(problem, workers=1, **kw)
-    two = opt.optimize(problem, workers=2, **kw)
-    assert json.dumps(_comparable(one), default=repr) == json.dumps(_comparable(two), default=repr)
+    one = json.dumps(_comparable(opt.optimize(problem, workers=1, **kw)), default=repr)
+    assert json.dumps(_comparable(opt.optimize(problem, workers=2, **kw)), default=repr) == one
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
+        remote = opt.optimize(problem, scheduler=cluster.scheduler_address, **kw)
+        assert cluster.scheduler.status.name == "running"
+    assert json.dumps(_comparable(remote), default=repr) == one
 
 
 def test_resume_reuses_finished_trials(tmp_path):
