@@ -32,8 +32,9 @@ Stages (``FitSettings``):
    best of these goes on to
 2. the FMU in the time domain (seatfmu.lab.sweep.run_frequency, one run per
    frequency and amplitude, run on the workers of seatfmu.workflows.cluster);
-   its Jacobian by forward differences of ``fd_step`` in ``x``, all the
-   perturbed parameter sets of one Jacobian run as one batch in parallel.
+   its Jacobian by forward differences of ``fd_step`` in ``x`` (central
+   ones for the statistics at the optimum), all the perturbed parameter
+   sets of one Jacobian run as one batch in parallel.
    Without the linearised stage the FMU stage runs from every start.
 
 The final residual is always the FMU's. Time records skip the linearised
@@ -80,7 +81,20 @@ class FitSettings:
     fmu: bool = True  # stage 2: refine on the FMU
     max_evaluations: int = 40  # residual evaluations per least-squares run on the FMU (Jacobians not counted)
     max_evaluations_linearized: int = 300  # the same, per run on the linearisation
-    fd_step: float = 0.01  # forward-difference step of the FMU Jacobian, in log(p): 1 %
+    # The FMU's steady-state transmissibility of the suspension is not a smooth
+    # function of the parameters: a sweep run takes the fundamental of the
+    # sampled a_suspension, which jumps by 2 FCD / ms where the travel
+    # reverses, and the sampled fundamental jumps each time a reversal crosses
+    # a sample (by up to 1 % in log T at 200 samples a cycle, falling as
+    # 1/samples). 800 samples a cycle bring the jumps to about 0.25 %, and a
+    # step of 5 % in log(p) makes their effect on a derivative small (about
+    # 0.05, derivatives being 0.2-1); the statistics' Jacobian is central
+    # (its truncation error second order in the step). Checked against a
+    # reference Jacobian (3200 samples a cycle, central, 2 %) on the recovery
+    # example: stderr within 2 %, where 200 samples and a forward 1 % step gave
+    # those of C1A and FCD 2.3-2.8 times too small (docs/fit.md, section 4).
+    samples_per_cycle: int = 800  # of every FMU sweep run of the fit (SweepSettings.samples_per_cycle)
+    fd_step: float = 0.05  # finite-difference step of the FMU Jacobian, in log(p): 5 %
     steady_tol: float = 1e-4  # a sweep run's steadiness (SweepSettings.steady_tol): well below fd_step's effect
     phase_weight: float = 1.0  # a phase residual in radians counts as much as a log-magnitude one
     peak_frequency_weight: float = 1.0  # log(f_peak) residual of a peak point (0: the value alone)
@@ -328,7 +342,7 @@ def _fmu_values(param_sets: list[dict], pts: SweepPoints, pool, sweep_settings, 
 def _sweep_settings(settings: FitSettings):
     from ..lab.sweep import SweepSettings
 
-    return SweepSettings(steady_tol=settings.steady_tol)
+    return SweepSettings(steady_tol=settings.steady_tol, samples_per_cycle=settings.samples_per_cycle)
 
 
 def model_points(params: dict, points: SweepPoints, method: str = "fmu", pool=None,
@@ -469,15 +483,22 @@ class _Problem:
     def residuals(self, x, method: str) -> np.ndarray:
         return self.residual_of(self.values([x], method)[0])
 
-    def jacobian(self, x, method: str) -> np.ndarray:
-        """Forward differences of ``fd_step`` in x (backward at an upper bound), one batch."""
+    def jacobian(self, x, method: str, central: bool = False) -> np.ndarray:
+        """Finite differences of ``fd_step`` in x, all in one batch: forward
+        (backward at an upper bound) or, ``central``, both ways where both
+        are within the bounds (one-sided at a bound)."""
         x = np.asarray(x, float)
-        h = self.settings.fd_step
-        steps = np.where(x + h <= self.hi, h, -h)
-        xs = [x] + [x + steps[i] * np.eye(len(x))[i] for i in range(len(x))]
-        vals = self.values(xs, method)
-        r0 = self.residual_of(vals[0])
-        return np.column_stack([(self.residual_of(v) - r0) / steps[i] for i, v in enumerate(vals[1:])])
+        h, p = self.settings.fd_step, len(x)
+        e = np.eye(p)
+        up = x + h <= self.hi
+        down = x - h >= self.lo if central else np.zeros(p, bool)
+        plus = [x + (h if up[i] else 0.0) * e[i] for i in range(p)]
+        minus = [x - (h if (down[i] or not up[i]) else 0.0) * e[i] for i in range(p)]
+        vals = self.values([x] + plus + minus, method)
+        r = [self.residual_of(v) for v in vals]
+        rp, rm = r[1:p + 1], r[p + 1:]
+        width = h * (up.astype(float) + (down | ~up))  # the distance between the two evaluations
+        return np.column_stack([(rp[i] - rm[i]) / width[i] for i in range(p)])
 
 
 def _wrap(angle: float) -> float:
@@ -707,7 +728,7 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
             stages.append({"stage": "fmu", "starts": len(fmu_starts), "cost": float(best.cost),
                            "status": best.message})
         if jac_method == "fmu":
-            J = problem.jacobian(x_best, "fmu")
+            J = problem.jacobian(x_best, "fmu", central=True)
         else:
             from scipy.optimize._numdiff import approx_derivative
 
