@@ -346,24 +346,28 @@ def _sweep_settings(settings: FitSettings):
 
 
 def model_points(params: dict, points: SweepPoints, method: str = "fmu", pool=None,
-                 settings: FitSettings = FitSettings()) -> np.ndarray:
+                 settings: FitSettings = FitSettings(), peak_hz: bool = False):
     """The model's transmissibility at every point (its quantity; ``at``: the
     value at its frequency, ``peak``: the curve's peak near it), by the FMU
     (``pool``: an open seatfmu.workflows.cluster pool, else this process) or
-    the linearisation (``method="linearized"``): to predict unseen points."""
+    the linearisation (``method="linearized"``): to predict unseen points.
+    ``peak_hz=True``: ``(values, peak_hz)``, the second the frequency of each
+    ``peak`` point's model peak (NaN at an ``at`` point)."""
     from ..fmu import presets
 
     params = {**presets.parameters(), **params}
     if method == "linearized":
-        return _linear_values(params, points).magnitude
-    if method != "fmu":
+        v = _linear_values(params, points)
+    elif method != "fmu":
         raise ValueError(f"method must be fmu or linearized, not {method!r}")
-    if pool is None:
+    elif pool is None:
         from .cluster import cluster
 
         with cluster(fmu=True, inline=True) as own:
-            return _fmu_values([params], points, own, _sweep_settings(settings), settings.runs_per_task)[0].magnitude
-    return _fmu_values([params], points, pool, _sweep_settings(settings), settings.runs_per_task)[0].magnitude
+            v = _fmu_values([params], points, own, _sweep_settings(settings), settings.runs_per_task)[0]
+    else:
+        v = _fmu_values([params], points, pool, _sweep_settings(settings), settings.runs_per_task)[0]
+    return (v.magnitude, v.peak_hz) if peak_hz else v.magnitude
 
 
 # -- the least-squares problem ---------------------------------------------------
@@ -457,8 +461,8 @@ class _Problem:
             for i, v in zip(todo, new):
                 self.cache[keys[i]] = v
                 self.evaluations[method] += 1
-                if method == "fmu" and isinstance(v, _Values):
-                    self.evaluations["fmu_runs"] += v.runs
+                if method == "fmu":  # a record's evaluation is one run of the FMU over the whole record
+                    self.evaluations["fmu_runs"] += v.runs if isinstance(v, _Values) else 1
                 if method == "fmu" and self.checkpoint is not None:
                     self.checkpoint.put(keys[i], v.to_json() if isinstance(v, _Values) else np.asarray(v).tolist())
         return [self.cache[k] for k in keys]
@@ -834,12 +838,22 @@ def write_fit(result: FitResult, data, out_dir, title: str = "") -> dict:
 def _log_frequency_axis(ax) -> None:
     """A log frequency axis labelled 0.5, 1, 1.5, 2, 3 ... (not 2 x 10^0), dense
     enough that a panel spanning one octave still has labels."""
-    from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
 
     ax.set_xscale("log")
     ax.xaxis.set_major_locator(FixedLocator([0.2, 0.3, 0.5, 0.7, 1, 1.5, 2, 3, 4, 5, 7, 10, 15, 20, 30, 50, 100]))
-    ax.xaxis.set_major_formatter(ScalarFormatter())
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     ax.xaxis.set_minor_formatter(NullFormatter())
+
+
+def _plain_log_y(ax) -> None:
+    """A log y axis labelled in plain numbers, 0.3, 0.5, 1, 2 ... (not 6 x 10^-1):
+    the decades and, between them, 2, 3 and 5 times them."""
+    from matplotlib.ticker import FuncFormatter
+
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.yaxis.set_minor_formatter(FuncFormatter(
+        lambda v, _: f"{v:g}" if v > 0 and round(v / 10 ** math.floor(math.log10(v) + 1e-9), 6) in (2, 3, 5) else ""))
 
 
 def plot_fit(result: FitResult, data, path: Path, title: str = "") -> Path:
@@ -855,6 +869,7 @@ def plot_fit(result: FitResult, data, path: Path, title: str = "") -> Path:
             ax.loglog(c["f"], np.abs(c["measured"]), "k.", ms=3, label="measured (H1)")
             ax.loglog(c["f"], np.abs(c["start"]), "--", color="0.5", label="start")
             ax.loglog(c["f"], np.abs(c["fitted"]), "-", color="C0", label="fitted")
+        _plain_log_y(ax)
         ax.set_ylabel("seat transmissibility")
         ax.legend()
         n = len(result.residuals) // 2
