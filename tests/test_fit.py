@@ -98,6 +98,67 @@ def test_statistics_match_the_straight_line_formulas():
     assert stats["parameters"]["b"]["stderr"] == pytest.approx(s / math.sqrt(sxx) * math.sqrt((n - 2) / (n - 3)))
 
 
+def _exponential_problem(seed=6):
+    """y = a exp(-b t) + noise, few points and large noise: a curved valley."""
+    t = np.linspace(0.0, 2.0, 8)
+    y = 2.0 * np.exp(-1.5 * t) + 0.15 * np.random.default_rng(seed).standard_normal(t.size)
+
+    def residuals(x):
+        return x[0] * np.exp(-x[1] * t) - y
+
+    from scipy.optimize import least_squares
+
+    x = least_squares(residuals, [1.0, 1.0]).x
+    J = np.column_stack([np.exp(-x[1] * t), -x[0] * t * np.exp(-x[1] * t)])
+    r = residuals(x)
+    cov = (r @ r / (t.size - 2)) * np.linalg.inv(J.T @ J)
+    return residuals, x, J, cov, t, y
+
+
+def test_profile_interval_is_the_linear_one_for_a_linear_model():
+    """For residuals linear in x the profile interval is the linear
+    x_i +- t(0.975, dof) stderr_i, and the residual at the linear region's
+    edge grows exactly as predicted (ratio 1)."""
+    from scipy.stats import t as student_t
+
+    rng = np.random.default_rng(11)
+    A = rng.standard_normal((20, 3))
+    y = A @ [1.0, -2.0, 0.5] + 0.1 * rng.standard_normal(20)
+    x = np.linalg.lstsq(A, y, rcond=None)[0]
+    r = A @ x - y
+    cov = (r @ r / 17) * np.linalg.inv(A.T @ A)
+    lo, hi = np.full(3, -1e3), np.full(3, 1e3)
+    for i in range(3):
+        (a, b), crossed = F.profile_interval(lambda z: A @ z - y, x, A, cov, i, lo, hi, 17)
+        half = student_t.ppf(0.975, 17) * math.sqrt(cov[i, i])
+        assert (a, b) == pytest.approx((x[i] - half, x[i] + half), rel=1e-9, abs=1e-9) and all(crossed)
+    check, warnings = F.linearity_check(lambda z: A @ z - y, x, cov, ["a", "b", "c"], 17)
+    assert check["ratio"] == pytest.approx([1.0, 1.0], rel=1e-9) and not warnings
+
+
+def test_profile_interval_follows_a_curved_valley():
+    """y = a exp(-b t): the profile interval of b against the brute-force
+    one (the least SSR over a at each b is a linear least-squares problem,
+    solved exactly on a fine grid of b); the linear interval differs."""
+    from scipy.stats import t as student_t
+
+    residuals, x, J, cov, t, y = _exponential_problem()
+    ssr0 = float(residuals(x) @ residuals(x))
+    target = ssr0 + student_t.ppf(0.975, 6) ** 2 * ssr0 / 6
+    grid = np.linspace(x[1] - 3.0, x[1] + 6.0, 90001)
+    e = np.exp(-np.outer(grid, t))
+    a = (e @ y) / np.sum(e * e, axis=1)
+    prof = np.sum((a[:, None] * e - y) ** 2, axis=1)
+    inside = grid[prof <= target]
+    (lo_b, hi_b), crossed = F.profile_interval(residuals, x, J, cov, 1, np.array([-10.0, -10.0]),
+                                               np.array([10.0, 10.0]), 6)
+    assert all(crossed)
+    width = inside[-1] - inside[0]
+    assert lo_b == pytest.approx(inside[0], abs=0.02 * width) and hi_b == pytest.approx(inside[-1], abs=0.02 * width)
+    half = student_t.ppf(0.975, 6) * math.sqrt(cov[1, 1])
+    assert abs((hi_b - x[1]) - half) > 0.1 * half  # the valley is curved: not the linear interval
+
+
 def test_a_peak_point_is_the_top_of_the_fmu_curve(seat):
     """A peak point's FMU value is the maximum of a fine (0.005 Hz) FMU sweep
     around it, and its frequency where that maximum is."""
@@ -166,8 +227,10 @@ def test_command_outputs_and_resume(tmp_path, capsys, monkeypatch):
     assert "K1A" in printed.out and "resuming" in printed.err
     fit_json = json.loads((out / "fit.json").read_text())
     assert set(fit_json) == {"parameters", "correlation", "rms_log_residual", "per_amplitude", "evaluations", "method",
-                             "warnings"}
-    assert set(fit_json["parameters"]["K1A"]) == {"value", "stderr", "ci95", "start", "bounds"}
+                             "warnings", "linearity_check"}
+    # the issue's keys, and beside them the profile interval (none here: noise-free data, a zero-width interval)
+    assert {"value", "stderr", "ci95", "start", "bounds"} <= set(fit_json["parameters"]["K1A"]) <= {
+        "value", "stderr", "ci95", "start", "bounds", "ci95_profile"}
     assert fit_json["evaluations"]["fmu"] == 0 and fit_json["evaluations"]["from_checkpoint"] > 0
     assert fit_json["parameters"]["K1A"]["value"] == pytest.approx(truth["K1A"], rel=2e-3)
     assert not (out / ".resume-fit.jsonl").exists()

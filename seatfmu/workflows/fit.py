@@ -95,6 +95,7 @@ class FitSettings:
     # those of C1A and FCD 2.3-2.8 times too small (docs/fit.md, section 4).
     samples_per_cycle: int = 800  # of every FMU sweep run of the fit (SweepSettings.samples_per_cycle)
     fd_step: float = 0.05  # finite-difference step of the FMU Jacobian, in log(p): 5 %
+    profile: bool = True  # profile 95 % intervals (ci95_profile) beside the linear ones, about 10 FMU evaluations each
     steady_tol: float = 1e-4  # a sweep run's steadiness (SweepSettings.steady_tol): well below fd_step's effect
     phase_weight: float = 1.0  # a phase residual in radians counts as much as a log-magnitude one
     peak_frequency_weight: float = 1.0  # log(f_peak) residual of a peak point (0: the value alone)
@@ -615,6 +616,120 @@ def statistics(jac: np.ndarray, residuals: np.ndarray, names: list[str], values,
             "covariance": cov}
 
 
+# The residual along the worst-determined direction, at the edge of the
+# linear 95 % region, must have grown by at least this share of what the
+# linearisation predicts; below it the linear intervals understate the
+# uncertainty by sqrt(1 / share) or more (about 1.4 times) along it.
+LINEARITY_LIMIT = 0.5
+# A profile interval reaching past the linear one by more than this share of
+# the linear half-width on a side is named in a warning.
+PROFILE_WIDER = 0.5
+_NAMED_COMPONENT = 0.2  # a warning names the parameters with this much of the worst-determined direction (a unit vector)
+_PROFILE_DOUBLINGS = 3  # a profile walks out to 2^3 = 8 times the linear half-width
+_PROFILE_GN_STEPS = 2  # Gauss-Newton steps of the others at each profile point
+_PROFILE_REFINE = True  # one more profile point, at the interpolated crossing, to interpolate again
+
+
+def linearity_check(residuals, x: np.ndarray, cov_x: np.ndarray, names: list[str], dof: int
+                    ) -> tuple[dict, list[str]]:
+    """Whether the linear 95 % intervals hold along the direction the data
+    determine worst (the covariance's principal axis ``v``, eigenvalue
+    ``lambda``, in x = log(p / scale)): the linear model predicts that the
+    sum of squared residuals grows by ``t^2 s^2`` at ``x +- t sqrt(lambda) v``
+    (``s^2 = SSR / dof``); ``residuals(x)`` (the FMU's) says by how much it
+    does. Returns fit.json's ``linearity_check`` and its warnings."""
+    from scipy.stats import t as student_t
+
+    if dof <= 0 or not np.all(np.isfinite(cov_x)):
+        return {}, []
+    lam, vecs = np.linalg.eigh(cov_x)
+    if not lam[-1] > 0:
+        return {}, []
+    v = vecs[:, -1] * np.sign(vecs[np.argmax(np.abs(vecs[:, -1])), -1])
+    ssr0 = float(np.sum(residuals(x) ** 2))
+    tq = float(student_t.ppf(0.975, dof))
+    c = tq * math.sqrt(lam[-1])
+    target = tq ** 2 * ssr0 / dof
+    grow = [float(np.sum(residuals(x + sign * c * v) ** 2)) - ssr0 for sign in (-1.0, 1.0)]
+    out = {"direction": {n: float(vi) for n, vi in zip(names, v)}, "linear_half_width": c,
+           "ssr_increase_linear": target, "ssr_increase": grow, "ratio": [g / target for g in grow]}
+    main = ", ".join(f"{n} {vi:+.2f}" for n, vi in zip(names, v) if abs(vi) >= _NAMED_COMPONENT)
+    warnings = []
+    if min(out["ratio"]) < 0:
+        warnings.append(f"along the worst-determined direction ({main}, in log) the residual is smaller a linear "
+                        "95 % interval away than at the optimum: the optimiser stopped short of the optimum")
+    elif min(out["ratio"]) < LINEARITY_LIMIT:
+        warnings.append(f"the linear 95 % intervals are too narrow along the worst-determined direction ({main}, "
+                        f"in log): at their edge the residual grows only {100 * min(out['ratio']):.0f} % of what "
+                        "the linearisation predicts (see ci95_profile)")
+    return out, warnings
+
+
+def _crossing(d0: float, g0: float, d1: float, g1: float, target: float) -> float:
+    """Where g reaches target between (d0, g0) and (d1, g1), linear in sqrt(g)."""
+    a, b = math.sqrt(max(g0, 0.0)), math.sqrt(max(g1, 0.0))
+    return d0 + (d1 - d0) * (math.sqrt(target) - a) / (b - a) if b > a else d1
+
+
+def profile_interval(residuals, x: np.ndarray, jac: np.ndarray, cov_x: np.ndarray, i: int, lo: np.ndarray,
+                     hi: np.ndarray, dof: int) -> list:
+    """The profile 95 % interval of parameter ``i`` in x: where the least SSR
+    with x_i held rises by ``t^2 s^2`` (F(1, dof) = t^2: the likelihood-ratio
+    interval, which follows a curved valley). At each x_i the others start
+    on the linear model's conditional line and take ``_PROFILE_GN_STEPS``
+    Gauss-Newton steps with the optimum's Jacobian (a step kept only if the
+    SSR falls): an upper bound of the least SSR, so the interval is at most
+    as wide as the exact profile one. Walks out from the linear half-width,
+    doubling, and interpolates the crossing in sqrt(SSR - SSR0) (twice:
+    once more at the first estimate). Returns
+    [(lo, hi) in x, whether each end crossed] (an end that did not cross
+    within the walk or the bounds: the farthest point walked)."""
+    from scipy.stats import t as student_t
+
+    p = len(x)
+    ssr0 = float(np.sum(residuals(x) ** 2))
+    tq = float(student_t.ppf(0.975, dof))
+    target = tq ** 2 * ssr0 / dof
+    others = [k for k in range(p) if k != i]
+    slope = cov_x[others, i] / cov_x[i, i]  # the conditional line of the others
+    jo = jac[:, others]
+
+    def least_ssr(xi: float) -> float:
+        y = x.copy()
+        y[i] = xi
+        y[others] = np.clip(x[others] + slope * (xi - x[i]), lo[others], hi[others])
+        r = residuals(y)
+        best = float(r @ r)
+        for _ in range(_PROFILE_GN_STEPS):
+            z = y.copy()
+            z[others] = np.clip(y[others] + np.linalg.lstsq(jo, -r, rcond=_RANK_TOL)[0], lo[others], hi[others])
+            rz = residuals(z)
+            if float(rz @ rz) >= best:
+                break
+            y, r, best = z, rz, float(rz @ rz)
+        return best - ssr0
+
+    ends = []
+    d0 = tq * math.sqrt(cov_x[i, i])
+    for sign in (-1.0, 1.0):
+        limit = (x[i] - lo[i]) if sign < 0 else (hi[i] - x[i])
+        d, last_d, last_g, found = min(d0, limit), 0.0, 0.0, None
+        for _ in range(_PROFILE_DOUBLINGS + 1):
+            g = least_ssr(x[i] + sign * d)
+            if g >= target:  # crossed: interpolate in sqrt(increase), linear in d for a linear model
+                found = _crossing(last_d, last_g, d, g, target)
+                if _PROFILE_REFINE and found < d:  # once more, in the part of the bracket that holds it
+                    gf = least_ssr(x[i] + sign * found)
+                    found = _crossing(found, gf, d, g, target) if gf < target else _crossing(
+                        last_d, last_g, found, gf, target)
+                break
+            if d >= limit:
+                break
+            last_d, last_g, d = d, max(g, last_g), min(2 * d, limit)
+        ends.append((x[i] + sign * (found if found is not None else d), found is not None))
+    return [(ends[0][0], ends[1][0]), (ends[0][1], ends[1][1])]
+
+
 # -- the fit ---------------------------------------------------------------------------
 
 
@@ -631,6 +746,7 @@ class FitResult:
     evaluations: dict
     method: dict
     warnings: list
+    linearity_check: dict  # fit.json's linearity_check ({} if not made): see linearity_check()
     start_params: dict
     residuals: np.ndarray = field(repr=False)
     start_residuals: np.ndarray = field(repr=False)
@@ -644,7 +760,8 @@ class FitResult:
     def to_json(self) -> dict:
         return {"parameters": self.parameters, "correlation": self.correlation,
                 "rms_log_residual": self.rms_log_residual, "per_amplitude": self.per_amplitude,
-                "evaluations": self.evaluations, "method": self.method, "warnings": self.warnings}
+                "evaluations": self.evaluations, "method": self.method, "warnings": self.warnings,
+                "linearity_check": self.linearity_check}
 
 
 def _check_data(data, n_free: int, m: int) -> None:
@@ -745,6 +862,29 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
         fitted, start = problem.params(x_best), problem.params(np.zeros(p))
         fitted_v, start_v = problem.values([x_best, np.zeros(p)], "fmu") if not record else (None, None)
         warnings = list(stats["warnings"])
+        linearity, profiles, wider = {}, {}, []
+        if jac_method == "fmu" and stats["dof"] > 0:
+            def fmu_residuals(x):
+                return problem.residuals(x, "fmu")
+
+            cov_x = stats["covariance"] / np.outer(values, values)
+            linearity, more = linearity_check(fmu_residuals, x_best, cov_x, problem.names, stats["dof"])
+            warnings += more
+            for i, n in enumerate(problem.names):
+                if not (settings.profile and math.isfinite(stats["parameters"][n]["stderr"]) and cov_x[i, i] > 0):
+                    continue
+                (a, b), crossed = profile_interval(fmu_residuals, x_best, J, cov_x, i, problem.lo, problem.hi,
+                                                   stats["dof"])
+                profiles[n] = [float(problem.scale[i] * math.exp(a)), float(problem.scale[i] * math.exp(b))]
+                lo_lin, hi_lin = stats["parameters"][n]["ci95"]
+                half = (hi_lin - lo_lin) / 2
+                if profiles[n][0] < lo_lin - PROFILE_WIDER * half or profiles[n][1] > hi_lin + PROFILE_WIDER * half:
+                    wider.append(f"{n} [{profiles[n][0]:.4g}{'' if crossed[0] else ' or less'}, "
+                                 f"{profiles[n][1]:.4g}{'' if crossed[1] else ' or more'}] "
+                                 f"(linear [{lo_lin:.4g}, {hi_lin:.4g}])")
+            if wider:
+                warnings.append("the profile 95 % intervals (ci95_profile) reach well beyond the linear ones: "
+                                + "; ".join(wider))
         if isinstance(fitted_v, _Values) and (fitted_v.unsettled or start_v.unsettled):
             warnings.append(f"{fitted_v.unsettled} FMU runs at the optimum did not settle within the time cap")
         curves = _curves(data, start, fitted, pool, settings) if settings.curve_points > 0 else {}
@@ -753,6 +893,8 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
         e = stats["parameters"][n]
         table[n] = {"value": e["value"], "stderr": e["stderr"], "ci95": e["ci95"], "start": float(base[n]),
                     "bounds": e["bounds"]}
+        if n in profiles:
+            table[n]["ci95_profile"] = profiles[n]
     method = {
         "optimizer": "scipy.optimize.least_squares (trf), bounded, in x = log(p / start)",
         "residuals": "log transmissibility; phase in rad (x phase_weight) where given; "
@@ -767,7 +909,8 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
     }
     return FitResult(params=fitted, parameters=table, correlation=stats["correlation"],
                      rms_log_residual=_rms_log(problem, r), per_amplitude=_per_amplitude(problem, r),
-                     evaluations=dict(problem.evaluations), method=method, warnings=warnings, start_params=start,
+                     evaluations=dict(problem.evaluations), method=method, warnings=warnings,
+                     linearity_check=linearity, start_params=start,
                      residuals=r, start_residuals=r0, residual_kind=problem.res_kind,
                      residual_amplitude=problem.res_amplitude, residual_index=problem.res_index,
                      fitted_values=fitted_v, start_values=start_v, curves=curves)
@@ -935,6 +1078,9 @@ def parameter_table(result: FitResult) -> str:
                      "stderr": e["stderr"] if math.isfinite(e["stderr"]) else None,
                      "ci": ("[" + ", ".join(f"{v:.4g}" for v in e["ci95"]) + "]") if all(
                          math.isfinite(v) for v in e["ci95"]) else "not determined",
+                     "profile": ("[" + ", ".join(f"{v:.4g}" for v in e["ci95_profile"]) + "]")
+                     if "ci95_profile" in e else "",
                      "bounds": f"[{e['bounds'][0]:.4g}, {e['bounds'][1]:.4g}]"})
     return format_table(rows, [("name", "parameter", ""), ("value", "fitted", ".5g"), ("stderr", "stderr", ".3g"),
-                               ("ci", "95 % interval", ""), ("start", "start", ".5g"), ("bounds", "bounds", "")])
+                               ("ci", "95 % interval", ""), ("profile", "profile 95 %", ""),
+                               ("start", "start", ".5g"), ("bounds", "bounds", "")])
