@@ -42,7 +42,7 @@ def main(out_dir="results/fit_isri_lab", workers=2, settings=FitSettings()):
     started = time.perf_counter()
     points = measurements.load(DATA)
     base = presets.parameters("isri", "rigid")
-    preset_values = model_points(base, points, settings=settings)
+    preset_values, preset_peak_hz = model_points(base, points, settings=settings, peak_hz=True)
     rows, summary = [], []
     for fitted_amplitudes, predicted in SPLITS:
         split = f"fit {' and '.join(_cm(a) for a in fitted_amplitudes)} cm, predict {_cm(predicted)} cm"
@@ -53,7 +53,7 @@ def main(out_dir="results/fit_isri_lab", workers=2, settings=FitSettings()):
         seconds = time.perf_counter() - t0
         write_fit(result, fit_points, out / split.replace(" ", "_").replace(",", ""),
                   title=f"ISRI seat, rigid load: {split}")
-        fitted_values = model_points(result.params, points, settings=settings)
+        fitted_values, fitted_peak_hz = model_points(result.params, points, settings=settings, peak_hz=True)
         split_rows = []
         for k in np.flatnonzero(fitted_mask | (points.amplitude_pp_m == predicted)):
             measured = points.transmissibility[k]
@@ -62,14 +62,19 @@ def main(out_dir="results/fit_isri_lab", workers=2, settings=FitSettings()):
                                "point": points.point[k], "frequency_hz": points.frequency_hz[k],
                                "measured": measured, "preset": preset_values[k],
                                "preset_error_pct": 100 * (preset_values[k] / measured - 1),
-                               "fit": fitted_values[k], "fit_error_pct": 100 * (fitted_values[k] / measured - 1)})
+                               "fit": fitted_values[k], "fit_error_pct": 100 * (fitted_values[k] / measured - 1),
+                               # where the model's peak is (NaN at an "at" point)
+                               "preset_peak_hz": preset_peak_hz[k], "fit_peak_hz": fitted_peak_hz[k]})
         rows += split_rows
+        # printed: a peak's model frequency, blank at an "at" point
+        shown = [dict(r, **{f"{k}_peak": f"{r[f'{k}_peak_hz']:.2f}" if np.isfinite(r[f"{k}_peak_hz"]) else ""
+                            for k in ("preset", "fit")}) for r in split_rows]
         print(f"\n{split}:")
-        print(report.format_table(split_rows, [
+        print(report.format_table(shown, [
             ("role", "role", ""), ("amplitude_pp_m", "p-p (m)", ".4f"), ("quantity", "quantity", ""),
             ("point", "point", ""), ("frequency_hz", "f (Hz)", ".1f"), ("measured", "measured", ".2f"),
-            ("preset", "preset", ".3f"), ("preset_error_pct", "err (%)", "+.1f"),
-            ("fit", "fit", ".3f"), ("fit_error_pct", "err (%)", "+.1f")]))
+            ("preset", "preset", ".3f"), ("preset_error_pct", "err (%)", "+.1f"), ("preset_peak", "at (Hz)", ""),
+            ("fit", "fit", ".3f"), ("fit_error_pct", "err (%)", "+.1f"), ("fit_peak", "at (Hz)", "")]))
         for role in ("fitted", "predicted"):
             sel = [r for r in split_rows if r["role"] == role]
             rms = {k: float(np.sqrt(np.mean([r[k] ** 2 for r in sel]))) for k in ("preset_error_pct", "fit_error_pct")}
@@ -79,7 +84,9 @@ def main(out_dir="results/fit_isri_lab", workers=2, settings=FitSettings()):
                             "fit_rms_pct": rms["fit_error_pct"], "fit_max_pct": worst["fit_error_pct"]})
         for name, p in result.parameters.items():
             lo, hi = p["ci95"]
-            print(f"  {name:>4} = {p['value']:.4g} (preset {base[name]:g}; 95 % interval {lo:.4g} to {hi:.4g})")
+            prof = p.get("ci95_profile")
+            print(f"  {name:>4} = {p['value']:.4g} (preset {base[name]:g}; 95 % interval {lo:.4g} to {hi:.4g}"
+                  + (f", profile {prof[0]:.4g} to {prof[1]:.4g})" if prof else ")"))
         for warning in result.warnings:
             print(f"  warning: {warning}")
         e = result.evaluations

@@ -43,16 +43,27 @@ def _write(path, pts):
 def test_recovery_of_perturbed_isri_parameters_from_noisy_fmu_points():
     """Issue 16, 5a: sweep points made by the FMU from known parameters
     (ISRI seat, stiffness, bleed damping and friction moved 15-20 %), three
-    amplitudes, 2.5 % multiplicative noise (seed: the issue's date), are
-    fitted back within 10 %; the residual is the noise's size."""
+    amplitudes, 2.5 % multiplicative noise (seed: the issue's date). The
+    stiffness is fitted back within 10 % (its standard error is about 1 %).
+    The bleed damping and the friction both damp the resonance: these data
+    fix mostly a combination of them (correlation below -0.8, standard
+    errors 5-15 %), so 10 % is not what they promise; each must lie within 3
+    of its standard errors of the truth (were the standard errors exact, it
+    would fail for about 1 seed in 100; with the old 1 % forward-difference
+    Jacobian, whose C1A and FCD errors came out 2-3 times too small on the
+    recovery example, it would fail often). The residual is the noise's size."""
     truth = dict(BASE, K1A=BASE["K1A"] * 1.15, C1A=BASE["C1A"] * 0.85, FCD=BASE["FCD"] * 1.2)
     pts = _points([1.0, 1.4, 1.8, 2.2, 2.6, 3.5, 5.0], [0.0125, 0.025, 0.0375])
     exact = F.model_points(truth, pts)
     noise = 0.025
     noisy = _with_values(pts, exact * np.exp(noise * np.random.default_rng(20261216).standard_normal(pts.n)))
     result = F.fit(noisy, BASE, {"K1A": None, "C1A": None, "FCD": None}, FAST, workers=1)
+    assert result.params["K1A"] == pytest.approx(truth["K1A"], rel=0.10)
     for name in ("K1A", "C1A", "FCD"):
-        assert result.params[name] == pytest.approx(truth[name], rel=0.10), name
+        e = result.parameters[name]
+        assert abs(e["value"] - truth[name]) <= 3 * e["stderr"], (name, e)
+        assert e["ci95_profile"][0] < e["value"] < e["ci95_profile"][1], (name, e)
+    assert result.correlation["C1A"]["FCD"] < -0.8
     # at the optimum the model fits to the noise: rms of the log residuals ~ the noise's sigma
     assert 0.6 * noise < result.rms_log_residual < 1.4 * noise
     assert result.evaluations["fmu"] > 0 and result.method["final_residual"] == "fmu"

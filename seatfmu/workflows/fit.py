@@ -48,7 +48,10 @@ it (the FMU's unless its refinement is off): ``s^2 = SSR / (m - p)``,
 ``value +- t(0.975, m - p) * stderr``. A parameter the residuals do not
 depend on (``J^T J`` singular along it) or whose interval covers its whole
 bounded range is reported "not determined by these data"; a pair with
-``|correlation| > 0.95`` is named.
+``|correlation| > 0.95`` is named. These linear intervals are checked along
+the worst-determined direction (:func:`linearity_check`), and each
+parameter gets a profile interval beside them (:func:`profile_interval`,
+``ci95_profile``), which follows a curved valley.
 
 Every FMU evaluation (a parameter vector: the model at all points) can be
 kept in a seatfmu.results.Checkpoint: the fit is deterministic, so a resumed
