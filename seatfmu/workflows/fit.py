@@ -882,9 +882,11 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
                 lo_lin, hi_lin = stats["parameters"][n]["ci95"]
                 half = (hi_lin - lo_lin) / 2
                 if profiles[n][0] < lo_lin - PROFILE_WIDER * half or profiles[n][1] > hi_lin + PROFILE_WIDER * half:
-                    wider.append(f"{n} [{profiles[n][0]:.4g}{'' if crossed[0] else ' or less'}, "
-                                 f"{profiles[n][1]:.4g}{'' if crossed[1] else ' or more'}] "
-                                 f"(linear [{lo_lin:.4g}, {hi_lin:.4g}])")
+                    # an end that did not cross: at the bound, or as far as the walk went
+                    ends = [f"{v:.4g}" + ("" if c else " (its bound)" if min(abs(xe - problem.lo[i]), abs(xe - problem.hi[i])) < 1e-9
+                                          else " or less" if k == 0 else " or more")
+                            for k, (v, c, xe) in enumerate(zip(profiles[n], crossed, (a, b)))]
+                    wider.append(f"{n} [{ends[0]}, {ends[1]}] (linear [{lo_lin:.4g}, {hi_lin:.4g}])")
             if wider:
                 warnings.append("the profile 95 % intervals (ci95_profile) reach well beyond the linear ones: "
                                 + "; ".join(wider))
