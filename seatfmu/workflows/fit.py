@@ -678,11 +678,13 @@ def profile_interval(residuals, x: np.ndarray, jac: np.ndarray, cov_x: np.ndarra
                      hi: np.ndarray, dof: int) -> list:
     """The profile 95 % interval of parameter ``i`` in x: where the least SSR
     with x_i held rises by ``t^2 s^2`` (F(1, dof) = t^2: the likelihood-ratio
-    interval, which follows a curved valley). At each x_i the others start
-    on the linear model's conditional line and take ``_PROFILE_GN_STEPS``
-    Gauss-Newton steps with the optimum's Jacobian (a step kept only if the
-    SSR falls): an upper bound of the least SSR, so the interval is at most
-    as wide as the exact profile one. Walks out from the linear half-width,
+    interval, which follows a curved valley). Walking out from the optimum,
+    at each x_i the others start from the previous point's, moved along the
+    linear model's conditional line, and take ``_PROFILE_GN_STEPS``
+    Gauss-Newton steps (a step kept only if the SSR falls) with the
+    optimum's Jacobian, Broyden-updated along the way: an upper bound of
+    the least SSR, so the interval is at most as wide as the exact profile
+    one. Walks out from the linear half-width,
     doubling, and interpolates the crossing in sqrt(SSR - SSR0) (twice:
     once more at the first estimate). Returns
     [(lo, hi) in x, whether each end crossed] (an end that did not cross
@@ -695,21 +697,28 @@ def profile_interval(residuals, x: np.ndarray, jac: np.ndarray, cov_x: np.ndarra
     target = tq ** 2 * ssr0 / dof
     others = [k for k in range(p) if k != i]
     slope = cov_x[others, i] / cov_x[i, i]  # the conditional line of the others
-    jo = jac[:, others]
 
-    def least_ssr(xi: float) -> float:
+    state = {}  # per side: the last profile point's others and the Jacobian as updated along the way
+
+    def least_ssr(xi: float, side: float) -> float:
+        # continuation: from the side's last point, shifted along the conditional line (the valley curves)
+        x0, y0, jo = state.get(side, (x[i], x[others], jac[:, others].copy()))
         y = x.copy()
         y[i] = xi
-        y[others] = np.clip(x[others] + slope * (xi - x[i]), lo[others], hi[others])
+        y[others] = np.clip(y0 + slope * (xi - x0), lo[others], hi[others])
         r = residuals(y)
         best = float(r @ r)
         for _ in range(_PROFILE_GN_STEPS):
             z = y.copy()
             z[others] = np.clip(y[others] + np.linalg.lstsq(jo, -r, rcond=_RANK_TOL)[0], lo[others], hi[others])
             rz = residuals(z)
+            dz = z[others] - y[others]
+            if dz @ dz > 0:  # Broyden's update: the Jacobian follows the valley without new evaluations
+                jo = jo + np.outer(rz - r - jo @ dz, dz) / (dz @ dz)
             if float(rz @ rz) >= best:
                 break
             y, r, best = z, rz, float(rz @ rz)
+        state[side] = (xi, y[others], jo)
         return best - ssr0
 
     ends = []
@@ -718,11 +727,11 @@ def profile_interval(residuals, x: np.ndarray, jac: np.ndarray, cov_x: np.ndarra
         limit = (x[i] - lo[i]) if sign < 0 else (hi[i] - x[i])
         d, last_d, last_g, found = min(d0, limit), 0.0, 0.0, None
         for _ in range(_PROFILE_DOUBLINGS + 1):
-            g = least_ssr(x[i] + sign * d)
+            g = least_ssr(x[i] + sign * d, sign)
             if g >= target:  # crossed: interpolate in sqrt(increase), linear in d for a linear model
                 found = _crossing(last_d, last_g, d, g, target)
                 if _PROFILE_REFINE and found < d:  # once more, in the part of the bracket that holds it
-                    gf = least_ssr(x[i] + sign * found)
+                    gf = least_ssr(x[i] + sign * found, sign)
                     found = _crossing(found, gf, d, g, target) if gf < target else _crossing(
                         last_d, last_g, found, gf, target)
                 break
