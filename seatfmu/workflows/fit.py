@@ -95,10 +95,10 @@ class FitSettings:
     # (its truncation error second order in the step). Checked against a
     # reference Jacobian (3200 samples a cycle, central, 2 %) on the recovery
     # example: stderr within 2 %, where 200 samples and a forward 1 % step gave
-    # those of C1A and FCD 2.3-2.8 times too small (docs/fit.md, section 4).
+    # those of C1A and FCD 2.3-2.8 times too small (docs/fit.md, section 5).
     samples_per_cycle: int = 800  # of every FMU sweep run of the fit (SweepSettings.samples_per_cycle)
     fd_step: float = 0.05  # finite-difference step of the FMU Jacobian, in log(p): 5 %
-    profile: bool = True  # profile 95 % intervals (ci95_profile) beside the linear ones, about 10 FMU evaluations each
+    profile: bool = True  # profile 95 % intervals (ci95_profile) beside the linear ones: 10-15 FMU evaluations each
     steady_tol: float = 1e-4  # a sweep run's steadiness (SweepSettings.steady_tol): well below fd_step's effect
     phase_weight: float = 1.0  # a phase residual in radians counts as much as a log-magnitude one
     peak_frequency_weight: float = 1.0  # log(f_peak) residual of a peak point (0: the value alone)
@@ -627,7 +627,7 @@ LINEARITY_LIMIT = 0.5
 # A profile interval reaching past the linear one by more than this share of
 # the linear half-width on a side is named in a warning.
 PROFILE_WIDER = 0.5
-_NAMED_COMPONENT = 0.2  # a warning names the parameters with this much of the worst-determined direction (a unit vector)
+_NAMED_COMPONENT = 0.2  # a warning names the parameters with this much of the worst-determined direction
 _PROFILE_DOUBLINGS = 3  # a profile walks out to 2^3 = 8 times the linear half-width
 _PROFILE_GN_STEPS = 2  # Gauss-Newton steps of the others at each profile point
 _PROFILE_REFINE = True  # one more profile point, at the interpolated crossing, to interpolate again
@@ -892,9 +892,9 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
                 half = (hi_lin - lo_lin) / 2
                 if profiles[n][0] < lo_lin - PROFILE_WIDER * half or profiles[n][1] > hi_lin + PROFILE_WIDER * half:
                     # an end that did not cross: at the bound, or as far as the walk went
-                    ends = [f"{v:.4g}" + ("" if c else " (its bound)" if min(abs(xe - problem.lo[i]), abs(xe - problem.hi[i])) < 1e-9
-                                          else " or less" if k == 0 else " or more")
-                            for k, (v, c, xe) in enumerate(zip(profiles[n], crossed, (a, b)))]
+                    at_bound = [min(abs(xe - problem.lo[i]), abs(xe - problem.hi[i])) < 1e-9 for xe in (a, b)]
+                    ends = [f"{v:.4g}" + ("" if c else " (its bound)" if bound else (" or less", " or more")[k])
+                            for k, (v, c, bound) in enumerate(zip(profiles[n], crossed, at_bound))]
                     wider.append(f"{n} [{ends[0]}, {ends[1]}] (linear [{lo_lin:.4g}, {hi_lin:.4g}])")
             if wider:
                 warnings.append("the profile 95 % intervals (ci95_profile) reach well beyond the linear ones: "
