@@ -629,7 +629,7 @@ LINEARITY_LIMIT = 0.5
 PROFILE_WIDER = 0.5
 _NAMED_COMPONENT = 0.2  # a warning names the parameters with this much of the worst-determined direction
 _PROFILE_DOUBLINGS = 3  # a profile walks out to 2^3 = 8 times the linear half-width
-_PROFILE_GN_STEPS = 3  # Gauss-Newton steps of the others at each profile point (2 left seed 0 short)
+_PROFILE_GN_STEPS = 3  # Gauss-Newton steps at each profile point: 3 and 5 agree on far profile ends, 2 fell short
 _PROFILE_REFINE = True  # one more profile point, at the interpolated crossing, to interpolate again
 
 
