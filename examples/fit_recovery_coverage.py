@@ -68,6 +68,7 @@ def main(out_dir="results/fit_recovery_coverage", replicates=20, workers=2, firs
             row[f"{name}_error_pct"] = 100 * (p["value"] / truth[name] - 1)
             row[f"{name}_covered"] = bool(p["ci95"][0] <= truth[name] <= p["ci95"][1])
             row[f"{name}_profile_covered"] = bool(p["ci95_profile"][0] <= truth[name] <= p["ci95_profile"][1])
+            row[f"{name}_profile_lo"], row[f"{name}_profile_hi"] = p["ci95_profile"]
             row[f"{name}_stderr_pct"] = 100 * p["stderr"] / p["value"]
         rows.append(row)
         row["linearity_warning"] = any("too narrow" in w for w in result.warnings)
