@@ -32,8 +32,9 @@ Stages (``FitSettings``):
    best of these goes on to
 2. the FMU in the time domain (seatfmu.lab.sweep.run_frequency, one run per
    frequency and amplitude, run on the workers of seatfmu.workflows.cluster);
-   its Jacobian by forward differences of ``fd_step`` in ``x``, all the
-   perturbed parameter sets of one Jacobian run as one batch in parallel.
+   its Jacobian by forward differences of ``fd_step`` in ``x`` (central
+   ones for the statistics at the optimum), all the perturbed parameter
+   sets of one Jacobian run as one batch in parallel.
    Without the linearised stage the FMU stage runs from every start.
 
 The final residual is always the FMU's. Time records skip the linearised
@@ -47,7 +48,10 @@ it (the FMU's unless its refinement is off): ``s^2 = SSR / (m - p)``,
 ``value +- t(0.975, m - p) * stderr``. A parameter the residuals do not
 depend on (``J^T J`` singular along it) or whose interval covers its whole
 bounded range is reported "not determined by these data"; a pair with
-``|correlation| > 0.95`` is named.
+``|correlation| > 0.95`` is named. These linear intervals are checked along
+the worst-determined direction (:func:`linearity_check`), and each
+parameter gets a profile interval beside them (:func:`profile_interval`,
+``ci95_profile``), which follows a curved valley.
 
 Every FMU evaluation (a parameter vector: the model at all points) can be
 kept in a seatfmu.results.Checkpoint: the fit is deterministic, so a resumed
@@ -80,7 +84,21 @@ class FitSettings:
     fmu: bool = True  # stage 2: refine on the FMU
     max_evaluations: int = 40  # residual evaluations per least-squares run on the FMU (Jacobians not counted)
     max_evaluations_linearized: int = 300  # the same, per run on the linearisation
-    fd_step: float = 0.01  # forward-difference step of the FMU Jacobian, in log(p): 1 %
+    # The FMU's steady-state transmissibility of the suspension is not a smooth
+    # function of the parameters: a sweep run takes the fundamental of the
+    # sampled a_suspension, which jumps by 2 FCD / ms where the travel
+    # reverses, and the sampled fundamental jumps each time a reversal crosses
+    # a sample (by up to 1 % in log T at 200 samples a cycle, falling as
+    # 1/samples). 800 samples a cycle bring the jumps to about 0.25 %, and a
+    # step of 5 % in log(p) makes their effect on a derivative small (about
+    # 0.05, derivatives being 0.2-1); the statistics' Jacobian is central
+    # (its truncation error second order in the step). Checked against a
+    # reference Jacobian (3200 samples a cycle, central, 2 %) on the recovery
+    # example: stderr within 2 %, where 200 samples and a forward 1 % step gave
+    # those of C1A and FCD 2.3-2.8 times too small (docs/fit.md, section 5).
+    samples_per_cycle: int = 800  # of every FMU sweep run of the fit (SweepSettings.samples_per_cycle)
+    fd_step: float = 0.05  # finite-difference step of the FMU Jacobian, in log(p): 5 %
+    profile: bool = True  # profile 95 % intervals (ci95_profile) beside the linear ones: 10-15 FMU evaluations each
     steady_tol: float = 1e-4  # a sweep run's steadiness (SweepSettings.steady_tol): well below fd_step's effect
     phase_weight: float = 1.0  # a phase residual in radians counts as much as a log-magnitude one
     peak_frequency_weight: float = 1.0  # log(f_peak) residual of a peak point (0: the value alone)
@@ -328,28 +346,32 @@ def _fmu_values(param_sets: list[dict], pts: SweepPoints, pool, sweep_settings, 
 def _sweep_settings(settings: FitSettings):
     from ..lab.sweep import SweepSettings
 
-    return SweepSettings(steady_tol=settings.steady_tol)
+    return SweepSettings(steady_tol=settings.steady_tol, samples_per_cycle=settings.samples_per_cycle)
 
 
 def model_points(params: dict, points: SweepPoints, method: str = "fmu", pool=None,
-                 settings: FitSettings = FitSettings()) -> np.ndarray:
+                 settings: FitSettings = FitSettings(), peak_hz: bool = False):
     """The model's transmissibility at every point (its quantity; ``at``: the
     value at its frequency, ``peak``: the curve's peak near it), by the FMU
     (``pool``: an open seatfmu.workflows.cluster pool, else this process) or
-    the linearisation (``method="linearized"``): to predict unseen points."""
+    the linearisation (``method="linearized"``): to predict unseen points.
+    ``peak_hz=True``: ``(values, peak_hz)``, the second the frequency of each
+    ``peak`` point's model peak (NaN at an ``at`` point)."""
     from ..fmu import presets
 
     params = {**presets.parameters(), **params}
     if method == "linearized":
-        return _linear_values(params, points).magnitude
-    if method != "fmu":
+        v = _linear_values(params, points)
+    elif method != "fmu":
         raise ValueError(f"method must be fmu or linearized, not {method!r}")
-    if pool is None:
+    elif pool is None:
         from .cluster import cluster
 
         with cluster(fmu=True, inline=True) as own:
-            return _fmu_values([params], points, own, _sweep_settings(settings), settings.runs_per_task)[0].magnitude
-    return _fmu_values([params], points, pool, _sweep_settings(settings), settings.runs_per_task)[0].magnitude
+            v = _fmu_values([params], points, own, _sweep_settings(settings), settings.runs_per_task)[0]
+    else:
+        v = _fmu_values([params], points, pool, _sweep_settings(settings), settings.runs_per_task)[0]
+    return (v.magnitude, v.peak_hz) if peak_hz else v.magnitude
 
 
 # -- the least-squares problem ---------------------------------------------------
@@ -443,8 +465,8 @@ class _Problem:
             for i, v in zip(todo, new):
                 self.cache[keys[i]] = v
                 self.evaluations[method] += 1
-                if method == "fmu" and isinstance(v, _Values):
-                    self.evaluations["fmu_runs"] += v.runs
+                if method == "fmu":  # a record's evaluation is one run of the FMU over the whole record
+                    self.evaluations["fmu_runs"] += v.runs if isinstance(v, _Values) else 1
                 if method == "fmu" and self.checkpoint is not None:
                     self.checkpoint.put(keys[i], v.to_json() if isinstance(v, _Values) else np.asarray(v).tolist())
         return [self.cache[k] for k in keys]
@@ -469,15 +491,22 @@ class _Problem:
     def residuals(self, x, method: str) -> np.ndarray:
         return self.residual_of(self.values([x], method)[0])
 
-    def jacobian(self, x, method: str) -> np.ndarray:
-        """Forward differences of ``fd_step`` in x (backward at an upper bound), one batch."""
+    def jacobian(self, x, method: str, central: bool = False) -> np.ndarray:
+        """Finite differences of ``fd_step`` in x, all in one batch: forward
+        (backward at an upper bound) or, ``central``, both ways where both
+        are within the bounds (one-sided at a bound)."""
         x = np.asarray(x, float)
-        h = self.settings.fd_step
-        steps = np.where(x + h <= self.hi, h, -h)
-        xs = [x] + [x + steps[i] * np.eye(len(x))[i] for i in range(len(x))]
-        vals = self.values(xs, method)
-        r0 = self.residual_of(vals[0])
-        return np.column_stack([(self.residual_of(v) - r0) / steps[i] for i, v in enumerate(vals[1:])])
+        h, p = self.settings.fd_step, len(x)
+        e = np.eye(p)
+        up = x + h <= self.hi
+        down = x - h >= self.lo if central else np.zeros(p, bool)
+        plus = [x + (h if up[i] else 0.0) * e[i] for i in range(p)]
+        minus = [x - (h if (down[i] or not up[i]) else 0.0) * e[i] for i in range(p)]
+        vals = self.values([x] + plus + minus, method)
+        r = [self.residual_of(v) for v in vals]
+        rp, rm = r[1:p + 1], r[p + 1:]
+        width = h * (up.astype(float) + (down | ~up))  # the distance between the two evaluations
+        return np.column_stack([(rp[i] - rm[i]) / width[i] for i in range(p)])
 
 
 def _wrap(angle: float) -> float:
@@ -590,6 +619,129 @@ def statistics(jac: np.ndarray, residuals: np.ndarray, names: list[str], values,
             "covariance": cov}
 
 
+# The residual along the worst-determined direction, at the edge of the
+# linear 95 % region, must have grown by at least this share of what the
+# linearisation predicts; below it the linear intervals understate the
+# uncertainty by sqrt(1 / share) or more (about 1.4 times) along it.
+LINEARITY_LIMIT = 0.5
+# A profile interval reaching past the linear one by more than this share of
+# the linear half-width on a side is named in a warning.
+PROFILE_WIDER = 0.5
+_NAMED_COMPONENT = 0.2  # a warning names the parameters with this much of the worst-determined direction
+_PROFILE_DOUBLINGS = 3  # a profile walks out to 2^3 = 8 times the linear half-width
+_PROFILE_GN_STEPS = 3  # Gauss-Newton steps at each profile point: 3 and 5 agree on far profile ends, 2 fell short
+_PROFILE_REFINE = True  # one more profile point, at the interpolated crossing, to interpolate again
+
+
+def linearity_check(residuals, x: np.ndarray, cov_x: np.ndarray, names: list[str], dof: int
+                    ) -> tuple[dict, list[str]]:
+    """Whether the linear 95 % intervals hold along the direction the data
+    determine worst (the covariance's principal axis ``v``, eigenvalue
+    ``lambda``, in x = log(p / scale)): the linear model predicts that the
+    sum of squared residuals grows by ``t^2 s^2`` at ``x +- t sqrt(lambda) v``
+    (``s^2 = SSR / dof``); ``residuals(x)`` (the FMU's) says by how much it
+    does. Returns fit.json's ``linearity_check`` and its warnings."""
+    from scipy.stats import t as student_t
+
+    if dof <= 0 or not np.all(np.isfinite(cov_x)):
+        return {}, []
+    lam, vecs = np.linalg.eigh(cov_x)
+    if not lam[-1] > 0:
+        return {}, []
+    v = vecs[:, -1] * np.sign(vecs[np.argmax(np.abs(vecs[:, -1])), -1])
+    ssr0 = float(np.sum(residuals(x) ** 2))
+    tq = float(student_t.ppf(0.975, dof))
+    c = tq * math.sqrt(lam[-1])
+    target = tq ** 2 * ssr0 / dof
+    grow = [float(np.sum(residuals(x + sign * c * v) ** 2)) - ssr0 for sign in (-1.0, 1.0)]
+    out = {"direction": {n: float(vi) for n, vi in zip(names, v)}, "linear_half_width": c,
+           "ssr_increase_linear": target, "ssr_increase": grow, "ratio": [g / target for g in grow]}
+    main = ", ".join(f"{n} {vi:+.2f}" for n, vi in zip(names, v) if abs(vi) >= _NAMED_COMPONENT)
+    warnings = []
+    if min(out["ratio"]) < 0:
+        warnings.append(f"along the worst-determined direction ({main}, in log) the residual is smaller a linear "
+                        "95 % interval away than at the optimum: the optimiser stopped short of the optimum")
+    elif min(out["ratio"]) < LINEARITY_LIMIT:
+        warnings.append(f"the linear 95 % intervals are too narrow along the worst-determined direction ({main}, "
+                        f"in log): at their edge the residual grows only {100 * min(out['ratio']):.0f} % of what "
+                        "the linearisation predicts (see ci95_profile)")
+    return out, warnings
+
+
+def _crossing(d0: float, g0: float, d1: float, g1: float, target: float) -> float:
+    """Where g reaches target between (d0, g0) and (d1, g1), linear in sqrt(g)."""
+    a, b = math.sqrt(max(g0, 0.0)), math.sqrt(max(g1, 0.0))
+    return d0 + (d1 - d0) * (math.sqrt(target) - a) / (b - a) if b > a else d1
+
+
+def profile_interval(residuals, x: np.ndarray, jac: np.ndarray, cov_x: np.ndarray, i: int, lo: np.ndarray,
+                     hi: np.ndarray, dof: int) -> list:
+    """The profile 95 % interval of parameter ``i`` in x: where the least SSR
+    with x_i held rises by ``t^2 s^2`` (F(1, dof) = t^2: the likelihood-ratio
+    interval, which follows a curved valley). Walking out from the optimum,
+    at each x_i the others start from the previous point's, moved along the
+    linear model's conditional line, and take ``_PROFILE_GN_STEPS``
+    Gauss-Newton steps (a step kept only if the SSR falls) with the
+    optimum's Jacobian, Broyden-updated along the way: an upper bound of
+    the least SSR, so the interval is at most as wide as the exact profile
+    one. Walks out from the linear half-width,
+    doubling, and interpolates the crossing in sqrt(SSR - SSR0) (twice:
+    once more at the first estimate). Returns
+    [(lo, hi) in x, whether each end crossed] (an end that did not cross
+    within the walk or the bounds: the farthest point walked)."""
+    from scipy.stats import t as student_t
+
+    p = len(x)
+    ssr0 = float(np.sum(residuals(x) ** 2))
+    tq = float(student_t.ppf(0.975, dof))
+    target = tq ** 2 * ssr0 / dof
+    others = [k for k in range(p) if k != i]
+    slope = cov_x[others, i] / cov_x[i, i]  # the conditional line of the others
+
+    state = {}  # per side: the last profile point's others and the Jacobian as updated along the way
+
+    def least_ssr(xi: float, side: float) -> float:
+        # continuation: from the side's last point, shifted along the conditional line (the valley curves)
+        x0, y0, jo = state.get(side, (x[i], x[others], jac[:, others].copy()))
+        y = x.copy()
+        y[i] = xi
+        y[others] = np.clip(y0 + slope * (xi - x0), lo[others], hi[others])
+        r = residuals(y)
+        best = float(r @ r)
+        for _ in range(_PROFILE_GN_STEPS):
+            z = y.copy()
+            z[others] = np.clip(y[others] + np.linalg.lstsq(jo, -r, rcond=_RANK_TOL)[0], lo[others], hi[others])
+            rz = residuals(z)
+            dz = z[others] - y[others]
+            if dz @ dz > 0:  # Broyden's update: the Jacobian follows the valley without new evaluations
+                jo = jo + np.outer(rz - r - jo @ dz, dz) / (dz @ dz)
+            if float(rz @ rz) >= best:
+                break
+            y, r, best = z, rz, float(rz @ rz)
+        state[side] = (xi, y[others], jo)
+        return best - ssr0
+
+    ends = []
+    d0 = tq * math.sqrt(cov_x[i, i])
+    for sign in (-1.0, 1.0):
+        limit = (x[i] - lo[i]) if sign < 0 else (hi[i] - x[i])
+        d, last_d, last_g, found = min(d0, limit), 0.0, 0.0, None
+        for _ in range(_PROFILE_DOUBLINGS + 1):
+            g = least_ssr(x[i] + sign * d, sign)
+            if g >= target:  # crossed: interpolate in sqrt(increase), linear in d for a linear model
+                found = _crossing(last_d, last_g, d, g, target)
+                if _PROFILE_REFINE and found < d:  # once more, in the part of the bracket that holds it
+                    gf = least_ssr(x[i] + sign * found, sign)
+                    found = _crossing(found, gf, d, g, target) if gf < target else _crossing(
+                        last_d, last_g, found, gf, target)
+                break
+            if d >= limit:
+                break
+            last_d, last_g, d = d, max(g, last_g), min(2 * d, limit)
+        ends.append((x[i] + sign * (found if found is not None else d), found is not None))
+    return [(ends[0][0], ends[1][0]), (ends[0][1], ends[1][1])]
+
+
 # -- the fit ---------------------------------------------------------------------------
 
 
@@ -606,6 +758,7 @@ class FitResult:
     evaluations: dict
     method: dict
     warnings: list
+    linearity_check: dict  # fit.json's linearity_check ({} if not made): see linearity_check()
     start_params: dict
     residuals: np.ndarray = field(repr=False)
     start_residuals: np.ndarray = field(repr=False)
@@ -619,7 +772,8 @@ class FitResult:
     def to_json(self) -> dict:
         return {"parameters": self.parameters, "correlation": self.correlation,
                 "rms_log_residual": self.rms_log_residual, "per_amplitude": self.per_amplitude,
-                "evaluations": self.evaluations, "method": self.method, "warnings": self.warnings}
+                "evaluations": self.evaluations, "method": self.method, "warnings": self.warnings,
+                "linearity_check": self.linearity_check}
 
 
 def _check_data(data, n_free: int, m: int) -> None:
@@ -707,7 +861,7 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
             stages.append({"stage": "fmu", "starts": len(fmu_starts), "cost": float(best.cost),
                            "status": best.message})
         if jac_method == "fmu":
-            J = problem.jacobian(x_best, "fmu")
+            J = problem.jacobian(x_best, "fmu", central=True)
         else:
             from scipy.optimize._numdiff import approx_derivative
 
@@ -720,6 +874,31 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
         fitted, start = problem.params(x_best), problem.params(np.zeros(p))
         fitted_v, start_v = problem.values([x_best, np.zeros(p)], "fmu") if not record else (None, None)
         warnings = list(stats["warnings"])
+        linearity, profiles, wider = {}, {}, []
+        if jac_method == "fmu" and stats["dof"] > 0:
+            def fmu_residuals(x):
+                return problem.residuals(x, "fmu")
+
+            cov_x = stats["covariance"] / np.outer(values, values)
+            linearity, more = linearity_check(fmu_residuals, x_best, cov_x, problem.names, stats["dof"])
+            warnings += more
+            for i, n in enumerate(problem.names):
+                if not (settings.profile and math.isfinite(stats["parameters"][n]["stderr"]) and cov_x[i, i] > 0):
+                    continue
+                (a, b), crossed = profile_interval(fmu_residuals, x_best, J, cov_x, i, problem.lo, problem.hi,
+                                                   stats["dof"])
+                profiles[n] = [float(problem.scale[i] * math.exp(a)), float(problem.scale[i] * math.exp(b))]
+                lo_lin, hi_lin = stats["parameters"][n]["ci95"]
+                half = (hi_lin - lo_lin) / 2
+                if profiles[n][0] < lo_lin - PROFILE_WIDER * half or profiles[n][1] > hi_lin + PROFILE_WIDER * half:
+                    # an end that did not cross: at the bound, or as far as the walk went
+                    at_bound = [min(abs(xe - problem.lo[i]), abs(xe - problem.hi[i])) < 1e-9 for xe in (a, b)]
+                    ends = [f"{v:.4g}" + ("" if c else " (its bound)" if bound else (" or less", " or more")[k])
+                            for k, (v, c, bound) in enumerate(zip(profiles[n], crossed, at_bound))]
+                    wider.append(f"{n} [{ends[0]}, {ends[1]}] (linear [{lo_lin:.4g}, {hi_lin:.4g}])")
+            if wider:
+                warnings.append("the profile 95 % intervals (ci95_profile) reach well beyond the linear ones: "
+                                + "; ".join(wider))
         if isinstance(fitted_v, _Values) and (fitted_v.unsettled or start_v.unsettled):
             warnings.append(f"{fitted_v.unsettled} FMU runs at the optimum did not settle within the time cap")
         curves = _curves(data, start, fitted, pool, settings) if settings.curve_points > 0 else {}
@@ -728,6 +907,8 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
         e = stats["parameters"][n]
         table[n] = {"value": e["value"], "stderr": e["stderr"], "ci95": e["ci95"], "start": float(base[n]),
                     "bounds": e["bounds"]}
+        if n in profiles:
+            table[n]["ci95_profile"] = profiles[n]
     method = {
         "optimizer": "scipy.optimize.least_squares (trf), bounded, in x = log(p / start)",
         "residuals": "log transmissibility; phase in rad (x phase_weight) where given; "
@@ -742,7 +923,8 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
     }
     return FitResult(params=fitted, parameters=table, correlation=stats["correlation"],
                      rms_log_residual=_rms_log(problem, r), per_amplitude=_per_amplitude(problem, r),
-                     evaluations=dict(problem.evaluations), method=method, warnings=warnings, start_params=start,
+                     evaluations=dict(problem.evaluations), method=method, warnings=warnings,
+                     linearity_check=linearity, start_params=start,
                      residuals=r, start_residuals=r0, residual_kind=problem.res_kind,
                      residual_amplitude=problem.res_amplitude, residual_index=problem.res_index,
                      fitted_values=fitted_v, start_values=start_v, curves=curves)
@@ -813,12 +995,22 @@ def write_fit(result: FitResult, data, out_dir, title: str = "") -> dict:
 def _log_frequency_axis(ax) -> None:
     """A log frequency axis labelled 0.5, 1, 1.5, 2, 3 ... (not 2 x 10^0), dense
     enough that a panel spanning one octave still has labels."""
-    from matplotlib.ticker import FixedLocator, NullFormatter, ScalarFormatter
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
 
     ax.set_xscale("log")
     ax.xaxis.set_major_locator(FixedLocator([0.2, 0.3, 0.5, 0.7, 1, 1.5, 2, 3, 4, 5, 7, 10, 15, 20, 30, 50, 100]))
-    ax.xaxis.set_major_formatter(ScalarFormatter())
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     ax.xaxis.set_minor_formatter(NullFormatter())
+
+
+def _plain_log_y(ax) -> None:
+    """A log y axis labelled in plain numbers, 0.3, 0.5, 1, 2 ... (not 6 x 10^-1):
+    the decades and, between them, 2, 3 and 5 times them."""
+    from matplotlib.ticker import FuncFormatter
+
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.yaxis.set_minor_formatter(FuncFormatter(
+        lambda v, _: f"{v:g}" if v > 0 and round(v / 10 ** math.floor(math.log10(v) + 1e-9), 6) in (2, 3, 5) else ""))
 
 
 def plot_fit(result: FitResult, data, path: Path, title: str = "") -> Path:
@@ -834,6 +1026,7 @@ def plot_fit(result: FitResult, data, path: Path, title: str = "") -> Path:
             ax.loglog(c["f"], np.abs(c["measured"]), "k.", ms=3, label="measured (H1)")
             ax.loglog(c["f"], np.abs(c["start"]), "--", color="0.5", label="start")
             ax.loglog(c["f"], np.abs(c["fitted"]), "-", color="C0", label="fitted")
+        _plain_log_y(ax)
         ax.set_ylabel("seat transmissibility")
         ax.legend()
         n = len(result.residuals) // 2
@@ -899,6 +1092,9 @@ def parameter_table(result: FitResult) -> str:
                      "stderr": e["stderr"] if math.isfinite(e["stderr"]) else None,
                      "ci": ("[" + ", ".join(f"{v:.4g}" for v in e["ci95"]) + "]") if all(
                          math.isfinite(v) for v in e["ci95"]) else "not determined",
+                     "profile": ("[" + ", ".join(f"{v:.4g}" for v in e["ci95_profile"]) + "]")
+                     if "ci95_profile" in e else "",
                      "bounds": f"[{e['bounds'][0]:.4g}, {e['bounds'][1]:.4g}]"})
     return format_table(rows, [("name", "parameter", ""), ("value", "fitted", ".5g"), ("stderr", "stderr", ".3g"),
-                               ("ci", "95 % interval", ""), ("start", "start", ".5g"), ("bounds", "bounds", "")])
+                               ("ci", "95 % interval", ""), ("profile", "profile 95 %", ""),
+                               ("start", "start", ".5g"), ("bounds", "bounds", "")])
