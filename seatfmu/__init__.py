@@ -9,7 +9,8 @@ with the laboratory test harnesses that exercise it.
 The package's folders are its layers, each using only those above it:
 ``fmu`` (the FMU, its loop and parameter sets), ``lab`` (excitations, tests,
 ISO 2631 metrics), ``analysis`` (linearisation, reference model,
-cross-check), ``workflows`` (studies), then ``report`` and ``cli``.
+cross-check), ``workflows`` (studies, verification plans, fits, optimisation),
+then ``report`` and ``cli``.
 
 The names below are imported when first used, so that a command (``seatfmu
 random``) loads only what it needs: scipy's optimisers, dask and the
