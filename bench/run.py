@@ -288,7 +288,7 @@ def bench_study(quick, smoke=False):
     settings = StudySettings(method="fmu", frequencies_hz=(1.0, 1.4, 2.0, 2.6),
                              random_duration_s=5 if smoke else 20 if quick else 60)
     t_serial, _ = timed(run_serial, cases, settings)
-    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster, Client(cluster) as c:
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0") as cluster, Client(cluster) as c:
         run_study(cases[:2], settings, client=c, progress=False)  # start-up and FMU loading not counted
         t_dask, _ = timed(run_study, cases, settings, client=c, progress=False)
     return {"cases": len(cases), "serial_s": t_serial, "dask_2_workers_s": t_dask, "scaling": t_serial / t_dask}
@@ -424,7 +424,7 @@ def bench_optimize(quick, smoke=False):
     kw = dict(trials=n, screen_trials=0, robust_seeds=0, light_heavy=False, curves=False)
     opt.optimize(problem, workers=1, **{**kw, "trials": 2})  # imports and FMU loading not counted, as on 2 workers
     t_serial, serial = timed(opt.optimize, problem, workers=1, **kw)
-    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster, Client(cluster) as c:
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0") as cluster, Client(cluster) as c:
         opt.optimize(problem, client=c, **{**kw, "trials": 2})  # FMU loading on the workers not counted
         t_two, two = timed(opt.optimize, problem, client=c, **kw)
     same = opt.best_trial(serial.trials, problem).x == opt.best_trial(two.trials, problem).x

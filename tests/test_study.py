@@ -15,7 +15,7 @@ QUICK_FMU = StudySettings(method="fmu", frequencies_hz=(1.0, 1.4, 2.6), random_d
 def client():
     from dask.distributed import Client, LocalCluster
 
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0")
     with Client(cluster) as c:
         yield c
     cluster.close()
@@ -103,7 +103,7 @@ def test_study_on_an_existing_scheduler_by_address():
 
     base = presets.parameters("isri")
     cases = one_at_a_time(base, {"Kc": parse_values("x0.5", base["Kc"])})
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
         rows = run_study(cases, StudySettings(), scheduler=cluster.scheduler_address, progress=False)
         assert cluster.scheduler.status.name == "running"
     assert [r["parameter"] for r in rows] == ["baseline", "Kc"] and not any(r["error"] for r in rows)
