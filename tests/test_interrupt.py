@@ -14,7 +14,10 @@ import pytest
 
 psutil = pytest.importorskip("psutil")
 
-SWEEP = ["sweep", "--amplitudes-pp", "0.025", "--frequencies", "1:4:0.25", "--vehicle-frequency", "2",
+# ~2 s of work on 2 workers after the first points: the run is surely still
+# going when the test looks for its workers or signals it (13 points could
+# end between two polls)
+SWEEP = ["sweep", "--amplitudes-pp", "0.025", "--frequencies", "0.2:4:0.005", "--vehicle-frequency", "2",
          "--workers", "2"]
 
 
