@@ -470,6 +470,12 @@ def _target_psd(spectrum, phi_max, f: np.ndarray) -> np.ndarray:
     return np.where(band, np.asarray(fun(f), dtype=float), 0.0)
 
 
+def default_settle_s(record_s: float) -> float:
+    """The start of a record left out of the metrics while the seat settles:
+    min(5 s, 10 % of the record)."""
+    return min(5.0, 0.1 * record_s)
+
+
 def random_test(params: dict | None = None, spectrum="class2", duration: float = 120.0, fs: float = 1000.0,
                 seed: int = 0, floor_csv=None, method: str = "sines", phi_max: float | None = None,
                 settle_s: float | None = None, fmu=None, chunk_s: float = 60.0, excerpt_s: float = 10.0,
@@ -478,7 +484,7 @@ def random_test(params: dict | None = None, spectrum="class2", duration: float =
     assess the seat as it goes (memory does not grow with the record beyond
     the input itself).
 
-    ``settle_s`` defaults to min(5 s, 10 % of the record).
+    ``settle_s`` defaults to default_settle_s(record length).
     """
     from ..fmu import SeatFMU
     from ..report import progress_bar
@@ -488,7 +494,7 @@ def random_test(params: dict | None = None, spectrum="class2", duration: float =
     fs = record.fs
     n_steps = record.n - 1
     t_end = float(record.times(n_steps, n_steps)[0])
-    settle_s = min(5.0, 0.1 * t_end) if settle_s is None else settle_s
+    settle_s = default_settle_s(t_end) if settle_s is None else settle_s
     # first kept sample: the first at or after settle_s (np.searchsorted(t, settle_s) on the whole record)
     k0 = max(_first_at_or_after(record, settle_s), 1)
     assessor = Assessor(fs, t_end - float(record.times(k0, k0)[0]), params["beta"])

@@ -237,14 +237,12 @@ def _random_fmu(fmu, p: dict, spectrum: str, problem: Problem, seed: int) -> dic
 def _sine_fmu(fmu, p: dict, problem: Problem) -> dict:
     from ..lab.sweep import run_frequency
 
-    peak = max(run_frequency(fmu, p, f, problem.amplitude_pp)["transmissibility_seat"]
-               for f in problem.frequencies_hz)
-    at = run_frequency(fmu, p, problem.vehicle_frequency_hz, problem.amplitude_pp)["transmissibility_seat"]
+    seat = {f: run_frequency(fmu, p, f, problem.amplitude_pp)["transmissibility_seat"] for f in problem.frequencies_hz}
+    peak = max(seat.values())
+    at = seat.get(problem.vehicle_frequency_hz)  # on the grid: not run twice
+    if at is None:
+        at = run_frequency(fmu, p, problem.vehicle_frequency_hz, problem.amplitude_pp)["transmissibility_seat"]
     return {"peak_seat": float(peak), "seat_at_vehicle_frequency": float(at)}
-
-
-def _settle_s(duration: float) -> float:
-    return min(5.0, 0.1 * duration)  # as random_test leaves out
 
 
 @lru_cache(maxsize=16)
@@ -273,6 +271,7 @@ def _random_linear(p: dict, spectrum: str, problem: Problem) -> dict:
     of 2 nu0 T peaks, sx (sqrt(2 ln n) + 0.5772 / sqrt(2 ln n)); VDV = (3 T)^(1/4) s_wk
     (E[a^4] = 3 s^4)."""
     from ..analysis import linearized
+    from ..lab.random_test import default_settle_s
 
     f, s = _linear_bands(spectrum)
     with warnings.catch_warnings():
@@ -280,7 +279,7 @@ def _random_linear(p: dict, spectrum: str, problem: Problem) -> dict:
         r = linearized.random_response(p, f, s, band_edges=np.append(f - LINEAR_DF_HZ / 2, f[-1] + LINEAR_DF_HZ / 2))
     if not r.converged:
         raise RuntimeError("the statistical linearisation did not converge")
-    T = problem.duration_s - _settle_s(problem.duration_s)
+    T = problem.duration_s - default_settle_s(problem.duration_s)
     sx, sv = r.sigma_x, r.sigma_v
     nu0 = sv / (2 * math.pi * sx) if sx > 0 else 0.0
     n = max(2 * nu0 * T, math.e)

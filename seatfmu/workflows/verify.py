@@ -473,12 +473,12 @@ def run_random(fmu, params: dict, s: dict, mapping: FMUMapping) -> tuple[dict, d
     from scipy import signal
 
     from ..lab import excitation, iso2631
-    from ..lab.random_test import RANDOM_OUTPUTS, Assessor, floor_input
+    from ..lab.random_test import RANDOM_OUTPUTS, Assessor, default_settle_s, floor_input
 
     t, a, slope, label = floor_input(s["spectrum"], s["duration_s"], s["fs_hz"], s["seed"], s["floor_csv"],
                                      s["method"], s["phi_max"])
     fs = 1.0 / float(np.median(np.diff(t))) if s["floor_csv"] else s["fs_hz"]
-    settle_s = min(5.0, 0.1 * (t[-1] - t[0])) if s["settle_s"] is None else s["settle_s"]
+    settle_s = default_settle_s(t[-1] - t[0]) if s["settle_s"] is None else s["settle_s"]
     n_steps = len(t) - 1
     k0 = max(int(np.searchsorted(t, t[0] + settle_s)), 1)
     info = {"input": label, "settle_s": settle_s, "sample_rate_hz": fs, "input_scale": 1.0}
