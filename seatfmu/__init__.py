@@ -45,11 +45,31 @@ _SUBPACKAGES = {
 }
 
 __all__ = sorted(_LAZY, key=str.lower)
-__version__ = "0.2.0"
+
+
+def _version() -> str:
+    """The version of the code running: a checkout's pyproject.toml (what an
+    editable install or none at all runs), else the installed distribution's."""
+    from pathlib import Path
+
+    pyproject = Path(__file__).resolve().parent.parent / "pyproject.toml"
+    if pyproject.is_file():
+        try:
+            import tomllib
+        except ImportError:  # Python 3.10
+            import tomli as tomllib
+        project = tomllib.loads(pyproject.read_text()).get("project", {})
+        if project.get("name") == "seatfmu" and "version" in project:
+            return project["version"]
+    from importlib.metadata import version
+
+    return version("seatfmu")
 
 
 def __getattr__(name):
-    if name in _SUBPACKAGES:
+    if name == "__version__":
+        value = _version()
+    elif name in _SUBPACKAGES:
         value = importlib.import_module(f".{name}", __name__)
         for module in _SUBPACKAGES[name]:
             importlib.import_module(f".{name}.{module}", __name__)

@@ -1,5 +1,5 @@
 """Command line: ``seatfmu sweep``, ``random``, ``study``, ``crosscheck``, ``verify``, ``fit``,
-``optimize``, ``body``, ``ssp``, ``fmu``.
+``optimize``, ``body``, ``ssp``, ``fmu``, ``params``.
 
 Every run writes its tables (CSV), ``summary.json``, PNG plots, the
 ``parameters.ssv`` used and, last, ``manifest.json`` (the checksum of every
@@ -29,6 +29,7 @@ EXIT_FAILED = 1
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130  # 128 + SIGINT
 EXIT_TERMINATED = 143  # 128 + SIGTERM
+EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, as a shell reports a command whose reader went away
 
 # Frequencies a sine sweep can run: 200 samples a cycle and at least 11 cycles
 # a run, so a lower one takes years of simulated time and a higher one
@@ -220,7 +221,7 @@ def _fmu_check(param_sets: list[dict], labels: list[str] | None = None) -> list[
 def parse_overrides(pairs: list[str]) -> dict:
     """``NAME=VALUE`` pairs checked against the FMU's model description
     (read, not built or loaded)."""
-    from .fmu.parameters import ParameterError, convert, variables
+    from .fmu.parameters import ParameterError, convert, unknown_hint, variables
 
     known = variables()
     out = {}
@@ -230,7 +231,7 @@ def parse_overrides(pairs: list[str]) -> dict:
         if not sep or not name or not text:
             raise UsageError(f"--set expects NAME=VALUE, not {pair!r}")
         if name not in known:
-            raise UsageError(f"--set {name}: unknown parameter (known: {', '.join(sorted(known))})")
+            raise UsageError(f"--set {name}: unknown parameter; {unknown_hint(name, known)}")
         if name == "driver":  # a driver model comes with its masses and body parameters
             raise UsageError("--set driver: use --driver, which also sets the body model's parameters")
         try:
@@ -275,7 +276,8 @@ def _title(args, params: dict) -> str:
     return f"{seat}, {code_name('driver', params['driver'])} driver"
 
 
-def _common(p: argparse.ArgumentParser) -> None:
+def _parameter_set(p: argparse.ArgumentParser) -> None:
+    """--preset, --driver, --parameters, --set: the options every command builds its parameter set from."""
     p.add_argument("--preset", default="isri", metavar="NAME|FILE.ssv",
                    help=f"seat parameter set: {', '.join(presets.seats())}, or any SSP parameter file (.ssv), "
                         "e.g. a run's parameters.ssv to rerun it (default: isri)")
@@ -285,7 +287,11 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--parameters", action="append", default=[], metavar="FILE.ssv",
                    help="SSP parameter file applied after --preset and --driver, before --set (repeatable)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="override any FMU parameter (repeatable)")
+                   help="override any FMU parameter, by the names `seatfmu params` lists (repeatable)")
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    _parameter_set(p)
     p.add_argument("--out", required=True, metavar="DIR",
                    help="directory for CSV, JSON, PNG results and the parameters.ssv used")
 
@@ -373,6 +379,7 @@ def cmd_random(args) -> int:
 
 
 def _vary(pairs: list[str], base: dict) -> dict:
+    from .fmu.parameters import unknown_hint
     from .workflows.study import TIED, parse_values
 
     vary = {}
@@ -382,7 +389,7 @@ def _vary(pairs: list[str], base: dict) -> dict:
         if not sep or not name or not text.strip():
             raise UsageError(f"--vary expects NAME=v1,v2,... or NAME=x0.5,x1.5, not {pair!r}")
         if name not in base and name not in TIED:
-            raise UsageError(f"--vary {name}: unknown parameter")
+            raise UsageError(f"--vary {name}: unknown parameter; {unknown_hint(name, [*base, *TIED])}")
         if name in vary:
             raise UsageError(f"--vary {name}: given twice")
         if not isinstance(base.get(name, 0.0), float):
@@ -659,6 +666,48 @@ def cmd_ssp(args) -> int:
     return 0
 
 
+def cmd_params(args) -> int:
+    """``seatfmu params``: every FMU parameter with its unit, value (the FMU's
+    start value, or the value the given presets and --set make), min, max and
+    description, from the model description: the names --set, --vary, --free
+    and a plan's parameters take."""
+    import shutil
+    import textwrap
+
+    from .fmu.parameters import code_name, describe
+
+    params = _params(args)
+    given = args.preset != "isri" or args.driver is not None or args.parameters or args.set
+
+    def text(row, key):
+        v = row[key]
+        if v is None:
+            return "-"
+        if key in ("value", "start") and "Codes:" in row["description"]:
+            return f"{v} ({code_name(row['name'], v)})"
+        return f"{v:g}" if isinstance(v, float) else str(v)
+
+    rows = describe(params)
+    value = "value" if given else "start"
+    heads = {"name": "name", "unit": "unit", value: value, "min": "min", "max": "max"}
+    cells = [[text(r, k) if k not in ("name", "unit") else (r[k] or "-") for k in heads] for r in rows]
+    widths = [max(len(h), *(len(c[i]) for c in cells)) for i, h in enumerate(heads.values())]
+    lead = sum(widths) + 2 * len(widths)
+    # the description wrapped in its column; a narrow terminal still gets 40 characters of it
+    room = max(40, shutil.get_terminal_size((120, 24)).columns - lead - 1)
+    print(f"{len(rows)} parameters of the FMU ({_title(args, params)}); set them with --set NAME=VALUE, "
+          "in a plan's parameters or in an .ssv file")
+    print("  ".join(h.ljust(w) for h, w in zip(heads.values(), widths)) + "  description")
+    print("  ".join("-" * w for w in widths) + "  " + "-" * min(room, 11))
+    for r, c in zip(rows, cells):
+        lines = textwrap.wrap(r["description"], room) or [""]
+        print("  ".join(v.ljust(w) if i < 2 else v.rjust(w) for i, (v, w) in enumerate(zip(c, widths)))
+              + "  " + lines[0])
+        for more in lines[1:]:
+            print(" " * lead + more)
+    return 0
+
+
 def cmd_optimize(args) -> int:
     """``seatfmu optimize``: the design that minimises a ride metric under constraints
     (seatfmu.workflows.optimize). An infeasible problem writes its result (the
@@ -758,11 +807,15 @@ def cmd_optimize(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+    from .lab.excitation import THESIS_CLASSES, spectrum_names
     from .lab.sweep import DEFAULT_AMPLITUDES_PP, DEFAULT_FREQUENCY_GRID, DEFAULT_VEHICLE_FREQUENCY_HZ
     from .workflows.study import DEFAULT_FACTORS, DEFAULT_VARY
 
     grid = ":".join(f"{v:g}" for v in DEFAULT_FREQUENCY_GRID)
+    spectra = ", ".join(spectrum_names())
     parser = _Parser(prog="seatfmu", description="Driver seat-suspension FMU: laboratory tests")
+    parser.add_argument("--version", action="version", version=f"seatfmu {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("sweep", help="laboratory sine sweep: transmissibility")
@@ -781,16 +834,19 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("random", help="random cab-floor vibration: PSDs and ride metrics")
     _common(p)
-    p.add_argument("--spectrum", default="class2",
-                   help="target floor PSD: class1, class2, AG1..AG3, EM1..EM9, or a CSV of frequency_hz,psd "
+    p.add_argument("--spectrum", default="class2", metavar="NAME|PSD.csv",
+                   help=f"target floor PSD: {spectra} (case ignored), or a CSV of frequency_hz,psd "
                         "(default: class2; not used with --floor-csv)")
-    p.add_argument("--phi-max", type=float, default=None, help="peak PSD of the thesis classes ((m/s2)2/Hz)")
+    p.add_argument("--phi-max", type=float, default=None, metavar="V",
+                   help="peak PSD of the thesis classes ((m/s2)2/Hz; default: the class's own, " +
+                        ", ".join(f"{k} {v['phi_max']:g}" for k, v in THESIS_CLASSES.items()) + ")")
     p.add_argument("--duration", type=float, default=120.0, help="record length (s)")
     p.add_argument("--seed", type=int, default=0, help="seed of the synthesis")
     p.add_argument("--method", default="sines", choices=["sines", "gaussian"],
                    help="synthesis: sum of sines with random phases (thesis) or filtered Gaussian noise")
     p.add_argument("--floor-csv", default=None, metavar="PATH",
-                   help="measured floor acceleration (columns time_s,a_floor) instead of a spectrum")
+                   help="measured floor acceleration (columns time_s,a_floor) instead of a spectrum "
+                        "(default: none, the record is synthesised from --spectrum)")
     p.add_argument("--max-duration", type=float, default=DEFAULT_MAX_DURATION_S, metavar="S",
                    help=f"refuse a longer record (default: {DEFAULT_MAX_DURATION_S:g} s; 8 bytes a sample)")
     p.set_defaults(func=cmd_random)
@@ -804,7 +860,8 @@ def build_parser() -> argparse.ArgumentParser:
                         f"{', '.join(DEFAULT_VARY)} by {', '.join(f'x{f:g}' for f in DEFAULT_FACTORS)}")
     p.add_argument("--grid", action="store_true", help="every combination of the --vary values")
     p.add_argument("--amplitude-pp", type=float, default=0.025, help="sine amplitude for harmonic metrics (m)")
-    p.add_argument("--spectrum", default="class2", help="floor spectrum for the random metrics")
+    p.add_argument("--spectrum", default="class2", metavar="NAME",
+                   help=f"floor spectrum for the random metrics: {spectra} (case ignored)")
     p.add_argument("--vehicle-frequency", type=float, default=DEFAULT_VEHICLE_FREQUENCY_HZ, metavar="HZ",
                    help="frequency at which to report the transmissibility (Hz)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
@@ -828,8 +885,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("data", metavar="DATA.csv",
                    help="sweep points (frequency_hz,amplitude_pp_m,quantity,transmissibility[,phase_deg][,point]) "
                         "or a time record (time_s,a_floor,a_seat[,travel_m])")
+    from .workflows.fit import PHYSICAL_RANGES, RANGE_FACTOR
+
     p.add_argument("--free", action="append", required=True, metavar="NAME[=lo:hi],...",
-                   help="the parameters to fit, each with its bounds or the default physical range (repeatable)")
+                   help="the parameters to fit, each with its bounds or the default physical range (repeatable); "
+                        "default ranges: " + ", ".join(f"{k} {lo:g}:{hi:g}" for k, (lo, hi) in
+                                                       PHYSICAL_RANGES.items()) +
+                        f", any other Real parameter its value /{RANGE_FACTOR:g} to x{RANGE_FACTOR:g}; always "
+                        "widened to hold half to twice the value, within the model's min and max")
     _common(p)
     p.add_argument("--starts", type=int, default=8, help="Latin hypercube starts of the linearised stage")
     p.add_argument("--seed", type=int, default=0, help="seed of the Latin hypercube")
@@ -848,11 +911,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_verify)
 
     p = sub.add_parser("ssp", help="write an SSP 1.0 package: the FMU with the parameter set bound to it")
-    p.add_argument("--preset", default="isri", metavar="NAME|FILE.ssv", help="seat parameter set, as for sweep")
-    p.add_argument("--driver", default=None, metavar="NAME|FILE.ssv", help="driver model, as for sweep")
-    p.add_argument("--parameters", action="append", default=[], metavar="FILE.ssv",
-                   help="SSP parameter file applied after --preset and --driver (repeatable)")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="override a parameter")
+    _parameter_set(p)
     p.add_argument("--out", required=True, metavar="FILE.ssp", help="the SSP package to write")
     p.add_argument("--stop-time", type=float, default=10.0, help="the default experiment's stop time (s)")
     p.add_argument("--step-size", type=float, default=1e-3,
@@ -867,10 +926,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--free", action="append", required=True, metavar="NAME=lo:hi,...",
                    help="free parameters and their bounds (repeatable, or comma-separated)")
     p.add_argument("--spectrum", action="append", default=[], metavar="S",
-                   help="floor spectrum of the random tests (repeatable; default: class2)")
+                   help=f"floor spectrum of the random tests: {spectra} (case ignored; repeatable; default: class2)")
     p.add_argument("--plan", default=None, metavar="PLAN.toml",
-                   help="evaluate every design on the loads of this verification plan")
-    p.add_argument("--objective", default="seat_value", help=f"metric to minimise: {', '.join(_opt.OBJECTIVES)}")
+                   help="evaluate every design on the loads of this verification plan (default: none, the "
+                        "parameter set alone)")
+    p.add_argument("--objective", default="seat_value", metavar="METRIC",
+                   help=f"metric to minimise: {', '.join(_opt.OBJECTIVES)}")
     p.add_argument("--constraint", action="append", default=[], metavar='"METRIC OP VALUE"',
                    help=f"e.g. \"stop_impacts <= 0\" (repeatable); metrics: {', '.join(_opt.METRICS)}")
     p.add_argument("--combine", default="worst", choices=list(_opt.COMBINE),
@@ -881,7 +942,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed of the sampler and of the floor synthesis")
     p.add_argument("--duration", type=float, default=60.0, help="random record length (s)")
     p.add_argument("--pareto", nargs="?", const="max_abs_travel_m", default=None, metavar="METRIC",
-                   help="Pareto front of the objective against METRIC (default metric: max_abs_travel_m), NSGA-II")
+                   help="Pareto front of the objective against METRIC, one of the --constraint metrics, by NSGA-II "
+                        "(default: off, one best design by TPE; METRIC default: max_abs_travel_m)")
     p.add_argument("--amplitude-pp", type=float, default=0.025,
                    help="sine amplitude of peak_seat and seat_at_vehicle_frequency (m peak-to-peak)")
     p.add_argument("--frequencies", default="0.5:6:0.1", metavar="START:STOP:STEP",
@@ -904,10 +966,16 @@ def build_parser() -> argparse.ArgumentParser:
     body.add_arguments(p)
     p.set_defaults(func=body.body_command)
 
+    p = sub.add_parser("params", help="list every FMU parameter: unit, start (or preset) value, min, max, "
+                                      "description: the names --set, --vary and --free take")
+    _parameter_set(p)
+    p.set_defaults(func=cmd_params)
+
     p = sub.add_parser("fmu", help="print the path of SeatSuspension.fmu (building it in a checkout if needed), "
                                    "or copy it to --out FILE")
     p.add_argument("--out", default=None, metavar="FILE.fmu",
-                   help="copy the FMU to this file (for another tool: OMSimulator, Simulink, Dymola, ...)")
+                   help="copy the FMU to this file (for another tool: OMSimulator, Simulink, Dymola, ...; "
+                        "default: none, print the FMU's path)")
     p.add_argument("--rebuild", action="store_true",
                    help="rebuild it from modelDescription.xml and fmu_src/ (in a checkout; an installed "
                         "package carries a prebuilt FMU: reinstall to rebuild)")
@@ -944,6 +1012,9 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_TERMINATED
     except (RunError, FMIError, ParameterError) as exc:
         return _fail(exc, EXIT_FAILED)
+    except BrokenPipeError:  # the reader stopped reading (seatfmu params | head): nothing to report
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
     except MemoryError:
         return _fail("out of memory: give a shorter record or fewer runs", EXIT_FAILED)
     except OSError as exc:  # e.g. the disk filled up while writing: the previous result is untouched

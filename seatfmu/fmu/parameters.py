@@ -11,12 +11,14 @@ variable-angle mount, ...) live once, in the FMU's C core, and
 
 from __future__ import annotations
 
+import difflib
 import math
 import re
 from functools import lru_cache
 from pathlib import Path
 
 _CODE = re.compile(r"(\d+) = (\w+)")
+LISTING = "seatfmu params"  # the command that lists every parameter of this project's FMU
 
 
 class ParameterError(ValueError):
@@ -39,6 +41,38 @@ def model_description(fmu=None):
 
         fmu = _CHECKOUT / "modelDescription.xml" if _in_checkout() else _PACKAGE_DIR / FMU_NAME
     return _description(str(Path(fmu)))
+
+
+def close_names(name: str, known) -> list[str]:
+    """Up to three of the names ``known`` closest to ``name`` (spelling, case
+    ignored), best first: ``close_names("c1a", variables()) == ["C1A", "C1", "C1B"]``."""
+    by_lower: dict[str, str] = {}
+    for k in known:
+        by_lower.setdefault(str(k).lower(), str(k))
+    found = difflib.get_close_matches(str(name).lower(), list(by_lower), n=3, cutoff=0.6)
+    return [by_lower[m] for m in found]
+
+
+def unknown_hint(name: str, known, listing: str | None = LISTING) -> str:
+    """What to say after "unknown parameter": the closest names and where the
+    full list is, e.g. "did you mean K1 or K1A? (seatfmu params lists every
+    parameter)"; ``listing`` None for another FMU (``seatfmu params`` lists
+    only this project's). Callers append it after "; "."""
+    close = close_names(name, known)
+    guess = ""
+    if close:
+        guess = "did you mean " + (close[0] if len(close) == 1 else f"{', '.join(close[:-1])} or {close[-1]}") + "?"
+    if not listing:
+        return guess
+    where = f"{listing} lists every parameter"
+    return f"{guess} ({where})" if guess else where
+
+
+def unknown_parameter(name: str, fmu=None) -> ParameterError:
+    """The error for a name that is not a parameter of the FMU: one line with
+    the closest names, never the whole list."""
+    hint = unknown_hint(name, variables(fmu), LISTING if fmu is None else None)
+    return ParameterError(f"unknown parameter {name!r}" + (f"; {hint}" if hint else ""))
 
 
 def variables(fmu=None) -> dict:
@@ -95,7 +129,7 @@ def bounds(name: str, fmu=None) -> tuple[float, float]:
     """``(min, max)`` of a parameter from the model description (-inf / inf where none is stated)."""
     v = variables(fmu).get(name)
     if v is None:
-        raise ParameterError(f"unknown parameter {name!r}")
+        raise unknown_parameter(name, fmu)
     lo = -math.inf if v.min is None else float(v.min)
     hi = math.inf if v.max is None else float(v.max)
     return lo, hi
@@ -107,7 +141,7 @@ def convert(name: str, value, fmu=None):
     bounds; raises ParameterError naming the parameter and value."""
     v = variables(fmu).get(name)
     if v is None:
-        raise ParameterError(f"unknown parameter {name!r}")
+        raise unknown_parameter(name, fmu)
     lo, hi = bounds(name, fmu)
     if v.type in ("Integer", "Enumeration"):
         if isinstance(value, str) and "Codes:" in (v.description or ""):
@@ -132,6 +166,22 @@ def convert(name: str, value, fmu=None):
     if not lo <= out <= hi:
         raise ParameterError(f"{name} = {value!r} is outside [{lo:g}, {hi:g}] (modelDescription.xml)")
     return out
+
+
+def describe(values: dict | None = None, fmu=None) -> list[dict]:
+    """One row per parameter, in XML order: ``name``, ``type``, ``unit``
+    ("" where none), ``value`` (``values``' or the start value), ``start``,
+    ``min`` and ``max`` (None where the XML states none) and ``description``."""
+    values = values or {}
+    rows = []
+    for name, v in variables(fmu).items():
+        integer = v.type in ("Integer", "Enumeration")
+        number = int if integer else float
+        rows.append({"name": name, "type": v.type, "unit": getattr(v, "unit", None) or "",
+                     "value": values.get(name, number(v.start)), "start": number(v.start),
+                     "min": None if v.min is None else number(v.min), "max": None if v.max is None else number(v.max),
+                     "description": v.description or ""})
+    return rows
 
 
 def resolve(params: dict, fmu=None, complete: bool = True) -> dict:

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from lxml import etree
 
-from .parameters import ParameterError, convert, model_description, variables
+from .parameters import LISTING, ParameterError, convert, model_description, unknown_hint, variables
 
 SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -46,7 +46,8 @@ def read(path, fmu=None) -> dict:
         name = entry.get("name")
         where = f"{path}: parameter {name!r}"
         if name not in known:
-            raise SSVError(f"{where}: not a parameter of the FMU")
+            hint = unknown_hint(name, known, LISTING if fmu is None else None)
+            raise SSVError(f"{where}: not a parameter of the FMU" + (f"; {hint}" if hint else ""))
         if name in out:
             raise SSVError(f"{where}: given twice")
         values = [c for c in entry if isinstance(c.tag, str) and etree.QName(c).localname != "Annotations"]
@@ -88,7 +89,8 @@ def write(path, params: dict, name: str, description: str = "", sources: dict[st
     units = []
     for key, value in params.items():
         if key not in known:
-            raise SSVError(f"{path}: parameter {key!r}: not a parameter of the FMU")
+            hint = unknown_hint(key, known, LISTING if fmu is None else None)
+            raise SSVError(f"{path}: parameter {key!r}: not a parameter of the FMU" + (f"; {hint}" if hint else ""))
         try:
             value = convert(key, value, fmu)
         except ParameterError as exc:

@@ -117,7 +117,7 @@ _RANK_TOL = 1e-8  # singular value of J (log scale), relative to the largest, be
 # narrower than the model description's min 0 / no max. lo > 0 always: the fit
 # works in log(p), and a parameter at 0 (no friction, no damper) is a
 # different seat, to be set, not fitted.
-_PHYSICAL = {
+PHYSICAL_RANGES = {
     # suspension natural frequency sqrt(K1A / m) about 0.3-5 Hz for 40-150 kg on it
     "K1A": (300.0, 60000.0),
     # bump-stop rates: soft buffers to steel stops
@@ -131,25 +131,25 @@ _PHYSICAL = {
     "Kc": (5000.0, 1e6), "Cc": (1.0, 10000.0),
     "ms": (1.0, 100.0),  # suspended seat frame: a light pan to a heavy air-suspended seat
 }
-_RANGE_FACTOR = 10.0  # any other Real parameter: a factor of 10 either way of its base value
+RANGE_FACTOR = 10.0  # any other Real parameter: a factor of 10 either way of its base value
 
 
 def default_bounds(name: str, base_value: float) -> tuple[float, float]:
     """The physical range a free parameter is fitted in: the table above
     (else a factor of 10 about the base value), always including the base
     value (a factor of 2 around it), within the model description's min/max."""
-    from ..fmu.parameters import bounds, variables
+    from ..fmu.parameters import bounds, unknown_hint, variables
 
     v = variables().get(name)
     if v is None:
-        raise FitError(f"--free {name}: not a parameter of the FMU")
+        raise FitError(f"--free {name}: not a parameter of the FMU; {unknown_hint(name, variables())}")
     if v.type != "Real":
         raise FitError(f"--free {name}: only Real parameters can be fitted, {name} is {v.type}")
     base_value = float(base_value)
-    if name in _PHYSICAL:
-        lo, hi = _PHYSICAL[name]
+    if name in PHYSICAL_RANGES:
+        lo, hi = PHYSICAL_RANGES[name]
     elif base_value > 0:
-        lo, hi = base_value / _RANGE_FACTOR, base_value * _RANGE_FACTOR
+        lo, hi = base_value / RANGE_FACTOR, base_value * RANGE_FACTOR
     else:
         raise FitError(f"--free {name}: base value {base_value:g} is not positive: give bounds ({name}=lo:hi, lo > 0)")
     if base_value > 0:
@@ -164,7 +164,7 @@ def default_bounds(name: str, base_value: float) -> tuple[float, float]:
 def check_free(base: dict, free: dict) -> dict[str, tuple[float, float]]:
     """{name: (lo, hi)} of the free parameters, the defaults filled in;
     FitError naming a name that is not a Real parameter, or bad bounds."""
-    from ..fmu.parameters import bounds, variables
+    from ..fmu.parameters import bounds, unknown_hint, variables
 
     if not free:
         raise FitError("--free: no parameter to fit")
@@ -172,7 +172,7 @@ def check_free(base: dict, free: dict) -> dict[str, tuple[float, float]]:
     out = {}
     for name, given in free.items():
         if name not in known:
-            raise FitError(f"--free {name}: not a parameter of the FMU (known: {', '.join(sorted(known))})")
+            raise FitError(f"--free {name}: not a parameter of the FMU; {unknown_hint(name, known)}")
         if known[name].type != "Real":
             raise FitError(f"--free {name}: only Real parameters can be fitted, {name} is {known[name].type}")
         if given is None:

@@ -168,7 +168,7 @@ def parse_constraint(text: str) -> Constraint:
 
 def parse_free(text: str, base: dict) -> list[Free]:
     """``NAME=lo:hi,NAME=lo:hi`` checked against the model description's bounds."""
-    from ..fmu.parameters import bounds, variables
+    from ..fmu.parameters import bounds, unknown_hint, variables
 
     known = variables()
     out = []
@@ -179,7 +179,7 @@ def parse_free(text: str, base: dict) -> list[Free]:
         if not sep or not colon or not name:
             raise ProblemError(f"--free {item!r}: expected NAME=lo:hi")
         if name not in known:
-            raise ProblemError(f"--free {name}: not a parameter of the FMU")
+            raise ProblemError(f"--free {name}: not a parameter of the FMU; {unknown_hint(name, known)}")
         if known[name].type != "Real":
             raise ProblemError(f"--free {name}: only Real parameters can be free, it is {known[name].type}")
         if name == "driver" or name in (f.name for f in out):

@@ -280,7 +280,9 @@ def _convert(values: dict, info: FMUInfo, where: str, parameters) -> dict:
     out = {}
     for name, value in values.items():
         if name not in info.parameters:
-            raise PlanError(f"{where}: {name!r} is not a parameter of the FMU {Path(info.path).name}")
+            hint = parameters.unknown_hint(name, info.parameters, parameters.LISTING if info.native else None)
+            raise PlanError(f"{where}: {name!r} is not a parameter of the FMU {Path(info.path).name}"
+                            + (f"; {hint}" if hint else ""))
         try:
             out[name] = parameters.convert(name, value, info.path)
         except parameters.ParameterError as exc:
