@@ -942,7 +942,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed of the sampler and of the floor synthesis")
     p.add_argument("--duration", type=float, default=60.0, help="random record length (s)")
     p.add_argument("--pareto", nargs="?", const="max_abs_travel_m", default=None, metavar="METRIC",
-                   help="Pareto front of the objective against METRIC, one of the --constraint metrics, by NSGA-II "
+                   help=f"Pareto front of the objective against METRIC ({', '.join(_opt.METRICS)}), by NSGA-II "
                         "(default: off, one best design by TPE; METRIC default: max_abs_travel_m)")
     p.add_argument("--amplitude-pp", type=float, default=0.025,
                    help="sine amplitude of peak_seat and seat_at_vehicle_frequency (m peak-to-peak)")

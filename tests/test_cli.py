@@ -373,3 +373,99 @@ def test_progress_on_a_terminal_is_the_tqdm_bar(monkeypatch):
     monkeypatch.setattr(report, "_is_tty", lambda stream: True)
     with report.progress_bar(10, "random", "step", unit_scale=True) as bar:
         assert isinstance(bar, tqdm.tqdm)
+
+
+# --- --help, --version, params, "did you mean" -----------------------------------------------------------------
+
+def _subparsers():
+    import argparse
+
+    from seatfmu.cli import build_parser
+
+    parser = build_parser()
+    sub, = (a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return sub.choices
+
+
+def _value_sets():
+    """Options whose values are a fixed set defined elsewhere than argparse's choices (checked by the command,
+    case-insensitively or beside a file form): dest -> the set, from where it is defined."""
+    from seatfmu.fmu import presets
+    from seatfmu.lab.excitation import spectrum_names
+    from seatfmu.workflows import optimize
+
+    return {"spectrum": list(spectrum_names()), "preset": list(presets.seats()), "driver": list(presets.drivers()),
+            "objective": list(optimize.OBJECTIVES), "pareto": list(optimize.METRICS),
+            "constraint": list(optimize.METRICS)}
+
+
+def test_help_states_every_default_and_every_choice():
+    """Every option a user may leave out says what happens then (its default), and every option that takes one
+    of a fixed set of values lists them all: the help is where a user learns them."""
+    import argparse
+
+    value_sets = _value_sets()
+    missing = []
+    for command, p in _subparsers().items():
+        formatter = p._get_formatter()
+        for action in p._actions:
+            if not action.option_strings or action.required or action.nargs == 0:
+                continue  # positional, required, or a flag (--resume, --help)
+            text = " ".join(formatter._expand_help(action).split())
+            flag = f"{command} {action.option_strings[-1]}"
+            repeatable_empty = isinstance(action, argparse._AppendAction) and action.default == []
+            if "default" not in text and not (repeatable_empty and "repeatable" in text):
+                missing.append(f"{flag}: no default in {text!r}")
+            choices = list(action.choices or []) + value_sets.get(action.dest, [])
+            shown = text + " " + formatter._format_action_invocation(action)
+            missing += [f"{flag}: choice {c!r} not in the help" for c in choices if str(c) not in shown]
+    assert not missing, "\n".join(missing)
+
+
+def test_version_is_the_package_version(capsys):
+    import importlib.metadata
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.strip() == f"seatfmu {importlib.metadata.version('seatfmu')}"
+
+
+def test_params_lists_every_parameter_with_unit_value_bounds_and_description(capsys):
+    """Every parameter of the model description, once, with its unit, the preset's value, min, max and the
+    start of its description; an unknown --set gets the same one-line error as everywhere."""
+    from seatfmu.fmu import parameters, presets
+
+    assert main(["params", "--preset", "sifra", "--driver", "two_dof", "--set", "FCD=22.5"]) == 0
+    out = capsys.readouterr().out
+    rows = {line.split()[0]: line.split() for line in out.splitlines()[3:] if not line.startswith(" ")}
+    known = parameters.variables()
+    assert list(rows) == list(known)
+    sifra = presets.parameters("sifra", "two_dof")
+    for name, v in known.items():
+        cells = rows[name]
+        assert cells[1] == (getattr(v, "unit", None) or "-"), name
+        expected = 22.5 if name == "FCD" else sifra[name]
+        assert float(cells[2]) == pytest.approx(expected, rel=1e-5), name
+        if v.min is not None:
+            assert float(cells[-len(cells) + (4 if cells[3].startswith("(") else 3)]) == float(v.min), name
+        assert " ".join(cells).find((v.description or "").split()[0]) > 0, name
+    assert rows["driver"][2:4] == ["3", "(two_dof)"]
+    assert rows["theta"][3:5] == ["0", "1.5708"]  # min and max
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["sweep", "--set", "c1a=3", "--out", "x"], "--set c1a: unknown parameter; did you mean C1A"),
+    (["study", "--vary", "Kcc=x2", "--out", "x"], "--vary Kcc: unknown parameter; did you mean Kc"),
+    (["fit", "examples/data/isri_lab_points.csv", "--free", "fcd", "--out", "x"], "did you mean FCD?"),
+    (["optimize", "--free", "K1a=1:2", "--out", "x"], "did you mean K1A"),
+    (["params", "--set", "beta0=0.03"], "did you mean beta"),
+])
+def test_an_unknown_parameter_gets_the_closest_names_in_one_line(argv, needle, capsys, monkeypatch):
+    from pathlib import Path
+
+    monkeypatch.chdir(Path(__file__).resolve().parents[1])
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert needle in err and "seatfmu params lists every parameter" in err, err
+    assert err.count("\n") == 1 and len(err) < 200, err  # not the list of all 49 names

@@ -889,11 +889,14 @@ def verdict_table(summary: dict) -> str:
 def add_arguments(p) -> None:
     """The arguments of ``seatfmu verify`` (for seatfmu.cli)."""
     p.add_argument("plan", metavar="PLAN.toml", help="verification plan")
-    p.add_argument("--fmu", default=None, metavar="PATH", help="FMU to verify instead of the plan's [fmu] path")
+    p.add_argument("--fmu", default=None, metavar="PATH",
+                   help="FMU to verify instead of the plan's [fmu] path (default: that path, or this project's "
+                        "FMU when the plan names none)")
     p.add_argument("--out", default=None, metavar="DIR",
                    help="directory for results.json, junit.xml, report.html (default: verify-<plan name>)")
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
-    p.add_argument("--baseline", default=None, metavar="DIR", help="a previous --out to compare against")
+    p.add_argument("--baseline", default=None, metavar="DIR",
+                   help="a previous --out (its results.json) to compare against: a drift fails (default: none)")
     p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
 
 
