@@ -192,9 +192,12 @@ def test_osp_example_runs_the_seat_on_the_floor_signal(tmp_path):
     from conftest import require_tool
 
     require_tool("gcc", "gcc")
-    proc = subprocess.run([sys.executable, str(OSP_EXAMPLE / "run_osp.py"), str(tmp_path / "cli")],
+    cwd = tmp_path / "cwd"  # without OUT_DIR the script leaves nothing where it runs (a temporary directory)
+    cwd.mkdir()
+    proc = subprocess.run([sys.executable, str(OSP_EXAMPLE / "run_osp.py")], cwd=cwd,
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0 and "seat acceleration peak" in proc.stdout, proc.stderr[-2000:]
+    assert list(cwd.iterdir()) == []
 
     initial = osp_initial_values()
     sifra = presets.parameters("sifra")

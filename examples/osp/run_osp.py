@@ -4,10 +4,11 @@ vehicle co-simulation where a_floor comes from the cab model.
 
 The floor signal is FloorSine, a minimal FMU built here from floor_sine.c and
 floor_sine.xml with the system C compiler (Linux). Both FMUs and a copy of
-the configuration go to OUT_DIR (default: osp_run/), since OSP configurations
-name their FMUs relative to themselves.
+the configuration go to OUT_DIR, since OSP configurations name their FMUs
+relative to themselves; without OUT_DIR, to a temporary directory removed
+afterwards.
 
-    pip install seatfmu libcosimpy
+    pip install "PATH-TO-SEATFMU[cosim]"   # a clone or wheel of seatfmu, with libcosimpy
     python examples/osp/run_osp.py [OUT_DIR]
 """
 
@@ -16,6 +17,7 @@ from __future__ import annotations
 import shutil
 import subprocess
 import sys
+import tempfile
 import zipfile
 from pathlib import Path
 
@@ -82,7 +84,11 @@ def run(out_dir, duration_s: float = DURATION_S) -> dict:
 
 
 def main(argv: list[str]) -> int:
-    out = run(argv[1] if len(argv) > 1 else "osp_run")
+    if len(argv) > 1:
+        out = run(argv[1])
+    else:  # nothing to keep: the FMUs and the configuration are copies
+        with tempfile.TemporaryDirectory(prefix="osp_run_") as tmp:
+            out = run(tmp)
     last = out["time"] > out["time"][-1] - 1.0
     print(f"last second: floor peak {abs(out['a_floor'][last]).max():.3f} m/s2, "
           f"seat acceleration peak {abs(out['a_seat'][last]).max():.3f} m/s2, "
