@@ -12,6 +12,7 @@ PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 TRACKED_TOP = {"seatfmu", "fmu_src", "tests", "docs", "examples", "bench", "plans", ".ci"}
 TOKEN = re.compile(r"`([^`\s]+)`|\]\(([^)\s#]+)\)|^ {4}([^\s`]+/[^\s`]*)", re.M)
 GENERATED = {"bench/results.json"}  # written by bench/run.py
+USERS = {"plans/seat.toml"}  # a seat team's own file, in its repository (docs/verification.md's CI recipe)
 
 
 def named_paths(page: Path):
@@ -21,7 +22,7 @@ def named_paths(page: Path):
             continue
         if m.group(2):  # a markdown link: relative to the page
             yield text, (page.parent / text)
-        elif text not in GENERATED and text.split("/")[0] in TRACKED_TOP and "/" in text:
+        elif text not in GENERATED | USERS and text.split("/")[0] in TRACKED_TOP and "/" in text:
             yield text, ROOT / text
 
 
@@ -103,9 +104,9 @@ NOT_RUN = {
 # Blocks that are not code: (page, first line) -> what they are and how they are checked, if they are.
 NOT_CODE = {
     ("README.md", "test                    load          metric                 value   limit    margin"):
-        "verify's output (checked against a run: test_verify_output_is_what_the_pages_show)",
+        "verify's output (checked against the run of test_the_pages_commands_run)",
     ("verification.md", "test                    load          metric                 value   limit    margin"):
-        "verify's output (checked against a run: test_verify_output_is_what_the_pages_show)",
+        "verify's output (checked against the run of test_the_pages_commands_run)",
     ("README.md", "modelDescription.xml   the FMU interface: names, value references, units, start values, "
                   "bounds, GUID"): "the layout (its paths: test_every_named_file_exists)",
     ("architecture.md", "parameter set (.ssv) -> FMU (or the linearised model) -> stepping loop -> laboratory test "
@@ -130,7 +131,8 @@ SHORTEN = [
     (r"duration_s = 60\b", "duration_s = 10", "the CI recipe's plan (the example plan runs as written: "
                                             "its results are checked)"),
     (r"--trials 96\b", "--trials 4 --screen-trials 8 --robust-seeds 1", "a few optimisation trials"),
-    (r"^(seatfmu fit \S+)", r"\1 --starts 1", "one start of the linearised stage"),
+    (r"(?m)^(seatfmu fit \S+)", r"\1 --starts 1", "one start of the linearised stage"),
+    (r"(?m)(\.venv/bin/seatfmu sweep --out \S+)$", r"\1 --frequencies 0.5:8:0.5", "the default sweep on a coarser grid"),
     (r'out="results/eec2"\)', 'out="results/eec2", workers=1)', "the plan in this process"),
     (r"(seatfmu\.pytest_plugin \S+)", r"\1 --seatfmu-workers 1", "the plan in the pytest process"),
     (r"workers=2\)", "workers=1, settings=SHORT_FIT)", "a short fit in this process (SHORT_FIT below)"),
@@ -215,7 +217,7 @@ def classify(block: Block) -> str:
     if block.kind == "python" or block.first.startswith(("from ", "import ")):
         return "python"
     if block.first.split()[0] in PROGRAMS:
-        if "[" in block.text or "..." in block.text:
+        if _re.search(r"\[--|\[[A-Z]|\.\.\.", block.text):  # [--flag ...], [NAME], ...
             return "synopsis"
         return "command"
     raise AssertionError(f"{block}: a block no test runs or lists: {block.first!r}")
@@ -354,10 +356,35 @@ def test_the_pages_commands_run(page, workdir, capsys, monkeypatch):
 
     monkeypatch.setattr(fit, "FitSettings", functools.partial(fit.FitSettings, **SHORT_FIT))
     for block, command in _runnable(page):
+        argv = _argv(command)
+        same = tuple(w for i, w in enumerate(argv) if w != "--out" and (i == 0 or argv[i - 1] != "--out"))
+        if same in _RUN:  # the same run as an earlier block's (README and verification.md both run the class II plan)
+            continue
+        _RUN.add(same)
         code, output = _run_command(block, command, capsys)
         expected = next((v for (p, start), v in EXPECTED_EXIT.items() if p == page and command.startswith(start)),
                         0)
         assert code == expected, f"{block}: {command!r} ended with {code}, not {expected}:\n{output[-3000:]}"
+        if argv[:3] == ["seatfmu", "verify", "plans/eec-78-764-class2.toml"]:
+            _check_verdict_tables(output)
+
+
+_RUN: set = set()  # the commands run in this session, without their --out
+
+
+def _check_verdict_tables(printed: str) -> None:
+    """The verdict table README and verification.md show is what the class II plan prints on this FMU (values to
+    the digits shown; runs agree to 5 digits)."""
+    row = _re.compile(r"^(.+?)  +(driver \d+ kg)  +(\S+)  +(\S+)  +(<= \S+)  +(\S+)  +(pass|FAIL)$", _re.M)
+    got = {m[:3]: m for m in row.findall(printed)}
+    for page in ("README.md", "verification.md"):
+        block = _page_block(page, "indented", "test                    load")
+        shown = row.findall(block.text)
+        assert len(shown) == 2, block
+        for m in shown:
+            run = got[m[:3]]
+            assert float(run[3]) == pytest.approx(float(m[3]), rel=2e-3), (page, m)
+            assert (run[4], run[6]) == (m[4], m[6]), (page, m)
 
 
 def test_inline_commands_parse():
@@ -438,24 +465,6 @@ def test_example_plan_runs_on_this_fmu_and_gives_what_the_page_says(tmp_path, ca
     assert "contradicts the unit definition of 'm/s2'" in capsys.readouterr().err
 
 
-def test_verify_output_is_what_the_pages_show(tmp_path, capsys):
-    """The verdict table README and verification.md show is what the class II plan prints on this FMU (values to
-    the digits shown; they agree to 5 digits across runs)."""
-    assert cli.main(["verify", str(ROOT / "plans" / "eec-78-764-class2.toml"), "--workers", "1",
-                     "--out", str(tmp_path / "v")]) == 1
-    printed = capsys.readouterr().out
-    row = _re.compile(r"^(.+?)  +(driver \d+ kg)  +(\S+)  +(\S+)  +(<= \S+)  +(\S+)  +(pass|FAIL)$", _re.M)
-    got = {(m[0], m[1], m[2]): m for m in row.findall(printed)}
-    for page in ("README.md", "verification.md"):
-        block = _page_block(page, "indented", "test                    load")
-        shown = row.findall(block.text)
-        assert len(shown) == 2, block
-        for m in shown:
-            run = got[(m[0], m[1], m[2])]
-            assert float(run[3]) == pytest.approx(float(m[3]), rel=2e-3), (page, m)
-            assert (run[4], run[6]) == (m[4], m[6]), (page, m)
-
-
 def test_data_excerpts_are_in_their_files():
     block = _page_block("fit.md", "indented", "frequency_hz,amplitude_pp_m,quantity,transmissibility,point")
     lines = (ROOT / "examples" / "data" / "isri_lab_points.csv").read_text().splitlines()
@@ -478,7 +487,9 @@ def test_ci_recipe_passes_on_its_first_run(tmp_path):
     import sysconfig
 
     import yaml
+    from conftest import require_tool
 
+    require_tool("git", "git")  # the page's way of keeping the baseline commits it
     github = yaml.safe_load(_page_block("verification.md", "yaml", "name: seat verification").text)
     gitlab = yaml.safe_load(_page_block("verification.md", "yaml", "seat-verification:").text)["seat-verification"]
     steps = [s["run"].strip() for s in github["jobs"]["verify"]["steps"] if "run" in s]
