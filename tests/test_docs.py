@@ -137,9 +137,10 @@ SHORTEN = [
     (r"(seatfmu\.pytest_plugin \S+)", r"\1 --seatfmu-workers 1", "the plan in the pytest process"),
     (r"workers=2\)", "workers=1, settings=SHORT_FIT)", "a short fit in this process (SHORT_FIT below)"),
 ]
-# fits by the command line run with these settings (a few FMU evaluations, no profile intervals)
-SHORT_FIT = dict(max_evaluations=1, max_evaluations_linearized=10, profile=False, samples_per_cycle=100,
-                 curve_points=3)
+# fits run with these settings: one start, one FMU evaluation per least-squares run, coarse sweep runs, no
+# profile intervals (the fit's own tests check what these change)
+SHORT_FIT = dict(starts=1, max_evaluations=1, max_evaluations_linearized=10, profile=False, samples_per_cycle=100,
+                 steady_tol=1e-2, curve_points=3)
 # Placeholders of runnable commands: what a user would put there.
 PLACEHOLDERS = {"P": "sifra", "D": "two_dof", "DIR": "results/placeholder-dir", "PLAN.toml": "plans/eec-78-764-class2.toml",
                 "<it>": "5.5", "<seed>": "1"}
