@@ -49,7 +49,11 @@ GENERATED_HEADERS = ["variables.h", "parameters.h", "variable_table.h"]
 FMI2_HEADERS = ["fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"]
 MINGW_CC = "x86_64-w64-mingw32-gcc"  # Debian package mingw-w64
 OLDEST_GLIBC = (2, 17)  # what the linux64 binary is built to need at most
-CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-fPIC", "-fvisibility=hidden"]
+# -ffp-contract=off: no fused multiply-add where the source has a multiply and
+# an add (GCC contracts by default in its GNU dialects and wherever the target
+# has FMA, e.g. aarch64 or -march=native), so that every build of the sources
+# rounds as this one does. -std=c99 implies it; said here for every route.
+CFLAGS = ["-std=c99", "-ffp-contract=off", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-fPIC", "-fvisibility=hidden"]
 
 
 class BuildError(RuntimeError):
@@ -250,9 +254,10 @@ def default_cc() -> str:
 def compile_library(source_dir: Path, include_dirs: list[Path], output: Path, sources: list[str],
                     cc: str | None = None, platform: str | None = None) -> None:
     """Compile the shared library for ``platform`` (an FMI platform name;
-    default: this machine's). linux64 binds libm to symbol versions glibc
-    2.17 already has (glibc_compat.h) and strips the symbol table (an
-    importer needs only the dynamic one); win64 (mingw-w64) links its
+    default: this machine's). linux64 strips the symbol table (an importer
+    needs only the dynamic one); the libm functions it calls (sqrt, fmin,
+    fmax, frexp, ldexp: exact, so the same on every CPU) are all as old as
+    x86-64 glibc (2.2.5); win64 (mingw-w64) links its
     runtime statically, so the DLL imports only KERNEL32.dll and msvcrt.dll."""
     import fmpy
 
@@ -265,7 +270,6 @@ def compile_library(source_dir: Path, include_dirs: list[Path], output: Path, so
     else:
         link = ["-Wl,-z,defs", "-lm", "-pthread"]  # the handle registry's mutex
     if platform == "linux64":
-        cmd += ["-include", "glibc_compat.h"]
         link += ["-s"]
     cmd += [f"-I{d}" for d in include_dirs]
     cmd += [str(source_dir / s) for s in sources]

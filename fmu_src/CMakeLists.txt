@@ -22,6 +22,12 @@ endif()
 add_library(SeatSuspension SHARED ${SOURCES})
 set_target_properties(SeatSuspension PROPERTIES PREFIX "" C_STANDARD 99 C_VISIBILITY_PRESET hidden)
 target_include_directories(SeatSuspension PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# No fused multiply-add contraction (C_STANDARD 99 means gnu99, which
+# contracts wherever the target has FMA): the results then round as the
+# shipped binaries' do. MSVC does not contract unless told to (/fp:contract).
+if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(SeatSuspension PRIVATE -ffp-contract=off)
+endif()
 find_package(Threads REQUIRED) # the handle registry's mutex
 target_link_libraries(SeatSuspension PRIVATE Threads::Threads)
 if(NOT MSVC)

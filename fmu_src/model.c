@@ -2,12 +2,15 @@
 #include "model.h"
 
 #include <math.h>
+
+#include "portable_math.h"
 #include <stdio.h>
 
 void model_prepare(Model *m)
 {
-    m->sin_theta = sin(m->p.theta);
-    m->tan_theta = tan(m->p.theta);
+    double cos_theta;
+    pm_sincos_quadrant(m->p.theta, &m->sin_theta, &cos_theta);
+    m->tan_theta = m->sin_theta / cos_theta;
     body_tree_build(&m->p, &m->tree);
 }
 
@@ -42,7 +45,7 @@ int model_check_params(const ModelParams *p, char *msg, size_t len)
         return 1;
     }
     if (p->damper_mount == DAMPER_MOUNT_VARIABLE_ANGLE) {
-        if (!(p->theta < 2.0 * atan(1.0))) {
+        if (!(p->theta < PM_PIO2_HI)) {
             snprintf(msg, len, "parameter theta = %g rad must be in (0, pi/2) with the variable_angle mount", p->theta);
             return 1;
         }
@@ -78,15 +81,15 @@ double model_input(const ModelContext *c, double t)
     return c->u + c->du * (t - c->t_u);
 }
 
-static double damper_horizontal_distance(const ModelParams *p)
+static double damper_horizontal_distance(const Model *m)
 {
-    return p->MH / tan(p->theta);
+    return m->p.MH / m->tan_theta;
 }
 
-static double damper_angle(const ModelParams *p, double x1)
+static double damper_angle(const Model *m, double x1)
 {
-    if (p->damper_mount == DAMPER_MOUNT_FIXED_ANGLE) return p->theta;
-    return atan((p->MH + x1) / damper_horizontal_distance(p));
+    if (m->p.damper_mount == DAMPER_MOUNT_FIXED_ANGLE) return m->p.theta;
+    return pm_atan((m->p.MH + x1) / damper_horizontal_distance(m));
 }
 
 /* sin(theta(x1)) without trigonometry: with q = (MH + x1)/HD = tan(theta),
@@ -169,8 +172,8 @@ void model_outputs(const Model *m, const ModelModes *md, const double *y, double
     o->F_friction = e.Ff;
     o->F_cushion = e.body.Fc;
     o->F_suspension = e.Fs;
-    o->damper_angle = damper_angle(&m->p, y[S_X1]);
-    o->HD = damper_horizontal_distance(&m->p);
+    o->damper_angle = damper_angle(m, y[S_X1]);
+    o->HD = damper_horizontal_distance(m);
     o->stop_contact = md->stop;
     o->stop_impacts = md->stop_impacts;
     o->damper_stage = md->damper != 0;

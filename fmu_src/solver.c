@@ -7,6 +7,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "portable_math.h"
+
 #define NSTAGES 7
 
 static const double C[NSTAGES] = {0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0};
@@ -58,7 +60,7 @@ static void dense(const Step *st, double th, double *y)
 }
 
 /* err^(-1/5): the step-size ratio of a fifth-order error estimate. */
-static double step_factor(double err) { return pow(err, -0.2); }
+static double step_factor(double err) { return 1.0 / pm_fifth_root(err); }
 
 static int all_finite(const double *v, int n)
 {
@@ -125,7 +127,7 @@ static double initial_step(const OdeSystem *sys, double t, const double *y, cons
     }
     d2 = sqrt(d2 / n) / h0;
     const double dmax = fmax(d1, d2);
-    const double h1 = dmax <= 1e-15 ? fmax(1e-6, h0 * 1e-3) : pow(0.01 / dmax, 0.2);
+    const double h1 = dmax <= 1e-15 ? fmax(1e-6, h0 * 1e-3) : pm_fifth_root(0.01 / dmax);
     return fmin(100.0 * h0, h1);
 }
 

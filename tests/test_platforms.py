@@ -46,9 +46,9 @@ def test_linux64_needs_no_glibc_newer_than_2_17(fmu_dir):
     lib = linux64_library(fmu_dir)
     objdump = require_tool("objdump", "binutils")
     symbols = subprocess.run([objdump, "-T", str(lib)], check=True, capture_output=True, text=True).stdout
-    # an undefined symbol reads "*UND*  0000000000000000 (GLIBC_2.2.5) pow" (or without the parentheses)
+    # an undefined symbol reads "*UND*  0000000000000000 (GLIBC_2.2.5) sqrt" (or without the parentheses)
     used = re.findall(r"\*UND\*\s+\S+\s+\(?([\w.]+)\)?\s+(\S+)$", symbols, re.M)
-    assert "pow" in {name for ver, name in used if ver.startswith("GLIBC_")}, symbols  # the parse sees versions
+    assert "sqrt" in {name for ver, name in used if ver.startswith("GLIBC_")}, symbols  # the parse sees versions
     too_new = [(name, ver) for ver, name in used
                if ver.startswith("GLIBC_") and version(ver[6:]) > OLDEST_GLIBC]
     assert not too_new, too_new
@@ -170,13 +170,6 @@ def test_win64_dll_imports_only_system_dlls(fmu_dir):
     assert "fmi2DoStep" in exports and "fmi2SerializeFMUstate" in exports and md.coSimulation is not None
 
 
-# Outputs computed with a libm function the platform's C library supplies
-# (glibc; msvcrt.dll on Windows, wine's under wine): neither library rounds
-# correctly in every case, so these may differ in their last bit. Everything
-# the integration uses came out bit-identical (the states are compared below).
-PLATFORM_LIBM_OUTPUTS = {"damper_angle": 1}  # atan(tan(theta(x1))), max difference in units in the last place
-
-
 @pytest.mark.parametrize("case", CASES)
 def test_win64_under_wine_gives_the_linux_bits(runners, fmu_dir, tmp_path, case):
     """Every output at every step, and the FMU state at the end, to the last bit."""
@@ -189,9 +182,10 @@ def test_win64_under_wine_gives_the_linux_bits(runners, fmu_dir, tmp_path, case)
     values = {p: np.array([[float.fromhex(x) for x in line.split(":")[1].split()]
                            for line in run.splitlines() if line.startswith("step ")]) for p, run in runs.items()}
     assert values["linux64"].shape == (len(a), len(names))
-    ulps = np.abs(values["linux64"].view(np.int64) - values["win64"].view(np.int64)).max(axis=0)
-    differing = {n: int(u) for n, u in zip(names, ulps) if u}
-    assert all(n in PLATFORM_LIBM_OUTPUTS and u <= PLATFORM_LIBM_OUTPUTS[n] for n, u in differing.items()), differing
+    # The FMU calls no libm function that rounds inexactly (fmu_src/portable_math.h), so msvcrt's
+    # (or wine's) atan, tan and pow, which differ from glibc's in the last bit, are not in the way.
+    differing = [n for n, column in zip(names, (values["linux64"] != values["win64"]).T) if column.any()]
+    assert not differing, differing
     # and the run is not trivial: the seat moves
     assert np.abs(values["linux64"][:, names.index("travel")]).max() > 1e-3
 
@@ -243,7 +237,7 @@ def test_build_without_mingw_builds_linux64_and_says_so(tmp_path, capsys):
 
 # The call that makes fmpy's generic CMake file link the C math library (FMI 2.0 cannot declare a library
 # dependency): the "standard libraries" go at the end of the link line, after the objects that need them.
-FMPY_LIBM = {"CMAKE_C_STANDARD_LIBRARIES:STRING": "-lm"}
+FMPY_OPTIONS = {"CMAKE_C_STANDARD_LIBRARIES:STRING": "-lm", "CMAKE_C_FLAGS:STRING": "-ffp-contract=off"}
 
 
 @pytest.fixture(scope="module")
@@ -257,10 +251,33 @@ def loader(fmu_dir, tmp_path_factory):
     needed = subprocess.run([objdump, "-p", str(exe)], check=True, capture_output=True, text=True).stdout
     assert "libm.so" not in needed  # else the test could not see a library that lacks it
 
-    def run(library, case):
-        return subprocess.run([str(exe), str(library), str(case), "run"], capture_output=True, text=True, timeout=300)
+    def run(library, case, env=None):
+        return subprocess.run([str(exe), str(library), str(case), "run"], capture_output=True, text=True, timeout=300,
+                              env=env)
 
     return run
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_linux64_gives_the_same_bits_on_a_cpu_without_fma(loader, fmu_dir, tmp_path, case):
+    """glibc picks an FMA or a non-FMA variant of sin, tan, atan and pow by
+    CPU (they differed in the last bit of damper_angle); the FMU calls no
+    libm function that rounds inexactly and is built without contraction, so
+    glibc's non-FMA path, as on a CPU without FMA, gives the same bits."""
+    import os
+
+    from fp_paths import GLIBC_OFF, glibc_active
+
+    other = {**os.environ, "GLIBC_TUNABLES": GLIBC_OFF}
+    here, there = glibc_active(), glibc_active(other)
+    if here is None or not here["FMA"]:
+        pytest.skip("needs an x86-64 CPU with FMA and an ld.so that lists its features (glibc 2.33 or newer)")
+    assert there == {"FMA": False, "AVX2": False}, there  # the tunable took effect
+    params, a = CASES[case]()
+    path, names = write_case(tmp_path / "case.txt", fmu_dir, params, a, 1e-3)
+    runs = [loader(linux64_library(fmu_dir), path, env) for env in (None, other)]
+    assert all(r.returncode == 0 for r in runs), [r.stderr for r in runs]
+    assert len(runs[0].stdout.splitlines()) == len(a) and runs[0].stdout == runs[1].stdout
 
 
 def rebuild(fmu_dir, where, route, cmake_options=None):
@@ -274,8 +291,9 @@ def rebuild(fmu_dir, where, route, cmake_options=None):
         from fmpy.build import build_platform_binary
 
         (where / "build").mkdir()
-        build_platform_binary(str(d), build_dir=str(where / "build"), all_warnings=True,
-                              cmake_options={"CMAKE_C_FLAGS:STRING": "-Werror", **(cmake_options or {})})
+        options = dict(cmake_options or {})
+        options["CMAKE_C_FLAGS:STRING"] = " ".join(["-Werror", options.get("CMAKE_C_FLAGS:STRING", "")]).strip()
+        build_platform_binary(str(d), build_dir=str(where / "build"), all_warnings=True, cmake_options=options)
         return d / "binaries" / "linux64" / "SeatSuspension.so"
     subprocess.run(["cmake", "-S", str(d / "sources"), "-B", str(where / "build"), "-DCMAKE_BUILD_TYPE=Release",
                     "-DCMAKE_C_FLAGS=-Wall -Wextra -Werror"], check=True, capture_output=True)
@@ -285,25 +303,24 @@ def rebuild(fmu_dir, where, route, cmake_options=None):
 
 @pytest.mark.parametrize("route", ["fmpy", "cmakelists"])
 def test_rebuilt_library_loads_without_libm_in_the_process(loader, fmu_dir, tmp_path, route):
-    """fmpy.build.build_platform_binary with FMPY_LIBM, and the FMU's own
+    """fmpy.build.build_platform_binary with FMPY_OPTIONS, and the FMU's own
     CMakeLists.txt: the library declares libm, loads with dlopen into a
-    program that has none, and runs as the shipped one does."""
+    program that has none, and gives the shipped library's bits (other
+    optimisation flags, -O3, but no contraction into fused multiply-adds and
+    no libm function that rounds inexactly)."""
     import numpy as np
 
-    library = rebuild(fmu_dir, tmp_path, route, FMPY_LIBM if route == "fmpy" else None)
+    library = rebuild(fmu_dir, tmp_path, route, FMPY_OPTIONS if route == "fmpy" else None)
     params, a = random_record()
     case, names = write_case(tmp_path / "case.txt", fmu_dir, params, a[:1000], 1e-3)
     rebuilt, shipped = loader(library, case), loader(linux64_library(fmu_dir), case)
     assert rebuilt.returncode == 0, rebuilt.stderr
-    values = [np.array([[float.fromhex(x) for x in line.split(":")[1].split()] for line in run.stdout.splitlines()])
-              for run in (rebuilt, shipped)]
-    scale = np.abs(values[1]).max(axis=0)
-    # other optimisation flags (fmpy builds with -O3): equal within rounding, not bitwise
-    assert (np.abs(values[0] - values[1]) <= 1e-12 * scale).all()
+    assert shipped.returncode == 0 and len(shipped.stdout.splitlines()) == 1000
+    assert rebuilt.stdout == shipped.stdout  # every output, printed as its bits
 
 
 def test_fmpy_build_without_libm_gives_a_library_that_fails_to_load(loader, fmu_dir, tmp_path):
-    """Why FMPY_LIBM is needed (and documented): without it fmpy's CMake file
+    """Why FMPY_OPTIONS links libm (and the documentation says so): without it fmpy's CMake file
     links no libm, and the library does not load in a process without it."""
     library = rebuild(fmu_dir, tmp_path, "fmpy")
     params, a = random_record()
@@ -312,7 +329,29 @@ def test_fmpy_build_without_libm_gives_a_library_that_fails_to_load(loader, fmu_
     assert run.returncode != 0 and "undefined symbol" in run.stderr, run.stderr
 
 
-def test_documentation_gives_the_fmpy_call_that_links_libm(fmu_dir):
+def test_documentation_gives_the_fmpy_call_that_links_libm_and_does_not_contract(fmu_dir):
     doc = (fmu_dir / "documentation" / "index.html").read_text()
-    (name, value), = FMPY_LIBM.items()
-    assert f'cmake_options={{"{name}": "{value}"}}' in doc
+    options = ", ".join(f'"{name}": "{value}"' for name, value in FMPY_OPTIONS.items())
+    assert f"cmake_options={{{options}}}" in doc
+
+
+# The accuracy fmu_src/portable_math.h states, in units in the last place.
+PORTABLE_MATH_ULPS = {"sin": 1, "cos": 2, "tan": 3, "atan": 3, "fifth_root": 1, "inverse_fifth_root": 2}
+
+
+def test_portable_math_is_as_accurate_as_it_says(fmu_dir, tmp_path):
+    """The FMU's own sin, cos, tan, atan and fifth root against the C
+    library's long-double functions (an independent implementation with 11
+    more bits) over 2e6 points each, and their edge cases."""
+    gcc = require_tool("gcc", "gcc")
+    exe = tmp_path / "portable_math"
+    source = Path(__file__).parent / "platform" / "portable_math.c"
+    subprocess.run([gcc, *C_FLAGS, "-ffp-contract=off", f"-I{fmu_dir / 'sources'}", str(source), "-o", str(exe),
+                    "-lm"], check=True)
+    run = subprocess.run([str(exe)], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0 and run.stdout.endswith("edge ok\n"), run.stdout
+    measured = {name: float(u) for name, u in (line.split() for line in run.stdout.splitlines()[:-1])}
+    assert measured.keys() == PORTABLE_MATH_ULPS.keys()
+    assert all(measured[n] <= PORTABLE_MATH_ULPS[n] for n in measured), measured
+    stated = (fmu_dir / "sources" / "portable_math.h").read_text()
+    assert "sin 1, cos 2, tan 3, atan 3, fifth root 1 ulp" in " ".join(stated.replace("*", " ").split())
