@@ -1,8 +1,12 @@
 """Shared fixtures: the FMU is built (or found) once per test session;
-``require_tool`` for tests that need an optional system tool."""
+``require_tool`` for tests that need an optional system tool,
+``require_developer_tool`` for one of the developers' tools beside a
+checkout; a run under another CPU's floating-point paths (fp_paths.py)
+only when the switches took effect."""
 
 import os
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,6 +17,21 @@ import seatfmu
 # CI (.ci/run) installs every optional tool and sets this, so that a missing
 # tool fails the run instead of skipping the tests that need it.
 REQUIRE_TOOLS = os.environ.get("SEATFMU_REQUIRE_TOOLS") == "1"
+# The developers keep tools that are no Debian package (the FMU Compliance
+# Checker, the Reference FMUs' fmusim) in shared/tools beside the checkout;
+# a user's clone has no such folder.
+DEVELOPER_TOOLS = Path(__file__).resolve().parents[2] / "shared" / "tools"
+
+
+def pytest_configure(config):
+    """NPY_DISABLE_CPU_FEATURES and GLIBC_TUNABLES ignore a wrong name
+    silently: a run meant for another CPU's paths that would be this one's
+    stops here instead."""
+    from fp_paths import check
+
+    problems = check()
+    if problems:
+        raise pytest.UsageError("; ".join(problems))
 
 
 def _missing(reason: str):
@@ -37,6 +56,20 @@ def require_file(path, what: str):
     that come with a developer's checkout rather than from Debian."""
     if os.path.exists(path):
         return path
+    _missing(f"needs {what}: {path} is absent")
+
+
+def require_developer_tool(name: str, what: str) -> Path:
+    """``DEVELOPER_TOOLS / name``; where a clone has no such folder (a user's),
+    skips saying what the tool is and where it comes from; where the folder
+    exists but lacks the tool, fails under SEATFMU_REQUIRE_TOOLS=1."""
+    path = DEVELOPER_TOOLS / name
+    if path.exists():
+        return path
+    reason = (f"needs {what} ({name}), a developer tool kept in shared/tools beside the repository "
+              f"({DEVELOPER_TOOLS} is absent: a user's clone has none)")
+    if not DEVELOPER_TOOLS.is_dir():
+        pytest.skip(reason)
     _missing(f"needs {what}: {path} is absent")
 
 

@@ -5,9 +5,11 @@ the FMU as a co-simulation master, driving the input a_floor from a CSV file.
 It must report no warning and no error, and its results must equal fmpy's
 simulation of the same input.
 
-The checker is a developer tool kept beside the repository (../shared/tools
-from the repository root, also in CI); in a clone without it these tests
-skip, and under SEATFMU_REQUIRE_TOOLS=1 (CI) they fail.
+The checker is a developer tool kept beside the repository (shared/tools
+next to the checkout, also in CI; built from the FMUComplianceChecker
+sources at c704b98 with the FMI Library 2.0.3); in a clone without that
+folder (a user's) these tests skip and say so; where the folder is there,
+under SEATFMU_REQUIRE_TOOLS=1 (CI), a missing checker fails them.
 """
 
 from __future__ import annotations
@@ -21,13 +23,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import require_file
+from conftest import require_developer_tool
 from fmpy import read_model_description, simulate_fmu
 
 import seatfmu
-
-ROOT = Path(__file__).resolve().parent.parent
-CHECKER = ROOT.parent / "shared" / "tools" / "fmuCheck.linux64"
 
 pytestmark = pytest.mark.skipif(not (sys.platform == "linux" and platform.machine() == "x86_64"),
                                 reason="the compliance checker here is a linux64 binary")
@@ -49,7 +48,8 @@ def floor_input(t: np.ndarray) -> np.ndarray:
 @pytest.fixture(scope="module", params=built_fmus(), ids=lambda p: p.name)
 def checked(request, tmp_path_factory):
     """The checker's run of one FMU: (fmu, log text, output table, input table)."""
-    checker = require_file(CHECKER, "the FMU Compliance Checker, which only a developer checkout has beside it")
+    checker = require_developer_tool("fmuCheck.linux64", "the FMI community's FMU Compliance Checker "
+                                     "(modelica-tools/FMUComplianceChecker)")
     fmu = request.param
     work = tmp_path_factory.mktemp("fmucheck")
     t = np.arange(int(round(STOP / STEP)) + 1) * STEP
