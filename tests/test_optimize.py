@@ -142,7 +142,9 @@ def test_infeasible_problem_gives_the_least_violating_design(tmp_path, capsys):
 
 def test_pareto_front_is_feasible_and_nondominated(tmp_path):
     out = tmp_path / "opt"
-    assert cli.main(BASE_ARGS + ["--pareto", "--constraint", "stop_impacts <= 0", "--out", str(out)]) == 0
+    # "== 0": the plans' grammar (seatfmu.lab.limits), which optimize shares
+    assert cli.main(BASE_ARGS + ["--pareto", "--constraint", "stop_impacts == 0", "--out", str(out)]) == 0
+    assert json.loads((out / "optimum.json").read_text())["best"]["constraints"][0]["constraint"] == "stop_impacts == 0"
     with open(out / "pareto.csv") as fh:
         front = [(float(r["seat_value"]), float(r["max_abs_travel_m"])) for r in csv.DictReader(fh)]
     assert front

@@ -185,7 +185,7 @@ BAD = [
     ("colour = 1\n" + BASE, "unknown key 'colour'"),
     (BASE + "durration = 3\n", "unknown key 'durration'"),
     (BASE + 'limits = { seat_valu = "<= 1" }\n', "unknown metric 'seat_valu'"),
-    (BASE + 'limits = { seat_value = "< 1" }\n', "limit '< 1' is not"),
+    (BASE + 'limits = { seat_value = "~ 1" }\n', "limit '~ 1': unknown operator"),
     (BASE + 'limits = { seat_value = "<= ?" }\n', "placeholder"),
     (BASE + 'limits = { seat_value = 1.0 }\n', "a limit is a string"),
     (BASE + 'limits = { seat_value = "2..1" }\n', "lower bound exceeds"),

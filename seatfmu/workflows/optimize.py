@@ -63,7 +63,6 @@ still written, with ``feasible: false`` and the least-violating design
 from __future__ import annotations
 
 import math
-import operator
 import time
 import warnings
 from dataclasses import asdict, dataclass, field
@@ -71,6 +70,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..lab import limits
+from ..lab.limits import Limit
 from ..lab.sweep import DEFAULT_VEHICLE_FREQUENCY_HZ, frequency_grid
 from .cluster import cluster, worker_fmu
 
@@ -78,7 +79,6 @@ OBJECTIVES = ("seat_value", "seat_rms_wk", "vdv_seat")
 RANDOM_METRICS = OBJECTIVES + ("seat_rms", "max_abs_travel_m", "travel_rms_m", "stop_impacts")
 SINE_METRICS = ("peak_seat", "seat_at_vehicle_frequency")
 METRICS = RANDOM_METRICS + SINE_METRICS
-OPERATORS = {"<=": operator.le, "<": operator.lt, ">=": operator.ge, ">": operator.gt}
 COMBINE = ("worst", "mean")
 BATCH = 8  # candidates asked, evaluated and told together: fixed, so results do not depend on the workers
 SCREEN_TOLERANCE = 0.10  # relative error of the objective above which the screen is said to mislead
@@ -101,25 +101,24 @@ class Free:
 
 @dataclass(frozen=True)
 class Constraint:
+    """A metric and its limit, in the grammar plans use (seatfmu.lab.limits)."""
+
     metric: str
-    op: str
-    value: float
+    limit: Limit
 
     def margin(self, v: float) -> float:
-        """How far inside the limit (>= 0 when met, for <= and >=)."""
-        return self.value - v if self.op in ("<=", "<") else v - self.value
+        """How far inside the limit (>= 0 when met)."""
+        return self.limit.margin(v)
 
     def holds(self, v: float) -> bool:
-        return OPERATORS[self.op](v, self.value)
+        return self.limit.holds(v)
 
     def violation(self, v: float) -> float:
-        """Relative violation: 0 when met, else |margin| over |limit| (over 1 for a zero limit)."""
-        if self.holds(v):
-            return 0.0
-        return abs(self.margin(v)) / (abs(self.value) if self.value != 0 else 1.0) + 1e-12
+        """Relative violation: 0 when met, else the distance to the bound over |bound| (over 1 for 0)."""
+        return self.limit.violation(v)
 
     def text(self) -> str:
-        return f"{self.metric} {self.op} {self.value:g}"
+        return f"{self.metric} {self.limit.describe()}"
 
 
 @dataclass(frozen=True)
@@ -149,21 +148,15 @@ class Problem:
 
 
 def parse_constraint(text: str) -> Constraint:
-    parts = str(text).split()
-    if len(parts) != 3:
-        raise ProblemError(f"constraint {text!r}: expected \"METRIC OP VALUE\", e.g. \"max_abs_travel_m <= 0.03\"")
-    metric, op, value = parts
+    """``"METRIC LIMIT"``: a metric of METRICS and a limit of the plans'
+    grammar (``<=``, ``<``, ``>=``, ``>``, ``==``, ``a..b``)."""
+    try:
+        metric, limit = limits.parse_constraint(text)
+    except limits.LimitError as exc:
+        raise ProblemError(str(exc)) from None
     if metric not in METRICS:
         raise ProblemError(f"constraint {text!r}: unknown metric {metric!r} (known: {', '.join(METRICS)})")
-    if op not in OPERATORS:
-        raise ProblemError(f"constraint {text!r}: unknown operator {op!r} (one of {', '.join(OPERATORS)})")
-    try:
-        v = float(value)
-    except ValueError:
-        raise ProblemError(f"constraint {text!r}: {value!r} is not a number") from None
-    if not math.isfinite(v):
-        raise ProblemError(f"constraint {text!r}: {value!r} is not a finite number")
-    return Constraint(metric, op, v)
+    return Constraint(metric, limit)
 
 
 def parse_free(text: str, base: dict) -> list[Free]:
@@ -302,15 +295,15 @@ def _sine_linear(p: dict, problem: Problem) -> dict:
 def _combine(problem: Problem, per_load: list[dict]) -> dict:
     """One value per metric over every load and spectrum: worst case or mean."""
     out = {}
-    high_is_bad = {problem.objective: True, problem.pareto: True}
+    worst = {problem.objective: max, problem.pareto: max}  # minimised: the highest is the worst
     for c in problem.constraints:
-        high_is_bad.setdefault(c.metric, c.op in ("<=", "<"))
+        worst.setdefault(c.metric, c.limit.worst)  # the least margin
     for m in problem.metrics():
         values = [r[m] for r in per_load if m in r]
         if problem.combine == "mean":
             out[m] = float(np.mean(values))
         else:
-            out[m] = float(max(values) if high_is_bad.get(m, True) else min(values))
+            out[m] = float(worst.get(m, max)(values))
     return out
 
 

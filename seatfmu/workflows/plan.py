@@ -1,8 +1,8 @@
 """Verification plans: the TOML file a team keeps beside its seat model.
 
 ``load_plan(path)`` reads a plan with the standard library's ``tomllib`` and
-checks every key: an unknown key, a value of the wrong type, a limit that is
-not ``"<= x"``, ``">= x"``, ``"== x"`` or ``"a..b"``, or a limit still left as
+checks every key: an unknown key, a value of the wrong type, a limit outside
+the one grammar (seatfmu.lab.limits), or a limit still left as
 a placeholder (``"<= ?"``, as the shipped procedure plans carry them) raises
 :class:`PlanError`, whose message is one line naming the file and the key or
 value. The plan format is documented in docs/verification.md.
@@ -15,10 +15,12 @@ from __future__ import annotations
 
 import hashlib
 import math
-import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from ..lab import limits
+from ..lab.limits import Limit
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -65,46 +67,15 @@ _TEST_KEYS = {
     "resonance": {"amplitude_pp_m", "frequencies_hz"},
 }
 _REGRESSION_KEYS = {"rtol"}
-_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
-_LIMIT = re.compile(rf"^\s*(?:(<=|>=|==)\s*({_NUMBER})|({_NUMBER})\s*\.\.\s*({_NUMBER}))\s*$")
-
-
-@dataclass(frozen=True)
-class Limit:
-    """``"<= x"``, ``">= x"``, ``"== x"`` (exact: for counts such as
-    stop_impacts; use ``"a..b"`` for a float) or ``"a..b"`` (inclusive)."""
-
-    text: str
-    lo: float
-    hi: float
-
-    def holds(self, value) -> bool:
-        return value is not None and math.isfinite(value) and self.lo <= value <= self.hi
-
-    def margin(self, value) -> float:
-        """Distance from the value to the nearest bound: positive inside, negative outside."""
-        if value is None or not math.isfinite(value):
-            return -math.inf
-        return min(value - self.lo, self.hi - value)
 
 
 def parse_limit(text, where: str) -> Limit:
-    if not isinstance(text, str):
-        raise PlanError(f"{where}: a limit is a string such as \"<= 0.9\", \">= 1\", \"== 0\" or \"0.5..1.2\", "
-                        f"not {text!r}")
-    if "?" in text:
-        raise PlanError(f"{where}: limit {text!r} is a placeholder: set it from your edition of the standard")
-    m = _LIMIT.match(text)
-    if not m:
-        raise PlanError(f"{where}: limit {text!r} is not \"<= x\", \">= x\", \"== x\" or \"a..b\"")
-    if m.group(1):
-        x = float(m.group(2))
-        lo, hi = {"<=": (-math.inf, x), ">=": (x, math.inf), "==": (x, x)}[m.group(1)]
-    else:
-        lo, hi = float(m.group(3)), float(m.group(4))
-        if lo > hi:
-            raise PlanError(f"{where}: limit {text!r}: the lower bound exceeds the upper")
-    return Limit(text.strip(), lo, hi)
+    """A plan's limit (seatfmu.lab.limits: the one grammar); ``where`` names
+    the plan key in the error."""
+    try:
+        return limits.parse_limit(text)
+    except limits.LimitError as exc:
+        raise PlanError(f"{where}: {exc}") from None
 
 
 @dataclass(frozen=True)
