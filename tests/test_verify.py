@@ -250,6 +250,26 @@ def test_parameter_layers(tmp_path):
     assert p["Cc"] == defaults["Cc"]  # untouched: the FMU's start value
 
 
+@pytest.mark.parametrize("edit, words", [
+    (lambda t: t.replace("SSP1/SystemStructureParameterValues", "SSP1/Other"), "not an SSP 1.0 parameter file"),
+    (lambda t: t.replace('<ssv:Real value="25"/>', '<ssv:Real value="25" unit="kN"/>'), "unit 'kN'"),
+    (lambda t: t.replace('name="FCD"', 'name="Kc"'), "given twice"),
+    (lambda t: t.replace('name="FCD"', 'name="FDC"'), "not a parameter of the FMU"),
+])
+def test_a_wrong_parameter_file_is_refused_not_ignored(tmp_path, edit, words):
+    """The plan's [fmu] parameter_file goes through the strict .ssv reader:
+    a file that would apply nothing, or not what it says, gives no verdict."""
+    good = ('<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" '
+            'version="1.0" name="seat"><ssv:Parameters>'
+            '<ssv:Parameter name="Kc"><ssv:Real value="60000"/></ssv:Parameter>'
+            '<ssv:Parameter name="FCD"><ssv:Real value="25"/></ssv:Parameter>'
+            '</ssv:Parameters></ssv:ParameterSet>\n')
+    (tmp_path / "seat.ssv").write_text(edit(good))
+    plan = load_plan(write(tmp_path, '[fmu]\nparameter_file = "seat.ssv"\n' + BASE))
+    with pytest.raises(PlanError, match=f"parameter_file: .*seat.ssv.*{words}"):
+        verify.load_parameters(plan, verify.inspect_fmu(plan))
+
+
 # -- baseline regression --------------------------------------------------------------
 
 def test_baseline_drift(tmp_path):

@@ -37,7 +37,6 @@ from ..report import plain
 from .plan import DEFAULT_NAMES, ROLES, PlanError, load_plan
 
 EXIT_PASSED, EXIT_FAILED, EXIT_UNUSABLE = 0, 1, 2
-_SSV_NS = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 # spellings of the two units the harness works in, for FMUs that name a unit without defining it
 _UNIT_SPELLINGS = {"m/s2": {"m/s2", "m/s^2", "m.s-2", "m/s/s", "m/s²"}, "m": {"m"}}
 _UNIT_BASE = {"m/s2": {"m": 1, "s": -2}, "m": {"m": 1}}
@@ -47,40 +46,6 @@ _LAB_NAMES = {"floor_acceleration": "a_floor", "seat_acceleration": "a_seat", "t
               "suspension_acceleration": "a_suspension"}
 # what only our FMU offers; used when present
 _COUNTER, _TRAVEL_VELOCITY = "stop_impacts", "travel_velocity"
-
-
-# -- SSP parameter files ---------------------------------------------------------
-
-def read_ssv(path) -> dict:
-    """Parameter values of an SSP 1.0 .ssv file, by name (Real as float,
-    Integer/Boolean/Enumeration as int). The lead can point this at
-    seatfmu.fmu.ssv once that reader is merged."""
-    from lxml import etree
-
-    path = Path(path)
-    try:
-        root = etree.parse(str(path)).getroot()
-    except (OSError, etree.XMLSyntaxError) as exc:
-        raise PlanError(f"{path}: not a readable SSP parameter file: {exc}") from None
-    values = {}
-    for p in root.iter(f"{{{_SSV_NS}}}Parameter"):
-        name = p.get("name")
-        kinds = [c for c in p if isinstance(c.tag, str)]
-        if not name or len(kinds) != 1:
-            raise PlanError(f"{path}: parameter {name!r} needs exactly one value element")
-        kind, value = etree.QName(kinds[0]).localname, kinds[0].get("value")
-        try:
-            if kind == "Real":
-                values[name] = float(value)
-            elif kind in ("Integer", "Enumeration"):
-                values[name] = int(value)
-            elif kind == "Boolean":
-                values[name] = {"true": 1, "false": 0}[value]
-            else:
-                raise PlanError(f"{path}: parameter {name!r} of type {kind} is not supported")
-        except (TypeError, ValueError, KeyError):
-            raise PlanError(f"{path}: parameter {name!r}: value {value!r} is not a {kind}") from None
-    return values
 
 
 # -- the FMU and its variables ---------------------------------------------------
@@ -259,7 +224,13 @@ def load_parameters(plan, info: FMUInfo) -> dict:
     base = _start_values(info.path)
     layers = []
     if plan.fmu.parameter_file is not None:
-        layers.append((f"[fmu] parameter_file {plan.fmu.parameter_file.name}", read_ssv(plan.fmu.parameter_file)))
+        from ..fmu import ssv
+
+        try:  # the strict reader: root, namespace, names, types, units and bounds of the plan's FMU
+            values = ssv.read(plan.fmu.parameter_file, fmu=info.path)
+        except ssv.SSVError as exc:
+            raise PlanError(f"[fmu] parameter_file: {exc}") from None
+        layers.append((f"[fmu] parameter_file {plan.fmu.parameter_file.name}", values))
     layers.append(("[fmu] parameters", plan.fmu.parameters))
     common = dict(base)
     for where, values in layers:
