@@ -41,6 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from ..fmu.parameters import code_name
+from ..fmu.presets import SEATED_FRACTION
 from ..lab import iso5982
 from .reference import body_tree
 
@@ -53,7 +54,6 @@ __all__ = [
 DEFAULT_FREQUENCIES_HZ = tuple(round(0.5 + 0.1 * i, 10) for i in range(196))  # 0.5-20 Hz by 0.1 Hz
 CHECK_FREQUENCIES_HZ = (0.5, 1.0, 2.0, 3.0, 4.0, 4.5, 5.0, 6.0, 8.0, 10.0, 12.5, 16.0, 20.0)
 ACCELERATION = 1.0  # m/s2: amplitude of the floor sine of the runs (the body is linear: any will do)
-SEATED_FRACTION = 5.0 / 7.0  # the share of a seated person's weight the seat carries (thesis, docs/model.md)
 
 # The rigid seat of the runs (docs/body_models.md, "The rigid seat").
 LOCKING_FRICTION = 1.0e6  # N: FCD, four orders above the run's largest force (~1e2 N at 1 m/s2)

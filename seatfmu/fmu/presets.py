@@ -20,6 +20,9 @@ from pathlib import Path
 from . import ssv
 
 PRESET_DIR = Path(__file__).resolve().with_name("presets")
+# The share of a seated person's weight the seat carries (the thesis's rigid
+# load: 56.2 kg of a 78.7 kg driver; docs/model.md): a rigid load for a person.
+SEATED_FRACTION = 5.0 / 7.0
 
 
 def available() -> dict[str, Path]:

@@ -84,7 +84,6 @@ BATCH = 8  # candidates asked, evaluated and told together: fixed, so results do
 SCREEN_TOLERANCE = 0.10  # relative error of the objective above which the screen is said to mislead
 DEFAULT_FREQUENCIES = frequency_grid(0.5, 6.0, 0.1)  # peak_seat grid (Hz): the seat's resonance lies in it
 LIGHT_HEAVY_KG = (55.0, 98.0)  # EEC 78/764's drivers
-SEATED_SHARE = 5.0 / 7.0  # of a person's mass on a rigid load (the thesis's 56.2 kg of 78.7 kg)
 LINEAR_DF_HZ = 0.05  # linearised bands over the synthesis band
 
 
@@ -205,8 +204,8 @@ def light_heavy_loads(base: dict) -> list[tuple[str, tuple]]:
 
     driver = code_name("driver", base["driver"])
     if driver == "rigid":
-        return [(f"{kg:g} kg driver (rigid m0 = {SEATED_SHARE * kg:.1f} kg)",
-                 (("m0", round(SEATED_SHARE * kg, 1)),)) for kg in LIGHT_HEAVY_KG]
+        return [(f"{kg:g} kg driver (rigid m0 = {presets.SEATED_FRACTION * kg:.1f} kg)",
+                 (("m0", round(presets.SEATED_FRACTION * kg, 1)),)) for kg in LIGHT_HEAVY_KG]
     if driver == "body_tree":
         return [(f"four_dof_{kg:g}kg", tuple(sorted(presets.load(f"four_dof_{kg:g}kg", "driver").items())))
                 for kg in LIGHT_HEAVY_KG]
