@@ -29,11 +29,13 @@ import tempfile
 from datetime import datetime, timezone
 from pathlib import Path
 
+from .errors import UsageError
+
 MANIFEST = "manifest.json"
 _STAGE_PREFIX = ".partial-"
 
 
-class OutputError(ValueError):
+class OutputError(UsageError, ValueError):
     """An output directory that cannot take a result; the message names it."""
 
 
@@ -138,7 +140,7 @@ def write(out, command: str, writer, known: tuple[str, ...] = ()) -> dict:
         shutil.rmtree(stage, ignore_errors=True)
 
 
-class ResumeError(ValueError):
+class ResumeError(UsageError, ValueError):
     """A checkpoint that does not belong to the run asked to resume."""
 
 

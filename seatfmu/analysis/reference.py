@@ -71,6 +71,7 @@ from typing import Mapping, NamedTuple
 
 import numpy as np
 
+from ..errors import RunError
 from ..fmu import parameters
 from ..fmu.parameters import code_name
 from ..fmu.presets import damper_horizontal_distance
@@ -176,7 +177,7 @@ class Modes(NamedTuple):
     fric: int
 
 
-class ZenoError(RuntimeError):
+class ZenoError(RunError, RuntimeError):
     """Mode switches accumulate in time (chattering / Zeno behaviour)."""
 
 

@@ -33,6 +33,7 @@ from pathlib import Path
 
 from lxml import etree
 
+from ..errors import UsageError
 from . import ssv
 from .parameters import model_description, resolve
 
@@ -46,7 +47,7 @@ _TYPES = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boole
 _KINDS = ("input", "output", "parameter", "calculatedParameter")
 
 
-class SSPError(ValueError):
+class SSPError(UsageError, ValueError):
     """A package that cannot be written; the message names the file (and the value)."""
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from lxml import etree
 
+from ..errors import UsageError
 from .parameters import ParameterError, convert, model_description, variables
 
 SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
@@ -23,7 +24,7 @@ SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 _BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 
 
-class SSVError(ValueError):
+class SSVError(UsageError, ValueError):
     """A parameter file that cannot be used; the message names the file (and the parameter)."""
 
 

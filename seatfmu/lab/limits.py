@@ -12,6 +12,8 @@ import math
 import re
 from dataclasses import dataclass
 
+from ..errors import UsageError
+
 OPERATORS = ("<=", "<", ">=", ">", "==")
 FORMS = '"<= x", "< x", ">= x", "> x", "== x" or "a..b"'
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
@@ -20,7 +22,7 @@ _OPERATOR = re.compile(r"^\s*([<>=!~]+)\s*(.*?)\s*$")
 _CONSTRAINT = re.compile(r"^\s*([A-Za-z_]\w*)\s*(.*?)\s*$")
 
 
-class LimitError(ValueError):
+class LimitError(UsageError, ValueError):
     """A limit that cannot be read; the message quotes it."""
 
 

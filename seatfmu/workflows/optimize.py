@@ -70,6 +70,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..errors import UsageError
 from ..lab import limits
 from ..lab.limits import Limit
 from ..lab.sweep import DEFAULT_VEHICLE_FREQUENCY_HZ, frequency_grid
@@ -87,7 +88,7 @@ LIGHT_HEAVY_KG = (55.0, 98.0)  # EEC 78/764's drivers
 LINEAR_DF_HZ = 0.05  # linearised bands over the synthesis band
 
 
-class ProblemError(ValueError):
+class ProblemError(UsageError, ValueError):
     """A problem that cannot be posed (unknown metric, bad bounds...): the message says which."""
 
 
