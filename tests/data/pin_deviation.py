@@ -7,8 +7,8 @@ tests/data/regression_before_redesign.json, measured as tests/test_regression.py
 compares: relative to the pinned value (for a curve, not below 1e-3 of its
 peak), absolute in degrees for phases. Run it under the floating-point paths
 of other CPUs (NPY_DISABLE_CPU_FEATURES, GLIBC_TUNABLES=glibc.cpu.hwcaps=...)
-to measure the tolerance that test uses (docs/architecture.md, "What is
-bit-identical where")."""
+to measure the tolerance that test uses (README, "What is bit-identical
+where")."""
 
 import json
 import sys
