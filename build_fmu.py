@@ -415,6 +415,37 @@ def build_native_loop(target: Path) -> None:
         print(f"build_fmu.py: {exc}; the harness will step from Python", file=sys.stderr)
 
 
+MANYLINUX_FLOOR = (2, 17)  # the oldest manylinux policy auditwheel knows (manylinux2014)
+
+
+def wheel_binaries(root: Path) -> dict[str, bytes]:
+    """The Linux binaries a built package tree under ``root`` carries: the
+    native loop beside the FMU and the FMU's own binaries (inside its zip,
+    where auditwheel does not look)."""
+    found = {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.glob("seatfmu/_native_loop.so"))}
+    for fmu in sorted(root.glob(f"seatfmu/{MODEL_IDENTIFIER}.fmu")):
+        with zipfile.ZipFile(fmu) as zf:
+            for name in zf.namelist():
+                if name.startswith("binaries/linux") and name.endswith(".so"):
+                    found[f"{fmu.relative_to(root)}!{name}"] = zf.read(name)
+    return found
+
+
+def manylinux_tag(plat: str, root: Path) -> str:
+    """``plat`` (e.g. linux_x86_64) as the manylinux tag its binaries under
+    ``root`` allow: manylinux_X_Y for the newest GLIBC_X.Y symbol version any
+    of them needs, at least 2.17. Not on a glibc Linux: ``plat`` unchanged."""
+    import platform
+
+    if not plat.startswith("linux_") or platform.libc_ver()[0] != "glibc":
+        return plat
+    need = MANYLINUX_FLOOR
+    for data in wheel_binaries(root).values():
+        for m in _GLIBC_VERSION.finditer(data):
+            need = max(need, tuple(int(g) for g in m.groups() if g is not None)[:2])
+    return f"manylinux_{need[0]}_{need[1]}_{plat[len('linux_'):]}"
+
+
 try:  # setuptools hook: `pip install .` ships a freshly built FMU inside the package
     from setuptools.command.build_py import build_py as _build_py
 
@@ -425,6 +456,11 @@ try:  # setuptools hook: `pip install .` ships a freshly built FMU inside the pa
             target.mkdir(parents=True, exist_ok=True)
             build(out_dir=target, quiet=True)
             build_native_loop(target)
+            # the plans, runnable by name (seatfmu.workflows.plan.resolve_plan)
+            plans = target / "plans"
+            plans.mkdir(exist_ok=True)
+            for plan in sorted((ROOT / "plans").glob("*.toml")):
+                shutil.copy(plan, plans / plan.name)
 
     try:
         from setuptools.command.bdist_wheel import bdist_wheel as _bdist_wheel
@@ -432,15 +468,20 @@ try:  # setuptools hook: `pip install .` ships a freshly built FMU inside the pa
         from wheel.bdist_wheel import bdist_wheel as _bdist_wheel
 
     class BdistWheel(_bdist_wheel):
-        """The wheel carries a native binary (inside the FMU): tag it for
-        this platform, though its Python code runs on any Python 3."""
+        """The wheel carries native code (the stepping loop, a ctypes library
+        rather than a CPython extension, and the FMU's binaries): it installs
+        into platlib and is tagged py3-none-<platform>, manylinux on Linux,
+        since its Python code runs on any Python 3."""
 
         def finalize_options(self):
+            # setuptools installs a distribution without ext_modules into
+            # purelib, where auditwheel refuses a native library
+            self.distribution.has_ext_modules = lambda: True
             super().finalize_options()
             self.root_is_pure = False
 
         def get_tag(self):
-            return ("py3", "none", super().get_tag()[2])
+            return ("py3", "none", manylinux_tag(super().get_tag()[2], Path(self.bdist_dir)))
 
 except ImportError:  # building the FMU alone does not need setuptools
     pass

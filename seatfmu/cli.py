@@ -585,8 +585,12 @@ def cmd_verify(args) -> int:
     """``seatfmu verify``: its generic arguments checked here, the plan by seatfmu.workflows.verify."""
     from .workflows import verify
 
-    if not Path(args.plan).is_file():
-        raise UsageError(f"{args.plan}: no such plan file")
+    from .workflows.plan import PlanError, resolve_plan
+
+    try:  # a file, or a shipped plan's name
+        args.plan = str(resolve_plan(args.plan))
+    except PlanError as exc:
+        raise UsageError(str(exc)) from None
     _workers(args.workers)
     if args.out is not None:
         _out(args)

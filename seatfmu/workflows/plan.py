@@ -370,6 +370,32 @@ def _test(t: dict, index: int, loads: tuple, base: Path, where: str) -> Test:
                 description=str(t.get("description", "")))
 
 
+def shipped_plans() -> dict[str, Path]:
+    """The plans that come with seatfmu, by name (the file's stem): the
+    package's plans/ once installed, the checkout's top-level plans/ in a
+    source checkout."""
+    package = Path(__file__).resolve().parents[1]
+    for folder in (package / "plans", package.parent / "plans"):
+        if folder.is_dir() and (folder == package / "plans" or (package.parent / "build_fmu.py").is_file()):
+            return {p.stem: p for p in sorted(folder.glob("*.toml"))}
+    return {}
+
+
+def resolve_plan(plan) -> Path:
+    """A plan argument as a file: an existing path, else the name of a
+    shipped plan (with or without .toml). Raises PlanError (one line, listing
+    the shipped names) for anything else."""
+    path = Path(plan)
+    if path.is_file():
+        return path
+    shipped = shipped_plans()
+    name = path.name[:-len(".toml")] if path.name.endswith(".toml") else path.name
+    if path.name == str(plan) and name in shipped:
+        return shipped[name]
+    what = "not a plan file" if path.exists() else "no such plan file"
+    raise PlanError(f"{plan}: {what}, nor a shipped plan (shipped: {', '.join(shipped) or 'none'})")
+
+
 def load_plan(path) -> Plan:
     """Read and check a plan file; raises PlanError (one line) on any problem."""
     path = Path(path).resolve()

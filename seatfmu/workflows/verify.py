@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from ..report import plain
-from .plan import DEFAULT_NAMES, ROLES, PlanError, load_plan
+from .plan import DEFAULT_NAMES, ROLES, PlanError, load_plan, resolve_plan, shipped_plans
 
 EXIT_PASSED, EXIT_FAILED, EXIT_UNUSABLE = 0, 1, 2
 _SSV_NS = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
@@ -886,7 +886,8 @@ def verdict_table(summary: dict) -> str:
 
 def add_arguments(p) -> None:
     """The arguments of ``seatfmu verify`` (for seatfmu.cli)."""
-    p.add_argument("plan", metavar="PLAN.toml", help="verification plan")
+    p.add_argument("plan", metavar="PLAN.toml",
+                   help="verification plan: a file, or a shipped plan's name (" + ", ".join(shipped_plans()) + ")")
     p.add_argument("--fmu", default=None, metavar="PATH", help="FMU to verify instead of the plan's [fmu] path")
     p.add_argument("--out", default=None, metavar="DIR",
                    help="directory for results.json, junit.xml, report.html (default: verify-<plan name>)")
@@ -904,7 +905,7 @@ def verify_command(args) -> int:
         if args.workers is not None and args.workers < 1:
             raise PlanError(f"--workers {args.workers}: must be at least 1")
         check_out(out)  # before any computation: an unusable --out loses no work
-        summary = run_plan(args.plan, fmu=args.fmu, out=out, workers=args.workers, baseline=args.baseline,
+        summary = run_plan(resolve_plan(args.plan), fmu=args.fmu, out=out, workers=args.workers, baseline=args.baseline,
                            resume=args.resume, progress=False)
     except (PlanError, OutputError) as exc:
         print(f"seatfmu: error: {exc}", file=sys.stderr)
