@@ -5,8 +5,11 @@ A CI that already runs pytest can run its plans with it, and
 
     pytest -p seatfmu.pytest_plugin plans/eec-78-764-class2.toml --junitxml=report.xml
 
-A ``.toml`` file named on the command line, or matching a glob of the ini
-option ``seatfmu_plans``, is collected as a plan: one test item per plan
+Installed, pytest loads it by itself (the ``pytest11`` entry point
+``seatfmu.pytest_plugin``), so ``-p`` is needed only where plugin autoloading
+is off. A ``.toml`` file named on the command line, or matching a glob of the
+ini option ``seatfmu_plans`` (``seatfmu_plans = plans/*.toml`` in a
+project's pytest.ini), is collected as a plan: one test item per plan
 test and load, failing with each failed limit's value, limit and margin.
 The plan runs once (all its tests in worker processes) when its first item
 runs. Options: ``--seatfmu-fmu PATH``, ``--seatfmu-out DIR`` (default: a
