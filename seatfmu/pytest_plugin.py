@@ -9,7 +9,9 @@ Installed, pytest loads it by itself (the ``pytest11`` entry point
 ``seatfmu.pytest_plugin``), so ``-p`` is needed only where plugin autoloading
 is off. A ``.toml`` file named on the command line, or matching a glob of the
 ini option ``seatfmu_plans`` (``seatfmu_plans = plans/*.toml`` in a
-project's pytest.ini), is collected as a plan: one test item per plan
+project's pytest.ini), is collected as a plan; an entry of ``seatfmu_plans``
+that is a shipped plan's name (``eec-78-764-class2``) collects that plan
+when pytest runs without path arguments. Each plan gives one test item per plan
 test and load, failing with each failed limit's value, limit and margin.
 The plan runs once (all its tests in worker processes) when its first item
 runs. Options: ``--seatfmu-fmu PATH``, ``--seatfmu-out DIR`` (default: a
@@ -35,6 +37,23 @@ def pytest_addoption(parser):
     parser.addini("seatfmu_plans", type="args", default=[], help="globs of plan files to collect as tests")
 
 
+def pytest_configure(config):
+    # seatfmu_plans may name shipped plans too (seatfmu_plans = plans/*.toml
+    # eec-78-764-class2): collected as if named on the command line, when
+    # pytest collects its default paths rather than the arguments given.
+    names = [g for g in config.getini("seatfmu_plans")
+             if not any(c in g for c in "*?[") and not (config.rootpath / g).exists()]
+    if not names or config.args_source == pytest.Config.ArgsSource.ARGS:
+        return
+    from .workflows.plan import PlanError, resolve_plan
+
+    for name in names:
+        try:
+            config.args.append(str(resolve_plan(name)))
+        except PlanError as exc:
+            raise pytest.UsageError(f"seatfmu_plans: {exc}") from None
+
+
 def _is_plan(file_path: Path, config) -> bool:
     if file_path.suffix != ".toml":
         return False
@@ -46,6 +65,12 @@ def _is_plan(file_path: Path, config) -> bool:
 
 def pytest_collect_file(file_path: Path, parent):
     if _is_plan(file_path, parent.config):
+        if not file_path.is_relative_to(parent.config.rootpath):
+            from .workflows.plan import shipped_plans
+
+            if file_path.resolve() in {p.resolve() for p in shipped_plans().values()}:
+                # outside the rootdir pytest would give it an empty node id
+                return PlanFile.from_parent(parent, path=file_path, nodeid=f"seatfmu/plans/{file_path.name}")
         return PlanFile.from_parent(parent, path=file_path)
     return None
 

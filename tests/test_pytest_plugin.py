@@ -73,3 +73,21 @@ def test_ini_option_without_p(tmp_path):
     assert rc == 1, out
     assert verdicts == [("plans.fails.toml", "isolation [56 kg]", "failed"),
                         ("plans.holds.toml", "isolation [56 kg]", "passed")], out
+
+
+def test_ini_option_names_a_shipped_plan(tmp_path):
+    root = project(tmp_path, "seatfmu_plans = plans/holds.toml eec-78-764-class2\n")
+    env = {k: v for k, v in os.environ.items() if k != "PYTEST_DISABLE_PLUGIN_AUTOLOAD"}
+    proc = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider"],
+                          capture_output=True, text=True, cwd=root, env=env)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert [line for line in proc.stdout.splitlines() if "::" in line] == [
+        "plans/holds.toml::isolation [56 kg]",
+        "seatfmu/plans/eec-78-764-class2.toml::EEC class II ride test [driver 55 kg]",
+        "seatfmu/plans/eec-78-764-class2.toml::EEC class II ride test [driver 98 kg]"], proc.stdout
+    (root / "pytest.ini").write_text("[pytest]\nseatfmu_plans = plans/*.toml no-such-plan\n")
+    proc = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider"],
+                          capture_output=True, text=True, cwd=root, env=env)
+    assert proc.returncode == 4, proc.stdout + proc.stderr  # a usage error, in one line naming the shipped plans
+    assert "seatfmu_plans: no-such-plan: no such plan file, nor a shipped plan (shipped: eec-78-764-class1" \
+        in proc.stderr, proc.stderr
