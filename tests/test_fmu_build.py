@@ -168,7 +168,7 @@ def test_installed_package_carries_a_working_fmu():
 
     from fmpy.validation import validate_fmu
 
-    path = Path(sysconfig.get_paths()["purelib"]) / "seatfmu" / "SeatSuspension.fmu"
+    path = Path(sysconfig.get_paths()["platlib"]) / "seatfmu" / "SeatSuspension.fmu"  # the wheel is not pure
     if not path.exists():
         pytest.skip("seatfmu is installed editable (or not at all): the FMU lives in the checkout's build/")
     assert validate_fmu(str(path)) == []

@@ -214,3 +214,27 @@ def test_readme_snippet_and_the_wheels_native_loop(installed):
     assert fmpy_a.shape == own_a.shape
     np.testing.assert_allclose(fmpy_a, own_a, rtol=0, atol=1e-9 * np.abs(own_a).max())
     assert 0.05 < np.abs(own_a[5000:]).max() < 5.0  # a 1 m/s2 floor moves the seat, within reason
+
+
+def _build_script():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("build_fmu", ROOT / "build_fmu.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_manylinux_tag_follows_the_newest_glibc_any_binary_needs(tmp_path):
+    build_fmu = _build_script()
+    (tmp_path / "seatfmu").mkdir()
+    loop = tmp_path / "seatfmu" / "_native_loop.so"
+    loop.write_bytes(b"\x7fELF\0GLIBC_2.2.5\0")
+    assert build_fmu.manylinux_tag("linux_x86_64", tmp_path) == "manylinux_2_17_x86_64"  # the floor
+    with zipfile.ZipFile(tmp_path / "seatfmu" / "SeatSuspension.fmu", "w") as zf:  # auditwheel cannot see these
+        zf.writestr("binaries/linux64/SeatSuspension.so", b"\x7fELF\0GLIBC_2.14\0GLIBC_2.28\0")
+        zf.writestr("binaries/win64/SeatSuspension.dll", b"MZ\0GLIBC_2.99\0")  # not a Linux binary
+    assert build_fmu.manylinux_tag("linux_x86_64", tmp_path) == "manylinux_2_28_x86_64"
+    loop.write_bytes(b"\x7fELF\0GLIBC_2.34\0")
+    assert build_fmu.manylinux_tag("linux_x86_64", tmp_path) == "manylinux_2_34_x86_64"
+    assert build_fmu.manylinux_tag("win_amd64", tmp_path) == "win_amd64"
