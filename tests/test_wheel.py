@@ -10,6 +10,7 @@ The fresh environment installs only the wheel: its dependencies are the
 running interpreter's (a .pth file names a folder of links to them, without
 this checkout's own seatfmu), so the test needs no index but the build's."""
 
+import importlib.util
 import json
 import os
 import platform
@@ -95,7 +96,10 @@ def installed(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("wheel")
     src = _copy_source(tmp / "src")
     dist = tmp / "dist"
-    proc = subprocess.run([sys.executable, "-m", "build", "--outdir", str(dist), str(src)],
+    # uv (build[uv], the test extra) fills the two isolated build environments
+    # in a third of pip's time; what they hold, and the build, are the same
+    installer = ["--installer", "uv"] if importlib.util.find_spec("uv") else []
+    proc = subprocess.run([sys.executable, "-m", "build", *installer, "--outdir", str(dist), str(src)],
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     venv = tmp / "venv"
@@ -142,6 +146,7 @@ def test_sdist_holds_what_the_wheel_is_built_from(installed):
                *(p.relative_to(ROOT).as_posix() for p in (ROOT / "fmu_src").iterdir() if p.is_file()),
                *(p.relative_to(ROOT).as_posix() for p in (ROOT / "plans").glob("*.toml"))}
     assert shipped <= names, sorted(shipped - names)
+    assert not any(n.startswith("tests/") for n in names)  # not a partial test suite (MANIFEST.in)
 
 
 def test_wheel_tag_layout_and_auditwheel(installed):
