@@ -584,7 +584,6 @@ def cmd_fit(args) -> int:
 def cmd_verify(args) -> int:
     """``seatfmu verify``: its generic arguments checked here, the plan by seatfmu.workflows.verify."""
     from .workflows import verify
-
     from .workflows.plan import PlanError, resolve_plan
 
     try:  # a file, or a shipped plan's name

@@ -43,7 +43,8 @@ def pytest_configure(config):
     # pytest collects its default paths rather than the arguments given.
     names = [g for g in config.getini("seatfmu_plans")
              if not any(c in g for c in "*?[") and not (config.rootpath / g).exists()]
-    if not names or config.args_source == pytest.Config.ArgsSource.ARGS:
+    source = getattr(config, "args_source", None)  # pytest >= 7.2
+    if not names or source is None or source.name == "ARGS":
         return
     from .workflows.plan import PlanError, resolve_plan
 

@@ -375,10 +375,10 @@ def shipped_plans() -> dict[str, Path]:
     package's plans/ once installed, the checkout's top-level plans/ in a
     source checkout."""
     package = Path(__file__).resolve().parents[1]
-    for folder in (package / "plans", package.parent / "plans"):
-        if folder.is_dir() and (folder == package / "plans" or (package.parent / "build_fmu.py").is_file()):
-            return {p.stem: p for p in sorted(folder.glob("*.toml"))}
-    return {}
+    folder = package / "plans"
+    if not folder.is_dir() and (package.parent / "build_fmu.py").is_file():  # a source checkout
+        folder = package.parent / "plans"
+    return {p.stem: p for p in sorted(folder.glob("*.toml"))}
 
 
 def resolve_plan(plan) -> Path:

@@ -905,8 +905,8 @@ def verify_command(args) -> int:
         if args.workers is not None and args.workers < 1:
             raise PlanError(f"--workers {args.workers}: must be at least 1")
         check_out(out)  # before any computation: an unusable --out loses no work
-        summary = run_plan(resolve_plan(args.plan), fmu=args.fmu, out=out, workers=args.workers, baseline=args.baseline,
-                           resume=args.resume, progress=False)
+        summary = run_plan(resolve_plan(args.plan), fmu=args.fmu, out=out, workers=args.workers,
+                           baseline=args.baseline, resume=args.resume, progress=False)
     except (PlanError, OutputError) as exc:
         print(f"seatfmu: error: {exc}", file=sys.stderr)
         return EXIT_UNUSABLE
