@@ -11,7 +11,7 @@ from importlib.metadata import entry_points
 import junitparser
 import pytest
 
-# One load, one sweep test at two frequencies: a second or two. The seat
+# One load, one sweep test at one frequency: a second or two. The seat
 # transmits vibration at 4 Hz (its transmissibility is positive), so a limit
 # of 0 fails and one of 100 holds.
 PLAN = """
@@ -22,7 +22,7 @@ name = "56 kg"
 name = "isolation"
 kind = "sweep"
 amplitude_pp_m = 0.025
-frequencies_hz = [1.0, 4.0]
+frequencies_hz = [4.0]
 at = [{ frequency_hz = 4.0, seat = "<= LIMIT" }]
 """
 
