@@ -174,6 +174,14 @@ def test_wheel_tag_layout_and_auditwheel(installed):
     assert "requires no external shared libraries" in text, text
 
 
+def test_an_index_accepts_the_metadata(installed):
+    # twine check: the metadata and the README as the index would render it
+    pytest.importorskip("twine", reason="needs the PyPI package twine (the test extra)")
+    proc = subprocess.run([sys.executable, "-m", "twine", "check", "--strict", str(installed["wheel"]),
+                           *map(str, installed["sdist"])], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
 def test_sweep_runs_from_the_wheel_as_from_the_checkout(installed, tmp_path):
     from seatfmu.cli import main
 
