@@ -49,7 +49,11 @@ GENERATED_HEADERS = ["variables.h", "parameters.h", "variable_table.h"]
 FMI2_HEADERS = ["fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"]
 MINGW_CC = "x86_64-w64-mingw32-gcc"  # Debian package mingw-w64
 OLDEST_GLIBC = (2, 17)  # what the linux64 binary is built to need at most
-CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-fPIC", "-fvisibility=hidden"]
+# -ffp-contract=off: no fused multiply-add where the source has a multiply and
+# an add (GCC contracts by default in its GNU dialects and wherever the target
+# has FMA, e.g. aarch64 or -march=native), so that every build of the sources
+# rounds as this one does. -std=c99 implies it; said here for every route.
+CFLAGS = ["-std=c99", "-ffp-contract=off", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-fPIC", "-fvisibility=hidden"]
 
 
 class BuildError(RuntimeError):
@@ -250,9 +254,10 @@ def default_cc() -> str:
 def compile_library(source_dir: Path, include_dirs: list[Path], output: Path, sources: list[str],
                     cc: str | None = None, platform: str | None = None) -> None:
     """Compile the shared library for ``platform`` (an FMI platform name;
-    default: this machine's). linux64 binds libm to symbol versions glibc
-    2.17 already has (glibc_compat.h) and strips the symbol table (an
-    importer needs only the dynamic one); win64 (mingw-w64) links its
+    default: this machine's). linux64 strips the symbol table (an importer
+    needs only the dynamic one); the libm functions it calls (sqrt, fmin,
+    fmax, frexp, ldexp: exact, so the same on every CPU) are all as old as
+    x86-64 glibc (2.2.5); win64 (mingw-w64) links its
     runtime statically, so the DLL imports only KERNEL32.dll and msvcrt.dll."""
     import fmpy
 
@@ -265,7 +270,6 @@ def compile_library(source_dir: Path, include_dirs: list[Path], output: Path, so
     else:
         link = ["-Wl,-z,defs", "-lm", "-pthread"]  # the handle registry's mutex
     if platform == "linux64":
-        cmd += ["-include", "glibc_compat.h"]
         link += ["-s"]
     cmd += [f"-I{d}" for d in include_dirs]
     cmd += [str(source_dir / s) for s in sources]
@@ -415,6 +419,37 @@ def build_native_loop(target: Path) -> None:
         print(f"build_fmu.py: {exc}; the harness will step from Python", file=sys.stderr)
 
 
+MANYLINUX_FLOOR = (2, 17)  # the oldest manylinux policy auditwheel knows (manylinux2014)
+
+
+def wheel_binaries(root: Path) -> dict[str, bytes]:
+    """The Linux binaries a built package tree under ``root`` carries: the
+    native loop beside the FMU and the FMU's own binaries (inside its zip,
+    where auditwheel does not look)."""
+    found = {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.glob("seatfmu/_native_loop.so"))}
+    for fmu in sorted(root.glob(f"seatfmu/{MODEL_IDENTIFIER}.fmu")):
+        with zipfile.ZipFile(fmu) as zf:
+            for name in zf.namelist():
+                if name.startswith("binaries/linux") and name.endswith(".so"):
+                    found[f"{fmu.relative_to(root)}!{name}"] = zf.read(name)
+    return found
+
+
+def manylinux_tag(plat: str, root: Path) -> str:
+    """``plat`` (e.g. linux_x86_64) as the manylinux tag its binaries under
+    ``root`` allow: manylinux_X_Y for the newest GLIBC_X.Y symbol version any
+    of them needs, at least 2.17. Not on a glibc Linux: ``plat`` unchanged."""
+    import platform
+
+    if not plat.startswith("linux_") or platform.libc_ver()[0] != "glibc":
+        return plat
+    need = MANYLINUX_FLOOR
+    for data in wheel_binaries(root).values():
+        for m in _GLIBC_VERSION.finditer(data):
+            need = max(need, tuple(int(g) for g in m.groups() if g is not None)[:2])
+    return f"manylinux_{need[0]}_{need[1]}_{plat[len('linux_'):]}"
+
+
 try:  # setuptools hook: `pip install .` ships a freshly built FMU inside the package
     from setuptools.command.build_py import build_py as _build_py
 
@@ -425,6 +460,11 @@ try:  # setuptools hook: `pip install .` ships a freshly built FMU inside the pa
             target.mkdir(parents=True, exist_ok=True)
             build(out_dir=target, quiet=True)
             build_native_loop(target)
+            # the plans, runnable by name (seatfmu.workflows.plan.resolve_plan)
+            plans = target / "plans"
+            plans.mkdir(exist_ok=True)
+            for plan in sorted((ROOT / "plans").glob("*.toml")):
+                shutil.copy(plan, plans / plan.name)
 
     try:
         from setuptools.command.bdist_wheel import bdist_wheel as _bdist_wheel
@@ -432,15 +472,20 @@ try:  # setuptools hook: `pip install .` ships a freshly built FMU inside the pa
         from wheel.bdist_wheel import bdist_wheel as _bdist_wheel
 
     class BdistWheel(_bdist_wheel):
-        """The wheel carries a native binary (inside the FMU): tag it for
-        this platform, though its Python code runs on any Python 3."""
+        """The wheel carries native code (the stepping loop, a ctypes library
+        rather than a CPython extension, and the FMU's binaries): it installs
+        into platlib and is tagged py3-none-<platform>, manylinux on Linux,
+        since its Python code runs on any Python 3."""
 
         def finalize_options(self):
+            # setuptools installs a distribution without ext_modules into
+            # purelib, where auditwheel refuses a native library
+            self.distribution.has_ext_modules = lambda: True
             super().finalize_options()
             self.root_is_pure = False
 
         def get_tag(self):
-            return ("py3", "none", super().get_tag()[2])
+            return ("py3", "none", manylinux_tag(super().get_tag()[2], Path(self.bdist_dir)))
 
 except ImportError:  # building the FMU alone does not need setuptools
     pass

@@ -97,6 +97,8 @@ NOT_RUN = {
     ("fit.md", "python examples/fit_recovery_coverage.py OUT 20 2 100"): "20 fits, about 10 minutes on 2 cores "
                                                                         "(tests/test_examples.py runs the script)",
     ("verification.md", "pytest --junitxml"): "an option named in the text, not a command",
+    ("verification.md", "seatfmu optimize --constraint"): "an option named in the text, not a command",
+    ("README.md", "python -m build"): "builds the sdist and the wheel, a minute (tests/test_wheel.py)",
     ("README.md", "seatfmu fit examples/data/isri_lab_points.csv --free K1A,C1A,FCD,Kc --out results/fit-isri"):
         "fit.md's first command with the preset and driver it defaults to, which runs",
 }
@@ -142,11 +144,13 @@ SHORTEN = [
 SHORT_FIT = dict(starts=1, max_evaluations=1, max_evaluations_linearized=10, profile=False, samples_per_cycle=100,
                  steady_tol=1e-2, curve_points=3)
 # Placeholders of runnable commands: what a user would put there.
-PLACEHOLDERS = {"P": "sifra", "D": "two_dof", "DIR": "results/placeholder-dir", "PLAN.toml": "plans/eec-78-764-class2.toml",
+PLACEHOLDERS = {"P": "sifra", "D": "two_dof", "DIR": "results/placeholder-dir", "PLAN.toml": "eec-78-764-class2",
                 "<it>": "5.5", "<seed>": "1"}
 # Exit status other than 0 that the pages state: (page, command start) -> status.
 EXPECTED_EXIT = {
     ("README.md", "seatfmu verify PLAN.toml"): 1,  # the class II plan fails for the 55 kg driver, as README says
+    ("README.md", "seatfmu verify eec-78-764-class2"): 1,
+    ("verification.md", "seatfmu verify eec-78-764-class2"): 1,
     ("verification.md", "seatfmu verify plans/eec-78-764-class2.toml"): 1,
     ("verification.md", "pytest -p seatfmu.pytest_plugin plans/eec-78-764-class2.toml"): 1,
 }
@@ -366,7 +370,7 @@ def test_the_pages_commands_run(page, workdir, capsys, monkeypatch):
         expected = next((v for (p, start), v in EXPECTED_EXIT.items() if p == page and command.startswith(start)),
                         0)
         assert code == expected, f"{block}: {command!r} ended with {code}, not {expected}:\n{output[-3000:]}"
-        if argv[:3] == ["seatfmu", "verify", "plans/eec-78-764-class2.toml"]:
+        if argv[:2] == ["seatfmu", "verify"] and argv[2] in ("eec-78-764-class2", "plans/eec-78-764-class2.toml"):
             _check_verdict_tables(output)
 
 
@@ -392,7 +396,8 @@ def test_inline_commands_parse():
     """A command the text names without its output directory (`seatfmu random --preset best.ssv --seed 17`)
     still takes the flags and values it shows."""
     for b in ALL_BLOCKS:
-        if b.kind != "inline" or classify(b) != "command" or not b.text.startswith("seatfmu"):
+        if b.kind != "inline" or classify(b) != "command" or not b.text.startswith("seatfmu") \
+                or (b.page, b.text) in NOT_RUN:
             continue
         argv = _argv(b.text)[1:]
         sub = _subparser(argv[0])
