@@ -74,6 +74,34 @@ def require_developer_tool(name: str, what: str) -> Path:
 
 
 @pytest.fixture(scope="session")
+def built_distributions(tmp_path_factory):
+    """``python -m build`` on a copy of the checkout as a clone has it (no
+    venv, builds or caches): the sdist, then the wheel from the sdist alone.
+    Made once a session: tests/test_wheel.py and the CI recipe of
+    tests/test_docs.py install the same wheel. Returns dist, sdist, wheel."""
+    import importlib.util
+    import subprocess
+    import sys
+
+    require_tool("gcc", "gcc")  # the build compiles the FMU and the native loop
+    pytest.importorskip("build", reason="needs the PyPI package build (the test extra)")
+    tmp = tmp_path_factory.mktemp("distributions")
+    src, dist = tmp / "src", tmp / "dist"
+    shutil.copytree(Path(__file__).resolve().parents[1], src, ignore=shutil.ignore_patterns(
+        ".git", ".venv", "build", "dist", "*.egg-info", "__pycache__", ".pytest_cache", ".hypothesis", "results",
+        "*.so", "verify-*"))
+    # uv (build[uv], the test extra) fills the two isolated build environments
+    # in a third of pip's time; what they hold, and the build, are the same
+    installer = ["--installer", "uv"] if importlib.util.find_spec("uv") else []
+    proc = subprocess.run([sys.executable, "-m", "build", *installer, "--outdir", str(dist), str(src)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    wheels = sorted(dist.glob("*.whl"))
+    assert len(wheels) == 1, wheels
+    return {"dist": dist, "sdist": sorted(dist.glob("*.tar.gz")), "wheel": wheels[0]}
+
+
+@pytest.fixture(scope="session")
 def fmu_file():
     return seatfmu.fmu_path()
 

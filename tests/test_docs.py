@@ -480,16 +480,16 @@ def test_data_excerpts_are_in_their_files():
     assert all(x in data for x in shown[1:]), shown
 
 
-def test_ci_recipe_passes_on_its_first_run(tmp_path):
+def test_ci_recipe_passes_on_its_first_run(tmp_path, built_distributions):
     """verification.md's CI job, run as its shell lines in a fresh directory (a seat team's repository: the
     page's plan to start from as plans/seat.toml, an FMU at build/seat.fmu), passes on the first run, with no
     baseline yet; the page's way of keeping the first baseline works, and the next run passes against it.
 
-    Substituted: SEATFMU (where seatfmu comes from) is a copy of this checkout, the clone form the page offers;
-    pip installs it into a fresh virtual environment without its dependencies, which that environment takes
-    from this one (installing them from an index takes minutes); the plan's record is 10 s, not 60 s."""
+    Substituted: SEATFMU (where seatfmu comes from) is the wheel this session built from this checkout
+    (conftest.built_distributions), the wheel form the page offers; pip installs it into a fresh virtual
+    environment without its dependencies, which that environment takes from this one (installing them from an
+    index takes minutes); the plan's record is 10 s, not 60 s."""
     import json
-    import shutil
     import sysconfig
 
     import yaml
@@ -504,14 +504,11 @@ def test_ci_recipe_passes_on_its_first_run(tmp_path):
     install, verify = steps
     assert install == 'pip install "$SEATFMU"'
 
-    checkout = tmp_path / "seatfmu"  # the clone SEATFMU names
-    shutil.copytree(ROOT, checkout, ignore=shutil.ignore_patterns(".git", ".venv", "build", "results", "*.egg-info",
-                                                                  "__pycache__", ".pytest_cache", ".hypothesis"))
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True)
     site, = (venv / "lib").glob("python*/site-packages")
     (site / "zz_test_environment.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
-    env = {**os.environ, "SEATFMU": str(checkout), "PATH": f"{venv / 'bin'}{os.pathsep}{os.environ['PATH']}"}
+    env = {**os.environ, "SEATFMU": str(built_distributions["wheel"]), "PATH": f"{venv / 'bin'}{os.pathsep}{os.environ['PATH']}"}
     env.pop("PYTHONPATH", None)
     pip = f"{venv / 'bin' / 'python'} -m pip install -q --no-deps"
 

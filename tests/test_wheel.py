@@ -10,7 +10,6 @@ The fresh environment installs only the wheel: its dependencies are the
 running interpreter's (a .pth file names a folder of links to them, without
 this checkout's own seatfmu), so the test needs no index but the build's."""
 
-import importlib.util
 import json
 import os
 import platform
@@ -25,7 +24,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import require_tool
 
 ROOT = Path(__file__).resolve().parents[1]
 VERSION = "0.2.0"
@@ -63,15 +61,6 @@ json.dump({"fmu": str(seatfmu.fmu_path()), "seatfmu": seatfmu.__file__, "native"
 """
 
 
-def _copy_source(dst: Path) -> Path:
-    """The checkout's sources as a clone has them (no venv, builds or caches):
-    the build writes its egg-info beside them, not into this checkout."""
-    ignore = shutil.ignore_patterns(".git", ".venv", "build", "dist", "*.egg-info", "__pycache__", ".pytest_cache",
-                                    ".hypothesis", "results", "*.so", "verify-*")
-    shutil.copytree(ROOT, dst, ignore=ignore)
-    return dst
-
-
 def _dependency_links(dst: Path) -> Path:
     """A folder of links to the running interpreter's installed packages,
     leaving out seatfmu itself (installed or editable)."""
@@ -88,31 +77,20 @@ def _dependency_links(dst: Path) -> Path:
 
 
 @pytest.fixture(scope="module")
-def installed(tmp_path_factory):
-    """Build sdist and wheel, install the wheel into a fresh venv; returns a
-    dict of paths and the environment to run it in."""
-    require_tool("gcc", "gcc")  # the build compiles the FMU and the native loop
-    pytest.importorskip("build", reason="needs the PyPI package build (the test extra)")
+def installed(built_distributions, tmp_path_factory):
+    """The session's wheel (conftest.built_distributions) installed into a
+    fresh venv; returns a dict of paths and the environment to run it in."""
     tmp = tmp_path_factory.mktemp("wheel")
-    src = _copy_source(tmp / "src")
-    dist = tmp / "dist"
-    # uv (build[uv], the test extra) fills the two isolated build environments
-    # in a third of pip's time; what they hold, and the build, are the same
-    installer = ["--installer", "uv"] if importlib.util.find_spec("uv") else []
-    proc = subprocess.run([sys.executable, "-m", "build", *installer, "--outdir", str(dist), str(src)],
-                          capture_output=True, text=True)
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     venv = tmp / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True)
     py = venv / "bin" / "python"
     site_dir = Path(subprocess.run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['platlib'])"],
                                    capture_output=True, text=True, check=True).stdout.strip())
     (site_dir / "seatfmu-test-dependencies.pth").write_text(f"{_dependency_links(tmp / 'deps')}\n")
-    wheels = sorted(dist.glob("*.whl"))
-    assert len(wheels) == 1, wheels
+    wheel = built_distributions["wheel"]
     # no index: the dependencies must be found, and satisfied, among the links
     proc = subprocess.run([sys.executable, "-m", "pip", "--python", str(py), "install", "--no-index", "-q",
-                           str(wheels[0])], capture_output=True, text=True)
+                           str(wheel)], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     traps = tmp / "traps"
     traps.mkdir()
@@ -125,7 +103,7 @@ def installed(tmp_path_factory):
     env.update(PATH=f"{venv / 'bin'}:{traps}", CC="")
     run = tmp / "run"  # outside any checkout: nothing here is importable
     run.mkdir()
-    return {"sdist": sorted(dist.glob("*.tar.gz")), "wheel": wheels[0], "venv": venv, "site": site_dir,
+    return {"sdist": built_distributions["sdist"], "wheel": wheel, "venv": venv, "site": site_dir,
             "env": env, "run": run, "log": log}
 
 
