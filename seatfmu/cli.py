@@ -1,5 +1,5 @@
-"""Command line: ``seatfmu sweep``, ``random``, ``study``, ``crosscheck``, ``verify``, ``fit``,
-``optimize``, ``body``, ``ssp``, ``fmu``.
+"""Command line: ``seatfmu sweep``, ``random``, ``study``, ``crosscheck``, ``verify``, ``exposure``,
+``fit``, ``optimize``, ``body``, ``ssp``, ``fmu``.
 
 Every run writes its tables (CSV), ``summary.json``, PNG plots, the
 ``parameters.ssv`` used and, last, ``manifest.json`` (the checksum of every
@@ -846,6 +846,13 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("verify", help="run a verification plan on a seat FMU (exit 0 pass, 1 fail, 2 unusable)")
     verify.add_arguments(p)
     p.set_defaults(func=cmd_verify)
+
+    from .workflows import exposure
+
+    p = sub.add_parser("exposure", help="daily vibration exposure of a duty cycle: A(8) and VDV against "
+                                        "Directive 2002/44/EC")
+    exposure.add_arguments(p)
+    p.set_defaults(func=exposure.exposure_command)
 
     p = sub.add_parser("ssp", help="write an SSP 1.0 package: the FMU with the parameter set bound to it")
     p.add_argument("--preset", default="isri", metavar="NAME|FILE.ssv", help="seat parameter set, as for sweep")
