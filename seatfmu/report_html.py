@@ -109,6 +109,21 @@ def plot_event(run: dict) -> str:
     return _png(fig)
 
 
+def _exposure_tasks(run: dict) -> str:
+    """The tasks of an exposure test for one load, with their units."""
+    e = html.escape
+    rows = [f"<table class=\"tasks\"><caption>{e(run['load'])}: tasks of the day</caption><tr><th>task</th>"
+            "<th>hours (h)</th><th>a_w (m/s²)</th><th>VDV of the task (m/s^1.75)</th><th>record (s)</th>"
+            "<th>stop impacts</th><th>input</th></tr>"]
+    for t in run["curves"]["exposure"]["tasks"]:
+        rows.append(f"<tr><td>{e(t['name'])}</td><td class=\"num\">{_fmt(t['hours'])} h</td>"
+                    f"<td class=\"num\">{_fmt(t['seat_rms_wk'])} m/s²</td>"
+                    f"<td class=\"num\">{_fmt(t['vdv_task'])} m/s^1.75</td>"
+                    f"<td class=\"num\">{'-' if t['record_s'] is None else _fmt(t['record_s']) + ' s'}</td>"
+                    f"<td class=\"num\">{t['stop_impacts']}</td><td>{e(t['input'])}</td></tr>")
+    return "\n".join(rows) + "</table>"
+
+
 def _fmt(v) -> str:
     if v is None:
         return "-"
@@ -178,6 +193,13 @@ def render(summary: dict) -> str:
             for r in runs:
                 out.append(_img(plot_psd(r), f"PSDs, {name}, {r['load']}"))
                 out.append(_img(plot_event(r), f"worst event, {name}, {r['load']}"))
+        elif runs[0]["kind"] == "exposure":
+            from .workflows.exposure import exposure_figure
+
+            for r in runs:
+                out.append(_exposure_tasks(r))
+                out.append(_img(_png(exposure_figure(r["curves"]["exposure"]["day"], f"{name}, {r['load']}")),
+                                f"daily exposure, {name}, {r['load']}"))
         else:
             at = [(float(c["metric"].split(" at ")[1].split()[0]), f"{c['metric']} {c['limit']}")
                   for c in runs[0]["checks"] if " at " in c["metric"] and not c["metric"].startswith("baseline")]

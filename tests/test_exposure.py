@@ -126,3 +126,56 @@ def test_command_bad_duty_is_one_line(tmp_path, capsys):
     assert main(["exposure", str(duty), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("seatfmu: error: ") and "\n" not in err and "task 'a'" in err
+
+
+PLAN = '''title = "exposure plan"
+[fmu]
+parameters = {{ driver = "rigid" }}
+[[load]]
+name = "rigid 70 kg"
+parameters = {{ m0 = 70.0 }}
+[[test]]
+name = "day"
+kind = "exposure"
+limits = {{ a8 = "{a8}", hours_to_vdv_limit = ">= 8" }}
+tasks = [
+  {{ name = "field", hours = 3, spectrum = "class2", duration_s = 20, seed = 3 }},
+  {{ name = "idle", hours = 1, idle = true }},
+]
+'''
+
+
+def test_plan_exposure_kind_is_the_commands_day(tmp_path):
+    """kind = "exposure" in a plan: the same day as `seatfmu exposure` on the
+    same seat (the plan drives the FMU through verify's stepping protocol, the
+    command through seatfmu.random_test: two roads, one answer within 1 %),
+    limits judged, hours never reached within a day pass a '>=' limit."""
+    from seatfmu.workflows.plan import load_plan
+    from seatfmu.workflows.verify import run_plan
+
+    path = tmp_path / "plan.toml"
+    path.write_text(PLAN.format(a8="<= 0.01"))
+    summary = run_plan(load_plan(path), workers=1, out=tmp_path / "out")
+    (r,) = summary["tests"]
+    checks = {c["metric"]: c for c in r["checks"]}
+    assert not checks["a8"]["passed"] and checks["hours_to_vdv_limit"]["passed"]
+    duty = ex.Duty(path=path, title="d", tasks=load_plan(path).tests[0].settings["tasks"])
+    direct = ex.run_duty(duty, ex.seat_parameters({"set": {"m0": 70.0}}))
+    assert r["metrics"]["a8"] == pytest.approx(direct["a8"], rel=0.01)
+    assert r["metrics"]["vdv"] == pytest.approx(direct["vdv"], rel=0.01)
+    saved = json.loads((tmp_path / "out" / "results.json").read_text())["tests"][0]["metrics"]
+    assert saved["hours_to_vdv_limit"] is None  # never reached: null, as every unlimited value
+    assert "exposure" in (tmp_path / "out" / "report.html").read_text()
+
+
+def test_plan_exposure_errors_name_the_test(tmp_path):
+    from seatfmu.workflows.plan import PlanError, load_plan
+
+    path = tmp_path / "plan.toml"
+    path.write_text(PLAN.format(a8="<= 0.5").replace('hours = 3, ', ''))
+    with pytest.raises(PlanError) as err:
+        load_plan(path)
+    assert "test 'day': task 'field': missing key 'hours'" in str(err.value)
+    path.write_text(PLAN.format(a8="<= 0.5").replace('a8 = ', 'a9 = '))
+    with pytest.raises(PlanError, match="unknown metric 'a9' for a exposure test"):
+        load_plan(path)

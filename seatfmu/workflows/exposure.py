@@ -46,8 +46,6 @@ ACTION_VDV, LIMIT_VDV = 9.1, 21.0  # m/s^1.75
 AXIS_NOTE = ("vertical axis only (k = 1.0): the Directive's A(8) and VDV are the largest of three axes "
              "(x and y with k = 1.4), so these values are lower bounds")
 
-EXPOSURE_METRICS = ("a8", "vdv", "hours_to_a8_action", "hours_to_a8_limit", "hours_to_vdv_action",
-                    "hours_to_vdv_limit", "total_hours", "stop_impacts")
 
 
 class DutyError(ValueError):
@@ -93,6 +91,9 @@ def judge(a8_value: float, vdv_value: float, day_hours: float) -> dict:
         for which, target in zip(("action", "limit"), values):
             key = f"hours_to_{measure}_{which}"
             out[key] = hours_to_reach(value, day_hours, target, power)
+            # for a limit on it: the hours a longer "day" would take (inf without vibration)
+            out.setdefault("hours_unbounded", {})[key] = day_hours * (target / value) ** power if value > 0 \
+                else math.inf
             if out[key] is None:
                 why = "no vibration" if value <= 0 else f"it would take {day_hours * (target / value) ** power:.3g} h"
                 notes.append(f"{key}: null, the {which} value is not reached within {DAY_HOURS:g} h a day ({why})")
@@ -348,13 +349,13 @@ EXPOSURE_FILES = ("exposure.json", "exposure_tasks.csv", "exposure.png", "parame
 TASK_COLUMNS = ("name", "hours", "input", "seat_rms_wk", "vdv_record", "record_s", "vdv_task", "stop_impacts")
 
 
-def plot_exposure(path: Path, result: dict, title: str = "") -> Path:
+def exposure_figure(result: dict, title: str = ""):
     """A(8) and VDV against hours a day (every task lengthened alike), the
     Directive's action and limit values as labelled lines, the duty's own day
-    marked."""
+    marked (the figure of exposure.png and of report.html)."""
     import numpy as np
 
-    from ..report import pyplot, save_figure
+    from ..report import pyplot
 
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.4))
@@ -380,7 +381,16 @@ def plot_exposure(path: Path, result: dict, title: str = "") -> Path:
         ax.set_title(f"daily {name}, vertical axis (a lower bound)", fontsize=10)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="lower right")
-    return save_figure(fig, path, title)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def plot_exposure(path: Path, result: dict, title: str = "") -> Path:
+    """exposure.png: :func:`exposure_figure`."""
+    from ..report import save_figure
+
+    return save_figure(exposure_figure(result), path, title)
 
 
 def write_exposure(result: dict, out_dir, title: str = "") -> dict:

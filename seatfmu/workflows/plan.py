@@ -48,7 +48,11 @@ SWEEP_METRICS = (
 )
 RESONANCE_METRICS = ("peak_seat", "peak_seat_frequency_hz", "peak_suspension", "peak_suspension_frequency_hz",
                      "max_abs_travel_m")
-METRICS = {"random": RANDOM_METRICS, "sweep": SWEEP_METRICS, "resonance": RESONANCE_METRICS}
+# a duty cycle of random tests judged as a day (seatfmu.workflows.exposure)
+EXPOSURE_METRICS = ("a8", "vdv", "hours_to_a8_action", "hours_to_a8_limit", "hours_to_vdv_action",
+                    "hours_to_vdv_limit", "total_hours", "stop_impacts")
+METRICS = {"random": RANDOM_METRICS, "sweep": SWEEP_METRICS, "resonance": RESONANCE_METRICS,
+           "exposure": EXPOSURE_METRICS}
 
 # Roles of the FMU's variables, with the unit the harness works in.
 ROLES = {"floor_acceleration": "m/s2", "seat_acceleration": "m/s2", "travel": "m",
@@ -65,6 +69,7 @@ _TEST_KEYS = {
                "input_tolerance", "input_band_hz", "input_resolution_hz", "reference_weighted_input", "weighting"},
     "sweep": {"amplitude_pp_m", "frequencies_hz", "vehicle_frequency_hz", "at"},
     "resonance": {"amplitude_pp_m", "frequencies_hz"},
+    "exposure": {"tasks", "fs_hz"},
 }
 _REGRESSION_KEYS = {"rtol"}
 
@@ -218,12 +223,17 @@ def _fmu_spec(table: dict, base: Path, where: str) -> FMUSpec:
     )
 
 
+# a random test's settings where the plan gives none
+RANDOM_DEFAULTS = {"spectrum": None, "floor_csv": None, "duration_s": 120.0, "seed": 0, "fs_hz": 1000.0,
+                   "method": "sines", "phi_max": None, "settle_s": None, "input_tolerance": None,
+                   "input_band_hz": None, "input_resolution_hz": 0.1, "reference_weighted_input": None,
+                   "weighting": "Wk"}
+
+
 def _random_settings(t: dict, base: Path, where: str) -> dict:
     from ..lab import excitation
 
-    s = {"spectrum": None, "floor_csv": None, "duration_s": 120.0, "seed": 0, "fs_hz": 1000.0, "method": "sines",
-         "phi_max": None, "settle_s": None, "input_tolerance": None, "input_band_hz": None,
-         "input_resolution_hz": 0.1, "reference_weighted_input": None, "weighting": "Wk"}
+    s = dict(RANDOM_DEFAULTS)
     if "spectrum" in t:
         spec = _string(t["spectrum"], f"{where}.spectrum")
         if spec.lower().endswith(".csv"):
@@ -279,6 +289,19 @@ def _random_settings(t: dict, base: Path, where: str) -> dict:
     return s
 
 
+def _exposure_settings(t: dict, base: Path, where: str) -> dict:
+    """An exposure test: its tasks as a duty file's (seatfmu.workflows.exposure),
+    each a random test at ``fs_hz``."""
+    from .exposure import DutyError, parse_tasks
+
+    try:
+        tasks = parse_tasks(t.get("tasks"), base, f"{where}.tasks")
+    except DutyError as exc:
+        raise PlanError(f"{where}: {exc}" if not str(exc).startswith(where) else str(exc)) from None
+    fs = _number(t["fs_hz"], f"{where}.fs_hz", positive=True) if "fs_hz" in t else RANDOM_DEFAULTS["fs_hz"]
+    return {"tasks": tasks, "fs_hz": fs}
+
+
 def _sweep_settings(t: dict, where: str, kind: str) -> dict:
     for key in ("amplitude_pp_m", "frequencies_hz"):
         if key not in t:
@@ -318,7 +341,8 @@ def _test(t: dict, index: int, loads: tuple, base: Path, where: str) -> Test:
     if kind not in _TEST_KEYS:
         raise PlanError(f"{where}.kind: {kind!r} is not one of {', '.join(_TEST_KEYS)}")
     _unknown(t, _COMMON_TEST_KEYS | _TEST_KEYS[kind], where)
-    settings = _random_settings(t, base, where) if kind == "random" else _sweep_settings(t, where, kind)
+    settings = _random_settings(t, base, where) if kind == "random" else _exposure_settings(t, base, where) \
+        if kind == "exposure" else _sweep_settings(t, where, kind)
     names = [ld.name for ld in loads]
     if "loads" in t:
         chosen = t["loads"]

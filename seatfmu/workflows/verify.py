@@ -570,6 +570,34 @@ def run_sweep(test, params: dict, info: FMUInfo) -> tuple[dict, dict, dict]:
     return metrics, curves, {"at": points}
 
 
+def run_exposure(test, params: dict, info: FMUInfo) -> tuple[dict, dict, dict]:
+    """A plan's exposure test: each task a random test through the stepping
+    protocol (as a random test of the plan), the day judged by
+    seatfmu.workflows.exposure."""
+    from . import exposure
+    from .plan import RANDOM_DEFAULTS
+
+    rows = []
+    with MappedFMU(info.mapping, instance_name=f"verify-{os.getpid()}") as fmu:
+        for task in test.settings["tasks"]:
+            if task.idle:
+                rows.append(exposure.task_result(task, None))
+                continue
+            s = {**RANDOM_DEFAULTS, "spectrum": task.spectrum, "floor_csv": task.floor_csv,
+                 "duration_s": task.duration_s, "seed": task.seed, "method": task.method, "phi_max": task.phi_max,
+                 "fs_hz": test.settings["fs_hz"]}
+            m, _, extra = run_random(fmu, params, s, info.mapping)
+            rows.append(exposure.task_result(task, m, extra["input"]))
+    day = exposure.combine(rows)
+    metrics = {k: day[k] for k in plan_metrics("exposure")}
+    if info.mapping.counter is None:  # the FMU counts no impacts: not zero, unknown
+        metrics.pop("stop_impacts")
+    metrics.update(a8_verdict=day["a8_verdict"], vdv_verdict=day["vdv_verdict"])
+    # a limit on the hours judges the hours a longer day would take (null beyond 24 h in the results)
+    return metrics, {"exposure": {"tasks": rows, "day": day}}, {"notes": day["notes"],
+                                                                "check_values": day["hours_unbounded"]}
+
+
 def plan_metrics(kind: str):
     from .plan import METRICS
 
@@ -582,15 +610,19 @@ def run_job(test, load_name: str, params: dict, info: FMUInfo) -> dict:
         with MappedFMU(info.mapping, instance_name=f"verify-{os.getpid()}") as fmu:
             metrics, curves, extra = run_random(fmu, params, test.settings, info.mapping)
         at = {}
+    elif test.kind == "exposure":
+        metrics, curves, extra = run_exposure(test, params, info)
+        at = {}
     else:
         metrics, curves, extra = run_sweep(test, params, info)
         at = extra.pop("at")
     checks = []
+    values = {**metrics, **extra.pop("check_values", {})}
     for metric, limit in test.limits.items():
         if metric not in metrics:
             raise PlanError(f"test {test.name!r}: metric {metric!r} is not available from this FMU "
                             "(it lacks the output it is made from)")
-        checks.append(_check(metric, limit, metrics[metric]))
+        checks.append(_check(metric, limit, values[metric]))
     tol = test.settings.get("input_tolerance")
     if tol is not None:
         from .plan import parse_limit
