@@ -156,6 +156,10 @@ def render(summary: dict) -> str:
                        f"<td class=\"num\">{_fmt(c['margin'])}</td>"
                        f"<td class=\"verdict {cls}\">{'pass' if c['passed'] else 'FAIL'}</td></tr>")
     out.append("</table>")
+    notes = [(r, n) for r in summary["tests"] for n in r.get("notes", [])]
+    if notes:  # what a tester writes in the margin, whatever the limits
+        out.append("<h3>Notes</h3><ul id=\"notes\">" + "".join(
+            f"<li><b>{e(r['name'])}, {e(r['load'])}</b>: {e(n)}</li>" for r, n in notes) + "</ul>")
 
     out.append("<h2>FMU</h2><table>")
     for label, key in (("model name", "model_name"), ("GUID", "guid"), ("SHA-256", "sha256"), ("file", "path"),

@@ -299,16 +299,14 @@ def seat_parameters(seat: dict) -> dict:
 
 # -- running it -----------------------------------------------------------------
 
-def task_result(task: Task, metrics: dict | None, input_label: str = "", warnings=()) -> dict:
-    """One task's row: its record's a_w and VDV and the VDV over its hours;
-    ``metrics`` None for an idle task."""
+def task_result(task: Task, metrics: dict | None, input_label: str = "", notes=()) -> dict:
+    """One task's row: its record's a_w and VDV and the VDV over its hours,
+    and the notes on its record; ``metrics`` None for an idle task."""
     if metrics is None:
         return {"name": task.name, "hours": task.hours, "idle": True, "input": "idle (no vibration)",
                 "seat_rms_wk": 0.0, "vdv_record": 0.0, "record_s": None, "vdv_task": 0.0, "stop_impacts": 0,
                 "notes": []}
-    notes = list(warnings)
-    if metrics.get("stop_impacts"):
-        notes.append(f"{metrics['stop_impacts']} end-stop impacts in the {metrics['duration_s']:g} s record")
+    notes = list(notes)
     return {"name": task.name, "hours": task.hours, "idle": False, "input": input_label,
             "seat_rms_wk": metrics["seat_rms_wk"], "vdv_record": metrics["vdv_seat"],
             "record_s": metrics["duration_s"],
@@ -325,10 +323,22 @@ def combine(rows: list[dict]) -> dict:
     return out
 
 
+def lowest_hz(f, target) -> float | None:
+    """The lowest frequency at which a target PSD reaches 1 % of its peak
+    (as verify's input check takes its band); None for a measured record."""
+    if target is None:
+        return None
+    import numpy as np
+
+    above = np.nonzero(np.asarray(target) >= 0.01 * np.max(target))[0]
+    return float(np.asarray(f)[above[0]]) if len(above) else None
+
+
 def run_duty(duty: Duty, params: dict | None = None, progress: bool = False) -> dict:
     """Every task of ``duty`` on the seat (``params``: its parameter set,
     default that of ``[seat]``) and the day's exposure."""
     from ..lab.random_test import random_test
+    from .notes import random_notes
 
     params = seat_parameters(duty.seat) if params is None else params
     rows, curves = [], {}
@@ -338,7 +348,8 @@ def run_duty(duty: Duty, params: dict | None = None, progress: bool = False) -> 
             continue
         r = random_test(params, spectrum=task.spectrum, duration=task.duration_s, seed=task.seed,
                         floor_csv=task.floor_csv, method=task.method, phi_max=task.phi_max, progress=progress)
-        rows.append(task_result(task, r.metrics, r.input_label, r.metrics.get("warnings", ())))
+        notes = random_notes(r.metrics, params, lowest_hz=lowest_hz(r.psd["frequency_hz"], r.target_psd))
+        rows.append(task_result(task, r.metrics, r.input_label, [*r.metrics.get("warnings", ()), *notes]))
     return {"title": duty.title, "duty_file": str(duty.path), "axis": "z (vertical), k = 1.0",
             "source": "Directive 2002/44/EC, Article 3(2)", **combine(rows), "tasks": rows, "parameters": params}
 

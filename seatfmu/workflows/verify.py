@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from ..report import plain
+from .notes import random_notes, sweep_notes
 from .plan import DEFAULT_NAMES, ROLES, PlanError, load_plan
 
 EXIT_PASSED, EXIT_FAILED, EXIT_UNUSABLE = 0, 1, 2
@@ -469,11 +470,18 @@ def run_random(fmu, params: dict, s: dict, mapping: FMUMapping) -> tuple[dict, d
     edges = sorted({0, n_steps, *range(k0 - 1, n_steps, chunk)})
     fmu.start(params, float(a[0]), float(t[0]), RANDOM_OUTPUTS)
     seat, travel = np.empty(n_steps), np.empty(n_steps)
+    locked = kept = 0
     for i, j in zip(edges[:-1], edges[1:]):
         out = fmu.advance(t[i:j + 1], a[i:j], slope[i:j])
         assessor.add(a[i + 1:j + 1], out, fmu.get(["stop_impacts"])["stop_impacts"], j < k0)
         seat[i:j], travel[i:j] = out["a_seat"], out["travel"]
+        if j >= k0:  # locked: the suspension moves with the floor (its acceleration is the floor's, to rounding)
+            floor = a[i + 1:j + 1]
+            locked += int(np.count_nonzero(np.abs(out["a_suspension"] - floor) <= 1e-9 * (1.0 + np.abs(floor))))
+            kept += j - i
     metrics, psd, _ = assessor.result()
+    if mapping.has("suspension_acceleration") and kept:
+        metrics["friction_locked_fraction"] = locked / kept
     drop = set()
     if not mapping.has("travel"):
         drop |= {"max_abs_travel_m", "travel_rms_m", "beta_m"}
@@ -586,8 +594,8 @@ def run_exposure(test, params: dict, info: FMUInfo) -> tuple[dict, dict, dict]:
             s = {**RANDOM_DEFAULTS, "spectrum": task.spectrum, "floor_csv": task.floor_csv,
                  "duration_s": task.duration_s, "seed": task.seed, "method": task.method, "phi_max": task.phi_max,
                  "fs_hz": test.settings["fs_hz"]}
-            m, _, extra = run_random(fmu, params, s, info.mapping)
-            rows.append(exposure.task_result(task, m, extra["input"]))
+            m, c, extra = run_random(fmu, params, s, info.mapping)
+            rows.append(exposure.task_result(task, m, extra["input"], random_notes(m, params, None, lowest_hz(c))))
     day = exposure.combine(rows)
     metrics = {k: day[k] for k in plan_metrics("exposure")}
     if info.mapping.counter is None:  # the FMU counts no impacts: not zero, unknown
@@ -605,17 +613,29 @@ def plan_metrics(kind: str):
 
 
 def run_job(test, load_name: str, params: dict, info: FMUInfo) -> dict:
-    """One test with one load: metrics, checks, curves."""
+    """One test with one load: metrics, checks, curves, notes and its time (s)."""
+    import time
+
+    started = time.perf_counter()
+    result = _run_job(test, load_name, params, info)
+    result["time_s"] = time.perf_counter() - started
+    return result
+
+
+def _run_job(test, load_name: str, params: dict, info: FMUInfo) -> dict:
     if test.kind == "random":
         with MappedFMU(info.mapping, instance_name=f"verify-{os.getpid()}") as fmu:
             metrics, curves, extra = run_random(fmu, params, test.settings, info.mapping)
         at = {}
+        notes = random_notes(metrics, params, test.settings["input_tolerance"], lowest_hz(curves))
     elif test.kind == "exposure":
         metrics, curves, extra = run_exposure(test, params, info)
         at = {}
+        notes = extra.pop("notes")
     else:
         metrics, curves, extra = run_sweep(test, params, info)
         at = extra.pop("at")
+        notes = sweep_notes(metrics, params)
     checks = []
     values = {**metrics, **extra.pop("check_values", {})}
     for metric, limit in test.limits.items():
@@ -635,7 +655,13 @@ def run_job(test, load_name: str, params: dict, info: FMUInfo) -> dict:
             checks.append(_check(name, limit, at[name]))
     metrics.update(at)
     return {"name": test.name, "load": load_name, "kind": test.kind, "metrics": metrics, "checks": checks,
-            "passed": all(c["passed"] for c in checks), "curves": curves, "input": extra}
+            "passed": all(c["passed"] for c in checks), "curves": curves, "input": extra, "notes": notes}
+
+
+def lowest_hz(curves: dict) -> float | None:
+    """The lowest frequency of the input check's band (None without a target spectrum)."""
+    check = curves.get("input")
+    return None if check is None else float(check["band_hz"][0])
 
 
 def _check(metric: str, limit, value) -> dict:
@@ -848,14 +874,23 @@ def write_junit(summary: dict, path: Path) -> Path:
         failures = sum(not c["passed"] for _, c in cases)
         suite = ET.SubElement(root, "testsuite", name=name, tests=str(len(cases)), failures=str(failures),
                               errors="0", skipped="0")
+        suite.set("time", f"{sum(r.get('time_s', 0.0) for r in runs):.3f}")
         for r, c in cases:
             case = ET.SubElement(suite, "testcase", classname=f"{name}.{r['load']}",
-                                 name=f"{r['load']}: {c['metric']} {c['limit']}")
+                                 name=f"{r['load']}: {c['metric']} {c['limit']}", time=f"{case_time(r):.3f}")
             if not c["passed"]:
                 failure = ET.SubElement(case, "failure", message=check_text(c), type="LimitFailed")
                 failure.text = check_text(c)
+            if r.get("notes"):  # what the tester writes in the margin, on every case of the run
+                ET.SubElement(case, "system-out").text = "\n".join(f"note: {n}" for n in r["notes"])
     ET.ElementTree(root).write(path, encoding="utf-8", xml_declaration=True)
     return path
+
+
+def case_time(run: dict) -> float:
+    """A testcase's time: its run's time shared among the run's limits (the
+    run is timed once; the suite's time is the runs' total)."""
+    return run.get("time_s", 0.0) / max(len(run["checks"]), 1)
 
 
 def _fmt(v) -> str:
@@ -878,6 +913,8 @@ def verdict_table(summary: dict) -> str:
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
     lines = ["  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip() for row in rows]
     lines.insert(1, "  ".join("-" * w for w in widths))
+    notes = [f"note: {r['name']} [{r['load']}]: {n}" for r in summary["tests"] for n in r.get("notes", [])]
+    lines += notes
     n = sum(len(r["checks"]) for r in summary["tests"])
     failed = sum(not c["passed"] for r in summary["tests"] for c in r["checks"])
     lines.append(f"{summary['plan']['title']}: {'PASSED' if summary['passed'] else 'FAILED'} "
