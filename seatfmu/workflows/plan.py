@@ -66,7 +66,8 @@ _LOAD_KEYS = {"name", "description", "parameters"}
 _COMMON_TEST_KEYS = {"name", "kind", "description", "loads", "limits"}
 _TEST_KEYS = {
     "random": {"spectrum", "floor_csv", "duration_s", "seed", "fs_hz", "method", "phi_max", "settle_s",
-               "input_tolerance", "input_band_hz", "input_resolution_hz", "reference_weighted_input", "weighting"},
+               "input_tolerance", "input_band_hz", "input_resolution_hz", "reference_weighted_input", "weighting",
+               "repeats", "repeat_tolerance"},
     "sweep": {"amplitude_pp_m", "frequencies_hz", "vehicle_frequency_hz", "at"},
     "resonance": {"amplitude_pp_m", "frequencies_hz"},
     "exposure": {"tasks", "fs_hz"},
@@ -227,7 +228,9 @@ def _fmu_spec(table: dict, base: Path, where: str) -> FMUSpec:
 RANDOM_DEFAULTS = {"spectrum": None, "floor_csv": None, "duration_s": 120.0, "seed": 0, "fs_hz": 1000.0,
                    "method": "sines", "phi_max": None, "settle_s": None, "input_tolerance": None,
                    "input_band_hz": None, "input_resolution_hz": 0.1, "reference_weighted_input": None,
-                   "weighting": "Wk"}
+                   "weighting": "Wk", "repeats": 1, "repeat_tolerance": None}
+# ISO 10326-1: a seat value is the mean of runs that agree within +-5 %
+DEFAULT_REPEAT_TOLERANCE = 0.05
 
 
 def _random_settings(t: dict, base: Path, where: str) -> dict:
@@ -282,6 +285,19 @@ def _random_settings(t: dict, base: Path, where: str) -> dict:
     if "reference_weighted_input" in t:
         s["reference_weighted_input"] = _number(t["reference_weighted_input"], f"{where}.reference_weighted_input",
                                                 positive=True)
+    if "repeats" in t:
+        s["repeats"] = _integer(t["repeats"], f"{where}.repeats")
+        if s["repeats"] < 1:
+            raise PlanError(f"{where}.repeats: must be at least 1, got {s['repeats']}")
+        if s["floor_csv"] and s["repeats"] > 1:
+            raise PlanError(f"{where}.repeats: a measured floor_csv is one record; repeats need synthesised "
+                            "records of different seeds")
+    if "repeat_tolerance" in t:
+        if s["repeats"] < 2:
+            raise PlanError(f"{where}.repeat_tolerance: needs repeats of at least 2")
+        s["repeat_tolerance"] = _number(t["repeat_tolerance"], f"{where}.repeat_tolerance", positive=True)
+    elif s["repeats"] > 1:
+        s["repeat_tolerance"] = DEFAULT_REPEAT_TOLERANCE
     if "weighting" in t:
         if t["weighting"] != "Wk":
             raise PlanError(f"{where}.weighting: {t['weighting']!r} is not available; the harness weights with "

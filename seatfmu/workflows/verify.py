@@ -578,6 +578,56 @@ def run_sweep(test, params: dict, info: FMUInfo) -> tuple[dict, dict, dict]:
     return metrics, curves, {"at": points}
 
 
+# the worst of the repeats, not their mean: counts and extremes (a stop impact in one run is one too many)
+WORST_OF_REPEATS = ("stop_impacts", "max_abs_travel_m", "mtvv_seat", "crest_factor_seat", "input_psd_deviation",
+                    "friction_locked_fraction")
+
+
+def repeat_spread(values: list[float]) -> float:
+    """The spread of repeated runs: the largest deviation from their mean,
+    relative to the mean (ISO 10326-1: runs within +-5 % of their mean)."""
+    mean = sum(values) / len(values)
+    return max(abs(v - mean) for v in values) / abs(mean) if mean else 0.0
+
+
+def run_repeated_random(test, params: dict, info: FMUInfo):
+    """A random test of ``repeats`` records (seeds seed, seed + 1, ...): every
+    metric the mean of the runs (the worst for WORST_OF_REPEATS), the spread
+    of each limited metric judged against ``repeat_tolerance``; the curves
+    are the first run's. Returns metrics, curves, extra, notes, checks."""
+    from .plan import parse_limit
+
+    s = test.settings
+    runs = []
+    with MappedFMU(info.mapping, instance_name=f"verify-{os.getpid()}") as fmu:
+        for k in range(s["repeats"]):
+            m, c, extra = run_random(fmu, params, {**s, "seed": s["seed"] + k}, info.mapping)
+            runs.append((m, c, extra, random_notes(m, params, s["input_tolerance"], lowest_hz(c))))
+    metrics, curves, extra, notes = runs[0]
+    if len(runs) == 1:
+        return metrics, curves, extra, notes, []
+    metrics = dict(metrics)
+    for key, v in runs[0][0].items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            continue
+        values = [r[0][key] for r in runs]
+        metrics[key] = max(values) if key in WORST_OF_REPEATS else sum(values) / len(values)
+    # the standard's rule is for the seat's values, not for counts and extremes
+    judged = [k for k in test.limits if k in metrics and k not in WORST_OF_REPEATS] or ["seat_rms_wk"]
+    limit = parse_limit(f"<= {s['repeat_tolerance']!r}", "repeat_tolerance")
+    checks, repeats = [], []
+    for key in judged:
+        values = [r[0][key] for r in runs]
+        metrics[f"{key}_spread"] = repeat_spread(values)
+        checks.append(_check(f"{key}_spread", limit, metrics[f"{key}_spread"]))
+        repeats.append({"metric": key, "values": values, "mean": sum(values) / len(values),
+                        "spread": metrics[f"{key}_spread"]})
+    extra = {**extra, "repeats": {"seeds": [s["seed"] + k for k in range(len(runs))], "metrics": repeats}}
+    notes = list(dict.fromkeys(f"seed {s['seed'] + k}: {n}" for k, r in enumerate(runs) for n in r[3]))
+    metrics["repeats"] = len(runs)
+    return metrics, curves, extra, notes, checks
+
+
 def run_exposure(test, params: dict, info: FMUInfo) -> tuple[dict, dict, dict]:
     """A plan's exposure test: each task a random test through the stepping
     protocol (as a random test of the plan), the day judged by
@@ -623,11 +673,10 @@ def run_job(test, load_name: str, params: dict, info: FMUInfo) -> dict:
 
 
 def _run_job(test, load_name: str, params: dict, info: FMUInfo) -> dict:
+    repeat_checks = []
     if test.kind == "random":
-        with MappedFMU(info.mapping, instance_name=f"verify-{os.getpid()}") as fmu:
-            metrics, curves, extra = run_random(fmu, params, test.settings, info.mapping)
+        metrics, curves, extra, notes, repeat_checks = run_repeated_random(test, params, info)
         at = {}
-        notes = random_notes(metrics, params, test.settings["input_tolerance"], lowest_hz(curves))
     elif test.kind == "exposure":
         metrics, curves, extra = run_exposure(test, params, info)
         at = {}
@@ -643,6 +692,7 @@ def _run_job(test, load_name: str, params: dict, info: FMUInfo) -> dict:
             raise PlanError(f"test {test.name!r}: metric {metric!r} is not available from this FMU "
                             "(it lacks the output it is made from)")
         checks.append(_check(metric, limit, values[metric]))
+    checks += repeat_checks
     tol = test.settings.get("input_tolerance")
     if tol is not None:
         from .plan import parse_limit
