@@ -62,7 +62,7 @@ DEFAULT_NAMES = {"floor_acceleration": "a_floor", "seat_acceleration": "a_seat",
 
 _TOP_KEYS = {"title", "description", "fmu", "load", "test", "regression"}
 _FMU_KEYS = {"path", "parameters", "parameter_file", "scale", *ROLES}
-_LOAD_KEYS = {"name", "description", "parameters"}
+_LOAD_KEYS = {"name", "description", "parameters", "body"}
 _COMMON_TEST_KEYS = {"name", "kind", "description", "loads", "limits"}
 _TEST_KEYS = {
     "random": {"spectrum", "floor_csv", "duration_s", "seed", "fs_hz", "method", "phi_max", "settle_s",
@@ -100,8 +100,9 @@ class FMUSpec:
 @dataclass(frozen=True)
 class Load:
     name: str
-    parameters: dict
+    parameters: dict  # with a body model's parameters first
     description: str = ""
+    body: str | None = None  # the body model (driver preset or .ssv) it names, if any
 
 
 @dataclass(frozen=True)
@@ -179,6 +180,25 @@ def _file(value, base: Path, where: str) -> Path:
     if not path.exists():
         raise PlanError(f"{where}: file not found: {path}")
     return path
+
+
+def _body(value, base: Path, where: str) -> dict:
+    """A load's body model: a driver preset name (four_dof_55kg, ...) or an
+    .ssv file of one (it sets ``driver``)."""
+    from ..fmu import presets, ssv
+
+    text = _string(value, where)
+    try:
+        if text.lower().endswith(".ssv"):
+            values = presets.load(_file(text, base, where))
+            if "driver" not in values:
+                raise PlanError(f"{where}: {text} sets no 'driver': not a body model")
+            return values
+        return presets.load(text, "driver")
+    except (ValueError, ssv.SSVError) as exc:
+        if isinstance(exc, PlanError):
+            raise
+        raise PlanError(f"{where}: {exc}") from None
 
 
 def frequency_grid(value, where: str) -> list[float]:
@@ -417,8 +437,10 @@ def _plan(data: dict, path: Path, raw: bytes, text: str) -> Plan:
         name = _string(ld["name"], f"{w}.name")
         if any(x.name == name for x in loads):
             raise PlanError(f"{w}.name: a second load named {name!r}")
-        loads.append(Load(name, _parameters(ld.get("parameters", {}), f"load {name!r}.parameters"),
-                          str(ld.get("description", ""))))
+        params = _parameters(ld.get("parameters", {}), f"load {name!r}.parameters")
+        if "body" in ld:  # a person, as a body model: the driver preset's parameters, then the load's own
+            params = {**_body(ld["body"], base, f"load {name!r}.body"), **params}
+        loads.append(Load(name, params, str(ld.get("description", "")), body=ld.get("body")))
     raw_tests = data.get("test")
     if not isinstance(raw_tests, list) or not raw_tests:
         raise PlanError("no [[test]]: a plan needs at least one test")
