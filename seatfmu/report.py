@@ -166,25 +166,74 @@ def save_figure(fig, path: Path, title: str = "") -> Path:
     return path
 
 
-def plot_transmissibility(result, path: Path, measured: dict | None = None, title: str = "") -> Path:
+# One spelling of every unit in plots and pages (CSV column names keep theirs).
+ACC = "m/s²"
+PSD_ACC = "(m/s²)²/Hz"
+VDV = "m/s¹·⁷⁵"
+# The unit of every result key a page shows (docs/metrics.md); "1" for a ratio.
+UNITS = {
+    "floor_rms": ACC, "floor_rms_wk": ACC, "seat_rms": ACC, "seat_rms_wk": ACC, "seat_rms_wk_corrected": ACC,
+    "mtvv_seat": ACC, "vdv_seat": VDV, "seat_value": "1", "crest_factor_seat": "1", "travel_rms_m": "m",
+    "stop_impacts": "count", "fdp_exposure_hours": "h", "input_psd_deviation": "1 (of the target's peak)",
+    "friction_locked_fraction": "1", "peak_seat": "1", "peak_suspension": "1", "seat_at_vehicle_frequency": "1",
+    "suspension_at_vehicle_frequency": "1", "a8": ACC, "vdv": VDV, "total_hours": "h", "repeats": "count",
+    "equivalent_phi_max": PSD_ACC, "input_scale": "1",
+}
+
+
+def unit_of(key: str) -> str:
+    """The unit of a result key: UNITS, else by its suffix (``_hz``, ``_m``,
+    ``_s``, ``hours_``...); "" if unknown."""
+    if key in UNITS:
+        return UNITS[key]
+    if key.startswith("baseline "):
+        rest = key[len("baseline "):]
+        return unit_of(rest) if rest in UNITS or "_" in rest else "1"
+    if key.endswith("_spread") or " at " in key:
+        return "1"  # a relative spread; a transmissibility at a frequency
+    if key.startswith("hours_"):
+        return "h"
+    for suffix, u in (("_hz", "Hz"), ("_m", "m"), ("_s", "s")):
+        if key.endswith(suffix):
+            return u
+    return ""
+
+
+SPARSE_POINTS = 15  # a curve of at most this many points is drawn with a marker on each
+
+
+def _marker(n: int) -> dict:
+    return {"marker": "o", "ms": 4} if n <= SPARSE_POINTS else {}
+
+
+def transmissibility_figure(curves: list[tuple], vehicle: float | None = None, breakaway: dict | None = None,
+                            measured: dict | None = None, limits: tuple = (), title: str = ""):
     """Suspension and seat transmissibility against frequency, one line per
-    amplitude, with the vehicle frequency (grey line) and each amplitude's
+    curve ``(label, f, {"suspension": T, "seat": T})`` (either may be absent),
+    each peak marked; the vehicle frequency (grey dashed), each curve's
     break-away frequency (dotted, in its colour: below it friction locks the
-    suspension); ``measured`` optionally adds points
-    {label: {"suspension": (f, T), "seat": (f, T)}} (either panel may be absent)."""
+    suspension; ``breakaway`` {label: Hz}); ``measured`` adds points {label:
+    {"suspension": (f, T), "seat": (f, T)}}; ``limits`` draws limits as
+    ``(panel, frequency_hz or None, Limit)``: at a frequency a bound marker, a
+    peak limit (None) a line across the panel, each labelled. Sparse curves
+    get a marker on every point. The figure of transmissibility.png and of
+    report.html."""
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharey=True)
-    amps = sorted({r["amplitude_pp_m"] for r in result.rows})
-    summary = {s["amplitude_pp_m"]: s for s in result.summary.values()}
-    vehicle = next((s["vehicle_frequency_hz"] for s in summary.values()), None)
-    for ax, panel, name in ((axes[0], "suspension", "suspension  z1''/z0''"), (axes[1], "seat", "seat  z2''/z0''")):
-        for i, a in enumerate(amps):
-            f, v = result.table(a, f"transmissibility_{panel}")
-            ax.plot(f, v, color=f"C{i}", label=f"{a * 100:g} cm p-p")
-            fb = summary.get(a, {}).get("breakaway_frequency_hz")
+    panels = (("suspension", "suspension  z1''/z0''"), ("seat", "seat  z2''/z0''"))
+    for ax, (panel, name) in zip(axes, panels):
+        for i, (label, f, values) in enumerate(curves):
+            if panel not in values:
+                continue
+            f, v = np.asarray(f, float), np.asarray(values[panel], float)
+            ax.plot(f, v, color=f"C{i}", label=label, **_marker(len(f)))
+            if len(v):
+                k = int(np.argmax(v))
+                ax.plot(f[k], v[k], "^", color=f"C{i}", ms=9, mec="k", mew=0.6,
+                        label=f"peak {v[k]:.3g} at {f[k]:g} Hz" + (f" ({label})" if len(curves) > 1 else ""))
+            fb = (breakaway or {}).get(label)
             if fb is not None:
-                ax.axvline(fb, color=f"C{i}", ls=":", lw=1.2,
-                           label=f"break-away {a * 100:g} cm: {fb:.2f} Hz (locked below)")
+                ax.axvline(fb, color=f"C{i}", ls=":", lw=1.2, label=f"break-away {label}: {fb:.2f} Hz (locked below)")
         for i, (label, points) in enumerate((measured or {}).items()):
             if panel in points:
                 ax.plot(*points[panel], "o", mfc="none", ms=7, mew=1.5, color=f"C{i}", label=label)
@@ -194,24 +243,62 @@ def plot_transmissibility(result, path: Path, measured: dict | None = None, titl
         ax.set_xlabel("frequency (Hz)")
         ax.set_title(name)
         ax.grid(alpha=0.3)
+    for panel, f, limit in limits:
+        ax = axes[0 if panel == "suspension" else 1]
+        bounds = [b for b in (limit.lo, limit.hi) if math.isfinite(b)]
+        for b in bounds:
+            if f is None:  # a limit on the peak: a line across the panel
+                ax.axhline(b, color="C3", ls="--", lw=1.2)
+                ax.annotate(f"limit: peak {limit.text}", (0.01, b), xycoords=("axes fraction", "data"),
+                            xytext=(0, 3), textcoords="offset points", color="C3", fontsize=8)
+            else:  # a limit at one frequency: a bar at the bound, the side it allows shown by the triangle
+                ax.plot([f], [b], "v" if b == limit.hi else "^", color="C3", ms=9)
+                ax.hlines(b, f - 0.15, f + 0.15, color="C3", lw=2)
+                ax.annotate(f"{limit.text} at {f:g} Hz", (f, b), xytext=(8, -3 if b == limit.hi else 3),
+                            textcoords="offset points", color="C3", fontsize=8,
+                            va="top" if b == limit.hi else "bottom")
     axes[0].set_ylabel("acceleration transmissibility")
-    axes[1].legend(fontsize=7)
-    return save_figure(fig, path, title)
+    for ax in axes:
+        ax.legend(fontsize=7)
+    if title:
+        fig.suptitle(title)
+    return fig
 
 
-def plot_psds(path: Path, f: np.ndarray, curves: dict[str, np.ndarray], limits: dict[str, tuple] | None = None,
-              title: str = "", ylabel: str = "PSD ((m/s2)2/Hz)", target: tuple | None = None) -> Path:
+def plot_transmissibility(result, path: Path, measured: dict | None = None, title: str = "") -> Path:
+    """transmissibility.png of a sweep: :func:`transmissibility_figure`, one
+    curve per amplitude."""
+    amps = sorted({r["amplitude_pp_m"] for r in result.rows})
+    summary = {s["amplitude_pp_m"]: s for s in result.summary.values()}
+    vehicle = next((s["vehicle_frequency_hz"] for s in summary.values()), None)
+    curves, breakaway = [], {}
+    for a in amps:
+        label = f"{a * 100:g} cm p-p"
+        f, seat = result.table(a, "transmissibility_seat")
+        _, susp = result.table(a, "transmissibility_suspension")
+        curves.append((label, f, {"suspension": susp, "seat": seat}))
+        breakaway[label] = summary.get(a, {}).get("breakaway_frequency_hz")
+    return save_figure(transmissibility_figure(curves, vehicle, breakaway, measured), path, title)
+
+
+def psd_figure(f: np.ndarray, curves: dict[str, np.ndarray], limits: dict[str, tuple] | None = None,
+               title: str = "", ylabel: str = f"PSD ({PSD_ACC})", target: tuple | None = None,
+               input_check: dict | None = None):
     """PSDs on log axes; ``limits`` adds thin dashed reference lines {label: (f, psd)};
-    ``target`` = (f, psd, label) the target input PSD (thick black dashed), or
-    (f, psd, low, high, label) with its tolerance band shaded."""
+    ``target`` = (f, psd, label) the target input PSD (thick black dashed).
+    ``input_check`` (verify's: frequency_hz, psd, target, band_hz,
+    tolerance_psd) adds a panel on linear axes: the floor PSD the FMU
+    received against the target, the tolerance band shaded between its
+    bounds. The figure of psd.png and of report.html."""
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(10, 5))
+    if input_check is not None:
+        fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4.6), gridspec_kw={"width_ratios": [3, 2]})
+    else:
+        fig, ax = plt.subplots(figsize=(10, 5))
     band = (f > 0) & (f <= 20)
     if target is not None:
-        ft, gt, *band_lh, label = target
+        ft, gt, label = target
         keep = (ft > 0) & (ft <= 20) & (gt > 0)
-        if band_lh:
-            ax.fill_between(ft[keep], band_lh[0][keep], band_lh[1][keep], color="0.85", label="input tolerance band")
         ax.loglog(ft[keep], gt[keep], "k--", lw=1.8, label=label)
     for label, psd in curves.items():
         ax.loglog(f[band], np.maximum(psd[band], 1e-12), label=label)
@@ -223,17 +310,48 @@ def plot_psds(path: Path, f: np.ndarray, curves: dict[str, np.ndarray], limits: 
     top = max(float(np.max(p[band])) for p in curves.values())
     ax.set_ylim(top * 1e-5, top * 5)
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside: the curves stay visible
-    ax.set_title(title)
-    return save_figure(fig, path)
+    ax.set_title(title, fontsize=10)
+    if input_check is None:
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside: the curves stay visible
+        return fig
+    ax.legend(fontsize=7, loc="lower left")
+    c = input_check
+    fi, got, want = (np.asarray(c[k], float) for k in ("frequency_hz", "psd", "target"))
+    lo, hi = c["band_hz"]
+    tol = c.get("tolerance_psd")
+    span = hi - lo
+    show = (fi >= max(lo - 0.5 * span, 0)) & (fi <= hi + 0.5 * span)
+    if tol is not None:
+        inside = (fi >= lo) & (fi <= hi)
+        ax2.fill_between(fi[inside], want[inside] - tol, want[inside] + tol, color="C2", alpha=0.25, lw=0,
+                         label=f"tolerance band: target ± {tol:.3g} {PSD_ACC}")
+    ax2.plot(fi[show], want[show], "k--", lw=1.5, label="target")
+    ax2.plot(fi[show], got[show], color="C3", lw=1.0, label="floor received (periodogram)", **_marker(show.sum()))
+    ax2.axvspan(lo, hi, color="0.9", zorder=0, label=f"checked band {lo:.3g}-{hi:.3g} Hz")
+    ax2.set_xlabel("frequency (Hz)")
+    ax2.set_ylabel(f"PSD ({PSD_ACC}), linear")
+    ax2.set_title("input check: what the FMU received", fontsize=10)
+    ax2.grid(alpha=0.3)
+    ax2.legend(fontsize=7, loc="upper right")
+    return fig
 
 
-def plot_time_history(path: Path, t: np.ndarray, series: dict[str, np.ndarray], travel: np.ndarray | None = None,
-                      beta: float | None = None, title: str = "", mark: str | None = None) -> Path:
-    """Acceleration series (and the travel against the end stops +-beta) over
-    ``t``; ``mark`` names the series whose largest |value| is marked (the
-    worst event), and the stop contacts (|travel| >= beta) are shaded."""
+def plot_psds(path: Path, f: np.ndarray, curves: dict[str, np.ndarray], limits: dict[str, tuple] | None = None,
+              title: str = "", ylabel: str = f"PSD ({PSD_ACC})", target: tuple | None = None) -> Path:
+    """psd.png: :func:`psd_figure`."""
+    return save_figure(psd_figure(f, curves, limits, title, ylabel, target), path)
+
+
+def time_history_figure(t: np.ndarray, series: dict[str, np.ndarray], travel: np.ndarray | None = None,
+                        beta: float | None = None, title: str = "", mark: str | None = None):
+    """Acceleration series (and the travel against the end stops +-beta,
+    drawn) over ``t``; ``mark`` names the series whose largest |value| is
+    marked (the worst event), and the stop contacts (|travel| >= beta) are
+    shaded. The figure of time_history.png and of report.html."""
     plt = pyplot()
+    t = np.asarray(t, float)
+    series = {k: np.asarray(v, float) for k, v in series.items()}
+    travel = None if travel is None else np.asarray(travel, float)
     rows = 2 if travel is not None else 1
     fig, axes = plt.subplots(rows, 1, figsize=(11, 2.6 * rows + 0.8), sharex=True, squeeze=False)
     ax = axes[0, 0]
@@ -243,7 +361,7 @@ def plot_time_history(path: Path, t: np.ndarray, series: dict[str, np.ndarray], 
     if mark is not None and len(t):
         k = int(np.argmax(np.abs(series[mark])))
         ax.plot(t[k], series[mark][k], "v" if series[mark][k] < 0 else "^", color="C3", ms=8,
-                label=f"largest |a_{mark}|\n{abs(series[mark][k]):.3g} m/s2 at {t[k]:.2f} s")
+                label=f"largest |a_{mark}|\n{abs(series[mark][k]):.3g} {ACC} at {t[k]:.2f} s")
         heading = f"the worst event: largest |a_{mark}| at t = {t[k]:.2f} s"
     contact = travel is not None and beta and np.abs(travel) >= beta
     if contact is not False and contact is not None and np.any(contact):
@@ -251,21 +369,31 @@ def plot_time_history(path: Path, t: np.ndarray, series: dict[str, np.ndarray], 
             a.fill_between(t, 0, 1, where=contact, color="C3", alpha=0.15, lw=0, transform=a.get_xaxis_transform(),
                            label="end-stop contact" if a is ax else None)
         heading += ", with end-stop contact" if heading else "end-stop contact"
-    ax.set_ylabel("acceleration (m/s2)")
+    ax.set_ylabel(f"acceleration ({ACC})")
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside: the event stays visible
     ax.grid(alpha=0.3)
     if heading:
         ax.set_title(heading, fontsize=10)
     if travel is not None:
         ax = axes[1, 0]
-        ax.plot(t, travel * 1000, lw=0.8, color="C3")
+        ax.plot(t, travel * 1000, lw=0.8, color="C3", label="travel")
         if beta:
             for s in (1, -1):
-                ax.axhline(s * beta * 1000, color="0.4", ls="--", lw=0.8)
+                ax.axhline(s * beta * 1000, color="0.2", ls="--", lw=1.0,
+                           label=f"end stops ±{beta * 1000:.1f} mm" if s == 1 else None)
         ax.set_ylabel("travel (mm)")
         ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     axes[-1, 0].set_xlabel("time (s)")
-    return save_figure(fig, path, title)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def plot_time_history(path: Path, t: np.ndarray, series: dict[str, np.ndarray], travel: np.ndarray | None = None,
+                      beta: float | None = None, title: str = "", mark: str | None = None) -> Path:
+    """time_history.png: :func:`time_history_figure`."""
+    return save_figure(time_history_figure(t, series, travel, beta, mark=mark), path, title)
 
 
 def format_table(rows: list[dict], columns: list[tuple[str, str, str]]) -> str:

@@ -15,113 +15,64 @@ import io
 
 import numpy as np
 
-from .report import pyplot
+from .report import pyplot, unit_of
 
 _CSS = """
-body { font-family: sans-serif; margin: 2em; color: #222; }
+body { font-family: sans-serif; margin: 2em auto; padding: 0 1.5em; max-width: 1150px; color: #222; }
 table { border-collapse: collapse; margin: 0.5em 0 1.5em; }
+caption { text-align: left; font-weight: bold; padding: 0.3em 0; }
 th, td { border: 1px solid #bbb; padding: 0.25em 0.6em; text-align: left; }
 th { background: #eee; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; }
+td.unit { color: #555; }
 td.pass { background: #d9f2d9; } td.fail { background: #f8d0d0; font-weight: bold; }
 .banner { font-size: 1.3em; padding: 0.5em 1em; display: inline-block; }
 .banner.pass { background: #d9f2d9; } .banner.fail { background: #f8d0d0; }
-img { max-width: 100%; display: block; margin: 0.5em 0; }
+img { width: 100%; max-width: 1100px; height: auto; display: block; margin: 0.5em 0 1.5em; }
 code { background: #f4f4f4; padding: 0 0.2em; }
+ul#notes li { margin: 0.2em 0; }
 """
 
 
 def _png(fig) -> str:
+    """A figure as base64 PNG, 1100 px wide for an 11-inch figure: the page's width."""
     plt = pyplot()
     buf = io.BytesIO()
     fig.tight_layout()
-    fig.savefig(buf, format="png", dpi=90)
+    fig.savefig(buf, format="png", dpi=100)
     plt.close(fig)
     return base64.b64encode(buf.getvalue()).decode("ascii")
 
 
-def plot_transmissibility(runs: list[dict], at_limits: list[tuple]) -> str:
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7.5, 4))
-    for i, r in enumerate(runs):
-        c = r["curves"]["transmissibility"]
-        ax.plot(c["frequency_hz"], c["seat"], color=f"C{i}", label=f"seat, {r['load']}")
-        if "suspension" in c:
-            ax.plot(c["frequency_hz"], c["suspension"], "--", color=f"C{i}", label=f"suspension, {r['load']}")
-    for f, text in at_limits:
-        ax.axvline(f, color="0.5", lw=0.8, ls=":")
-        ax.annotate(text, (f, ax.get_ylim()[1]), fontsize=7, va="top", rotation=90)
-    ax.axhline(1.0, color="0.6", lw=0.8)
-    ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("acceleration transmissibility")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    return _png(fig)
+def plot_transmissibility(runs: list[dict], limits: list[tuple]) -> str:
+    """The sweep or resonance runs of a test (one curve per load), with its limits drawn."""
+    from .report import transmissibility_figure
+
+    curves = [(r["load"], r["curves"]["transmissibility"]["frequency_hz"],
+               {k: v for k, v in r["curves"]["transmissibility"].items() if k != "frequency_hz"}) for r in runs]
+    breakaway = {r["load"]: r["metrics"].get("breakaway_frequency_hz") for r in runs}
+    vehicle = runs[0]["metrics"].get("vehicle_frequency_hz")
+    return _png(transmissibility_figure(curves, vehicle, breakaway, limits=limits))
 
 
 def plot_psd(run: dict) -> str:
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7.5, 4))
+    """The floor and seat PSDs of a random run and, beside them, the input check."""
+    from .report import psd_figure
+
     c = run["curves"]["psd"]
     f = np.asarray(c["frequency_hz"], float)
-    pos = f > 0
-    ax.semilogy(f[pos], np.maximum(np.asarray(c["floor"], float)[pos], 1e-9), label="floor (Welch)")
-    ax.semilogy(f[pos], np.maximum(np.asarray(c["seat"], float)[pos], 1e-9), label="seat (Welch)")
+    curves = {"floor (Welch)": np.asarray(c["floor"], float), "seat (Welch)": np.asarray(c["seat"], float)}
     check = run["curves"].get("input")
-    if check:
-        fi = np.asarray(check["frequency_hz"], float)
-        target = np.asarray(check["target"], float)
-        ax.semilogy(fi, np.maximum(np.asarray(check["psd"], float), 1e-9), lw=0.8, label="floor received (periodogram)")
-        ax.semilogy(fi, np.maximum(target, 1e-9), "k--", lw=1, label="target")
-        if check["tolerance_psd"] is not None:
-            lo, hi = check["band_hz"]
-            band = (fi >= lo) & (fi <= hi)
-            tol = check["tolerance_psd"]
-            ax.fill_between(fi[band], np.maximum(target[band] - tol, 1e-9), target[band] + tol, color="0.7",
-                            alpha=0.5, label=f"input tolerance +-{tol:.3g}")
-    top = float(np.max(c["floor"]))
-    ax.set_ylim(top * 1e-4, top * 3)
-    ax.set_xlim(0, 20)
-    ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("PSD ((m/s2)2/Hz)")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
-    ax.set_title(f"{run['name']}, {run['load']}", fontsize=10)
-    return _png(fig)
+    return _png(psd_figure(f, curves, title=f"{run['name']}, {run['load']}", input_check=check))
 
 
-def plot_event(run: dict) -> str:
-    plt = pyplot()
+def plot_event(run: dict, beta: float | None) -> str:
+    """The worst event of a random run, the end stops and their contacts drawn."""
+    from .report import time_history_figure
+
     e = run["curves"]["event"]
-    rows = 2 if "travel" in e else 1
-    fig, axes = plt.subplots(rows, 1, figsize=(7.5, 2.4 * rows + 0.5), sharex=True, squeeze=False)
-    axes[0, 0].plot(e["time_s"], e["a_floor"], lw=0.7, label="floor")
-    axes[0, 0].plot(e["time_s"], e["a_seat"], lw=0.7, label="seat")
-    axes[0, 0].set_ylabel("acceleration (m/s2)")
-    axes[0, 0].legend(fontsize=8, loc="upper right")
-    axes[0, 0].set_title(f"worst event (largest seat acceleration): {run['name']}, {run['load']}", fontsize=10)
-    if rows == 2:
-        axes[1, 0].plot(e["time_s"], np.asarray(e["travel"], float) * 1000, lw=0.7, color="C3")
-        axes[1, 0].set_ylabel("travel (mm)")
-    for ax in axes[:, 0]:
-        ax.grid(alpha=0.3)
-    axes[-1, 0].set_xlabel("time (s)")
-    return _png(fig)
-
-
-def _exposure_tasks(run: dict) -> str:
-    """The tasks of an exposure test for one load, with their units."""
-    e = html.escape
-    rows = [f"<table class=\"tasks\"><caption>{e(run['load'])}: tasks of the day</caption><tr><th>task</th>"
-            "<th>hours (h)</th><th>a_w (m/s²)</th><th>VDV of the task (m/s^1.75)</th><th>record (s)</th>"
-            "<th>stop impacts</th><th>input</th></tr>"]
-    for t in run["curves"]["exposure"]["tasks"]:
-        rows.append(f"<tr><td>{e(t['name'])}</td><td class=\"num\">{_fmt(t['hours'])} h</td>"
-                    f"<td class=\"num\">{_fmt(t['seat_rms_wk'])} m/s²</td>"
-                    f"<td class=\"num\">{_fmt(t['vdv_task'])} m/s^1.75</td>"
-                    f"<td class=\"num\">{'-' if t['record_s'] is None else _fmt(t['record_s']) + ' s'}</td>"
-                    f"<td class=\"num\">{t['stop_impacts']}</td><td>{e(t['input'])}</td></tr>")
-    return "\n".join(rows) + "</table>"
+    return _png(time_history_figure(e["time_s"], {"floor": e["a_floor"], "seat": e["a_seat"]}, e.get("travel"),
+                                    beta, title=f"{run['name']}, {run['load']}", mark="seat"))
 
 
 def _fmt(v) -> str:
@@ -136,6 +87,64 @@ def _img(data: str, alt: str) -> str:
     return f'<img src="data:image/png;base64,{data}" alt="{html.escape(alt)}">'
 
 
+def _limits_drawn(runs: list[dict], test_kind: str) -> list[tuple]:
+    """(panel, frequency or None, Limit) of a sweep or resonance test's checks."""
+    from .lab.limits import parse_limit
+
+    out, seen = [], set()
+    for c in runs[0]["checks"]:
+        metric = c["metric"]
+        if metric.startswith("baseline") or c["limit"] in ("",) or (metric, c["limit"]) in seen:
+            continue
+        seen.add((metric, c["limit"]))
+        if " at " in metric:  # "seat at 2.6 Hz"
+            panel, _, rest = metric.partition(" at ")
+            out.append((panel, float(rest.split()[0]), parse_limit(c["limit"])))
+        elif metric in ("peak_seat", "peak_suspension", "seat_at_vehicle_frequency",
+                        "suspension_at_vehicle_frequency"):
+            panel = metric.split("_")[1] if metric.startswith("peak_") else metric.split("_")[0]
+            freq = None if metric.startswith("peak_") else runs[0]["metrics"].get("vehicle_frequency_hz")
+            out.append((panel, freq, parse_limit(c["limit"])))
+    return out
+
+
+def _parameter_rows(params: dict, loads: list, path: str | None, native: bool) -> tuple[list, list]:
+    """The parameters the FMU reads for each load's driver, and the rest."""
+    from .fmu import parameters
+
+    names = list(dict.fromkeys(k for ld in loads for k in params[ld]))
+    if not native:
+        return names, []
+    ignored = set.intersection(*(parameters.unused(params[ld]) for ld in loads)) if loads else set()
+    return [n for n in names if n not in ignored], [n for n in names if n in ignored]
+
+
+def _parameter_unit(name: str, path: str | None) -> str:
+    """A parameter's declared unit; "code" for a coded Integer, "count" for
+    another Integer, "1" for a Real without one."""
+    from .fmu import parameters
+
+    v = parameters.variables(path).get(name)
+    if v is None:
+        return ""
+    if v.type in ("Integer", "Enumeration"):
+        return "code" if "Codes:" in (v.description or "") else "count"
+    return parameters.unit(name, path) or "1"
+
+
+def _parameter_table(params: dict, loads: list, names: list, path: str | None) -> str:
+    from .fmu import parameters
+
+    e = html.escape
+    rows = ["<table class=\"parameters\"><tr><th>parameter</th><th>unit</th>"
+            + "".join(f"<th>{e(ld)}</th>" for ld in loads) + "</tr>"]
+    for n in names:
+        u = _parameter_unit(n, path)
+        rows.append(f"<tr><td>{e(n)}</td><td class=\"unit\">{e(u)}</td>"
+                    + "".join(f"<td class=\"num\">{_fmt(params[ld].get(n))}</td>" for ld in loads) + "</tr>")
+    return "\n".join(rows) + "</table>"
+
+
 def render(summary: dict) -> str:
     e = html.escape
     plan, fmu = summary["plan"], summary["fmu"]
@@ -147,13 +156,13 @@ def render(summary: dict) -> str:
            f'<p class="banner {verdict}" id="overall">{"PASSED" if summary["passed"] else "FAILED"}</p>',
            "<h2>Verdicts</h2>",
            "<table id=\"verdicts\"><tr><th>test</th><th>load</th><th>metric</th><th>value</th><th>limit</th>"
-           "<th>margin</th><th>verdict</th></tr>"]
+           "<th>margin</th><th>unit</th><th>verdict</th></tr>"]
     for r in summary["tests"]:
         for c in r["checks"]:
             cls = "pass" if c["passed"] else "fail"
             out.append(f"<tr><td>{e(r['name'])}</td><td>{e(r['load'])}</td><td>{e(c['metric'])}</td>"
                        f"<td class=\"num\">{_fmt(c['value'])}</td><td>{e(c['limit'])}</td>"
-                       f"<td class=\"num\">{_fmt(c['margin'])}</td>"
+                       f"<td class=\"num\">{_fmt(c['margin'])}</td><td class=\"unit\">{e(unit_of(c['metric']))}</td>"
                        f"<td class=\"verdict {cls}\">{'pass' if c['passed'] else 'FAIL'}</td></tr>")
     out.append("</table>")
     notes = [(r, n) for r in summary["tests"] for n in r.get("notes", [])]
@@ -181,10 +190,11 @@ def render(summary: dict) -> str:
         out.append(f"<h2>{e(name)} ({e(runs[0]['kind'])})</h2>")
         keys = sorted({k for r in runs for k, v in r["metrics"].items() if isinstance(v, (int, float))
                        and not isinstance(v, bool)})
-        out.append("<table><tr><th>metric</th>" + "".join(f"<th>{e(r['load'])}</th>" for r in runs) + "</tr>")
+        out.append("<table class=\"metrics\"><tr><th>metric</th><th>unit</th>"
+                   + "".join(f"<th>{e(r['load'])}</th>" for r in runs) + "</tr>")
         for k in keys:
-            out.append(f"<tr><td>{e(k)}</td>" + "".join(f"<td class=\"num\">{_fmt(r['metrics'].get(k))}</td>"
-                                                       for r in runs) + "</tr>")
+            out.append(f"<tr><td>{e(k)}</td><td class=\"unit\">{e(unit_of(k))}</td>"
+                       + "".join(f"<td class=\"num\">{_fmt(r['metrics'].get(k))}</td>" for r in runs) + "</tr>")
         out.append("</table>")
         for r in runs:
             note = r.get("input", {})
@@ -195,8 +205,10 @@ def render(summary: dict) -> str:
                            + "</p>")
         if runs[0]["kind"] == "random":
             for r in runs:
+                beta = summary["parameters"].get(r["load"], {}).get("beta") if summary["fmu"].get("native", True) \
+                    else None
                 out.append(_img(plot_psd(r), f"PSDs, {name}, {r['load']}"))
-                out.append(_img(plot_event(r), f"worst event, {name}, {r['load']}"))
+                out.append(_img(plot_event(r, beta), f"worst event, {name}, {r['load']}"))
         elif runs[0]["kind"] == "exposure":
             from .workflows.exposure import exposure_figure
 
@@ -205,19 +217,22 @@ def render(summary: dict) -> str:
                 out.append(_img(_png(exposure_figure(r["curves"]["exposure"]["day"], f"{name}, {r['load']}")),
                                 f"daily exposure, {name}, {r['load']}"))
         else:
-            at = [(float(c["metric"].split(" at ")[1].split()[0]), f"{c['metric']} {c['limit']}")
-                  for c in runs[0]["checks"] if " at " in c["metric"] and not c["metric"].startswith("baseline")]
-            out.append(_img(plot_transmissibility(runs, at), f"transmissibility, {name}"))
+            out.append(_img(plot_transmissibility(runs, _limits_drawn(runs, runs[0]["kind"])),
+                            f"transmissibility, {name}"))
 
     params = summary["parameters"]
     loads = list(params)
-    out.append("<h2>Parameters</h2><table><tr><th>parameter</th>"
-               + "".join(f"<th>{e(ld)}</th>" for ld in loads) + "</tr>")
-    names = list(dict.fromkeys(k for ld in loads for k in params[ld]))
-    for n in names:
-        out.append(f"<tr><td>{e(n)}</td>" + "".join(f"<td class=\"num\">{_fmt(params[ld].get(n))}</td>"
-                                                   for ld in loads) + "</tr>")
-    out.append("</table></body></html>")
+    native = summary["fmu"].get("native", False)
+    used, ignored = _parameter_rows(params, loads, fmu["path"], native)
+    out.append("<h2>Parameters</h2>")
+    if native:
+        out.append("<p>The parameters the FMU reads for each load's driver model.</p>")
+    out.append(_parameter_table(params, loads, used, fmu["path"]))
+    if ignored:
+        out.append(f"<details><summary>{len(ignored)} parameters the FMU does not read for these drivers "
+                   "(other body models' parameters)</summary>")
+        out.append(_parameter_table(params, loads, ignored, fmu["path"]) + "</details>")
+    out.append("</body></html>")
     return "\n".join(out)
 
 

@@ -164,3 +164,37 @@ def check(params: dict) -> dict:
     except FMIError as exc:
         raise ParameterError(exc.messages[-1].partition(": ")[2] if exc.messages else str(exc)) from None
     return full
+
+
+# The body-model parameters each `driver` code reads (modelDescription.xml: 1 rigid, 2 one_dof,
+# 3 two_dof, 4 body_tree); every other parameter is read whatever the driver.
+_BODY_PARAMETERS = {1: (), 2: ("m1", "K1", "C1"), 3: ("m1", "m2", "K1", "C1", "K2", "C2"),
+                    4: ("body_count", "contact_k", "contact_c")}
+_TREE = ("body_mass_", "body_parent_", "body_k_", "body_c_")
+
+
+def unused(params: dict) -> set:
+    """The parameters of ``params`` this project's FMU does not read for
+    its ``driver``: the other drivers' body parameters and, in a body tree,
+    the masses above ``body_count``."""
+    driver = params.get("driver")
+    if driver not in _BODY_PARAMETERS:
+        return set()
+    used = set(_BODY_PARAMETERS[driver])
+    every = {n for names in _BODY_PARAMETERS.values() for n in names}
+    out = {n for n in params if n in every and n not in used}
+    count = int(params.get("body_count", 0)) if driver == 4 else 0
+    for name in params:
+        prefix = next((t for t in _TREE if name.startswith(t)), None)
+        if prefix is not None and name[len(prefix):].isdigit() and int(name[len(prefix):]) > count:
+            out.add(name)
+    return out
+
+
+def unit(name: str, fmu=None) -> str:
+    """The unit of a parameter as the model description declares it ("" for none)."""
+    v = variables(fmu).get(name)
+    if v is None:
+        return ""
+    return v.unit or (v.declaredType.unit if getattr(v, "declaredType", None) is not None else None) or ""
+

@@ -823,7 +823,7 @@ def _run_plan(plan, fmu, out, workers, baseline, resume, progress) -> dict:
         "plan": {"path": str(plan.path), "title": plan.title, "sha256": plan.sha256,
                  "regression_rtol": plan.regression_rtol, "baseline": None if baseline is None else str(baseline)},
         "fmu": {"path": info.path, "model_name": info.model_name, "guid": info.guid, "sha256": info.sha256,
-                "generation_tool": info.generation_tool, "notes": info.notes,
+                "generation_tool": info.generation_tool, "notes": info.notes, "native": info.native,
                 "variables": {r: n for r, n in info.mapping.names.items()}, "scale": info.mapping.scale},
         "parameters": params,
         "tests": results,
