@@ -248,18 +248,20 @@ def transmissibility_figure(curves: list[tuple], vehicle: float | None = None, b
         bounds = [b for b in (limit.lo, limit.hi) if math.isfinite(b)]
         for b in bounds:
             if f is None:  # a limit on the peak: a line across the panel
-                ax.axhline(b, color="C3", ls="--", lw=1.2)
+                ax.axhline(b, color="C3", ls="--", lw=1.2, label=f"limit: peak {limit.text}")
                 ax.annotate(f"limit: peak {limit.text}", (0.01, b), xycoords=("axes fraction", "data"),
                             xytext=(0, 3), textcoords="offset points", color="C3", fontsize=8)
             else:  # a limit at one frequency: a bar at the bound, the side it allows shown by the triangle
-                ax.plot([f], [b], "v" if b == limit.hi else "^", color="C3", ms=9)
+                ax.plot([f], [b], "v" if b == limit.hi else "^", color="C3", ms=9, label=f"limit {limit.text} at {f:g} Hz")
                 ax.hlines(b, f - 0.15, f + 0.15, color="C3", lw=2)
-                ax.annotate(f"{limit.text} at {f:g} Hz", (f, b), xytext=(8, -3 if b == limit.hi else 3),
+                ax.annotate(f"{limit.text} at {f:g} Hz", (f, b), xytext=(14, -6 if b == limit.hi else 6),
                             textcoords="offset points", color="C3", fontsize=8,
-                            va="top" if b == limit.hi else "bottom")
+                            va="top" if b == limit.hi else "bottom",
+                            bbox={"fc": "white", "ec": "none", "alpha": 0.85, "pad": 1})
     axes[0].set_ylabel("acceleration transmissibility")
     for ax in axes:
-        ax.legend(fontsize=7)
+        if ax.get_legend_handles_labels()[1]:
+            ax.legend(fontsize=7)
     if title:
         fig.suptitle(title)
     return fig

@@ -34,14 +34,39 @@ ul#notes li { margin: 0.2em 0; }
 """
 
 
-def _png(fig) -> str:
-    """A figure as base64 PNG, 1100 px wide for an 11-inch figure: the page's width."""
+def drawn(fig) -> list[str]:
+    """What a figure draws, read from its artists: ``line:<label>``,
+    ``marker:<label>`` (a line drawn with markers), ``hline:<y>`` (a
+    horizontal line across an axes), ``text:<annotation>``, ``band:<label>``
+    (a shaded region). The page carries it beside each image
+    (``data-drawn``), so that a check can see what a picture shows."""
+    out = []
+    for ax in fig.axes:
+        for line in ax.lines:
+            label = line.get_label()
+            shown = "" if label.startswith("_") else label
+            x = line.get_xdata()
+            if len(x) == 2 and line.get_transform() is not ax.transData and len(set(line.get_ydata())) == 1:
+                out.append(f"hline:{line.get_ydata()[0]:g}")
+            if shown:
+                out.append(f"line:{shown}")
+            if line.get_marker() not in (None, "None", "", " "):
+                out.append(f"marker:{shown}")
+        out += [f"text:{t.get_text()}" for t in ax.texts]
+        out += [f"band:{c.get_label()}" for c in ax.collections if not c.get_label().startswith("_")]
+    return out
+
+
+def _png(fig) -> tuple[str, list]:
+    """A figure as base64 PNG, 1100 px wide for an 11-inch figure (the
+    page's width), and what it draws."""
     plt = pyplot()
     buf = io.BytesIO()
     fig.tight_layout()
+    what = drawn(fig)
     fig.savefig(buf, format="png", dpi=100)
     plt.close(fig)
-    return base64.b64encode(buf.getvalue()).decode("ascii")
+    return base64.b64encode(buf.getvalue()).decode("ascii"), what
 
 
 def plot_transmissibility(runs: list[dict], limits: list[tuple]) -> str:
@@ -75,6 +100,20 @@ def plot_event(run: dict, beta: float | None) -> str:
                                     beta, title=f"{run['name']}, {run['load']}", mark="seat"))
 
 
+def _exposure_tasks(run: dict) -> str:
+    """The tasks of an exposure test for one load, with their units."""
+    e = html.escape
+    rows = [f"<table class=\"tasks\"><caption>{e(run['load'])}: the tasks of the day</caption><tr><th>task</th>"
+            "<th>hours (h)</th><th>a_w (m/s²)</th><th>VDV of the task (m/s¹·⁷⁵)</th><th>record (s)</th>"
+            "<th>stop impacts (count)</th><th>input</th></tr>"]
+    for t in run["curves"]["exposure"]["tasks"]:
+        rows.append(f"<tr><td>{e(t['name'])}</td><td class=\"num\">{_fmt(t['hours'])}</td>"
+                    f"<td class=\"num\">{_fmt(t['seat_rms_wk'])}</td><td class=\"num\">{_fmt(t['vdv_task'])}</td>"
+                    f"<td class=\"num\">{_fmt(t['record_s'])}</td>"
+                    f"<td class=\"num\">{t['stop_impacts']}</td><td>{e(t['input'])}</td></tr>")
+    return "\n".join(rows) + "</table>"
+
+
 def _fmt(v) -> str:
     if v is None:
         return "-"
@@ -83,8 +122,12 @@ def _fmt(v) -> str:
     return str(v)
 
 
-def _img(data: str, alt: str) -> str:
-    return f'<img src="data:image/png;base64,{data}" alt="{html.escape(alt)}">'
+def _img(data: tuple, alt: str) -> str:
+    import json
+
+    png, what = data
+    return (f'<img src="data:image/png;base64,{png}" alt="{html.escape(alt)}" '
+            f'data-drawn="{html.escape(json.dumps(what))}">')
 
 
 def _limits_drawn(runs: list[dict], test_kind: str) -> list[tuple]:
@@ -104,6 +147,8 @@ def _limits_drawn(runs: list[dict], test_kind: str) -> list[tuple]:
                         "suspension_at_vehicle_frequency"):
             panel = metric.split("_")[1] if metric.startswith("peak_") else metric.split("_")[0]
             freq = None if metric.startswith("peak_") else runs[0]["metrics"].get("vehicle_frequency_hz")
+            if freq is None and not metric.startswith("peak_"):
+                continue  # the vehicle frequency is not in the results: nothing to place it at
             out.append((panel, freq, parse_limit(c["limit"])))
     return out
 
