@@ -366,15 +366,15 @@ def exposure_figure(result: dict, title: str = ""):
     marked (the figure of exposure.png and of report.html)."""
     import numpy as np
 
-    from ..report import pyplot
+    from ..report import ACC, VDV, pyplot
 
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.4))
     day = result["total_hours"]
     h = np.linspace(0.0, DAY_HOURS, 241)[1:]
     for ax, key, power, action, limit, unit, name in (
-            (axes[0], "a8", 2, ACTION_A8, LIMIT_A8, "m/s²", "A(8)"),
-            (axes[1], "vdv", 4, ACTION_VDV, LIMIT_VDV, "m/s¹·⁷⁵", "VDV")):
+            (axes[0], "a8", 2, ACTION_A8, LIMIT_A8, ACC, "A(8)"),
+            (axes[1], "vdv", 4, ACTION_VDV, LIMIT_VDV, VDV, "VDV")):
         value = result[key]
         ax.plot(h, value * (h / day) ** (1.0 / power), color="C0", label=f"{name}, tasks lengthened alike")
         ax.plot([day], [value], "o", color="C0", ms=8, label=f"this duty: {day:g} h, {name} = {value:.3g} {unit}")
