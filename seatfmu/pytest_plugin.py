@@ -92,6 +92,10 @@ class PlanItem(pytest.Item):
         except PlanError as exc:
             raise LimitFailed(f"plan cannot be used: {exc}") from None
         result = next(r for r in summary["tests"] if r["name"] == self.test_name and r["load"] == self.load)
+        for note in result.get("notes", []):  # in junit.xml as properties, in the report's sections
+            self.user_properties.append(("note", note))
+        if result.get("notes"):
+            self.add_report_section("call", "notes", "\n".join(f"note: {n}" for n in result["notes"]))
         failed = [check_text(c) for c in result["checks"] if not c["passed"]]
         if failed:
             raise LimitFailed("\n".join(failed))
