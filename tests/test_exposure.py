@@ -179,3 +179,18 @@ def test_plan_exposure_errors_name_the_test(tmp_path):
     path.write_text(PLAN.format(a8="<= 0.5").replace('a8 = ', 'a9 = '))
     with pytest.raises(PlanError, match="unknown metric 'a9' for a exposure test"):
         load_plan(path)
+
+
+def test_a_record_the_random_test_refuses_is_one_line(tmp_path, capsys):
+    """A measured task record at 200 samples/s (below the 250 the Wk weighting
+    needs): refused before any run, exit 2 with one line naming the task."""
+    from pathlib import Path
+
+    from seatfmu.cli import main
+
+    record = Path(__file__).resolve().parents[1] / "examples" / "data" / "time_record_example.csv"
+    duty = _duty(tmp_path, f'[[task]]\nname = "measured"\nhours = 2\nfloor_csv = "{record}"\n')
+    assert main(["exposure", str(duty), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("seatfmu: error: ") and "\n" not in err and "task 'measured'" in err, err
+    assert "200 Hz" in err

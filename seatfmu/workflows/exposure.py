@@ -278,6 +278,20 @@ def load_duty(path) -> Duty:
         raise DutyError(f"{path}: {exc}") from None
 
 
+def check_records(duty: Duty) -> None:
+    """Every task's floor record made (a measured one read) before any run:
+    a record the random test refuses raises DutyError naming the task."""
+    from ..lab.random_test import floor_record
+
+    for t in duty.tasks:
+        if t.idle:
+            continue
+        try:
+            floor_record(t.spectrum, t.duration_s, 1000.0, t.seed, t.floor_csv, t.method, t.phi_max)
+        except (OSError, ValueError) as exc:
+            raise DutyError(f"{duty.path}: task {t.name!r}: {' '.join(str(exc).split())}") from None
+
+
 def seat_parameters(seat: dict) -> dict:
     """The parameter set of ``[seat]``: the FMU's start values, the seat preset
     (default isri), the driver (default rigid, or the one the preset file
@@ -474,19 +488,25 @@ def seat_from_arguments(seat: dict, args) -> dict:
 
 
 def exposure_command(args) -> int:
-    """``seatfmu exposure``: 0 when the day is judged (whatever the verdict), 2 for a bad duty file."""
+    """``seatfmu exposure``: 0 when the day is judged (whatever the verdict), 2 for a bad duty file,
+    1 when a task's record cannot be run."""
     from ..results import OutputError, check_out
 
     try:
         check_out(args.out)
         duty = load_duty(args.duty)
         params = seat_parameters(seat_from_arguments(duty.seat, args))
+        check_records(duty)
     except (DutyError, OutputError) as exc:
         print(f"seatfmu: error: {exc}", file=sys.stderr)
         return 2
     n = sum(not t.idle for t in duty.tasks)
     print(f"exposure: {n} random tests ({len(duty.tasks) - n} idle tasks)", file=sys.stderr)
-    result = run_duty(duty, params)
+    try:
+        result = run_duty(duty, params)
+    except (OSError, ValueError) as exc:  # a task's record the random test refuses (rate, values, file)
+        print(f"seatfmu: error: {duty.path}: {' '.join(str(exc).split())}", file=sys.stderr)
+        return 1
     files = write_exposure(result, args.out)
     print(f"Daily exposure, {duty.title}")
     print("\n".join(summary_lines(result)))
