@@ -252,7 +252,8 @@ def transmissibility_figure(curves: list[tuple], vehicle: float | None = None, b
                 ax.annotate(f"limit: peak {limit.text}", (0.01, b), xycoords=("axes fraction", "data"),
                             xytext=(0, 3), textcoords="offset points", color="C3", fontsize=8)
             else:  # a limit at one frequency: a bar at the bound, the side it allows shown by the triangle
-                ax.plot([f], [b], "v" if b == limit.hi else "^", color="C3", ms=9, label=f"limit {limit.text} at {f:g} Hz")
+                ax.plot([f], [b], "v" if b == limit.hi else "^", color="C3", ms=9,
+                        label=f"limit {limit.text} at {f:g} Hz")
                 ax.hlines(b, f - 0.15, f + 0.15, color="C3", lw=2)
                 ax.annotate(f"{limit.text} at {f:g} Hz", (f, b), xytext=(14, -6 if b == limit.hi else 6),
                             textcoords="offset points", color="C3", fontsize=8,

@@ -164,7 +164,9 @@ def test_report_draws_limits_markers_stops_and_units(tmp_path, browser):
             const unit = row.querySelector('td.unit');
             row.querySelectorAll('td.num').forEach(td => {
               const head = heads[td.cellIndex] || '';
-              const hasUnit = (unit && unit.textContent.trim()) || /\\(.+\\)/.test(head) || /[a-z²]\\s*$/i.test(td.textContent.trim()) || td.textContent.trim() === '-';
+              const text = td.textContent.trim();
+              const hasUnit = (unit && unit.textContent.trim()) || /\\(.+\\)/.test(head)
+                              || /[a-z²]\\s*$/i.test(text) || text === '-';
               if (/[0-9]/.test(td.textContent) && !hasUnit) out.push(row.textContent);
             });
           }
