@@ -32,6 +32,8 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..errors import UsageError
+
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
@@ -48,7 +50,7 @@ AXIS_NOTE = ("vertical axis only (k = 1.0): the Directive's A(8) and VDV are the
 
 
 
-class DutyError(ValueError):
+class DutyError(UsageError, ValueError):
     """A duty file that cannot be used; one line naming the file and key."""
 
 
