@@ -258,6 +258,10 @@ def render(summary: dict) -> str:
             from .workflows.exposure import exposure_figure
 
             for r in runs:
+                day = r["curves"]["exposure"]["day"]
+                out.append(f"<p><b>{e(r['load'])}</b>: A(8) {_fmt(day['a8'])} m/s², {e(day['a8_verdict'])}; "
+                           f"VDV {_fmt(day['vdv'])} m/s¹·⁷⁵, {e(day['vdv_verdict'])} (Directive 2002/44/EC; "
+                           "vertical axis only, a lower bound).</p>")
                 out.append(_exposure_tasks(r))
                 out.append(_img(_png(exposure_figure(r["curves"]["exposure"]["day"], f"{name}, {r['load']}")),
                                 f"daily exposure, {name}, {r['load']}"))

@@ -194,3 +194,15 @@ def test_a_record_the_random_test_refuses_is_one_line(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert err.startswith("seatfmu: error: ") and "\n" not in err and "task 'measured'" in err, err
     assert "200 Hz" in err
+
+
+def test_the_shipped_tractor_day():
+    """examples/duty_cycle_tractor.toml is the issue's day: 4 h class II, 2 h
+    class I, 2 h idle, on the ISRI seat with the 98 kg person as four_dof."""
+    from pathlib import Path
+
+    duty = ex.load_duty(Path(__file__).resolve().parents[1] / "examples" / "duty_cycle_tractor.toml")
+    assert [(t.name, t.hours, t.spectrum, t.idle) for t in duty.tasks] == [
+        ("field work", 4.0, "class2", False), ("road", 2.0, "class1", False), ("idle", 2.0, None, True)]
+    params = ex.seat_parameters(duty.seat)
+    assert params["driver"] == 4 and params["body_count"] == 3
