@@ -39,7 +39,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-K_VERTICAL = 1.0  # ISO 2631-1:1997 7.2.2 / 2002/44/EC Annex B: k_z = 1.0 for health
+K_VERTICAL = 1.0  # ISO 2631-1:1997 7.2.2; 2002/44/EC Annex, Part B: k_z = 1.0 for health
 REFERENCE_HOURS = 8.0
 DAY_HOURS = 24.0  # a longer "day" is no day: beyond it a value is not reached
 # Directive 2002/44/EC, Article 3(2) (whole-body vibration)
