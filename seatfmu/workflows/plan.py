@@ -48,7 +48,11 @@ SWEEP_METRICS = (
 )
 RESONANCE_METRICS = ("peak_seat", "peak_seat_frequency_hz", "peak_suspension", "peak_suspension_frequency_hz",
                      "max_abs_travel_m")
-METRICS = {"random": RANDOM_METRICS, "sweep": SWEEP_METRICS, "resonance": RESONANCE_METRICS}
+# a duty cycle of random tests judged as a day (seatfmu.workflows.exposure)
+EXPOSURE_METRICS = ("a8", "vdv", "hours_to_a8_action", "hours_to_a8_limit", "hours_to_vdv_action",
+                    "hours_to_vdv_limit", "total_hours", "stop_impacts")
+METRICS = {"random": RANDOM_METRICS, "sweep": SWEEP_METRICS, "resonance": RESONANCE_METRICS,
+           "exposure": EXPOSURE_METRICS}
 
 # Roles of the FMU's variables, with the unit the harness works in.
 ROLES = {"floor_acceleration": "m/s2", "seat_acceleration": "m/s2", "travel": "m",
@@ -58,13 +62,15 @@ DEFAULT_NAMES = {"floor_acceleration": "a_floor", "seat_acceleration": "a_seat",
 
 _TOP_KEYS = {"title", "description", "fmu", "load", "test", "regression"}
 _FMU_KEYS = {"path", "parameters", "parameter_file", "scale", *ROLES}
-_LOAD_KEYS = {"name", "description", "parameters"}
+_LOAD_KEYS = {"name", "description", "parameters", "body"}
 _COMMON_TEST_KEYS = {"name", "kind", "description", "loads", "limits"}
 _TEST_KEYS = {
     "random": {"spectrum", "floor_csv", "duration_s", "seed", "fs_hz", "method", "phi_max", "settle_s",
-               "input_tolerance", "input_band_hz", "input_resolution_hz", "reference_weighted_input", "weighting"},
+               "input_tolerance", "input_band_hz", "input_resolution_hz", "reference_weighted_input", "weighting",
+               "repeats", "repeat_tolerance"},
     "sweep": {"amplitude_pp_m", "frequencies_hz", "vehicle_frequency_hz", "at"},
     "resonance": {"amplitude_pp_m", "frequencies_hz"},
+    "exposure": {"tasks", "fs_hz"},
 }
 _REGRESSION_KEYS = {"rtol"}
 
@@ -94,8 +100,9 @@ class FMUSpec:
 @dataclass(frozen=True)
 class Load:
     name: str
-    parameters: dict
+    parameters: dict  # with a body model's parameters first
     description: str = ""
+    body: str | None = None  # the body model (driver preset or .ssv) it names, if any
 
 
 @dataclass(frozen=True)
@@ -175,6 +182,25 @@ def _file(value, base: Path, where: str) -> Path:
     return path
 
 
+def _body(value, base: Path, where: str) -> dict:
+    """A load's body model: a driver preset name (four_dof_55kg, ...) or an
+    .ssv file of one (it sets ``driver``)."""
+    from ..fmu import presets, ssv
+
+    text = _string(value, where)
+    try:
+        if text.lower().endswith(".ssv"):
+            values = presets.load(_file(text, base, where))
+            if "driver" not in values:
+                raise PlanError(f"{where}: {text} sets no 'driver': not a body model")
+            return values
+        return presets.load(text, "driver")
+    except (ValueError, ssv.SSVError) as exc:
+        if isinstance(exc, PlanError):
+            raise
+        raise PlanError(f"{where}: {exc}") from None
+
+
 def frequency_grid(value, where: str) -> list[float]:
     """A list of frequencies, or ``{start, stop, step}`` (stop included)."""
     if isinstance(value, list):
@@ -218,12 +244,19 @@ def _fmu_spec(table: dict, base: Path, where: str) -> FMUSpec:
     )
 
 
+# a random test's settings where the plan gives none
+RANDOM_DEFAULTS = {"spectrum": None, "floor_csv": None, "duration_s": 120.0, "seed": 0, "fs_hz": 1000.0,
+                   "method": "sines", "phi_max": None, "settle_s": None, "input_tolerance": None,
+                   "input_band_hz": None, "input_resolution_hz": 0.1, "reference_weighted_input": None,
+                   "weighting": "Wk", "repeats": 1, "repeat_tolerance": None}
+# ISO 10326-1: a seat value is the mean of runs that agree within +-5 %
+DEFAULT_REPEAT_TOLERANCE = 0.05
+
+
 def _random_settings(t: dict, base: Path, where: str) -> dict:
     from ..lab import excitation
 
-    s = {"spectrum": None, "floor_csv": None, "duration_s": 120.0, "seed": 0, "fs_hz": 1000.0, "method": "sines",
-         "phi_max": None, "settle_s": None, "input_tolerance": None, "input_band_hz": None,
-         "input_resolution_hz": 0.1, "reference_weighted_input": None, "weighting": "Wk"}
+    s = dict(RANDOM_DEFAULTS)
     if "spectrum" in t:
         spec = _string(t["spectrum"], f"{where}.spectrum")
         if spec.lower().endswith(".csv"):
@@ -272,11 +305,37 @@ def _random_settings(t: dict, base: Path, where: str) -> dict:
     if "reference_weighted_input" in t:
         s["reference_weighted_input"] = _number(t["reference_weighted_input"], f"{where}.reference_weighted_input",
                                                 positive=True)
+    if "repeats" in t:
+        s["repeats"] = _integer(t["repeats"], f"{where}.repeats")
+        if s["repeats"] < 1:
+            raise PlanError(f"{where}.repeats: must be at least 1, got {s['repeats']}")
+        if s["floor_csv"] and s["repeats"] > 1:
+            raise PlanError(f"{where}.repeats: a measured floor_csv is one record; repeats need synthesised "
+                            "records of different seeds")
+    if "repeat_tolerance" in t:
+        if s["repeats"] < 2:
+            raise PlanError(f"{where}.repeat_tolerance: needs repeats of at least 2")
+        s["repeat_tolerance"] = _number(t["repeat_tolerance"], f"{where}.repeat_tolerance", positive=True)
+    elif s["repeats"] > 1:
+        s["repeat_tolerance"] = DEFAULT_REPEAT_TOLERANCE
     if "weighting" in t:
         if t["weighting"] != "Wk":
             raise PlanError(f"{where}.weighting: {t['weighting']!r} is not available; the harness weights with "
                             "ISO 2631-1 'Wk'")
     return s
+
+
+def _exposure_settings(t: dict, base: Path, where: str) -> dict:
+    """An exposure test: its tasks as a duty file's (seatfmu.workflows.exposure),
+    each a random test at ``fs_hz``."""
+    from .exposure import DutyError, parse_tasks
+
+    try:
+        tasks = parse_tasks(t.get("tasks"), base, f"{where}.tasks")
+    except DutyError as exc:
+        raise PlanError(f"{where}: {exc}" if not str(exc).startswith(where) else str(exc)) from None
+    fs = _number(t["fs_hz"], f"{where}.fs_hz", positive=True) if "fs_hz" in t else RANDOM_DEFAULTS["fs_hz"]
+    return {"tasks": tasks, "fs_hz": fs}
 
 
 def _sweep_settings(t: dict, where: str, kind: str) -> dict:
@@ -318,7 +377,8 @@ def _test(t: dict, index: int, loads: tuple, base: Path, where: str) -> Test:
     if kind not in _TEST_KEYS:
         raise PlanError(f"{where}.kind: {kind!r} is not one of {', '.join(_TEST_KEYS)}")
     _unknown(t, _COMMON_TEST_KEYS | _TEST_KEYS[kind], where)
-    settings = _random_settings(t, base, where) if kind == "random" else _sweep_settings(t, where, kind)
+    settings = _random_settings(t, base, where) if kind == "random" else _exposure_settings(t, base, where) \
+        if kind == "exposure" else _sweep_settings(t, where, kind)
     names = [ld.name for ld in loads]
     if "loads" in t:
         chosen = t["loads"]
@@ -403,8 +463,10 @@ def _plan(data: dict, path: Path, raw: bytes, text: str) -> Plan:
         name = _string(ld["name"], f"{w}.name")
         if any(x.name == name for x in loads):
             raise PlanError(f"{w}.name: a second load named {name!r}")
-        loads.append(Load(name, _parameters(ld.get("parameters", {}), f"load {name!r}.parameters"),
-                          str(ld.get("description", ""))))
+        params = _parameters(ld.get("parameters", {}), f"load {name!r}.parameters")
+        if "body" in ld:  # a person, as a body model: the driver preset's parameters, then the load's own
+            params = {**_body(ld["body"], base, f"load {name!r}.body"), **params}
+        loads.append(Load(name, params, str(ld.get("description", "")), body=ld.get("body")))
     raw_tests = data.get("test")
     if not isinstance(raw_tests, list) or not raw_tests:
         raise PlanError("no [[test]]: a plan needs at least one test")

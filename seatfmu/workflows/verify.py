@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from ..report import plain
+from .notes import random_notes, sweep_notes
 from .plan import DEFAULT_NAMES, ROLES, PlanError, load_plan, resolve_plan, shipped_plans
 
 EXIT_PASSED, EXIT_FAILED, EXIT_UNUSABLE = 0, 1, 2
@@ -471,11 +472,18 @@ def run_random(fmu, params: dict, s: dict, mapping: FMUMapping) -> tuple[dict, d
     edges = sorted({0, n_steps, *range(k0 - 1, n_steps, chunk)})
     fmu.start(params, float(a[0]), float(t[0]), RANDOM_OUTPUTS)
     seat, travel = np.empty(n_steps), np.empty(n_steps)
+    locked = kept = 0
     for i, j in zip(edges[:-1], edges[1:]):
         out = fmu.advance(t[i:j + 1], a[i:j], slope[i:j])
         assessor.add(a[i + 1:j + 1], out, fmu.get(["stop_impacts"])["stop_impacts"], j < k0)
         seat[i:j], travel[i:j] = out["a_seat"], out["travel"]
+        if j >= k0:  # locked: the suspension moves with the floor (its acceleration is the floor's, to rounding)
+            floor = a[i + 1:j + 1]
+            locked += int(np.count_nonzero(np.abs(out["a_suspension"] - floor) <= 1e-9 * (1.0 + np.abs(floor))))
+            kept += j - i
     metrics, psd, _ = assessor.result()
+    if mapping.has("suspension_acceleration") and kept:
+        metrics["friction_locked_fraction"] = locked / kept
     drop = set()
     if not mapping.has("travel"):
         drop |= {"max_abs_travel_m", "travel_rms_m", "beta_m"}
@@ -572,6 +580,84 @@ def run_sweep(test, params: dict, info: FMUInfo) -> tuple[dict, dict, dict]:
     return metrics, curves, {"at": points}
 
 
+# the worst of the repeats, not their mean: counts and extremes (a stop impact in one run is one too many)
+WORST_OF_REPEATS = ("stop_impacts", "max_abs_travel_m", "mtvv_seat", "crest_factor_seat", "input_psd_deviation",
+                    "friction_locked_fraction")
+
+
+def repeat_spread(values: list[float]) -> float:
+    """The spread of repeated runs: the largest deviation from their mean,
+    relative to the mean (ISO 10326-1: runs within +-5 % of their mean)."""
+    mean = sum(values) / len(values)
+    return max(abs(v - mean) for v in values) / abs(mean) if mean else 0.0
+
+
+def run_repeated_random(test, params: dict, info: FMUInfo):
+    """A random test of ``repeats`` records (seeds seed, seed + 1, ...): every
+    metric the mean of the runs (the worst for WORST_OF_REPEATS), the spread
+    of each limited metric judged against ``repeat_tolerance``; the curves
+    are the first run's. Returns metrics, curves, extra, notes, checks."""
+    from .plan import parse_limit
+
+    s = test.settings
+    runs = []
+    with MappedFMU(info.mapping, instance_name=f"verify-{os.getpid()}") as fmu:
+        for k in range(s["repeats"]):
+            m, c, extra = run_random(fmu, params, {**s, "seed": s["seed"] + k}, info.mapping)
+            runs.append((m, c, extra, random_notes(m, params, s["input_tolerance"], lowest_hz(c))))
+    metrics, curves, extra, notes = runs[0]
+    if len(runs) == 1:
+        return metrics, curves, extra, notes, []
+    metrics = dict(metrics)
+    for key, v in runs[0][0].items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            continue
+        values = [r[0][key] for r in runs]
+        metrics[key] = max(values) if key in WORST_OF_REPEATS else sum(values) / len(values)
+    # the standard's rule is for the seat's values, not for counts and extremes
+    judged = [k for k in test.limits if k in metrics and k not in WORST_OF_REPEATS] or ["seat_rms_wk"]
+    limit = parse_limit(f"<= {s['repeat_tolerance']!r}", "repeat_tolerance")
+    checks, repeats = [], []
+    for key in judged:
+        values = [r[0][key] for r in runs]
+        metrics[f"{key}_spread"] = repeat_spread(values)
+        checks.append(_check(f"{key}_spread", limit, metrics[f"{key}_spread"]))
+        repeats.append({"metric": key, "values": values, "mean": sum(values) / len(values),
+                        "spread": metrics[f"{key}_spread"]})
+    extra = {**extra, "repeats": {"seeds": [s["seed"] + k for k in range(len(runs))], "metrics": repeats}}
+    notes = list(dict.fromkeys(f"seed {s['seed'] + k}: {n}" for k, r in enumerate(runs) for n in r[3]))
+    metrics["repeats"] = len(runs)
+    return metrics, curves, extra, notes, checks
+
+
+def run_exposure(test, params: dict, info: FMUInfo) -> tuple[dict, dict, dict]:
+    """A plan's exposure test: each task a random test through the stepping
+    protocol (as a random test of the plan), the day judged by
+    seatfmu.workflows.exposure."""
+    from . import exposure
+    from .plan import RANDOM_DEFAULTS
+
+    rows = []
+    with MappedFMU(info.mapping, instance_name=f"verify-{os.getpid()}") as fmu:
+        for task in test.settings["tasks"]:
+            if task.idle:
+                rows.append(exposure.task_result(task, None))
+                continue
+            s = {**RANDOM_DEFAULTS, "spectrum": task.spectrum, "floor_csv": task.floor_csv,
+                 "duration_s": task.duration_s, "seed": task.seed, "method": task.method, "phi_max": task.phi_max,
+                 "fs_hz": test.settings["fs_hz"]}
+            m, c, extra = run_random(fmu, params, s, info.mapping)
+            rows.append(exposure.task_result(task, m, extra["input"], random_notes(m, params, None, lowest_hz(c))))
+    day = exposure.combine(rows)
+    metrics = {k: day[k] for k in plan_metrics("exposure")}
+    if info.mapping.counter is None:  # the FMU counts no impacts: not zero, unknown
+        metrics.pop("stop_impacts")
+    metrics.update(a8_verdict=day["a8_verdict"], vdv_verdict=day["vdv_verdict"])
+    # a limit on the hours judges the hours a longer day would take (null beyond 24 h in the results)
+    return metrics, {"exposure": {"tasks": rows, "day": day}}, {"notes": day["notes"],
+                                                                "check_values": day["hours_unbounded"]}
+
+
 def plan_metrics(kind: str):
     from .plan import METRICS
 
@@ -579,20 +665,36 @@ def plan_metrics(kind: str):
 
 
 def run_job(test, load_name: str, params: dict, info: FMUInfo) -> dict:
-    """One test with one load: metrics, checks, curves."""
+    """One test with one load: metrics, checks, curves, notes and its time (s)."""
+    import time
+
+    started = time.perf_counter()
+    result = _run_job(test, load_name, params, info)
+    result["time_s"] = time.perf_counter() - started
+    return result
+
+
+def _run_job(test, load_name: str, params: dict, info: FMUInfo) -> dict:
+    repeat_checks = []
     if test.kind == "random":
-        with MappedFMU(info.mapping, instance_name=f"verify-{os.getpid()}") as fmu:
-            metrics, curves, extra = run_random(fmu, params, test.settings, info.mapping)
+        metrics, curves, extra, notes, repeat_checks = run_repeated_random(test, params, info)
         at = {}
+    elif test.kind == "exposure":
+        metrics, curves, extra = run_exposure(test, params, info)
+        at = {}
+        notes = extra.pop("notes")
     else:
         metrics, curves, extra = run_sweep(test, params, info)
         at = extra.pop("at")
+        notes = sweep_notes(metrics, params)
     checks = []
+    values = {**metrics, **extra.pop("check_values", {})}
     for metric, limit in test.limits.items():
         if metric not in metrics:
             raise PlanError(f"test {test.name!r}: metric {metric!r} is not available from this FMU "
                             "(it lacks the output it is made from)")
-        checks.append(_check(metric, limit, metrics[metric]))
+        checks.append(_check(metric, limit, values[metric]))
+    checks += repeat_checks
     tol = test.settings.get("input_tolerance")
     if tol is not None:
         from .plan import parse_limit
@@ -605,7 +707,13 @@ def run_job(test, load_name: str, params: dict, info: FMUInfo) -> dict:
             checks.append(_check(name, limit, at[name]))
     metrics.update(at)
     return {"name": test.name, "load": load_name, "kind": test.kind, "metrics": metrics, "checks": checks,
-            "passed": all(c["passed"] for c in checks), "curves": curves, "input": extra}
+            "passed": all(c["passed"] for c in checks), "curves": curves, "input": extra, "notes": notes}
+
+
+def lowest_hz(curves: dict) -> float | None:
+    """The lowest frequency of the input check's band (None without a target spectrum)."""
+    check = curves.get("input")
+    return None if check is None else float(check["band_hz"][0])
 
 
 def _check(metric: str, limit, value) -> dict:
@@ -717,7 +825,7 @@ def _run_plan(plan, fmu, out, workers, baseline, resume, progress) -> dict:
         "plan": {"path": str(plan.path), "title": plan.title, "sha256": plan.sha256,
                  "regression_rtol": plan.regression_rtol, "baseline": None if baseline is None else str(baseline)},
         "fmu": {"path": info.path, "model_name": info.model_name, "guid": info.guid, "sha256": info.sha256,
-                "generation_tool": info.generation_tool, "notes": info.notes,
+                "generation_tool": info.generation_tool, "notes": info.notes, "native": info.native,
                 "variables": {r: n for r, n in info.mapping.names.items()}, "scale": info.mapping.scale},
         "parameters": params,
         "tests": results,
@@ -818,14 +926,23 @@ def write_junit(summary: dict, path: Path) -> Path:
         failures = sum(not c["passed"] for _, c in cases)
         suite = ET.SubElement(root, "testsuite", name=name, tests=str(len(cases)), failures=str(failures),
                               errors="0", skipped="0")
+        suite.set("time", f"{sum(r.get('time_s', 0.0) for r in runs):.3f}")
         for r, c in cases:
             case = ET.SubElement(suite, "testcase", classname=f"{name}.{r['load']}",
-                                 name=f"{r['load']}: {c['metric']} {c['limit']}")
+                                 name=f"{r['load']}: {c['metric']} {c['limit']}", time=f"{case_time(r):.3f}")
             if not c["passed"]:
                 failure = ET.SubElement(case, "failure", message=check_text(c), type="LimitFailed")
                 failure.text = check_text(c)
+            if r.get("notes"):  # what the tester writes in the margin, on every case of the run
+                ET.SubElement(case, "system-out").text = "\n".join(f"note: {n}" for n in r["notes"])
     ET.ElementTree(root).write(path, encoding="utf-8", xml_declaration=True)
     return path
+
+
+def case_time(run: dict) -> float:
+    """A testcase's time: its run's time shared among the run's limits (the
+    run is timed once; the suite's time is the runs' total)."""
+    return run.get("time_s", 0.0) / max(len(run["checks"]), 1)
 
 
 def _fmt(v) -> str:
@@ -848,6 +965,8 @@ def verdict_table(summary: dict) -> str:
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
     lines = ["  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip() for row in rows]
     lines.insert(1, "  ".join("-" * w for w in widths))
+    notes = [f"note: {r['name']} [{r['load']}]: {n}" for r in summary["tests"] for n in r.get("notes", [])]
+    lines += notes
     n = sum(len(r["checks"]) for r in summary["tests"])
     failed = sum(not c["passed"] for r in summary["tests"] for c in r["checks"])
     lines.append(f"{summary['plan']['title']}: {'PASSED' if summary['passed'] else 'FAILED'} "
