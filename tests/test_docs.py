@@ -123,6 +123,10 @@ NOT_CODE = {
     ("model.md", "F_spring = K1A x1                            |x1| <= beta"): "equations",
     ("model.md", "FD = C1A Vr                                    |Vr| <= Vs"): "equations",
     ("model.md", "ms z1'' = -Fs + F_cushion"): "equations",
+    ("README.md", "task         hours  a_w (m/s2)  VDV of the task (m/s1.75)"):
+        "seatfmu exposure's tractor day (checked against the run of test_the_pages_commands_run)",
+    ("exposure.md", 'title = "Tractor day"'): "a duty file (test_duty_files_on_the_pages_load)",
+    ("exposure.md", "[[test]]"): "a plan's exposure test (test_duty_files_on_the_pages_load)",
     ("verification.md", "mkdir -p baseline && cp verify/results.json baseline/ && git add baseline/results.json"):
         "how to keep the first baseline: run by test_ci_recipe_passes_on_its_first_run",
 }
@@ -372,6 +376,8 @@ def test_the_pages_commands_run(page, workdir, capsys, monkeypatch):
         assert code == expected, f"{block}: {command!r} ended with {code}, not {expected}:\n{output[-3000:]}"
         if argv[:2] == ["seatfmu", "verify"] and argv[2] in ("eec-78-764-class2", "plans/eec-78-764-class2.toml"):
             _check_verdict_tables(output)
+        if argv[:3] == ["seatfmu", "exposure", "examples/duty_cycle_tractor.toml"]:
+            _check_exposure_table(Path(argv[argv.index("--out") + 1]))
 
 
 _RUN: set = set()  # the commands run in this session, without their --out
@@ -390,6 +396,25 @@ def _check_verdict_tables(printed: str) -> None:
             run = got[m[:3]]
             assert float(run[3]) == pytest.approx(float(m[3]), rel=2e-3), (page, m)
             assert (run[4], run[6]) == (m[4], m[6]), (page, m)
+
+
+def _check_exposure_table(out: Path) -> None:
+    """The tractor day the README shows is what seatfmu exposure computes (to the digits shown)."""
+    import json
+
+    day = json.loads((out / "exposure.json").read_text())
+    block = _page_block("README.md", "indented", "task         hours  a_w (m/s2)")
+    rows = _re.findall(r"^(\w[\w ]*?)  +(\d+)  +(\S+)  +(\S+)$", block.text, _re.M)
+    assert [(r[0], float(r[1])) for r in rows] == [(t["name"], t["hours"]) for t in day["tasks"]], rows
+    for (_, _, a_w, vdv), task in zip(rows, day["tasks"]):
+        assert float(a_w) == pytest.approx(task.get("seat_rms_wk") or 0.0, abs=0.006), task["name"]
+        assert float(vdv) == pytest.approx(task.get("vdv_task") or 0.0, abs=0.006), task["name"]
+    stated = dict(_re.findall(r"^(A\(8\)|VDV) += (\S+) ", block.text, _re.M))
+    assert float(stated["A(8)"]) == pytest.approx(day["a8"], abs=6e-4)
+    assert float(stated["VDV"]) == pytest.approx(day["vdv"], abs=6e-3)
+    hours = [float(h) for h in _re.findall(r"reached after (\S+) h", block.text)]
+    assert hours == pytest.approx([day["hours_to_a8_action"], day["hours_to_vdv_action"]], abs=0.06)
+    assert day["hours_to_a8_limit"] is None and day["hours_to_vdv_limit"] is None  # "limit not within 24 h"
 
 
 def test_inline_commands_parse():
@@ -442,6 +467,23 @@ def test_python_snippets_run(block, workdir):
 def _page_block(page: str, kind: str, starts: str) -> Block:
     block, = (b for b in ALL_BLOCKS if b.page == page and b.kind == kind and b.text.lstrip().startswith(starts))
     return block
+
+
+def test_duty_files_on_the_pages_load(tmp_path):
+    """exposure.md's duty file and its plan test, as written, are read without an error (the parameter file it
+    names made here)."""
+    import shutil
+
+    from seatfmu.workflows import exposure, plan
+
+    shutil.copy(ROOT / "seatfmu" / "fmu" / "presets" / "isri.ssv", tmp_path / "my.ssv")
+    (tmp_path / "duty.toml").write_text(_page_block("exposure.md", "toml", 'title = "Tractor day"').text)
+    duty = exposure.load_duty(tmp_path / "duty.toml")
+    assert [t.hours for t in duty.tasks] == [4, 2]
+    test = _page_block("exposure.md", "toml", "[[test]]").text
+    (tmp_path / "plan.toml").write_text('title = "day"\n[[load]]\nname = "driver"\n' + test)
+    loaded = plan.load_plan(tmp_path / "plan.toml")
+    assert [t.kind for t in loaded.tests] == ["exposure"]
 
 
 def test_example_plan_runs_on_this_fmu_and_gives_what_the_page_says(tmp_path, capsys):
