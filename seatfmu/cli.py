@@ -23,10 +23,11 @@ import signal
 import sys
 from pathlib import Path
 
+# the one error base (seatfmu.errors): main() maps every error to its exit status
+from .errors import EXIT_FAILED, EXIT_UNUSABLE, RunError, SeatfmuError, UsageError
 from .fmu import presets
 
-EXIT_FAILED = 1
-EXIT_USAGE = 2
+EXIT_USAGE = EXIT_UNUSABLE
 EXIT_INTERRUPTED = 130  # 128 + SIGINT
 EXIT_TERMINATED = 143  # 128 + SIGTERM
 EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, as a shell reports a command whose reader went away
@@ -40,15 +41,6 @@ DEFAULT_MAX_RUNS = 5000  # sweep and crosscheck runs (one per amplitude and freq
 DEFAULT_MAX_CASES = 1000  # study cases
 DEFAULT_MAX_DURATION_S = 24 * 3600.0  # random test: the ISO 2631 (1985) table ends at 24 h
 MAX_WORKERS = 256
-
-
-class UsageError(Exception):
-    """A bad argument: reported in one line, no traceback."""
-
-
-class RunError(Exception):
-    """A run that could not finish (the FMU refused a step, a worker died):
-    reported in one line, exit status 1."""
 
 
 class Terminated(BaseException):
@@ -1000,7 +992,6 @@ def _on_sigterm(signum, frame):
 def main(argv: list[str] | None = None) -> int:
     """Run one command; every failure ends with one line ``seatfmu: error: ...``
     on stderr (SEATFMU_DEBUG=1 adds the traceback of an unexpected one)."""
-    from .fmu.parameters import ParameterError
     from .fmu.slave import FMIError
 
     previous = signal.signal(signal.SIGTERM, _on_sigterm) if _main_thread() else None
@@ -1010,8 +1001,8 @@ def main(argv: list[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
         code = args.func(args)
         return code
-    except UsageError as exc:
-        return _fail(exc, EXIT_USAGE)
+    except SeatfmuError as exc:  # the library's and the arguments': each knows its exit status
+        return _fail(exc, exc.exit_status)
     except KeyboardInterrupt:
         print("seatfmu: error: interrupted (finished points are kept: rerun with --resume to continue)",
               file=sys.stderr)
@@ -1020,7 +1011,7 @@ def main(argv: list[str] | None = None) -> int:
         print("seatfmu: error: terminated (finished points are kept: rerun with --resume to continue)",
               file=sys.stderr)
         return EXIT_TERMINATED
-    except (RunError, FMIError, ParameterError) as exc:
+    except FMIError as exc:
         return _fail(exc, EXIT_FAILED)
     except BrokenPipeError:  # the reader stopped reading (seatfmu params | head): nothing to report
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -17,11 +17,13 @@ import re
 from functools import lru_cache
 from pathlib import Path
 
+from ..errors import UsageError
+
 _CODE = re.compile(r"(\d+) = (\w+)")
 LISTING = "seatfmu params"  # the command that lists every parameter of this project's FMU
 
 
-class ParameterError(ValueError):
+class ParameterError(UsageError, ValueError):
     """A parameter name or value the FMU does not accept; the message names it."""
 
 

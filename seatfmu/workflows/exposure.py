@@ -460,13 +460,17 @@ def summary_lines(result: dict) -> list[str]:
 
 def add_arguments(p) -> None:
     """The arguments of ``seatfmu exposure`` (for seatfmu.cli)."""
+    from ..fmu import presets
+
     p.add_argument("duty", metavar="DUTY.toml", help="duty cycle: the seat and the tasks of a working day")
     p.add_argument("--out", required=True, metavar="DIR",
                    help="directory for exposure.json, exposure_tasks.csv, exposure.png and parameters.ssv")
-    p.add_argument("--preset", default=None, metavar="NAME|FILE.ssv", help="seat parameter set instead of the "
-                   "duty file's [seat] preset")
-    p.add_argument("--driver", default=None, metavar="NAME|FILE.ssv", help="driver model instead of the duty "
-                   "file's [seat] driver")
+    p.add_argument("--preset", default=None, metavar="NAME|FILE.ssv",
+                   help=f"seat parameter set instead of the duty file's [seat] preset: {', '.join(presets.seats())}, "
+                        "or an .ssv file (default: the duty file's, else isri)")
+    p.add_argument("--driver", default=None, metavar="NAME|FILE.ssv",
+                   help=f"driver model instead of the duty file's [seat] driver: {', '.join(presets.drivers())}, "
+                        "or an .ssv file (default: the duty file's, else rigid)")
     p.add_argument("--parameters", action="append", default=[], metavar="FILE.ssv",
                    help="SSP parameter file applied after the duty file's (repeatable)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",

@@ -19,6 +19,7 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..errors import UsageError
 from ..lab import limits
 from ..lab.limits import Limit
 
@@ -28,7 +29,7 @@ else:  # pragma: no cover - Python 3.10 has the same parser as the tomli package
     import tomli as tomllib
 
 
-class PlanError(ValueError):
+class PlanError(UsageError, ValueError):
     """A plan, or the FMU it names, that cannot be used; the message is one
     line naming the file and the key, variable or value."""
 

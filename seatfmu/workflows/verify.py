@@ -33,11 +33,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import EXIT_FAILED, EXIT_UNUSABLE
 from ..report import plain
 from .notes import random_notes, sweep_notes
 from .plan import DEFAULT_NAMES, ROLES, PlanError, load_plan, resolve_plan, shipped_plans
 
-EXIT_PASSED, EXIT_FAILED, EXIT_UNUSABLE = 0, 1, 2
+EXIT_PASSED = 0  # and seatfmu.errors' EXIT_FAILED (a failed verdict), EXIT_UNUSABLE (an unusable plan)
 # spellings of the two units the harness works in, for FMUs that name a unit without defining it
 _UNIT_SPELLINGS = {"m/s2": {"m/s2", "m/s^2", "m.s-2", "m/s/s", "m/s²"}, "m": {"m"}}
 _UNIT_BASE = {"m/s2": {"m": 1, "s": -2}, "m": {"m": 1}}
