@@ -121,7 +121,11 @@ static void serialize(const Instance *inst, unsigned char *buf)
     put_u32(&c, (uint32_t)STATE_SIZE);
     memcpy(buf + c.pos, guid, 40);
     c.pos += 40;
-    put_i32(&c, inst->state);
+    /* In stepFailed the instance is back at the failed step's start: the
+     * state saved is that point, stepComplete, from which a master retries
+     * (FMI 2.0 allows saving there; restoring stepFailed would only refuse
+     * fmi2DoStep again). */
+    put_i32(&c, inst->state == ST_STEP_FAILED ? ST_STEP : inst->state);
     put_parameters(&c, &inst->mc.m.p);
     put_f64(&c, inst->t_start);
     put_f64(&c, inst->t_stop);
@@ -290,10 +294,7 @@ void fmu_free_states(Instance *inst)
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
 {
-    /* Not after a discarded step (FMI 2.0 allows it): such a state could
-     * only be restored into stepFailed, and a master saving "before the
-     * retry" would overwrite the state it must go back to. */
-    CHECK(c, ST_ANY_BUT_FATAL & ~ST_STEP_FAILED);
+    CHECK(c, ST_ANY_BUT_FATAL);
     if (!FMUstate) return fmu_fail(inst, "fmi2GetFMUstate: FMUstate is NULL");
     StateBlob *blob = (StateBlob *)*FMUstate;
     if (blob && !LIVE(blob)) return fmu_fail(inst, "fmi2GetFMUstate: not a state of this FMU");

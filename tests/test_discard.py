@@ -112,10 +112,36 @@ def test_plain_loop_is_discarded_into_step_failed(fmu):
     assert dll.fmi2GetStatus(c, DO_STEP_STATUS, ctypes.byref(kind)) == OK and kind.value == DISCARD
     assert dll.fmi2Terminate(c) == OK
     assert dll.fmi2Reset(c) == OK
+
+
+def test_state_saved_in_step_failed_is_the_step_start(fmu):
+    """FMI 2.0 allows fmi2GetFMUstate in stepFailed (a master saves, then
+    goes back to an earlier state). The instance stays in stepFailed, still
+    answers the status queries and terminates; the state saved there is the
+    failed step's start as stepComplete, so restoring it and making the step
+    as two halves gives what a plain run over those halves gives."""
+    grid = np.arange(N_STEPS + 1) * H
     assert master_run(fmu, stiff(), grid, retry=False) == 0.0
-    state = ctypes.c_void_p()  # refused (the FMU's choice, tests/fmi2_states.json), which is an error
-    assert dll.fmi2GetFMUstate(c, ctypes.byref(state)) == ERROR
-    assert "fmi2GetFMUstate is not allowed in state step failed" in fmu.messages[-1]
+    dll, c = fmu.dll, fmu.component
+    state = ctypes.c_void_p()
+    assert dll.fmi2GetFMUstate(c, ctypes.byref(state)) == OK, fmu.messages[-1:]
+    t, kind = fmi2Real(), ctypes.c_int(-1)
+    assert dll.fmi2GetRealStatus(c, LAST_SUCCESSFUL_TIME, ctypes.byref(t)) == OK and t.value == 0.0
+    assert dll.fmi2GetStatus(c, DO_STEP_STATUS, ctypes.byref(kind)) == OK and kind.value == DISCARD
+    assert dll.fmi2DoStep(c, 0.0, H / 2, 0) == ERROR  # still stepFailed: no step until a state is restored
+    assert dll.fmi2SetFMUstate(c, state) == OK, fmu.messages[-1:]
+    retried = []
+    for t0, t1 in ((0.0, H / 2), (H / 2, H)):
+        assert dll.fmi2SetReal(c, vr(fmu, "a_floor"), 1, (fmi2Real * 1)(A_FLOOR)) == OK
+        assert dll.fmi2DoStep(c, t0, t1 - t0, 0) == OK, fmu.messages[-1:]
+        retried.append(a_seat(fmu))
+    assert dll.fmi2FreeFMUstate(c, ctypes.byref(state)) == OK
+    plain, _ = master_run(fmu, stiff(None), [0.0, H / 2, H], retry=False)
+    assert retried == plain.tolist()
+    # a state saved in stepFailed, then terminated: both allowed
+    assert master_run(fmu, stiff(), grid, retry=False) == 0.0
+    assert dll.fmi2GetFMUstate(c, ctypes.byref(state)) == OK
+    assert dll.fmi2Terminate(c) == OK
 
 
 def test_master_that_halves_on_discard_equals_the_half_steps(fmu):

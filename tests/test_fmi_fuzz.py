@@ -315,6 +315,16 @@ def fresh_model(logging_on: bool) -> dict:
     }
 
 
+def saved_model(m: dict) -> dict:
+    """What an FMU state saved now restores: in stepFailed, the failed step's
+    start as stepComplete (the FMU's choice, tests/fmi2_states.json), from
+    which the master retries."""
+    snap = copy.deepcopy(m)
+    if snap["state"] == FAILED:
+        snap["state"] = STEP
+    return snap
+
+
 class FMIModel(RuleBasedStateMachine):
     """Random FMI call sequences on one instance, checked against the model."""
 
@@ -488,11 +498,11 @@ class FMIModel(RuleBasedStateMachine):
         self.expect("fmi2FreeFMUstate", self.call("fmi2FreeFMUstate", self.c, ctypes.byref(saved)), OK)
         mirrored = ctypes.c_void_p()
         status = self.call("fmi2DeSerializeFMUstate", self.mirror, bytes(buf), size.value, ctypes.byref(mirrored))
-        if self.expect_restore("fmi2DeSerializeFMUstate", status, self.m) != OK:
+        if self.expect_restore("fmi2DeSerializeFMUstate", status, saved_model(self.m)) != OK:
             return
         status = self.call("fmi2SetFMUstate", self.mirror, mirrored)
         self.expect("fmi2FreeFMUstate", self.call("fmi2FreeFMUstate", self.mirror, ctypes.byref(mirrored)), OK)
-        if self.expect_restore("fmi2SetFMUstate", status, self.m) != OK:
+        if self.expect_restore("fmi2SetFMUstate", status, saved_model(self.m)) != OK:
             return
         STATS["states mirrored"] += 1
         if self.m["state"] not in ALLOWED["fmi2GetReal"]:
@@ -1062,7 +1072,7 @@ class FMIModel(RuleBasedStateMachine):
             return self.refuse("fmi2GetFMUstate", status)
         self.expect("fmi2GetFMUstate", status, OK)
         assert h[0].value
-        h[1] = copy.deepcopy(self.m)
+        h[1] = saved_model(self.m)
 
     @precondition(lambda self: any(h[0].value for h in self.handles))
     @rule(slot=st.integers(0, 3))
