@@ -1,4 +1,4 @@
-"""Build build/SeatSuspension.fmu from modelDescription.xml and fmu_src/.
+"""Build build/SeatSuspension.fmu (FMI 2.0) and build/SeatSuspension-fmi3.fmu (FMI 3.0) from modelDescription.xml and fmu_src/.
 
 modelDescription.xml is the one source of the interface: this script
 validates it against the FMI 2.0 schema shipped in fmpy and generates from it,
@@ -23,6 +23,12 @@ by fmpy.build.build_platform_binary or CMake), the parameter presets
 
 Where x86_64-w64-mingw32-gcc (Debian: mingw-w64) is installed, the FMU also
 carries binaries/win64, cross-compiled.
+
+The FMI 3.0 FMU comes from the same core: its modelDescription.xml is
+generated from the FMI 2.0 one (fmi3_model_description), its sources are
+<SourceFiles> with fmi3_cosim.c for fmi2_cosim.c (listed in its
+sources/buildDescription.xml), and its binaries go to x86_64-linux and
+x86_64-windows.
 """
 
 from __future__ import annotations
@@ -47,6 +53,11 @@ PRESET_DIR = ROOT / "seatfmu" / "fmu" / "presets"
 MODEL_IDENTIFIER = "SeatSuspension"
 GENERATED_HEADERS = ["variables.h", "parameters.h", "variable_table.h"]
 FMI2_HEADERS = ["fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"]
+FMI3_HEADERS = ["fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h"]
+FMI_HEADERS = {2: FMI2_HEADERS, 3: FMI3_HEADERS}
+API_FILES = {2: "fmi2_cosim.c", 3: "fmi3_cosim.c"}  # the thin FMI API file of each build
+# FMI 2.0 and 3.0 names of the binaries' platform folders
+PLATFORM_DIRS = {2: {"linux64": "linux64", "win64": "win64"}, 3: {"linux64": "x86_64-linux", "win64": "x86_64-windows"}}
 MINGW_CC = "x86_64-w64-mingw32-gcc"  # Debian package mingw-w64
 OLDEST_GLIBC = (2, 17)  # what the linux64 binary is built to need at most
 CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-fPIC", "-fvisibility=hidden"]
@@ -95,6 +106,90 @@ def read_model_description(path: Path = MODEL_DESCRIPTION):
     if listed != outputs:
         raise BuildError(f"ModelStructure/Outputs must list exactly the outputs; differs in {sorted(listed ^ outputs)}")
     return md
+
+
+TIME_VALUE_REFERENCE = 999  # FMI 3.0's independent variable `time`: a new value reference (0 is a_floor)
+FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
+# What the FMI 3.0 build implements and tests (tests/test_fmi3*.py); the
+# rest of <CoSimulation> is carried over from the FMI 2.0 description.
+FMI3_COSIMULATION = {
+    "canHandleVariableCommunicationStepSize": "true",
+    "canGetAndSetFMUState": "true",
+    "canSerializeFMUState": "true",
+    "providesDirectionalDerivatives": "false",
+    "providesAdjointDerivatives": "false",
+    "hasEventMode": "false",
+    "mightReturnEarlyFromDoStep": "true",
+    "canReturnEarlyAfterIntermediateUpdate": "false",
+    "providesIntermediateUpdate": "false",
+}
+
+
+def fmi3_sources(md) -> list[str]:
+    """The FMI 3.0 build's C sources: the XML's <SourceFiles> with the FMI
+    2.0 API file fmi2_cosim.c replaced by fmi3_cosim.c over the same core."""
+    return ["fmi3_cosim.c" if f == "fmi2_cosim.c" else f for f in c_sources(md)]
+
+
+def fmi3_model_description(path: Path = MODEL_DESCRIPTION) -> str:
+    """The FMI 3.0 modelDescription.xml, generated from the hand-written FMI
+    2.0 one: the same names, value references, units, starts, bounds and
+    descriptions in FMI 3.0's typed elements, instantiationToken = the GUID,
+    the independent variable `time` on TIME_VALUE_REFERENCE, and the model
+    structure by value reference."""
+    import xml.etree.ElementTree as ET
+
+    src = ET.parse(path).getroot()
+    root = ET.Element("fmiModelDescription")
+    for key, value in src.attrib.items():
+        if key == "fmiVersion":
+            value = "3.0"
+        elif key == "guid":
+            key = "instantiationToken"
+        elif key == "numberOfEventIndicators":
+            continue
+        root.set(key, value)
+    cs_src = src.find("CoSimulation")
+    cs = ET.SubElement(root, "CoSimulation")
+    for key in ("modelIdentifier", "needsExecutionTool", "canBeInstantiatedOnlyOncePerProcess"):
+        cs.set(key, cs_src.get(key))
+    for key, value in FMI3_COSIMULATION.items():
+        cs.set(key, value)
+    units = src.find("UnitDefinitions")
+    if units is not None:
+        if not any(u.get("name") == "s" for u in units):
+            ET.SubElement(ET.SubElement(units, "Unit", name="s"), "BaseUnit", s="1")
+        root.append(units)
+    for tag in ("LogCategories", "DefaultExperiment"):
+        if src.find(tag) is not None:
+            root.append(src.find(tag))
+    variables = ET.SubElement(root, "ModelVariables")
+    ET.SubElement(variables, "Float64", name="time", valueReference=str(TIME_VALUE_REFERENCE),
+                  causality="independent", variability="continuous", unit="s",
+                  description="Simulation time (FMI 3.0's independent variable)")
+    vr_of_index = {}
+    for i, sv in enumerate(src.find("ModelVariables").findall("ScalarVariable"), start=1):
+        vr_of_index[str(i)] = sv.get("valueReference")
+        (typed,) = list(sv)
+        attrs = {k: sv.get(k) for k in ("name", "valueReference", "causality", "variability", "initial", "description")
+                 if sv.get(k) is not None}
+        attrs.update(typed.attrib)
+        ET.SubElement(variables, FMI3_TYPES[typed.tag], attrs)
+    structure = ET.SubElement(root, "ModelStructure")
+    src_structure = src.find("ModelStructure")
+    for group, tag in (("Outputs", "Output"), ("InitialUnknowns", "InitialUnknown")):
+        for u in src_structure.findall(f"{group}/Unknown"):
+            attrs = {"valueReference": vr_of_index[u.get("index")]}
+            if u.get("dependencies") is not None:
+                attrs["dependencies"] = " ".join(vr_of_index[i] for i in u.get("dependencies").split())
+            if u.get("dependenciesKind") is not None:
+                # FMI 3.0 has no "dependent" for a continuous input: "dependent" is its general kind too
+                attrs["dependenciesKind"] = u.get("dependenciesKind")
+            ET.SubElement(structure, tag, attrs)
+    ET.indent(root, "  ")
+    header = ("<!-- Generated by build_fmu.py from the FMI 2.0 modelDescription.xml, the one source of the\n"
+              "     interface: do not edit. -->\n")
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + header + ET.tostring(root, encoding="unicode") + "\n"
 
 
 def generate_header(md, path: Path) -> None:
@@ -180,9 +275,10 @@ def generate_parameters_header(md, path: Path) -> None:
     path.write_text("\n".join(lines))
 
 
-def generate_variable_table(md, path: Path) -> None:
+def generate_variable_table(md, path: Path, fmi_version: int = 2) -> None:
     """variable_table.h: one VarInfo (fmu_vars.h) per variable, and the
-    lookup from value reference to table row. Included by fmu_vars.c only."""
+    lookup from value reference to table row. Included by fmu_vars.c only.
+    The FMI 3.0 build's table has FMI 3.0's `time` too."""
     # FMI 2.0 co-simulation: which states allow fmi2Set (section 4.2.4): a
     # fixed parameter before initialisation ends; inputs and tunable
     # parameters also while stepping.
@@ -205,10 +301,15 @@ def generate_variable_table(md, path: Path) -> None:
             f"{int(has_min)}, {int(has_max)}, {_c_double(v.min) if has_min else '0.0'}, "
             f"{_c_double(v.max) if has_max else '0.0'}, {code_text}}},"
         )
-    max_vr = max(v.valueReference for v in md.modelVariables)
+    vrs = [v.valueReference for v in md.modelVariables]
+    if fmi_version == 3:
+        rows.append(f'    {{{TIME_VALUE_REFERENCE}u, "time", "s", VT_REAL, VC_INDEPENDENT, VV_CONTINUOUS, 0, 0, '
+                    '0, 0, 0.0, 0.0, NULL},')
+        vrs.append(TIME_VALUE_REFERENCE)
+    max_vr = max(vrs)
     index = [-1] * (max_vr + 1)
-    for i, v in enumerate(md.modelVariables):
-        index[v.valueReference] = i
+    for i, vr in enumerate(vrs):
+        index[vr] = i
     lines = [GENERATED, "#ifndef SEAT_VARIABLE_TABLE_H", "#define SEAT_VARIABLE_TABLE_H", "",
              "/* vr, name, unit, type, causality, variability, where the value lives (offset into",
              " * ModelParams or ModelOutputs; the input lives in the instance), FMI states that allow",
@@ -223,18 +324,33 @@ def generate_variable_table(md, path: Path) -> None:
     path.write_text("\n".join(lines))
 
 
-def generate_sources(md, sources: Path) -> None:
+def generate_sources(md, sources: Path, fmi_version: int = 2) -> None:
     generate_header(md, sources / "variables.h")
     generate_parameters_header(md, sources / "parameters.h")
-    generate_variable_table(md, sources / "variable_table.h")
+    generate_variable_table(md, sources / "variable_table.h", fmi_version)
+
+
+def fmi3_build_description(md) -> str:
+    """sources/buildDescription.xml of the FMI 3.0 FMU (FMI 3.0's list of
+    the C sources, which the FMI 2.0 description keeps in <SourceFiles>)."""
+    files = "\n".join(f'      <SourceFile name="{f}"/>' for f in fmi3_sources(md))
+    return ('<?xml version="1.0" encoding="UTF-8"?>\n'
+            '<!-- Generated by build_fmu.py from modelDescription.xml\'s <SourceFiles>: do not edit. -->\n'
+            '<fmiBuildDescription fmiVersion="3.0">\n'
+            f'  <BuildConfiguration modelIdentifier="{MODEL_IDENTIFIER}">\n'
+            '    <SourceFileSet language="C99">\n'
+            f"{files}\n"
+            '    </SourceFileSet>\n'
+            '  </BuildConfiguration>\n'
+            '</fmiBuildDescription>\n')
 
 
 def fmi2_header_dir() -> Path:
-    """The standard FMI 2.0 headers, as shipped inside fmpy."""
+    """The standard FMI 2.0 and 3.0 headers, as shipped inside fmpy."""
     import fmpy
 
     d = Path(fmpy.__file__).parent / "c-code"
-    missing = [h for h in FMI2_HEADERS if not (d / h).exists()]
+    missing = [h for h in FMI2_HEADERS + FMI3_HEADERS if not (d / h).exists()]
     if missing:
         raise BuildError(f"fmpy does not ship {missing} in {d}")
     return d
@@ -332,20 +448,45 @@ def write_documentation(md, path: Path, platforms: dict[str, str]) -> None:
     path.write_text(page)
 
 
+FMI3_FMU_NAME = f"{MODEL_IDENTIFIER}-fmi3.fmu"
+
+
 def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bool = False,
           win64_cc: str | None = None) -> Path:
-    """Build the FMU; return its path. Besides this machine's binary, a
-    Linux or macOS machine cross-compiles binaries/win64 with ``win64_cc``
-    (default: $SEATFMU_MINGW_CC or x86_64-w64-mingw32-gcc on the PATH; ""
-    for none), saying so in one line on stderr when there is none."""
+    """Build the FMI 2.0 FMU and, beside it, the FMI 3.0 one
+    (SeatSuspension-fmi3.fmu) from the same core; return the FMI 2.0 one's
+    path. Besides this machine's binary, a Linux or macOS machine
+    cross-compiles the Windows one with ``win64_cc`` (default:
+    $SEATFMU_MINGW_CC or x86_64-w64-mingw32-gcc on the PATH; "" for none),
+    saying so in one line on stderr when there is none."""
     import fmpy
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     md = read_model_description()
-    fmu_path = out_dir / f"{MODEL_IDENTIFIER}.fmu"
+    unlisted = sorted({f.name for f in SOURCE_DIR.glob("*.c")} - set(c_sources(md)) - set(API_FILES.values()))
+    if unlisted:
+        raise BuildError(f"{unlisted} in {SOURCE_DIR.name}/ are not in the XML's <SourceFiles>")
     if win64_cc is None:
         win64_cc = os.environ.get("SEATFMU_MINGW_CC", shutil.which(MINGW_CC) or "")
+    if not win64_cc and fmpy.platform != "win64":
+        print(f"build_fmu.py: no {MINGW_CC} (Debian package mingw-w64): "
+              f"the FMUs carry binaries for {fmpy.platform} only, no win64", file=sys.stderr)
+    fmu_path = out_dir / f"{MODEL_IDENTIFIER}.fmu"
+    built = []
+    for version, path in ((2, fmu_path), (3, out_dir / FMI3_FMU_NAME)):
+        built.append(f"{path} ({', '.join(_build_one(md, version, path, cc, win64_cc))})")
+    if not quiet:
+        print("built " + "; ".join(built))
+    return fmu_path
+
+
+def _build_one(md, version: int, fmu_path: Path, cc: str | None, win64_cc: str) -> list[str]:
+    """Stage, compile and zip the FMI ``version`` FMU; return its platforms."""
+    import fmpy
+
+    sources_list = c_sources(md) if version == 2 else fmi3_sources(md)
+    other_api = API_FILES[5 - version]
     with tempfile.TemporaryDirectory() as tmp:
         stage = Path(tmp) / "fmu"
         sources = stage / "sources"
@@ -353,44 +494,44 @@ def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bo
         resources = stage / "resources"
         for d in (sources, docs, resources):
             d.mkdir(parents=True)
-        shutil.copy(MODEL_DESCRIPTION, stage / "modelDescription.xml")
-        # Every hand-written file of fmu_src/ ships: the listed .c files, their
-        # headers and the CMakeLists.txt that reads the same list.
+        if version == 2:
+            shutil.copy(MODEL_DESCRIPTION, stage / "modelDescription.xml")
+        else:
+            (stage / "modelDescription.xml").write_text(fmi3_model_description())
+            (sources / "buildDescription.xml").write_text(fmi3_build_description(md))
+        # Every hand-written file of fmu_src/ ships (but the other FMI
+        # version's API file): the listed .c files, their headers and the
+        # CMakeLists.txt that reads the same list.
         for f in sorted(SOURCE_DIR.iterdir()):
-            if f.is_file() and (f.suffix in (".c", ".h") or f.name == "CMakeLists.txt"):
+            if f.is_file() and (f.suffix in (".c", ".h") or f.name == "CMakeLists.txt") and f.name != other_api:
                 if f.name in GENERATED_HEADERS:
                     raise BuildError(f"{SOURCE_DIR.name}/{f.name} is generated: remove it from {SOURCE_DIR.name}/")
                 shutil.copy(f, sources / f.name)
-        unlisted = sorted({f.name for f in SOURCE_DIR.glob("*.c")} - set(c_sources(md)))
-        if unlisted:
-            raise BuildError(f"{unlisted} in {SOURCE_DIR.name}/ are not in the XML's <SourceFiles>")
-        for name in FMI2_HEADERS:
+        for name in FMI_HEADERS[version]:
             shutil.copy(fmi2_header_dir() / name, sources / name)
-        generate_sources(md, sources)
+        generate_sources(md, sources, version)
         for preset in sorted(PRESET_DIR.glob("*.ssv")):
             shutil.copy(preset, resources / preset.name)
         platforms: dict[str, str] = {}
-        library = stage / "binaries" / fmpy.platform / f"{MODEL_IDENTIFIER}{fmpy.sharedLibraryExtension}"
+        dirs = PLATFORM_DIRS[version]
+        here = dirs.get(fmpy.platform, fmpy.platform)
+        library = stage / "binaries" / here / f"{MODEL_IDENTIFIER}{fmpy.sharedLibraryExtension}"
         library.parent.mkdir(parents=True)
-        compile_library(sources, [sources], library, c_sources(md), cc)
-        platforms[fmpy.platform] = "this build machine's platform"
+        compile_library(sources, [sources], library, sources_list, cc)
+        platforms[here] = "this build machine's platform"
         if fmpy.platform.startswith("linux"):
             glibc = glibc_needed(library)
             if fmpy.platform == "linux64" and glibc and glibc > OLDEST_GLIBC:
                 print(f"build_fmu.py: warning: {library.name} needs glibc {'.'.join(map(str, glibc))}, "
                       f"newer than the intended {'.'.join(map(str, OLDEST_GLIBC))}", file=sys.stderr)
             arch = "x86-64" if fmpy.platform == "linux64" else fmpy.platform
-            platforms[fmpy.platform] = (f"{arch} Linux, glibc {'.'.join(map(str, glibc))} or newer"
-                                        if glibc else f"{arch} Linux")
-        if fmpy.platform != "win64":
-            if win64_cc:
-                dll = stage / "binaries" / "win64" / f"{MODEL_IDENTIFIER}.dll"
-                dll.parent.mkdir(parents=True)
-                compile_library(sources, [sources], dll, c_sources(md), win64_cc, platform="win64")
-                platforms["win64"] = "64-bit Windows; imports only KERNEL32.dll and msvcrt.dll"
-            else:
-                print(f"build_fmu.py: no {MINGW_CC} (Debian package mingw-w64): "
-                      f"the FMU carries binaries/{fmpy.platform} only, no win64", file=sys.stderr)
+            platforms[here] = (f"{arch} Linux, glibc {'.'.join(map(str, glibc))} or newer"
+                               if glibc else f"{arch} Linux")
+        if fmpy.platform != "win64" and win64_cc:
+            dll = stage / "binaries" / dirs["win64"] / f"{MODEL_IDENTIFIER}.dll"
+            dll.parent.mkdir(parents=True)
+            compile_library(sources, [sources], dll, sources_list, win64_cc, platform="win64")
+            platforms[dirs["win64"]] = "64-bit Windows; imports only KERNEL32.dll and msvcrt.dll"
         write_documentation(md, docs / "index.html", platforms)
         tmp_fmu = Path(tmp) / fmu_path.name
         with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as zf:
@@ -398,9 +539,7 @@ def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bo
                 if f.is_file():
                     zf.write(f, f.relative_to(stage).as_posix())
         shutil.move(str(tmp_fmu), fmu_path)
-    if not quiet:
-        print(f"built {fmu_path} ({', '.join(platforms)})")
-    return fmu_path
+    return list(platforms)
 
 
 def build_native_loop(target: Path) -> None:

@@ -27,9 +27,11 @@
     canSerializeFMUstate="true"
     providesDirectionalDerivative="false">
     <!-- The one list of the C sources: build_fmu.py, fmpy's builder and the
-         FMU's own CMakeLists.txt all read it from here. -->
+         FMU's own CMakeLists.txt all read it from here. The FMI 3.0 FMU is
+         built from the same list with fmi3_cosim.c for fmi2_cosim.c. -->
     <SourceFiles>
       <File name="fmi2_cosim.c"/>
+      <File name="fmu_instance.c"/>
       <File name="fmu_vars.c"/>
       <File name="fmu_state.c"/>
       <File name="fmu_registry.c"/>

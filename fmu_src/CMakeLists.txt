@@ -2,21 +2,28 @@
 # platform with CMake (fmpy.build.build_platform_binary uses its own
 # CMakeLists and the same list):
 #   cmake -S sources -B build && cmake --build build
-# The C sources are those modelDescription.xml lists in <SourceFiles>, read
-# from it here so that the two cannot disagree.
+# The C sources are those modelDescription.xml lists in <SourceFiles> (FMI
+# 2.0), or in the FMI 3.0 FMU those of sources/buildDescription.xml, which
+# build_fmu.py generates from the same list: read here so that the two
+# cannot disagree.
 cmake_minimum_required(VERSION 3.15)
 project(SeatSuspension C)
 
-file(READ "${CMAKE_CURRENT_SOURCE_DIR}/../modelDescription.xml" MODEL_DESCRIPTION)
-string(REGEX MATCH "<SourceFiles>.*</SourceFiles>" SOURCE_FILES_XML "${MODEL_DESCRIPTION}")
-string(REGEX MATCHALL "<File name=\"[^\"]+\"" SOURCE_FILE_TAGS "${SOURCE_FILES_XML}")
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/buildDescription.xml")
+  file(READ "${CMAKE_CURRENT_SOURCE_DIR}/buildDescription.xml" SOURCE_FILES_XML)
+  string(REGEX MATCHALL "<SourceFile name=\"[^\"]+\"" SOURCE_FILE_TAGS "${SOURCE_FILES_XML}")
+else()
+  file(READ "${CMAKE_CURRENT_SOURCE_DIR}/../modelDescription.xml" MODEL_DESCRIPTION)
+  string(REGEX MATCH "<SourceFiles>.*</SourceFiles>" SOURCE_FILES_XML "${MODEL_DESCRIPTION}")
+  string(REGEX MATCHALL "<File name=\"[^\"]+\"" SOURCE_FILE_TAGS "${SOURCE_FILES_XML}")
+endif()
 set(SOURCES "")
 foreach(tag IN LISTS SOURCE_FILE_TAGS)
-  string(REGEX REPLACE "<File name=\"([^\"]+)\"" "\\1" name "${tag}")
+  string(REGEX REPLACE "<(Source)?File name=\"([^\"]+)\"" "\\2" name "${tag}")
   list(APPEND SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/${name}")
 endforeach()
 if(NOT SOURCES)
-  message(FATAL_ERROR "no <SourceFiles> in ${CMAKE_CURRENT_SOURCE_DIR}/../modelDescription.xml")
+  message(FATAL_ERROR "no source files listed in ${CMAKE_CURRENT_SOURCE_DIR}/buildDescription.xml or ../modelDescription.xml")
 endif()
 
 add_library(SeatSuspension SHARED ${SOURCES})

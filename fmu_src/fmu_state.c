@@ -1,4 +1,4 @@
-/* FMU state: fmi2Get/Set/FreeFMUstate and serialisation, in one
+/* FMU state: get, set, free and serialisation for both FMI API files, in one
  * pointer-free, versioned, checksummed byte layout. Every parameter goes
  * through the generated variable table, so a new parameter is saved without
  * a change here (it changes STATE_SIZE: bump STATE_VERSION with the XML's
@@ -263,10 +263,10 @@ struct StateBlob {
 
 static StateBlob *new_blob(Instance *inst)
 {
-    StateBlob *blob = (StateBlob *)fmu_alloc(&inst->cb, sizeof(StateBlob));
+    StateBlob *blob = (StateBlob *)fmu_alloc(inst, sizeof(StateBlob));
     if (!blob) return NULL;
     if (registry_add(blob, HANDLE_STATE)) {
-        fmu_free(&inst->cb, blob);
+        fmu_free(inst, blob);
         return NULL;
     }
     blob->owner = inst;
@@ -284,7 +284,7 @@ static void free_blob(StateBlob *blob)
             break;
         }
     registry_remove(blob, HANDLE_STATE);
-    fmu_free(&owner->cb, blob);
+    fmu_free(owner, blob);
 }
 
 void fmu_free_states(Instance *inst)
@@ -292,77 +292,67 @@ void fmu_free_states(Instance *inst)
     while (inst->states) free_blob(inst->states);
 }
 
-fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
+FmuStatus fmu_get_state(Instance *inst, const char *function, void **state)
 {
-    CHECK(c, ST_ANY_BUT_FATAL);
-    if (!FMUstate) return fmu_fail(inst, "fmi2GetFMUstate: FMUstate is NULL");
-    StateBlob *blob = (StateBlob *)*FMUstate;
-    if (blob && !LIVE(blob)) return fmu_fail(inst, "fmi2GetFMUstate: not a state of this FMU");
-    if (!blob && !(blob = new_blob(inst))) return fmu_fail(inst, "fmi2GetFMUstate: out of memory");
+    if (!state) return fmu_fail(inst, "%s: FMUstate is NULL", function);
+    StateBlob *blob = (StateBlob *)*state;
+    if (blob && !LIVE(blob)) return fmu_fail(inst, "%s: not a state of this FMU", function);
+    if (!blob && !(blob = new_blob(inst))) return fmu_fail(inst, "%s: out of memory", function);
     serialize(inst, blob->bytes);
-    *FMUstate = blob;
-    return fmi2OK;
+    *state = blob;
+    return FMU_OK;
 }
 
-fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
+FmuStatus fmu_set_state(Instance *inst, const char *function, const void *state)
 {
-    CHECK(c, ST_ANY_BUT_FATAL);
-    const StateBlob *blob = (const StateBlob *)FMUstate;
-    if (!LIVE(blob)) return fmu_fail(inst, "fmi2SetFMUstate: not a state of this FMU");
+    const StateBlob *blob = (const StateBlob *)state;
+    if (!LIVE(blob)) return fmu_fail(inst, "%s: not a state of this FMU", function);
     char msg[256];
-    if (deserialize(inst, blob->bytes, STATE_SIZE, msg, sizeof msg)) return fmu_fail(inst, "fmi2SetFMUstate: %s", msg);
-    return fmi2OK;
+    if (deserialize(inst, blob->bytes, STATE_SIZE, msg, sizeof msg)) return fmu_fail(inst, "%s: %s", function, msg);
+    return FMU_OK;
 }
 
-fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
+FmuStatus fmu_free_state(Instance *inst, const char *function, void **state)
 {
-    CHECK(c, ST_ANY_BUT_FATAL);
-    if (!FMUstate || !*FMUstate) return fmi2OK;
-    StateBlob *blob = (StateBlob *)*FMUstate;
-    if (!LIVE(blob)) return fmu_fail(inst, "fmi2FreeFMUstate: not a state of this FMU");
+    if (!state || !*state) return FMU_OK;
+    StateBlob *blob = (StateBlob *)*state;
+    if (!LIVE(blob)) return fmu_fail(inst, "%s: not a state of this FMU", function);
     free_blob(blob);
-    *FMUstate = NULL;
-    return fmi2OK;
+    *state = NULL;
+    return FMU_OK;
 }
 
-fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
+FmuStatus fmu_serialized_state_size(Instance *inst, const char *function, const void *state, size_t *size)
 {
-    CHECK(c, ST_ANY_BUT_FATAL);
-    const StateBlob *blob = (const StateBlob *)FMUstate;
-    if (!LIVE(blob) || !size)
-        return fmu_fail(inst, "fmi2SerializedFMUstateSize: invalid arguments");
+    if (!LIVE(state) || !size) return fmu_fail(inst, "%s: invalid arguments", function);
     *size = STATE_SIZE;
-    return fmi2OK;
+    return FMU_OK;
 }
 
-fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size)
+FmuStatus fmu_serialize_state(Instance *inst, const char *function, const void *state, unsigned char *buf,
+                              size_t size)
 {
-    CHECK(c, ST_ANY_BUT_FATAL);
-    const StateBlob *blob = (const StateBlob *)FMUstate;
-    if (!LIVE(blob) || !serializedState)
-        return fmu_fail(inst, "fmi2SerializeFMUstate: invalid arguments");
+    const StateBlob *blob = (const StateBlob *)state;
+    if (!LIVE(blob) || !buf) return fmu_fail(inst, "%s: invalid arguments", function);
     if (size < STATE_SIZE)
-        return fmu_fail(inst, "fmi2SerializeFMUstate: buffer of %lu bytes, %u needed", (unsigned long)size,
-                    (unsigned)STATE_SIZE);
-    memcpy(serializedState, blob->bytes, STATE_SIZE);
-    return fmi2OK;
+        return fmu_fail(inst, "%s: buffer of %lu bytes, %u needed", function, (unsigned long)size,
+                        (unsigned)STATE_SIZE);
+    memcpy(buf, blob->bytes, STATE_SIZE);
+    return FMU_OK;
 }
 
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
-                                   fmi2FMUstate *FMUstate)
+FmuStatus fmu_deserialize_state(Instance *inst, const char *function, const unsigned char *buf, size_t size,
+                                void **state)
 {
-    CHECK(c, ST_ANY_BUT_FATAL);
-    if (!FMUstate) return fmu_fail(inst, "fmi2DeSerializeFMUstate: FMUstate is NULL");
+    if (!state) return fmu_fail(inst, "%s: FMUstate is NULL", function);
     /* Validate into a scratch instance, so a bad blob is refused here. */
     Instance scratch = *inst;
     char msg[256];
-    if (deserialize(&scratch, (const unsigned char *)serializedState, size, msg, sizeof msg))
-        return fmu_fail(inst, "fmi2DeSerializeFMUstate: %s", msg);
-    StateBlob *blob = (StateBlob *)*FMUstate;
-    if (blob && !LIVE(blob)) return fmu_fail(inst, "fmi2DeSerializeFMUstate: not a state of this FMU");
-    if (!blob && !(blob = new_blob(inst))) return fmu_fail(inst, "fmi2DeSerializeFMUstate: out of memory");
-    memcpy(blob->bytes, serializedState, STATE_SIZE);
-    *FMUstate = blob;
-    return fmi2OK;
+    if (deserialize(&scratch, buf, size, msg, sizeof msg)) return fmu_fail(inst, "%s: %s", function, msg);
+    StateBlob *blob = (StateBlob *)*state;
+    if (blob && !LIVE(blob)) return fmu_fail(inst, "%s: not a state of this FMU", function);
+    if (!blob && !(blob = new_blob(inst))) return fmu_fail(inst, "%s: out of memory", function);
+    memcpy(blob->bytes, buf, STATE_SIZE);
+    *state = blob;
+    return FMU_OK;
 }
-

@@ -1,5 +1,6 @@
-/* fmi2Get* and fmi2Set* as loops over the variable table generated from
- * modelDescription.xml; the table's min/max checks. */
+/* Getting and setting variables as loops over the variable table generated
+ * from modelDescription.xml, for both FMI API files; the table's min/max
+ * checks. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -22,7 +23,7 @@ int *vars_integer_parameter(ModelParams *p, const VarInfo *v)
     return (int *)(void *)((char *)p + v->offset);
 }
 
-static const VarInfo *find(fmi2ValueReference vr)
+static const VarInfo *find(unsigned int vr)
 {
     if (vr > MAX_VALUE_REFERENCE || VARIABLE_ROW[vr] < 0) return NULL;
     return &VARIABLES[VARIABLE_ROW[vr]];
@@ -86,6 +87,7 @@ static const void *value_of(Instance *inst, const VarInfo *v, ModelOutputs *out,
 {
     if (v->causality == VC_PARAMETER) return (const char *)&inst->mc.m.p + v->offset;
     if (v->causality == VC_INPUT) return &inst->u;
+    if (v->causality == VC_INDEPENDENT) return &inst->solver.t; /* FMI 3.0's time */
     if (!*have_out) {
         fmu_outputs(inst, out);
         *have_out = 1;
@@ -95,10 +97,9 @@ static const void *value_of(Instance *inst, const VarInfo *v, ModelOutputs *out,
 
 static const char *const TYPE_NAMES[] = {"Real", "Integer", "Boolean"};
 
-static fmi2Status get_values(fmi2Component c, const char *function, int type, const fmi2ValueReference vr[],
-                             size_t nvr, void *value)
+FmuStatus fmu_get_values(Instance *inst, const char *function, int type, const unsigned int vr[], size_t nvr,
+                         void *value, size_t bool_size)
 {
-    CHECK_NAMED(c, function, ST_READABLE);
     if (BAD_ARRAY(vr, nvr, value)) return fmu_fail(inst, "%s: NULL array", function);
     ModelOutputs out;
     int have_out = 0;
@@ -109,46 +110,24 @@ static fmi2Status get_values(fmi2Component c, const char *function, int type, co
                             TYPE_NAMES[type]);
         const void *src = value_of(inst, v, &out, &have_out);
         if (type == VT_REAL)
-            ((fmi2Real *)value)[i] = *(const double *)src;
+            ((double *)value)[i] = *(const double *)src;
         else if (type == VT_INTEGER)
-            ((fmi2Integer *)value)[i] = *(const int *)src;
+            ((int *)value)[i] = *(const int *)src;
+        else if (bool_size == 1)
+            ((unsigned char *)value)[i] = *(const int *)src ? 1 : 0; /* FMI 3.0: bool */
         else
-            ((fmi2Boolean *)value)[i] = *(const int *)src ? fmi2True : fmi2False;
+            ((int *)value)[i] = *(const int *)src ? 1 : 0;
     }
-    return fmi2OK;
+    return FMU_OK;
 }
 
-fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
-{
-    return get_values(c, __func__, VT_REAL, vr, nvr, value);
-}
-
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
-{
-    return get_values(c, __func__, VT_INTEGER, vr, nvr, value);
-}
-
-fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
-{
-    return get_values(c, __func__, VT_BOOLEAN, vr, nvr, value);
-}
-
-fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
-{
-    CHECK(c, ST_READABLE);
-    (void)value;
-    if (nvr > 0) return fmu_fail(inst, "fmi2GetString: the FMU has no String variables (value reference %u)",
-                                 vr ? (unsigned)vr[0] : 0u);
-    return fmi2OK;
-}
-
-/* Values are stored as given; fmi2ExitInitializationMode checks the
- * parameters (vars_check_parameters, model_check_params) and fmi2DoStep
+/* Values are stored as given; the end of initialisation checks the
+ * parameters (vars_check_parameters, model_check_params) and the step
  * refuses a non-finite input, where the importer expects the failure. */
-static fmi2Status set_values(fmi2Component c, const char *function, int type, const fmi2ValueReference vr[],
-                             size_t nvr, const void *value)
+FmuStatus fmu_set_values(Instance *inst, const char *function, int type, const unsigned int vr[], size_t nvr,
+                         const void *value, size_t bool_size)
 {
-    CHECK_NAMED(c, function, ST_INSTANTIATED | ST_INIT | ST_STEP);
+    (void)bool_size; /* no settable Boolean */
     if (BAD_ARRAY(vr, nvr, value)) return fmu_fail(inst, "%s: NULL array", function);
     for (size_t i = 0; i < nvr; i++) {
         const VarInfo *v = find(vr[i]);
@@ -159,43 +138,18 @@ static fmi2Status set_values(fmi2Component c, const char *function, int type, co
             return fmu_fail(inst, "%s: parameter %s (value reference %u) is fixed after initialization", function,
                             v->name, (unsigned)vr[i]);
         if (v->causality == VC_INPUT) {
-            inst->u = ((const fmi2Real *)value)[i];
+            inst->u = ((const double *)value)[i];
             inst->u_out = inst->u;
         } else {
             if (type == VT_REAL)
-                *vars_real_parameter(&inst->mc.m.p, v) = ((const fmi2Real *)value)[i];
+                *vars_real_parameter(&inst->mc.m.p, v) = ((const double *)value)[i];
             else
-                *vars_integer_parameter(&inst->mc.m.p, v) = ((const fmi2Integer *)value)[i];
+                *vars_integer_parameter(&inst->mc.m.p, v) = ((const int *)value)[i];
             /* What the model derives follows every change, so that outputs
              * never mix old and new parameters (and a restored copy, which
              * derives them afresh, shows the same). */
             model_prepare(&inst->mc.m);
         }
     }
-    return fmi2OK;
-}
-
-fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
-{
-    return set_values(c, __func__, VT_REAL, vr, nvr, value);
-}
-
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
-{
-    return set_values(c, __func__, VT_INTEGER, vr, nvr, value);
-}
-
-fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[])
-{
-    return set_values(c, __func__, VT_BOOLEAN, vr, nvr, value);
-}
-
-fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
-{
-    CHECK(c, ST_INSTANTIATED | ST_INIT | ST_STEP);
-    (void)value;
-    if (nvr > 0)
-        return fmu_fail(inst, "fmi2SetString: the FMU has no String variables (value reference %u)",
-                        vr ? (unsigned)vr[0] : 0u);
-    return fmi2OK;
+    return FMU_OK;
 }

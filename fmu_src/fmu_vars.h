@@ -7,13 +7,13 @@
 
 #include <stddef.h>
 
+#include "fmu_instance.h"
 #include "parameters.h"
 
 #if defined(__GNUC__) && !defined(_WIN32)
 #pragma GCC visibility push(hidden)
 #endif
 
-enum { VT_REAL, VT_INTEGER, VT_BOOLEAN };
 enum { VC_PARAMETER, VC_CALCULATEDPARAMETER, VC_INPUT, VC_OUTPUT, VC_LOCAL, VC_INDEPENDENT };
 enum { VV_CONSTANT, VV_FIXED, VV_TUNABLE, VV_DISCRETE, VV_CONTINUOUS };
 

@@ -261,6 +261,7 @@ SolverStatus solver_advance(Solver *s, const OdeSystem *sys, double t_end, long 
             memcpy(st.k[0], st.k[NSTAGES - 1], sizeof(double) * (size_t)n); /* first same as last */
         }
         if (!all_finite(s->y, n)) return SOLVER_NOT_FINITE;
+        if (event && s->t < t_end && sys->return_early && sys->return_early(sys->ctx)) return SOLVER_RETURNED_EARLY;
     }
     return SOLVER_OK;
 }
@@ -273,6 +274,7 @@ const char *solver_status_text(SolverStatus status)
     case SOLVER_STEP_TOO_SMALL: return "internal step size fell below the time resolution (tolerance too tight?)";
     case SOLVER_NOT_FINITE: return "the state became NaN or infinite";
     case SOLVER_CHATTERING: return "mode switches did not settle at one instant (chattering)";
+    case SOLVER_RETURNED_EARLY: return "returned early at a mode switch";
     }
     return "unknown solver status";
 }

@@ -19,6 +19,10 @@ typedef struct {
     void (*rhs)(void *ctx, double t, const double *y, double *dydt);
     void (*guards)(void *ctx, double t, const double *y, double *g);
     int (*on_switch)(void *ctx, double t, double *y);
+    /* Asked after each located switch inside the interval (may be NULL):
+     * nonzero ends solver_advance there with SOLVER_RETURNED_EARLY. A call
+     * from that point on continues exactly as if it had not stopped. */
+    int (*return_early)(void *ctx);
     void *ctx;
 } OdeSystem;
 
@@ -36,7 +40,8 @@ typedef enum {
     SOLVER_TOO_MANY_STEPS,
     SOLVER_STEP_TOO_SMALL,
     SOLVER_NOT_FINITE,
-    SOLVER_CHATTERING
+    SOLVER_CHATTERING,
+    SOLVER_RETURNED_EARLY /* not a failure: stopped at a switch, as return_early asked */
 } SolverStatus;
 
 /* Integrates from s->t to exactly t_end. max_steps caps the attempted steps

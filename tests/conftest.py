@@ -40,6 +40,19 @@ def require_file(path, what: str):
     _missing(f"needs {what}: {path} is absent")
 
 
+def require_libraries(program, packages: str):
+    """``program`` when the dynamic linker finds every library it needs;
+    otherwise skips naming the Debian ``packages`` that provide them (or
+    fails under SEATFMU_REQUIRE_TOOLS=1). ldd comes with libc-bin."""
+    import subprocess
+
+    result = subprocess.run(["ldd", str(program)], capture_output=True, text=True)
+    missing = [line.split()[0] for line in result.stdout.splitlines() if "not found" in line]
+    if result.returncode != 0 or missing:
+        _missing(f"{program} needs {', '.join(missing) or 'its libraries'} (Debian packages {packages})")
+    return program
+
+
 @pytest.fixture(scope="session")
 def fmu_file():
     return seatfmu.fmu_path()
