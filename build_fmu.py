@@ -450,6 +450,75 @@ def write_documentation(md, path: Path, platforms: dict[str, str]) -> None:
 
 FMI3_FMU_NAME = f"{MODEL_IDENTIFIER}-fmi3.fmu"
 
+# FMI-LS-REF: files related to the FMU, listed in a manifest under extra/
+LS_REF_DIR = "extra/org.fmi-standard.fmi-ls-ref"
+LS_REF_VERSION = "1.0.0-alpha.1"
+LS_REF_DESCRIPTION = "Layered Standard providing information on related files included in an FMU."
+# The reference runs: the model description's start values, 2 s at 2 ms with
+# a_floor held over each step; the floor input as a function of t.
+REFERENCE_STEP = 2e-3
+REFERENCE_DURATION = 2.0
+REFERENCE_TOLERANCE = "1e-6"  # stated in the manifest: the FMU's default rtol, of each output's range
+
+
+def reference_inputs():
+    """name -> (what it is, t, a_floor) of the reference runs: a 2 Hz sine
+    of 8 m/s2 and a random floor (normal, 6 m/s2 RMS, held over 50 ms, seed
+    1); both reach the bump stops with the default seat."""
+    import numpy as np
+
+    t = np.arange(int(round(REFERENCE_DURATION / REFERENCE_STEP)) + 1) * REFERENCE_STEP
+    per = int(round(0.05 / REFERENCE_STEP))
+    levels = np.random.default_rng(1).normal(0.0, 6.0, len(t) // per + 1)
+    return {"sine": ("a 2 Hz floor sine of 8 m/s2 amplitude", t, 8.0 * np.sin(2 * np.pi * 2.0 * t)),
+            "random": ("a random floor, 6 m/s2 RMS, held over 50 ms blocks", t, np.repeat(levels, per)[:len(t)])}
+
+
+def _csv(names, columns) -> str:
+    lines = [",".join(names)]
+    lines += [",".join(repr(float(x)) for x in row) for row in zip(*columns)]
+    return "\n".join(lines) + "\n"
+
+
+def reference_results(fmu_path: Path) -> dict[str, str]:
+    """FMI-LS-REF files (name -> text) of the reference runs of the built FMU
+    on this machine: each input and the expected outputs as CSV, and the
+    manifest listing them with the tolerance."""
+    from fmpy import simulate_fmu
+
+    files, related = {}, []
+    for name, (what, t, a) in reference_inputs().items():
+        import numpy as np
+
+        signal = np.array(list(zip(t, a)), dtype=[("time", float), ("a_floor", float)])
+        result = simulate_fmu(str(fmu_path), stop_time=float(t[-1]), output_interval=REFERENCE_STEP, input=signal)
+        stem = f"{MODEL_IDENTIFIER}_{name}"
+        files[f"{stem}_in.csv"] = _csv(["time", "a_floor"], [t, a])
+        files[f"{stem}_out.csv"] = _csv(result.dtype.names, [result[n].astype(float) for n in result.dtype.names])
+        related += [
+            f'  <Related type="text/csv" source="{stem}_in.csv" role="testcase" description="Input of the {name} '
+            f'reference run: {what}, sampled every {REFERENCE_STEP * 1e3:g} ms over {REFERENCE_DURATION:g} s"/>',
+            f'  <Related type="text/csv" source="{stem}_out.csv" role="result" description="Expected outputs of '
+            f"the {name} reference run: the start values of modelDescription.xml, communication step "
+            f"{REFERENCE_STEP * 1e3:g} ms, a_floor from {stem}_in.csv held over each step; an importer reproduces "
+            f'them within {REFERENCE_TOLERANCE} of each output\'s range"/>',
+        ]
+    files["fmi-ls-manifest.xml"] = (
+        '<?xml version="1.0" encoding="UTF-8"?>\n'
+        "<fmiReferences\n"
+        '    xmlns:fmi-ls="http://fmi-standard.org/fmi-ls-manifest"\n'
+        '    fmi-ls:fmi-ls-name="org.fmi-standard.fmi-ls-ref"\n'
+        f'    fmi-ls:fmi-ls-version="{LS_REF_VERSION}"\n'
+        f'    fmi-ls:fmi-ls-description="{LS_REF_DESCRIPTION}">\n' + "\n".join(related) + "\n</fmiReferences>\n")
+    return files
+
+
+def add_reference_results(fmu_paths, files: dict[str, str]) -> None:
+    for path in fmu_paths:
+        with zipfile.ZipFile(path, "a", zipfile.ZIP_DEFLATED) as zf:
+            for name, text in files.items():
+                zf.writestr(f"{LS_REF_DIR}/{name}", text)
+
 
 def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bool = False,
           win64_cc: str | None = None) -> Path:
@@ -474,8 +543,12 @@ def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bo
               f"the FMUs carry binaries for {fmpy.platform} only, no win64", file=sys.stderr)
     fmu_path = out_dir / f"{MODEL_IDENTIFIER}.fmu"
     built = []
-    for version, path in ((2, fmu_path), (3, out_dir / FMI3_FMU_NAME)):
+    paths = (fmu_path, out_dir / FMI3_FMU_NAME)
+    for version, path in zip((2, 3), paths):
         built.append(f"{path} ({', '.join(_build_one(md, version, path, cc, win64_cc))})")
+    # the reference results, run on this machine's binary (the same numbers
+    # from both FMUs), into both
+    add_reference_results(paths, reference_results(fmu_path))
     if not quiet:
         print("built " + "; ".join(built))
     return fmu_path
