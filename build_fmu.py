@@ -109,6 +109,15 @@ def read_model_description(path: Path = MODEL_DESCRIPTION):
 
 
 TIME_VALUE_REFERENCE = 999  # FMI 3.0's independent variable `time`: a new value reference (0 is a_floor)
+# FMI 3.0 Co-Simulation has no input derivatives: the FMI 3.0 FMU takes the
+# slope of a_floor over the coming step as an input of its own (0, its
+# start, holds a_floor over the step as an importer that knows nothing of it
+# expects). The FMI 2.0 FMU takes it through fmi2SetRealInputDerivatives.
+RATE_VALUE_REFERENCE = 998
+RATE_NAME = "a_floor_rate"
+RATE_DESCRIPTION = ("Slope of a_floor over the coming communication step, from the step's start (FMI 3.0 has no "
+                    "input derivatives): a_floor(t) = a_floor + a_floor_rate (t - t_step); 0 holds a_floor over "
+                    "the step. Kept until set again")
 FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
 # What the FMI 3.0 build implements and tests (tests/test_fmi3*.py); the
 # rest of <CoSimulation> is carried over from the FMI 2.0 description.
@@ -175,6 +184,12 @@ def fmi3_model_description(path: Path = MODEL_DESCRIPTION) -> str:
                  if sv.get(k) is not None}
         attrs.update(typed.attrib)
         ET.SubElement(variables, FMI3_TYPES[typed.tag], attrs)
+        if sv.get("name") == "a_floor":
+            ET.SubElement(variables, "Float64", name=RATE_NAME, valueReference=str(RATE_VALUE_REFERENCE),
+                          causality="input", variability="continuous", description=RATE_DESCRIPTION,
+                          unit="m/s3", start="0")
+    if not any(u.get("name") == "m/s3" for u in root.find("UnitDefinitions")):
+        ET.SubElement(ET.SubElement(root.find("UnitDefinitions"), "Unit", name="m/s3"), "BaseUnit", m="1", s="-3")
     structure = ET.SubElement(root, "ModelStructure")
     src_structure = src.find("ModelStructure")
     for group, tag in (("Outputs", "Output"), ("InitialUnknowns", "InitialUnknown")):
@@ -289,7 +304,7 @@ def generate_variable_table(md, path: Path, fmi_version: int = 2) -> None:
             where = f"offsetof(ModelParams, {v.name})"
             mask = masks[v.variability]
         elif v.causality == "input":
-            where, mask = "0", masks["tunable"]
+            where, mask = "0", masks["tunable"]  # offset 0: a_floor itself
         else:
             where, mask = f"offsetof(ModelOutputs, {v.name})", "0"
         codes = integer_codes(v)
@@ -305,7 +320,10 @@ def generate_variable_table(md, path: Path, fmi_version: int = 2) -> None:
     if fmi_version == 3:
         rows.append(f'    {{{TIME_VALUE_REFERENCE}u, "time", "s", VT_REAL, VC_INDEPENDENT, VV_CONTINUOUS, 0, 0, '
                     '0, 0, 0.0, 0.0, NULL},')
-        vrs.append(TIME_VALUE_REFERENCE)
+        # an input at offset 1: the slope of a_floor (fmu_vars.c)
+        rows.append(f'    {{{RATE_VALUE_REFERENCE}u, "{RATE_NAME}", "m/s3", VT_REAL, VC_INPUT, VV_CONTINUOUS, 1, '
+                    f'{masks["tunable"]}, 0, 0, 0.0, 0.0, NULL}},')
+        vrs += [TIME_VALUE_REFERENCE, RATE_VALUE_REFERENCE]
     max_vr = max(vrs)
     index = [-1] * (max_vr + 1)
     for i, vr in enumerate(vrs):

@@ -4,9 +4,11 @@
  *
  * What FMI 3.0 adds and this FMU declares: an importer that instantiates
  * with earlyReturnAllowed gets fmi3DoStep back early (earlyReturn = true,
- * lastSuccessfulTime at the contact) at the start of each stop impact. No
- * event mode, clocks, intermediate update or input derivatives: the input
- * is held over a step. The functions of the other interface types and of
+ * lastSuccessfulTime at the contact) at the start of each stop impact. FMI
+ * 3.0 has no input derivatives: the input a_floor_rate (0: a_floor held
+ * over the step) carries the slope that FMI 2.0's
+ * fmi2SetRealInputDerivatives does. No event mode, clocks or intermediate
+ * update. The functions of the other interface types and of
  * the features not provided exist (an importer loads every symbol) and
  * refuse with the reason. */
 #include <string.h>
@@ -107,6 +109,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
         proto.log_adapter = log_adapter;
     }
     proto.early_return_allowed = earlyReturnAllowed ? 1 : 0;
+    proto.rate_is_input = 1;
     Instance *inst = fmu_instantiate(&proto, instanceName, loggingOn);
     if (!inst) refuse_instantiation(instanceEnvironment, logMessage, "fmi3InstantiateCoSimulation: out of memory");
     return inst;

@@ -171,6 +171,7 @@ Instance *fmu_instantiate(const Instance *proto, const char *name, int logging_o
     inst->alloc = proto->alloc;
     inst->release = proto->release;
     inst->early_return_allowed = proto->early_return_allowed;
+    inst->rate_is_input = proto->rate_is_input;
     inst->name = (char *)fmu_alloc(proto, strlen(name) + 1);
     if (!inst->name) {
         fmu_free(proto, inst);
@@ -366,13 +367,15 @@ FmuStatus fmu_do_step(Instance *inst, const char *function, double t_c, double h
          * instance's time is the contact, where the next step starts. */
         *early = 1;
         inst->u_out = model_input(&inst->mc, inst->solver.t);
+        /* the next step starts here: on the same input line, unless set anew */
+        if (inst->rate_is_input) inst->u = inst->u_out;
     } else if (status != SOLVER_OK) {
         return fmu_fail(inst, "%s from t = %.12g s, step %g s: stopped at t = %.12g s: %s", function, t, h,
                         inst->solver.t, solver_status_text(status));
     } else {
         inst->solver.t = t_end; /* exactly, whatever rounding the sum of internal steps had */
         inst->u_out = model_input(&inst->mc, t_end);
-        inst->du_set = 0;
+        if (!inst->rate_is_input) inst->du_set = 0; /* FMI 2.0: a derivative is for one step */
     }
     if (inst->log_on[LOG_logSolver])
         fmu_log(inst, FMU_OK, LOG_logSolver, "t = %.12g s: %ld steps, %ld rejected, %ld switches%s",

@@ -75,6 +75,9 @@ struct Instance {
     double importer_rtol; /* the experiment's tolerance, 0 if none */
     StateBlob *states;    /* FMU states allocated by this instance */
 
+    /* FMI 3.0: the rate of a_floor is an input (a_floor_rate) that holds
+     * until set again, not a derivative for the next step only */
+    int rate_is_input;
     /* FMI 3.0: end fmi3DoStep early at the start of each stop impact */
     int early_return_allowed;
     int impact_started; /* set by a switch into a stop during the current step */

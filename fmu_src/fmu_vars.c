@@ -86,7 +86,7 @@ void fmu_outputs(const Instance *inst, ModelOutputs *o)
 static const void *value_of(Instance *inst, const VarInfo *v, ModelOutputs *out, int *have_out)
 {
     if (v->causality == VC_PARAMETER) return (const char *)&inst->mc.m.p + v->offset;
-    if (v->causality == VC_INPUT) return &inst->u;
+    if (v->causality == VC_INPUT) return v->offset == 0 ? &inst->u : &inst->du; /* a_floor, or its rate (FMI 3.0) */
     if (v->causality == VC_INDEPENDENT) return &inst->solver.t; /* FMI 3.0's time */
     if (!*have_out) {
         fmu_outputs(inst, out);
@@ -137,9 +137,12 @@ FmuStatus fmu_set_values(Instance *inst, const char *function, int type, const u
         if (!(inst->state & v->set_mask))
             return fmu_fail(inst, "%s: parameter %s (value reference %u) is fixed after initialization", function,
                             v->name, (unsigned)vr[i]);
-        if (v->causality == VC_INPUT) {
+        if (v->causality == VC_INPUT && v->offset == 0) {
             inst->u = ((const double *)value)[i];
             inst->u_out = inst->u;
+        } else if (v->causality == VC_INPUT) { /* FMI 3.0's a_floor_rate: kept until set again */
+            inst->du = ((const double *)value)[i];
+            inst->du_set = 1;
         } else {
             if (type == VT_REAL)
                 *vars_real_parameter(&inst->mc.m.p, v) = ((const double *)value)[i];

@@ -598,8 +598,8 @@ def cmd_verify(args) -> int:
 
 
 def cmd_fmu(args) -> int:
-    """``seatfmu fmu``: the FMU's path, or a copy of it at ``--out FILE`` (for another tool),
-    after either install form: a checkout (editable install) builds it into build/, an
+    """``seatfmu fmu``: the FMU's path (``--fmi 3``: the FMI 3.0 one), or a copy of it at
+    ``--out FILE`` (for another tool), after either install form: a checkout (editable install) builds it into build/, an
     installed package carries a prebuilt one inside the package."""
     import shutil
     import tempfile
@@ -620,7 +620,7 @@ def cmd_fmu(args) -> int:
             raise UsageError(f"--out {args.out}: no such directory {target.parent}")
         if not os.access(target.parent, os.W_OK):
             raise UsageError(f"--out {args.out}: directory {target.parent} is not writable")
-    path = fmu_path(rebuild=args.rebuild)
+    path = fmu_path(rebuild=args.rebuild, fmi_version=args.fmi)
     if target is None:
         print(path)
         return 0
@@ -905,12 +905,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=body.body_command)
 
     p = sub.add_parser("fmu", help="print the path of SeatSuspension.fmu (building it in a checkout if needed), "
-                                   "or copy it to --out FILE")
+                                   "or copy it to --out FILE; --fmi 3 for the FMI 3.0 one")
     p.add_argument("--out", default=None, metavar="FILE.fmu",
                    help="copy the FMU to this file (for another tool: OMSimulator, Simulink, Dymola, ...)")
     p.add_argument("--rebuild", action="store_true",
                    help="rebuild it from modelDescription.xml and fmu_src/ (in a checkout; an installed "
                         "package carries a prebuilt FMU: reinstall to rebuild)")
+    p.add_argument("--fmi", type=int, choices=[2, 3], default=2,
+                   help="FMI version: 2 (SeatSuspension.fmu, default) or 3 (SeatSuspension-fmi3.fmu, FMI 3.0 "
+                        "Co-Simulation from the same core, for importers that take FMI 3.0)")
     p.set_defaults(func=cmd_fmu)
     return parser
 

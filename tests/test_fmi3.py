@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import csv
 import ctypes
+import json
 import subprocess
 import xml.etree.ElementTree as ET
 import zipfile
@@ -150,9 +151,13 @@ def test_description_is_the_fmi2_one_in_fmi3_terms(fmu3):
         for attr in ("valueReference", "causality", "variability", "initial", "unit", "min", "max", "description"):
             assert getattr(w, attr) == getattr(v, attr), (v.name, attr)
         assert (w.start is None) == (v.start is None) and (v.start is None or float(w.start) == float(v.start))
-    (time,) = v3.values()  # the one variable FMI 3.0 adds
-    assert (time.name, time.causality, time.type) == ("time", "independent", "Float64")
-    assert time.valueReference not in {v.valueReference for v in md2.modelVariables}
+    # what FMI 3.0 adds: its independent variable, and the input slope FMI 2.0 passes as a derivative
+    time, rate = v3.pop("time"), v3.pop("a_floor_rate")
+    assert v3 == {}
+    assert (time.causality, time.type, time.unit) == ("independent", "Float64", "s")
+    assert (rate.causality, rate.type, rate.unit, float(rate.start)) == ("input", "Float64", "m/s3", 0.0)
+    taken = {v.valueReference for v in md2.modelVariables}
+    assert time.valueReference not in taken and rate.valueReference not in taken
     cs = ET.fromstring(zipfile.ZipFile(fmu3).read("modelDescription.xml")).find("CoSimulation").attrib
     for capability in ("canHandleVariableCommunicationStepSize", "canGetAndSetFMUState", "canSerializeFMUState",
                        "mightReturnEarlyFromDoStep"):
@@ -335,3 +340,61 @@ def test_fmusim_agrees_with_fmpy(fmu3, tmp_path):
         scale = np.ptp(expected) or 1.0
         worst[name] = np.max(np.abs(sim[name] - expected)) / scale
     assert max(worst.values()) <= 1e-10, worst
+
+
+# -- the harness ----------------------------------------------------------------
+
+
+def test_harness_runs_the_fmi3_fmu_as_the_fmi2_one(fmu3):
+    """SeatFMU on the FMI 3.0 FMU (the Python loop) against the FMI 2.0 FMU:
+    bit for bit with the input held, and with slopes (fmi2SetRealInputDerivatives
+    there, the a_floor_rate input here)."""
+    t, a = rough_input()
+    a = np.append(a, a[-1])
+    slope = 40.0 * np.sin(7.0 * t[:-1])  # any slope: both must use it the same way
+    with seatfmu.SeatFMU() as two, seatfmu.SeatFMU(fmu3) as three:
+        assert (two.fmi_version, three.fmi_version) == (2, 3)
+        for s in (None, slope):
+            x = two.simulate(t, a, s, params=PARAMS, outputs=OUTPUTS)
+            y = three.simulate(t, a, s, params=PARAMS, outputs=OUTPUTS)
+            assert x["stop_impacts"][-1] >= 3
+            for name in OUTPUTS:
+                assert np.array_equal(x[name], y[name]), (name, s is None)
+        held = two.simulate(t, a, params=PARAMS, outputs=("a_seat",))["a_seat"]
+        assert not np.array_equal(held, x["a_seat"])  # the slope mattered
+
+
+def test_harness_retries_a_discarded_fmi3_step_as_on_fmi2(fmu3):
+    """A stiff seat with a small internal-step budget: every step is
+    discarded (fmi3Discard) and retried in halves, with the FMI 3.0 FMU
+    state, to the FMI 2.0 FMU's result."""
+    stiff = presets.parameters("isri", "two_dof", {"Kc": 1e9, "m0": 1e-3, "max_internal_steps": 3000})
+    t = np.arange(9) * 0.01
+    a = np.full(9, 3.0)
+    with seatfmu.SeatFMU(native=False) as two, seatfmu.SeatFMU(fmu3) as three:
+        x = two.simulate(t, a, params=stiff)
+        y = three.simulate(t, a, params=stiff)
+        assert any(m.startswith("[discard]") and "fmi3DoStep" in m for m in three.messages)
+    for name in x:
+        assert np.array_equal(x[name], y[name]), name
+
+
+def test_sweep_and_random_test_take_the_fmi3_fmu(fmu3):
+    from seatfmu.lab import random_test, sweep
+
+    kw = dict(frequencies_hz=[1.5], amplitudes_pp=[0.02], workers=1, progress=False)
+    rows = {f: json.dumps(sweep.sweep(fmu_file=f, **kw).rows, sort_keys=True) for f in (seatfmu.fmu_path(), fmu3)}
+    assert rows[seatfmu.fmu_path()] == rows[fmu3]
+    with seatfmu.SeatFMU() as two, seatfmu.SeatFMU(fmu3) as three:
+        r2 = random_test.random_test(duration=4.0, fmu=two, progress=False)
+        r3 = random_test.random_test(duration=4.0, fmu=three, progress=False)
+    assert json.dumps(r2.metrics, sort_keys=True, default=str) == json.dumps(r3.metrics, sort_keys=True, default=str)
+
+
+def test_cli_fmu_fmi3_copies_the_fmi3_fmu(fmu3, tmp_path):
+    from seatfmu import cli
+
+    out = tmp_path / "seat3.fmu"
+    assert cli.main(["fmu", "--fmi", "3", "--out", str(out)]) == 0
+    assert out.read_bytes() == fmu3.read_bytes()
+    assert read_model_description(str(out)).fmiVersion == "3.0"

@@ -59,6 +59,10 @@ def _codes(name: str, description: str) -> dict[str, int]:
     return found
 
 
+# The integer types of FMI 2.0 and of FMI 3.0 (SeatSuspension-fmi3.fmu's Int32).
+INTEGER_TYPES = ("Integer", "Enumeration", "Int32")
+
+
 def codes(name: str, fmu=None) -> dict[str, int]:
     """Code of each named choice of a coded Integer parameter, e.g.
     ``codes("driver") == {"rigid": 1, "one_dof": 2, "two_dof": 3, "body_tree": 4}``."""
@@ -87,7 +91,7 @@ def defaults(fmu=None) -> dict:
     """Start value of every parameter (Integer parameters as int)."""
     out = {}
     for name, v in variables(fmu).items():
-        out[name] = int(v.start) if v.type in ("Integer", "Enumeration") else float(v.start)
+        out[name] = int(v.start) if v.type in INTEGER_TYPES else float(v.start)
     return out
 
 
@@ -109,7 +113,7 @@ def convert(name: str, value, fmu=None):
     if v is None:
         raise ParameterError(f"unknown parameter {name!r}")
     lo, hi = bounds(name, fmu)
-    if v.type in ("Integer", "Enumeration"):
+    if v.type in INTEGER_TYPES:
         if isinstance(value, str) and "Codes:" in (v.description or ""):
             table = codes(name, fmu)
             if value not in table:

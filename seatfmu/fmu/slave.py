@@ -20,6 +20,8 @@ from pathlib import Path
 import numpy as np
 
 FMU_NAME = "SeatSuspension.fmu"
+FMU3_NAME = "SeatSuspension-fmi3.fmu"  # FMI 3.0, from the same core (build_fmu.py builds both)
+FMU_NAMES = {2: FMU_NAME, 3: FMU3_NAME}
 _PACKAGE_DIR = Path(__file__).resolve().parents[1]  # seatfmu/: the wheel puts the FMU here
 _CHECKOUT = _PACKAGE_DIR.parent
 
@@ -39,10 +41,14 @@ def _load_build_script():
     return module
 
 
-def fmu_path(rebuild: bool = False) -> Path:
-    """Path of SeatSuspension.fmu, building it when missing or out of date."""
+def fmu_path(rebuild: bool = False, fmi_version: int = 2) -> Path:
+    """Path of SeatSuspension.fmu (``fmi_version`` 3: SeatSuspension-fmi3.fmu),
+    building both when missing or out of date."""
+    if fmi_version not in FMU_NAMES:
+        raise ValueError(f"fmi_version must be 2 or 3, not {fmi_version!r}")
+    name = FMU_NAMES[fmi_version]
     if _in_checkout():
-        built = _CHECKOUT / "build" / FMU_NAME
+        built = _CHECKOUT / "build" / name
         # the presets too: the FMU ships them in its resources/
         inputs = [_CHECKOUT / "modelDescription.xml", _CHECKOUT / "build_fmu.py", *(_CHECKOUT / "fmu_src").iterdir(),
                   *(_PACKAGE_DIR / "fmu" / "presets").glob("*.ssv")]
@@ -50,10 +56,10 @@ def fmu_path(rebuild: bool = False) -> Path:
         if rebuild or not built.exists() or built.stat().st_mtime < newest:
             _load_build_script().build(out_dir=built.parent, quiet=True)
         return built
-    packaged = _PACKAGE_DIR / FMU_NAME
+    packaged = _PACKAGE_DIR / name
     if packaged.exists():
         return packaged
-    raise FileNotFoundError(f"{FMU_NAME} is not installed with seatfmu; reinstall the package (pip install .)")
+    raise FileNotFoundError(f"{name} is not installed with seatfmu; reinstall the package (pip install .)")
 
 
 _LOG_SINKS: dict[int, list[str]] = {}
@@ -96,6 +102,72 @@ def _release(slave, unzip_dir: str, owns_dir: bool, callbacks=None, log_key: int
         shutil.rmtree(unzip_dir, ignore_errors=True)
 
 
+# FMI 3.0's variable types by the FMI 2.0 names the harness groups them under
+_FMI2_TYPE = {"Float64": "Real", "Int32": "Integer", "Enumeration": "Integer", "Boolean": "Boolean"}
+
+
+class _Fmi3Calls:
+    """The FMI 2.0 calls the harness makes, on an FMI 3.0 Co-Simulation FMU
+    (SeatSuspension-fmi3.fmu): each attribute, named as the FMI 2.0 call the
+    harness makes, is a function of the same arguments that makes the FMI 3.0
+    call(s) and returns its status. The experiment of fmi2SetupExperiment
+    goes into fmi3EnterInitializationMode; the input slope of
+    fmi2SetRealInputDerivatives into the FMU's a_floor_rate input (FMI 3.0
+    has no input derivatives)."""
+
+    def __init__(self, dll, rate_vr: int | None):
+        from fmpy.fmi3 import fmi3Boolean, fmi3Float64, fmi3ValueReference
+
+        self._experiment = (False, 0.0, 0.0, False, 0.0)
+        d = ctypes.c_double
+
+        def named(name, f):
+            f.__name__ = name  # what a failure message names
+            return f
+
+        self.fmi2SetReal = named("fmi3SetFloat64", lambda c, vr, n, v: dll.fmi3SetFloat64(c, vr, n, v, n))
+        self.fmi2SetInteger = named("fmi3SetInt32", lambda c, vr, n, v: dll.fmi3SetInt32(c, vr, n, v, n))
+        self.fmi2GetReal = named("fmi3GetFloat64", lambda c, vr, n, v: dll.fmi3GetFloat64(c, vr, n, v, n))
+        self.fmi2GetInteger = named("fmi3GetInt32", lambda c, vr, n, v: dll.fmi3GetInt32(c, vr, n, v, n))
+
+        def get_boolean(c, vr, n, values):
+            flags = (fmi3Boolean * n)()
+            status = dll.fmi3GetBoolean(c, vr, n, flags, n)
+            for i in range(n):
+                values[i] = 1 if flags[i] else 0
+            return status
+
+        self.fmi2GetBoolean = named("fmi3GetBoolean", get_boolean)
+
+        def setup(c, tol_defined, tol, start, stop_defined, stop):
+            self._experiment = (tol_defined, tol, start, stop_defined, stop)
+            return 0
+
+        self.fmi2SetupExperiment = named("fmi3EnterInitializationMode", setup)
+        self.fmi2EnterInitializationMode = named("fmi3EnterInitializationMode", lambda c: dll.fmi3EnterInitializationMode(
+            c, fmi3Boolean(self._experiment[0]), d(self._experiment[1]), d(self._experiment[2]),
+            fmi3Boolean(self._experiment[3]), d(self._experiment[4])))
+        self.fmi2ExitInitializationMode = named("fmi3ExitInitializationMode", dll.fmi3ExitInitializationMode)
+        self.fmi2Reset = named("fmi3Reset", dll.fmi3Reset)
+        self.fmi2GetFMUstate = named("fmi3GetFMUState", dll.fmi3GetFMUState)
+        self.fmi2SetFMUstate = named("fmi3SetFMUState", dll.fmi3SetFMUState)
+        out = [fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64()]
+        refs = [ctypes.byref(x) for x in out]
+
+        def do_step(c, t, h, no_set_prior):
+            return dll.fmi3DoStep(c, d(t), d(h), fmi3Boolean(bool(no_set_prior)), *refs)  # no early return asked
+
+        self.fmi2DoStep = named("fmi3DoStep", do_step)
+        rate = (fmi3ValueReference * 1)(rate_vr if rate_vr is not None else 0)
+
+        def set_slope(c, vr, n, order, value):
+            if rate_vr is None:
+                raise ValueError("this FMI 3.0 FMU has no a_floor_rate input: it cannot take the input's slope")
+            return dll.fmi3SetFloat64(c, rate, 1, value, 1)
+
+        self.fmi2SetRealInputDerivatives = named("fmi3SetFloat64(a_floor_rate)", set_slope)
+
+
 class SeatFMU:
     """One instance of the SeatSuspension FMU, reused for many runs.
 
@@ -105,15 +177,21 @@ class SeatFMU:
 
     def __init__(self, path: str | Path | None = None, instance_name: str = "seat", logging_on: bool = False,
                  native: bool | None = None):
-        """``path``: a .fmu file or an unzipped FMU directory (default: fmu_path())."""
+        """``path``: a .fmu file or an unzipped FMU directory (default:
+        fmu_path()), FMI 2.0 or FMI 3.0 Co-Simulation (SeatSuspension-fmi3.fmu:
+        the same calls made through FMI 3.0, on the Python stepping loop)."""
         from fmpy import extract, read_model_description
-        from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions
-        from fmpy.fmi2 import defaultCallbacks
-        from fmpy.logging import addLoggerProxy
 
         self.path = Path(path) if path is not None else fmu_path()
         self.model_description = read_model_description(str(self.path))
         self.variables = {v.name: v for v in self.model_description.modelVariables}
+        self.fmi_version = 3 if self.model_description.fmiVersion.startswith("3") else 2
+        if self.fmi_version == 3:
+            self._init_fmi3(extract, instance_name, logging_on, native)
+            return
+        from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions
+        from fmpy.logging import addLoggerProxy
+
         # an unzipped FMU directory is used in place; a .fmu is extracted to a temporary one
         self._unzip_dir = str(self.path) if self.path.is_dir() else extract(str(self.path))
         self._owns_dir = not self.path.is_dir()
@@ -157,6 +235,43 @@ class SeatFMU:
         self._finalizer = weakref.finalize(self, _release, self._slave, self._unzip_dir, self._owns_dir,
                                            self._callbacks, self._log_key)
 
+    def _init_fmi3(self, extract, instance_name: str, logging_on: bool, native) -> None:
+        from fmpy.fmi3 import FMU3Slave
+
+        if native:
+            raise RuntimeError("the native stepping loop makes FMI 2.0 calls: an FMI 3.0 FMU steps from Python")
+        self._unzip_dir = str(self.path) if self.path.is_dir() else extract(str(self.path))
+        self._owns_dir = not self.path.is_dir()
+        self.messages = []
+        messages = self.messages
+
+        def log(env, status, category, message):
+            messages.append(f"[{_STATUS[status] if 0 <= status < 6 else status}] "
+                            f"{category.decode(errors='replace')}: {message.decode(errors='replace')}")
+
+        self._log_key = 0
+        try:
+            self._slave = FMU3Slave(guid=self.model_description.guid, unzipDirectory=self._unzip_dir,
+                                    modelIdentifier=self.model_description.coSimulation.modelIdentifier,
+                                    instanceName=instance_name)
+            self._slave.instantiate(loggingOn=logging_on, logMessage=log)  # (fmpy keeps the callback alive)
+        except BaseException:
+            if self._owns_dir:
+                shutil.rmtree(self._unzip_dir, ignore_errors=True)
+            raise
+        rate = self.variables.get("a_floor_rate")
+        self.dll = _Fmi3Calls(self._slave.dll, rate.valueReference if rate is not None else None)
+        self.component = self._slave.component
+        self._fresh = True
+        self._native_loop = None
+        self._callbacks = None
+        self._finalizer = weakref.finalize(self, _release, self._slave, self._unzip_dir, self._owns_dir, None, 0)
+
+    def _type(self, name: str) -> str:
+        """The variable's type by its FMI 2.0 name (Real, Integer, Boolean)."""
+        t = self._variable(name).type
+        return _FMI2_TYPE.get(t, t)
+
     # -- lifecycle --------------------------------------------------------
 
     def close(self) -> None:
@@ -176,6 +291,10 @@ class SeatFMU:
 
     def _check(self, function: str, status: int) -> None:
         if status > 1:
+            head, _, rest = function.partition(" ")
+            call = getattr(self.dll, head, None) if self.fmi_version == 3 else None
+            if call is not None:  # named by the FMI 3.0 call it made
+                function = f"{call.__name__} {rest}".strip()
             # (an fmi2Discard's reason is logged with that status)
             raise FMIError(function, status, [m for m in self.messages
                                               if m.startswith(("[error]", "[fatal]", "[discard]"))])
@@ -201,10 +320,13 @@ class SeatFMU:
                 raise ValueError(f"{name} is not a parameter of the FMU")
             value = convert(name, value, self.path)
             vr = (fmi2ValueReference * 1)(v.valueReference)
-            if v.type == "Real":
-                self._check("fmi2SetReal", self.dll.fmi2SetReal(self.component, vr, 1, (fmi2Real * 1)(value)))
-            elif v.type in ("Integer", "Enumeration"):
-                self._check("fmi2SetInteger", self.dll.fmi2SetInteger(self.component, vr, 1, (fmi2Integer * 1)(value)))
+            kind = self._type(name)
+            if kind == "Real":
+                self._check(self.dll.fmi2SetReal.__name__,
+                            self.dll.fmi2SetReal(self.component, vr, 1, (fmi2Real * 1)(value)))
+            elif kind == "Integer":
+                self._check(self.dll.fmi2SetInteger.__name__,
+                            self.dll.fmi2SetInteger(self.component, vr, 1, (fmi2Integer * 1)(value)))
             else:
                 raise ValueError(f"parameter {name} of type {v.type} is not supported")
 
@@ -250,7 +372,7 @@ class SeatFMU:
             ("Integer", dll.fmi2GetInteger, fmi2Integer),
             ("Boolean", dll.fmi2GetBoolean, fmi2Boolean),
         ):
-            names = [n for n in outputs if self._variable(n).type == kind]
+            names = [n for n in outputs if self._type(n) == kind]
             if names:
                 vrs = (fmi2ValueReference * len(names))(*[self.variables[n].valueReference for n in names])
                 self._groups.append((names, getter, vrs, (ctype * len(names))()))
@@ -407,7 +529,7 @@ class SeatFMU:
         for kinds, getter, ctype in ((("Real",), self.dll.fmi2GetReal, fmi2Real),
                                      (("Integer", "Enumeration"), self.dll.fmi2GetInteger, fmi2Integer),
                                      (("Boolean",), self.dll.fmi2GetBoolean, fmi2Boolean)):
-            sel = [n for n in names if self._variable(n).type in kinds]
+            sel = [n for n in names if self._type(n) in kinds]
             if sel:
                 buf = (ctype * len(sel))()
                 vrs = (fmi2ValueReference * len(sel))(*[self.variables[n].valueReference for n in sel])
