@@ -450,18 +450,23 @@ def _platforms_text(platforms: dict[str, str]) -> str:
     return "; ".join(f"<code>binaries/{html.escape(p)}</code> ({html.escape(what)})" for p, what in platforms.items())
 
 
-def write_documentation(md, path: Path, platforms: dict[str, str]) -> None:
+def write_documentation(md, path: Path, platforms: dict[str, str], fmi_version: int = 2) -> None:
     """documentation/index.html: fmu_src/documentation.html with the
     description, the codes and the variable table from the XML, and the
     binaries the FMU carries (``platforms``: name -> what it needs)."""
     page = string.Template((SOURCE_DIR / "documentation.html").read_text()).substitute(
         platforms=_platforms_text(platforms),
+        fmi_version=f"{fmi_version}.0",
         description=html.escape(md.description or ""),
         version=html.escape(md.version or ""),
         guid=html.escape(md.guid),
         driver_codes=_codes_text(md, "driver"),
         damper_mount_codes=_codes_text(md, "damper_mount"),
-        variable_rows=_variable_rows(md),
+        variable_rows=_variable_rows(md) + ("" if fmi_version == 2 else "\n" + "\n".join(
+            "<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in row) + "</tr>"
+            for row in (("a_floor_rate", "input", "Float64", "m/s3", 0, RATE_VALUE_REFERENCE, RATE_DESCRIPTION),
+                        ("time", "independent", "Float64", "s", "", TIME_VALUE_REFERENCE,
+                         "Simulation time (FMI 3.0's independent variable)")))),
     )
     path.write_text(page)
 
@@ -623,7 +628,7 @@ def _build_one(md, version: int, fmu_path: Path, cc: str | None, win64_cc: str) 
             dll.parent.mkdir(parents=True)
             compile_library(sources, [sources], dll, sources_list, win64_cc, platform="win64")
             platforms[dirs["win64"]] = "64-bit Windows; imports only KERNEL32.dll and msvcrt.dll"
-        write_documentation(md, docs / "index.html", platforms)
+        write_documentation(md, docs / "index.html", platforms, version)
         tmp_fmu = Path(tmp) / fmu_path.name
         with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as zf:
             for f in sorted(stage.rglob("*")):
