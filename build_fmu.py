@@ -130,7 +130,7 @@ FMI3_COSIMULATION = {
     "hasEventMode": "false",
     "mightReturnEarlyFromDoStep": "true",
     "canReturnEarlyAfterIntermediateUpdate": "false",
-    "providesIntermediateUpdate": "false",
+    "providesIntermediateUpdate": "true",
 }
 
 
@@ -183,6 +183,8 @@ def fmi3_model_description(path: Path = MODEL_DESCRIPTION) -> str:
         attrs = {k: sv.get(k) for k in ("name", "valueReference", "causality", "variability", "initial", "description")
                  if sv.get(k) is not None}
         attrs.update(typed.attrib)
+        if sv.get("causality") == "output":
+            attrs["intermediateUpdate"] = "true"  # what fmi3Get* may read in intermediate update mode
         ET.SubElement(variables, FMI3_TYPES[typed.tag], attrs)
         if sv.get("name") == "a_floor":
             ET.SubElement(variables, "Float64", name=RATE_NAME, valueReference=str(RATE_VALUE_REFERENCE),

@@ -4,11 +4,12 @@
  *
  * What FMI 3.0 adds and this FMU declares: an importer that instantiates
  * with earlyReturnAllowed gets fmi3DoStep back early (earlyReturn = true,
- * lastSuccessfulTime at the contact) at the start of each stop impact. FMI
+ * lastSuccessfulTime at the contact) at the start of each stop impact; an
+ * importer that gives an intermediateUpdate callback is called at every
+ * internal point of a step, where it may read the outputs. FMI
  * 3.0 has no input derivatives: the input a_floor_rate (0: a_floor held
  * over the step) carries the slope that FMI 2.0's
- * fmi2SetRealInputDerivatives does. No event mode, clocks or intermediate
- * update. The functions of the other interface types and of
+ * fmi2SetRealInputDerivatives does. No event mode or clocks. The functions of the other interface types and of
  * the features not provided exist (an importer loads every symbol) and
  * refuse with the reason. */
 #include <string.h>
@@ -24,6 +25,18 @@
 static void log_adapter(const Instance *inst, FmuStatus status, const char *category, const char *message)
 {
     ((fmi3LogMessageCallback)inst->importer_logger)(inst->env, (fmi3Status)status, category, message);
+}
+
+/* Intermediate update at an internal point of fmi3DoStep: the outputs
+ * there may be read (intermediateVariableGetAllowed); no input is asked
+ * for and no early return offered (canReturnEarlyAfterIntermediateUpdate =
+ * false). */
+static void intermediate_adapter(const Instance *inst, double t)
+{
+    fmi3Boolean early_requested = fmi3False;
+    fmi3Float64 early_time = 0.0;
+    ((fmi3IntermediateUpdateCallback)inst->importer_intermediate)(inst->env, t, fmi3False, fmi3True, fmi3True,
+                                                                  fmi3False, &early_requested, &early_time);
 }
 
 /* ---- version, logging, lifecycle --------------------------------------- */
@@ -77,8 +90,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
                                          fmi3LogMessageCallback logMessage,
                                          fmi3IntermediateUpdateCallback intermediateUpdate)
 {
-    (void)resourcePath, (void)visible, (void)requiredIntermediateVariables;
-    (void)intermediateUpdate; /* providesIntermediateUpdate = false: never called */
+    (void)resourcePath, (void)visible;
     if (!instanceName || !instanceName[0]) {
         refuse_instantiation(instanceEnvironment, logMessage, "fmi3InstantiateCoSimulation: missing instance name");
         return NULL;
@@ -95,12 +107,18 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
                              "(hasEventMode = false)");
         return NULL;
     }
-    if (nRequiredIntermediateVariables > 0) {
+    if (nRequiredIntermediateVariables > 0 && !requiredIntermediateVariables) {
         refuse_instantiation(instanceEnvironment, logMessage,
-                             "fmi3InstantiateCoSimulation: requiredIntermediateVariables given, but the FMU "
-                             "provides no intermediate update (providesIntermediateUpdate = false)");
+                             "fmi3InstantiateCoSimulation: requiredIntermediateVariables is NULL");
         return NULL;
     }
+    for (size_t i = 0; i < nRequiredIntermediateVariables; i++)
+        if (!fmu_is_output(requiredIntermediateVariables[i])) {
+            refuse_instantiation(instanceEnvironment, logMessage,
+                                 "fmi3InstantiateCoSimulation: a required intermediate variable is not an output "
+                                 "(only the outputs have intermediateUpdate = true)");
+            return NULL;
+        }
     Instance proto;
     memset(&proto, 0, sizeof proto);
     proto.env = instanceEnvironment;
@@ -110,6 +128,10 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     }
     proto.early_return_allowed = earlyReturnAllowed ? 1 : 0;
     proto.rate_is_input = 1;
+    if (intermediateUpdate) {
+        proto.importer_intermediate = (void (*)(void))intermediateUpdate;
+        proto.intermediate_adapter = intermediate_adapter;
+    }
     Instance *inst = fmu_instantiate(&proto, instanceName, loggingOn);
     if (!inst) refuse_instantiation(instanceEnvironment, logMessage, "fmi3InstantiateCoSimulation: out of memory");
     return inst;
@@ -153,9 +175,18 @@ fmi3Status fmi3Reset(fmi3Instance instance)
     return (fmi3Status)fmu_fail(inst, "%s: %lu values for %lu scalar variables", __func__,                   \
                                 (unsigned long)(nValues), (unsigned long)(nvr))
 
+/* In intermediate update mode only the outputs (intermediateUpdate = true). */
+#define ONLY_OUTPUTS_IN_INTERMEDIATE_UPDATE(vr, nvr)                                                         \
+    if (inst->state == ST_INTERMEDIATE && (vr))                                                              \
+        for (size_t i_ = 0; i_ < (nvr); i_++)                                                                \
+            if (!fmu_is_output((vr)[i_]))                                                                    \
+                return (fmi3Status)fmu_fail(inst, "%s: value reference %u is not updated in intermediate "    \
+                                            "update mode (only the outputs are)", __func__, (unsigned)(vr)[i_])
+
 #define GET(type, vr, nvr, values, nValues)                                                                  \
     CHECK(instance, MASK_fmi3GetVariables);                                                                  \
     COUNT_MATCHES(nvr, nValues);                                                                             \
+    ONLY_OUTPUTS_IN_INTERMEDIATE_UPDATE(vr, nvr);                                                            \
     return (fmi3Status)fmu_get_values(inst, __func__, type, vr, nvr, values, sizeof(fmi3Boolean))
 #define SET(type, vr, nvr, values, nValues)                                                                  \
     CHECK(instance, MASK_fmi3SetVariables);                                                                  \

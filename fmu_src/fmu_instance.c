@@ -45,9 +45,9 @@ Instance *fmu_check(void *c, const char *function, int allowed)
     if (!registry_has(inst, HANDLE_INSTANCE)) return NULL; /* never read through a dead handle */
     if (!(inst->state & allowed)) {
         static const char *const names[] = {"instantiated", "initialization mode", "stepping", "terminated",
-                                            "error", "fatal", "step failed"};
+                                            "error", "fatal", "step failed", "intermediate update"};
         const char *sname = "unknown";
-        for (int b = 0; b < 7; b++)
+        for (int b = 0; b < 8; b++)
             if (inst->state == 1 << b) sname = names[b];
         fmu_fail(inst, "%s is not allowed in state %s", function, sname);
         return NULL;
@@ -100,11 +100,21 @@ static int sys_switch(void *ctx, double t, double *y)
     return changed;
 }
 
-/* The integrator asks after each located switch whether to stop there. */
-static int sys_return_early(void *ctx)
+/* At each accepted point inside a step: FMI 3.0's intermediate update (the
+ * outputs there), then whether to return early at a stop impact. */
+static int sys_after_step(void *ctx, int switched)
 {
-    const Instance *inst = (const Instance *)ctx;
-    return inst->early_return_allowed && inst->impact_started;
+    Instance *inst = (Instance *)ctx;
+    if (inst->intermediate_adapter) {
+        const double u_out = inst->u_out;
+        inst->u_out = model_input(&inst->mc, inst->solver.t);
+        inst->state = ST_INTERMEDIATE;
+        inst->intermediate_adapter(inst, inst->solver.t);
+        if (inst->state != ST_INTERMEDIATE) return SOLVER_STOPPED; /* a call in the callback failed */
+        inst->state = ST_STEP;
+        inst->u_out = u_out;
+    }
+    return switched && inst->early_return_allowed && inst->impact_started ? SOLVER_RETURNED_EARLY : 0;
 }
 
 static OdeSystem ode_system(Instance *inst)
@@ -115,7 +125,7 @@ static OdeSystem ode_system(Instance *inst)
     sys.rhs = sys_rhs;
     sys.guards = sys_guards;
     sys.on_switch = sys_switch;
-    sys.return_early = sys_return_early;
+    sys.after_step = sys_after_step;
     sys.ctx = inst;
     return sys;
 }
@@ -171,6 +181,8 @@ Instance *fmu_instantiate(const Instance *proto, const char *name, int logging_o
     inst->alloc = proto->alloc;
     inst->release = proto->release;
     inst->early_return_allowed = proto->early_return_allowed;
+    inst->importer_intermediate = proto->importer_intermediate;
+    inst->intermediate_adapter = proto->intermediate_adapter;
     inst->rate_is_input = proto->rate_is_input;
     inst->name = (char *)fmu_alloc(proto, strlen(name) + 1);
     if (!inst->name) {
@@ -191,6 +203,12 @@ Instance *fmu_instantiate(const Instance *proto, const char *name, int logging_o
 
 void fmu_free_instance(Instance *inst)
 {
+    if (registry_has(inst, HANDLE_INSTANCE) && inst->state == ST_INTERMEDIATE) {
+        /* inside fmi3DoStep (its intermediate update callback): freeing now would pull the
+         * instance from under the integrator; refused, and the step fails */
+        fmu_fail(inst, "fmi3FreeInstance is not allowed in state intermediate update");
+        return;
+    }
     if (!registry_remove(inst, HANDLE_INSTANCE)) return; /* freed already, or never ours */
     fmu_free_states(inst);
     const Instance memory = *inst; /* the release callback outlives the instance */
@@ -369,6 +387,8 @@ FmuStatus fmu_do_step(Instance *inst, const char *function, double t_c, double h
         inst->u_out = model_input(&inst->mc, inst->solver.t);
         /* the next step starts here: on the same input line, unless set anew */
         if (inst->rate_is_input) inst->u = inst->u_out;
+    } else if (status == SOLVER_STOPPED) {
+        return FMU_ERROR; /* the refused call logged why and left the instance in the error state */
     } else if (status != SOLVER_OK) {
         return fmu_fail(inst, "%s from t = %.12g s, step %g s: stopped at t = %.12g s: %s", function, t, h,
                         inst->solver.t, solver_status_text(status));

@@ -37,7 +37,10 @@ enum {
      * state at the failed step's start, to be read, restored to a saved
      * FMU state, reset or terminated. (The values of the bits are part of
      * the serialised FMU state: never renumber.) */
-    ST_STEP_FAILED = 1 << 6
+    ST_STEP_FAILED = 1 << 6,
+    /* FMI 3.0 intermediate update mode: inside fmi3DoStep, in the importer's
+     * intermediateUpdate callback (never saved in an FMU state) */
+    ST_INTERMEDIATE = 1 << 7
 };
 #define ST_ANY_BUT_FATAL (ST_INSTANTIATED | ST_INIT | ST_STEP | ST_TERMINATED | ST_ERROR | ST_STEP_FAILED)
 #define ST_READABLE (ST_INIT | ST_STEP | ST_TERMINATED | ST_ERROR | ST_STEP_FAILED)
@@ -80,6 +83,10 @@ struct Instance {
     int rate_is_input;
     /* FMI 3.0: end fmi3DoStep early at the start of each stop impact */
     int early_return_allowed;
+    /* FMI 3.0 intermediate update: the importer's callback, called through
+     * the API file's adapter at each internal point of a step */
+    void (*importer_intermediate)(void);
+    void (*intermediate_adapter)(const Instance *inst, double t);
     int impact_started; /* set by a switch into a stop during the current step */
 };
 
@@ -136,6 +143,8 @@ FmuStatus fmu_get_values(Instance *inst, const char *function, int type, const u
                          void *value, size_t bool_size);
 FmuStatus fmu_set_values(Instance *inst, const char *function, int type, const unsigned int vr[], size_t nvr,
                          const void *value, size_t bool_size);
+/* Whether vr is an output (FMI 3.0: the variables intermediate update mode updates). */
+int fmu_is_output(unsigned int vr);
 
 /* The FMU state (fmu_state.c); a state is a handle the registry knows. */
 FmuStatus fmu_get_state(Instance *inst, const char *function, void **state);

@@ -25,12 +25,12 @@
 #define MASK_fmi2GetStatus (ST_STEP | ST_TERMINATED | ST_STEP_FAILED)
 
 /* ---- FMI 3.0 Co-Simulation (no event mode, no clocks) ---- */
-#define MASK_fmi3SetDebugLogging ST_ANY_BUT_FATAL
+#define MASK_fmi3SetDebugLogging (ST_ANY_BUT_FATAL | ST_INTERMEDIATE)
 #define MASK_fmi3EnterInitializationMode ST_INSTANTIATED
 #define MASK_fmi3ExitInitializationMode ST_INIT
 #define MASK_fmi3Terminate (ST_STEP | ST_STEP_FAILED)
 #define MASK_fmi3Reset ST_ANY_BUT_FATAL
-#define MASK_fmi3GetVariables ST_READABLE
+#define MASK_fmi3GetVariables (ST_READABLE | ST_INTERMEDIATE) /* in intermediate update: outputs only */
 #define MASK_fmi3SetVariables (ST_INSTANTIATED | ST_INIT | ST_STEP)
 #define MASK_fmi3FMUState ST_ANY_BUT_FATAL
 #define MASK_fmi3NotProvided ST_ANY_BUT_FATAL /* refused with the reason: not provided */

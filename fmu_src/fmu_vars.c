@@ -29,6 +29,12 @@ static const VarInfo *find(unsigned int vr)
     return &VARIABLES[VARIABLE_ROW[vr]];
 }
 
+int fmu_is_output(unsigned int vr)
+{
+    const VarInfo *v = find(vr);
+    return v && v->causality == VC_OUTPUT;
+}
+
 int vars_check_parameters(const ModelParams *p, char *msg, size_t len)
 {
     for (size_t i = 0; i < N_VARIABLES; i++) {

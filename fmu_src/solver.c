@@ -261,7 +261,10 @@ SolverStatus solver_advance(Solver *s, const OdeSystem *sys, double t_end, long 
             memcpy(st.k[0], st.k[NSTAGES - 1], sizeof(double) * (size_t)n); /* first same as last */
         }
         if (!all_finite(s->y, n)) return SOLVER_NOT_FINITE;
-        if (event && s->t < t_end && sys->return_early && sys->return_early(sys->ctx)) return SOLVER_RETURNED_EARLY;
+        if (s->t < t_end && sys->after_step) {
+            const int after = sys->after_step(sys->ctx, event);
+            if (after) return after == SOLVER_RETURNED_EARLY ? SOLVER_RETURNED_EARLY : SOLVER_STOPPED;
+        }
     }
     return SOLVER_OK;
 }
@@ -275,6 +278,7 @@ const char *solver_status_text(SolverStatus status)
     case SOLVER_NOT_FINITE: return "the state became NaN or infinite";
     case SOLVER_CHATTERING: return "mode switches did not settle at one instant (chattering)";
     case SOLVER_RETURNED_EARLY: return "returned early at a mode switch";
+    case SOLVER_STOPPED: return "stopped by a failed call in intermediate update mode";
     }
     return "unknown solver status";
 }

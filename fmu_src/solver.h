@@ -19,10 +19,12 @@ typedef struct {
     void (*rhs)(void *ctx, double t, const double *y, double *dydt);
     void (*guards)(void *ctx, double t, const double *y, double *g);
     int (*on_switch)(void *ctx, double t, double *y);
-    /* Asked after each located switch inside the interval (may be NULL):
-     * nonzero ends solver_advance there with SOLVER_RETURNED_EARLY. A call
-     * from that point on continues exactly as if it had not stopped. */
-    int (*return_early)(void *ctx);
+    /* Called (if not NULL) at each accepted point inside the interval, the
+     * solver's t and y at it; ``switched``: a located switch. 0 goes on;
+     * SOLVER_RETURNED_EARLY ends solver_advance there (a call from that point
+     * on continues exactly as if it had not stopped); SOLVER_STOPPED ends it
+     * as failed. */
+    int (*after_step)(void *ctx, int switched);
     void *ctx;
 } OdeSystem;
 
@@ -41,7 +43,8 @@ typedef enum {
     SOLVER_STEP_TOO_SMALL,
     SOLVER_NOT_FINITE,
     SOLVER_CHATTERING,
-    SOLVER_RETURNED_EARLY /* not a failure: stopped at a switch, as return_early asked */
+    SOLVER_RETURNED_EARLY, /* not a failure: stopped at a point, as after_step asked */
+    SOLVER_STOPPED         /* after_step reported a failure */
 } SolverStatus;
 
 /* Integrates from s->t to exactly t_end. max_steps caps the attempted steps

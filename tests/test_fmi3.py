@@ -69,14 +69,14 @@ PARAMS = presets.parameters("sifra", "two_dof")
 class Raw3:
     """An FMI 3.0 instance on fmpy's FMU3Slave (each call checked by fmpy)."""
 
-    def __init__(self, path: Path, early_return: bool = False):
+    def __init__(self, path: Path, early_return: bool = False, intermediate=None):
         self.md = read_model_description(str(path))
         self.vars = {v.name: v for v in self.md.modelVariables}
         self.dir = extract(str(path))
         self.messages: list[str] = []
         self.slave = FMU3Slave(guid=self.md.guid, unzipDirectory=self.dir,
                                modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="fmi3")
-        self.slave.instantiate(earlyReturnAllowed=early_return, logMessage=self._log)
+        self.slave.instantiate(earlyReturnAllowed=early_return, logMessage=self._log, intermediateUpdate=intermediate)
 
     def _log(self, env, status, category, message):
         self.messages.append(f"{status} {category.decode()}: {message.decode()}")
@@ -160,10 +160,13 @@ def test_description_is_the_fmi2_one_in_fmi3_terms(fmu3):
     assert time.valueReference not in taken and rate.valueReference not in taken
     cs = ET.fromstring(zipfile.ZipFile(fmu3).read("modelDescription.xml")).find("CoSimulation").attrib
     for capability in ("canHandleVariableCommunicationStepSize", "canGetAndSetFMUState", "canSerializeFMUState",
-                       "mightReturnEarlyFromDoStep"):
+                       "mightReturnEarlyFromDoStep", "providesIntermediateUpdate"):
         assert cs[capability] == "true", capability  # each tested below
-    for capability in ("hasEventMode", "providesIntermediateUpdate", "canReturnEarlyAfterIntermediateUpdate"):
+    for capability in ("hasEventMode", "canReturnEarlyAfterIntermediateUpdate"):
         assert cs.get(capability, "false") == "false", capability
+    updated = {e.get("name") for e in ET.fromstring(zipfile.ZipFile(fmu3).read("modelDescription.xml"))
+               .find("ModelVariables") if e.get("intermediateUpdate") == "true"}
+    assert updated == {v.name for v in md2.modelVariables if v.causality == "output"}
     outputs2 = {u.variable.name: sorted(d.name for d in u.dependencies or []) for u in md2.outputs}
     outputs3 = {u.variable.name: sorted(d.name for d in u.dependencies or []) for u in md3.outputs}
     assert outputs3 == outputs2
@@ -398,3 +401,79 @@ def test_cli_fmu_fmi3_copies_the_fmi3_fmu(fmu3, tmp_path):
     assert cli.main(["fmu", "--fmi", "3", "--out", str(out)]) == 0
     assert out.read_bytes() == fmu3.read_bytes()
     assert read_model_description(str(out)).fmiVersion == "3.0"
+
+
+# -- intermediate update ------------------------------------------------------------
+
+
+def test_intermediate_update_shows_the_outputs_at_every_internal_point(fmu3):
+    """An importer with an intermediateUpdate callback is called at each
+    internal point of each step (inside it, in time order) and reads the
+    outputs there: they are those of a run that makes those points
+    communication points (an independent trajectory: its internal steps land
+    on them), the stop contacts appear at the stop's edge, and the results
+    at the communication points are unchanged, bit for bit."""
+    t, a = rough_input(duration=2.0)
+    points, flags = [], set()
+    names = ("a_seat", "travel", "stop_contact")
+
+    def update(env, when, set_requested, get_allowed, finished, can_return, early_requested, early_time):
+        flags.add((set_requested, get_allowed, finished, can_return))
+        points.append((when, *fmu.outputs(names)))
+
+    fmu = Raw3(fmu3, intermediate=update)
+    try:
+        fmu.start(PARAMS, float(a[0]), fmu3)
+        rows, steps = [fmu.outputs()], []
+        for k in range(len(t) - 1):
+            fmu.slave.setFloat64(fmu.vr("a_floor"), [float(a[k])])
+            n = len(points)
+            fmu.slave.doStep(float(t[k]), float(t[k + 1] - t[k]))
+            inside = [p[0] for p in points[n:]]
+            assert all(t[k] < x < t[k + 1] for x in inside) and inside == sorted(inside), k
+            steps.append(len(inside))
+            rows.append(fmu.outputs())
+    finally:
+        fmu.close()
+    assert flags == {(False, True, True, False)}  # outputs may be read; no input asked, no early return offered
+    assert len(points) > len(t)  # more internal points than steps: the stops and friction need them
+    two = run2(t, a)[: len(t)]
+    assert np.array_equal(np.array(rows).view(np.uint64), two.view(np.uint64))
+    # an independent run through all the points: communication points at the internal ones
+    when = np.array([p[0] for p in points])
+    grid = np.union1d(t, when)
+    held = a[np.searchsorted(t, grid[:-1], side="right") - 1]
+    with seatfmu.SeatFMU(native=False) as ref:
+        fine = ref.simulate(grid, np.append(held, held[-1]), params=PARAMS, outputs=names)
+    at = np.searchsorted(grid, when)
+    for j, name in enumerate(names):
+        got = np.array([p[1 + j] for p in points])
+        scale = np.ptp(fine[name]) or 1.0
+        # within the integrator's tolerance (rtol 1e-6): the two runs take different internal steps
+        # (measured: a_seat 1.9e-7, travel 3e-9 of the range)
+        assert np.max(np.abs(got - fine[name][at])) < 1e-5 * scale, name
+    entries = [p for p, q in zip(points[1:], points[:-1]) if q[3] == 0 and p[3] != 0]
+    assert entries and all(abs(abs(p[2]) - PARAMS["beta"]) < 1e-9 for p in entries)  # at the stop's edge
+
+
+def test_intermediate_update_mode_allows_only_output_reads(fmu3):
+    """Reading a parameter, setting the input or stepping inside the callback
+    is refused with fmi3Error, and the step that called it fails."""
+    seen = []
+
+    def update(env, when, *args):
+        dll, c = fmu.slave.dll, fmu.slave.component
+        vr = (ctypes.c_uint * 1)(fmu.vars["m0"].valueReference)
+        value = (ctypes.c_double * 1)()
+        seen.append(dll.fmi3GetFloat64(c, vr, 1, value, 1))
+
+    fmu = Raw3(fmu3, intermediate=update)
+    try:
+        fmu.start(PARAMS, 8.0, fmu3)
+        status = fmu.slave.dll.fmi3DoStep(fmu.slave.component, ctypes.c_double(0.0), ctypes.c_double(0.1),
+                                          ctypes.c_bool(True), *[ctypes.byref(ctypes.c_bool()) for _ in range(3)],
+                                          ctypes.byref(ctypes.c_double()))
+        assert seen == [3] and status == 3
+        assert "not updated in intermediate update mode" in "".join(fmu.messages)
+    finally:
+        fmu.close()

@@ -105,12 +105,50 @@ static const char *current = "";
         exit(1);                                                                                             \
     } while (0)
 
+/* The intermediate update callback: at each internal point of a step it
+ * makes one random call, allowed there (reading outputs) or not (reading a
+ * parameter, setting the input, a nested fmi3DoStep, fmi3Reset,
+ * fmi3GetFMUState, fmi3FreeInstance); a refused one must fail the step. */
+static fmi3Instance iu_instance;
+static int iu_calls, iu_refused, iu_wrong;
+static long iu_total, iu_refused_total;
+static void intermediate(fmi3InstanceEnvironment env, fmi3Float64 t, fmi3Boolean set_requested,
+                         fmi3Boolean get_allowed, fmi3Boolean finished, fmi3Boolean can_return,
+                         fmi3Boolean *early_requested, fmi3Float64 *early_time)
+{
+    (void)env, (void)t, (void)early_requested, (void)early_time;
+    iu_calls++, iu_total++;
+    if (set_requested || !get_allowed || !finished || can_return) iu_wrong = 1;
+    if (iu_refused) return; /* the step is failing already */
+    const fmi3ValueReference out = VR_A_SEAT, param = VR_M0, in = VR_A_FLOOR;
+    fmi3Float64 x = 0.0;
+    fmi3FMUState s = NULL;
+    fmi3Boolean b;
+    fmi3Status st = fmi3OK;
+    int allowed_call = 0;
+    switch (pick(40)) {
+    case 0: st = api.GetFloat64(iu_instance, &param, 1, &x, 1); break;
+    case 1: st = api.SetFloat64(iu_instance, &in, 1, &x, 1); break;
+    case 2: st = api.DoStep(iu_instance, 0.0, 1e-3, fmi3True, &b, &b, &b, &x); break;
+    case 3: st = api.Reset(iu_instance); break;
+    case 4: st = api.GetFMUState(iu_instance, &s); break;
+    case 5: api.FreeInstance(iu_instance); st = fmi3Error; break; /* refused: it returns nothing */
+    default: st = api.GetFloat64(iu_instance, &out, 1, &x, 1), allowed_call = 1;
+    }
+    if (allowed_call && st != fmi3OK) iu_wrong = 2;
+    if (!allowed_call) {
+        if (st != fmi3Error || s) iu_wrong = 3;
+        iu_refused = 1, iu_refused_total++;
+    }
+}
+
 typedef struct {
     fmi3Instance c;
     int state;
     double t;     /* the FMU time the model expects */
     int u_bad;    /* a non-finite input is set: the next step must fail */
     int early;    /* instantiated with earlyReturnAllowed */
+    int iu;       /* with an intermediate update callback */
     fmi3FMUState saved[3];
     int saved_state[3]; /* the model state each saved one restores; -1 none */
     double saved_t[3];
@@ -155,9 +193,12 @@ static void refused(Model *m, const char *name, fmi3Status st)
 static void instantiate(Model *m)
 {
     m->early = pick(2);
+    m->iu = pick(2);
     m->c = api.InstantiateCoSimulation("fuzz", TOKEN, NULL, fmi3False, pick(2) ? fmi3True : fmi3False, fmi3False,
-                                       m->early ? fmi3True : fmi3False, NULL, 0, NULL, logger, NULL);
+                                       m->early ? fmi3True : fmi3False, NULL, 0, NULL, logger,
+                                       m->iu ? intermediate : NULL);
     if (!m->c) FAIL("fmi3InstantiateCoSimulation failed");
+    iu_instance = m->c;
     m->state = S_INST;
     m->t = 0.0;
     m->u_bad = 0;
@@ -184,8 +225,17 @@ static void step(Model *m)
     if (null_out) good = 0;
     last_message[0] = '\0';
     calls++;
+    iu_calls = iu_refused = iu_wrong = 0;
     const fmi3Status st = api.DoStep(m->c, tc, h, fmi3True, null_out ? NULL : &event, &terminate, &early, &last);
     current = "fmi3DoStep";
+    if (iu_wrong) FAIL("intermediate update: wrong flags or an unexpected status (case %d)", iu_wrong);
+    if (iu_calls && (!m->iu || !good || !(B(S_STEP) & B(m->state))))
+        FAIL("intermediate update called though the step was not run or no callback was given");
+    if (iu_refused) {
+        if (st != fmi3Error) FAIL("a call refused in intermediate update mode, but fmi3DoStep returned %d", (int)st);
+        m->state = S_ERR;
+        return;
+    }
     if (!(B(S_STEP) & B(m->state))) {
         refused(m, "fmi3DoStep", st);
         return;
@@ -461,8 +511,10 @@ int main(int argc, char **argv)
         api.FreeInstance(m.c);
     }
     printf("fmi3_fuzz: %ld sequences, %ld calls (%ld in step mode; %ld steps discarded, %ld early returns, %ld "
-           "states restored, %ld corrupted states refused), %d messages: all as the model expects\n",
-           n_sequences, calls, steps_done, discards, early_returns, restores, corrupt_refused, messages);
+           "states restored, %ld corrupted states refused, %ld intermediate updates, %ld calls refused in them), "
+           "%d messages: all as the model expects\n",
+           n_sequences, calls, steps_done, discards, early_returns, restores, corrupt_refused, iu_total,
+           iu_refused_total, messages);
     dlclose(lib);
     return 0;
 }
