@@ -36,10 +36,8 @@ import seatfmu
 from seatfmu import presets
 from seatfmu.fmu.parameters import convert
 
-from conftest import require_file, require_libraries
+from conftest import require_developer_tool, require_libraries
 
-ROOT = Path(__file__).resolve().parents[1]
-FMUSIM = ROOT.parent / "shared" / "tools" / "fmusim.linux64"
 FMUSIM_PACKAGES = "libxml2, libminizip1, libsundials-cvode6"
 OUTPUTS = ("a_seat", "a_suspension", "travel", "travel_velocity", "F_spring", "stop_contact", "stop_impacts",
            "damper_stage", "friction_locked")
@@ -312,7 +310,7 @@ def test_fmpy_simulate_fmu_runs_it_as_the_fmi2_one(fmu3):
 def test_fmusim_agrees_with_fmpy(fmu3, tmp_path):
     """The Reference FMUs' importer (fmusim) against fmpy, on the same input
     and output grid: within 1e-10 of each output's range."""
-    fmusim = require_libraries(require_file(FMUSIM, "the Reference FMUs' fmusim (../shared/tools)"),
+    fmusim = require_libraries(require_developer_tool("fmusim.linux64", "the Reference FMUs' FMI importer"),
                                FMUSIM_PACKAGES)
     t, a = rough_input(duration=2.0)
     dt = float(t[1] - t[0])

@@ -18,7 +18,7 @@ import pytest
 import seatfmu
 
 from conftest import require_tool
-from test_platforms import CASES, C_FLAGS, PLATFORM_LIBM_OUTPUTS, write_case
+from test_platforms import CASES, C_FLAGS, write_case
 
 RUNNER = Path(__file__).resolve().parent / "c" / "fmi3_run.c"
 
@@ -57,7 +57,7 @@ def test_windows_dll_exports_the_fmi3_api_and_imports_only_system_dlls(fmu3_dir)
 
 
 # One case: the core is the FMI 2.0 FMU's, tested on both there; the sweep point
-# runs the libm functions (atan, tan, sin) whose Windows versions may differ.
+# runs the most of it (variable damper angle: atan, tan, sin).
 @pytest.mark.parametrize("case", ["sweep point"])
 def test_windows_dll_under_wine_gives_the_linux_bits(fmu3_dir, tmp_path, case):
     gcc = require_tool("gcc", "gcc")
@@ -80,7 +80,7 @@ def test_windows_dll_under_wine_gives_the_linux_bits(fmu3_dir, tmp_path, case):
         runs[platform] = np.array([[float.fromhex(x) for x in line.split(":")[1].split()]
                                    for line in proc.stdout.replace("\r\n", "\n").splitlines() if line.startswith("step ")])
     assert runs["linux"].shape == (len(a), len(names))
-    ulps = np.abs(runs["linux"].view(np.int64) - runs["windows"].view(np.int64)).max(axis=0)
-    differing = {n: int(u) for n, u in zip(names, ulps) if u}
-    assert all(n in PLATFORM_LIBM_OUTPUTS and u <= PLATFORM_LIBM_OUTPUTS[n] for n, u in differing.items()), differing
+    # every output to the last bit (the core calls no inexact libm function: fmu_src/portable_math.h)
+    differing = [n for n, column in zip(names, (runs["linux"] != runs["windows"]).T) if column.any()]
+    assert not differing, differing
     assert np.abs(runs["linux"][:, names.index("travel")]).max() > 1e-3

@@ -20,11 +20,10 @@ from fmpy import simulate_fmu
 
 import seatfmu
 
-from conftest import require_file, require_libraries
+from conftest import require_developer_tool, require_file, require_libraries
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMAS = ROOT.parent / "shared" / "fmi-ls-ref"
-FMUSIM = ROOT.parent / "shared" / "tools" / "fmusim.linux64"
 LS_REF = "extra/org.fmi-standard.fmi-ls-ref"
 FMUS = {"fmi2": "SeatSuspension.fmu", "fmi3": "SeatSuspension-fmi3.fmu"}
 
@@ -105,7 +104,7 @@ def test_fmpy_reproduces_the_reference_results(version):
 
 
 def test_fmusim_reproduces_the_reference_results(tmp_path):
-    fmusim = require_libraries(require_file(FMUSIM, "the Reference FMUs' fmusim (../shared/tools)"),
+    fmusim = require_libraries(require_developer_tool("fmusim.linux64", "the Reference FMUs' FMI importer"),
                                "libxml2, libminizip1, libsundials-cvode6")
     path = fmu("fmi3")
     for inp, out, tolerance in runs(path):

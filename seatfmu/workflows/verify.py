@@ -34,10 +34,9 @@ from pathlib import Path
 import numpy as np
 
 from ..report import plain
-from .plan import DEFAULT_NAMES, ROLES, PlanError, load_plan
+from .plan import DEFAULT_NAMES, ROLES, PlanError, load_plan, resolve_plan, shipped_plans
 
 EXIT_PASSED, EXIT_FAILED, EXIT_UNUSABLE = 0, 1, 2
-_SSV_NS = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 # spellings of the two units the harness works in, for FMUs that name a unit without defining it
 _UNIT_SPELLINGS = {"m/s2": {"m/s2", "m/s^2", "m.s-2", "m/s/s", "m/s²"}, "m": {"m"}}
 _UNIT_BASE = {"m/s2": {"m": 1, "s": -2}, "m": {"m": 1}}
@@ -47,40 +46,6 @@ _LAB_NAMES = {"floor_acceleration": "a_floor", "seat_acceleration": "a_seat", "t
               "suspension_acceleration": "a_suspension"}
 # what only our FMU offers; used when present
 _COUNTER, _TRAVEL_VELOCITY = "stop_impacts", "travel_velocity"
-
-
-# -- SSP parameter files ---------------------------------------------------------
-
-def read_ssv(path) -> dict:
-    """Parameter values of an SSP 1.0 .ssv file, by name (Real as float,
-    Integer/Boolean/Enumeration as int). The lead can point this at
-    seatfmu.fmu.ssv once that reader is merged."""
-    from lxml import etree
-
-    path = Path(path)
-    try:
-        root = etree.parse(str(path)).getroot()
-    except (OSError, etree.XMLSyntaxError) as exc:
-        raise PlanError(f"{path}: not a readable SSP parameter file: {exc}") from None
-    values = {}
-    for p in root.iter(f"{{{_SSV_NS}}}Parameter"):
-        name = p.get("name")
-        kinds = [c for c in p if isinstance(c.tag, str)]
-        if not name or len(kinds) != 1:
-            raise PlanError(f"{path}: parameter {name!r} needs exactly one value element")
-        kind, value = etree.QName(kinds[0]).localname, kinds[0].get("value")
-        try:
-            if kind == "Real":
-                values[name] = float(value)
-            elif kind in ("Integer", "Enumeration"):
-                values[name] = int(value)
-            elif kind == "Boolean":
-                values[name] = {"true": 1, "false": 0}[value]
-            else:
-                raise PlanError(f"{path}: parameter {name!r} of type {kind} is not supported")
-        except (TypeError, ValueError, KeyError):
-            raise PlanError(f"{path}: parameter {name!r}: value {value!r} is not a {kind}") from None
-    return values
 
 
 # -- the FMU and its variables ---------------------------------------------------
@@ -259,7 +224,13 @@ def load_parameters(plan, info: FMUInfo) -> dict:
     base = _start_values(info.path)
     layers = []
     if plan.fmu.parameter_file is not None:
-        layers.append((f"[fmu] parameter_file {plan.fmu.parameter_file.name}", read_ssv(plan.fmu.parameter_file)))
+        from ..fmu import ssv
+
+        try:  # the strict reader: root, namespace, names, types, units and bounds of the plan's FMU
+            values = ssv.read(plan.fmu.parameter_file, fmu=info.path)
+        except ssv.SSVError as exc:
+            raise PlanError(f"[fmu] parameter_file: {exc}") from None
+        layers.append((f"[fmu] parameter_file {plan.fmu.parameter_file.name}", values))
     layers.append(("[fmu] parameters", plan.fmu.parameters))
     common = dict(base)
     for where, values in layers:
@@ -886,7 +857,8 @@ def verdict_table(summary: dict) -> str:
 
 def add_arguments(p) -> None:
     """The arguments of ``seatfmu verify`` (for seatfmu.cli)."""
-    p.add_argument("plan", metavar="PLAN.toml", help="verification plan")
+    p.add_argument("plan", metavar="PLAN.toml",
+                   help="verification plan: a file, or a shipped plan's name (" + ", ".join(shipped_plans()) + ")")
     p.add_argument("--fmu", default=None, metavar="PATH", help="FMU to verify instead of the plan's [fmu] path")
     p.add_argument("--out", default=None, metavar="DIR",
                    help="directory for results.json, junit.xml, report.html (default: verify-<plan name>)")
@@ -904,8 +876,8 @@ def verify_command(args) -> int:
         if args.workers is not None and args.workers < 1:
             raise PlanError(f"--workers {args.workers}: must be at least 1")
         check_out(out)  # before any computation: an unusable --out loses no work
-        summary = run_plan(args.plan, fmu=args.fmu, out=out, workers=args.workers, baseline=args.baseline,
-                           resume=args.resume, progress=False)
+        summary = run_plan(resolve_plan(args.plan), fmu=args.fmu, out=out, workers=args.workers,
+                           baseline=args.baseline, resume=args.resume, progress=False)
     except (PlanError, OutputError) as exc:
         print(f"seatfmu: error: {exc}", file=sys.stderr)
         return EXIT_UNUSABLE
