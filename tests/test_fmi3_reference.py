@@ -120,3 +120,38 @@ def test_fmusim_reproduces_the_reference_results(tmp_path):
         result = np.genfromtxt(tmp_path / out, delimiter=",", names=True)
         assert len(result) == len(expected)
         assert worst(result, expected) <= tolerance, (out, worst(result, expected))
+
+
+def test_fmusim_with_early_return_allowed(tmp_path):
+    """fmusim as an importer that allows early return: it records a row at
+    every early return, one per stop impact of the reference run, in the
+    step where that run's counter rises, each at the stop's edge."""
+    fmusim = require_libraries(require_developer_tool("fmusim.linux64", "the Reference FMUs' FMI importer"),
+                               "libxml2, libminizip1, libsundials-cvode6")
+    path = fmu("fmi3")
+    inp, out, tolerance = runs(path)[0]
+    (tmp_path / inp).write_bytes(zipfile.ZipFile(path).read(f"{LS_REF}/{inp}"))
+    expected = table(path, out)
+    t = expected["time"]
+    cmd = [str(fmusim), "--interface-type", "cs", "--early-return-allowed", "--stop-time", repr(float(t[-1])),
+           "--output-interval", repr(float(t[1] - t[0])), "--input-file", str(tmp_path / inp),
+           "--output-file", str(tmp_path / out), "--output-variable", "a_seat", "--output-variable", "travel",
+           "--output-variable", "stop_impacts", "--output-variable", "stop_contact"]
+    proc = subprocess.run(cmd + [str(path)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    result = np.genfromtxt(tmp_path / out, delimiter=",", names=True)
+    # (fmusim counts its communication points as it likes: 0.018 for 9 * 0.002)
+    nearest = np.abs(result["time"][:, None] - t[None, :]).min(axis=1)
+    on_grid = nearest < 1e-12
+    extra = result[~on_grid]
+    assert len(extra) == int(expected["stop_impacts"][-1]) > 0  # a row at each impact
+    assert set(np.abs(extra["stop_contact"])) == {1.0}  # each in the stop just entered
+    grid = result[on_grid]
+    assert len(grid) == len(t)
+    # each at an impact of the reference run: in a step where its counter rises, at the stop's edge
+    rises = t[1:][np.diff(expected["stop_impacts"]) > 0]
+    after = np.searchsorted(t, extra["time"])
+    assert set(t[after]) == set(rises)
+    assert np.ptp(np.abs(extra["travel"])) < 1e-9 * np.max(np.abs(extra["travel"]))
+    # (the rows on the grid are not compared with the reference: after an early return fmusim
+    # sets the input it interpolates at that time, where the reference run held the sample)
