@@ -17,7 +17,11 @@
  *   may also return fmi3Discard: the discarded-step state);
  * - after a step, lastSuccessfulTime is the step's end, or with early return
  *   a time inside it, and fmi3GetFloat64(time) agrees;
- * - fmi3Reset always leads back to a working instance.
+ * - fmi3Reset always leads back to a working instance;
+ * - with an intermediate update callback (half the sequences), a random
+ *   call inside it: reading an output works, anything else (a parameter,
+ *   setting the input, a nested step, fmi3Reset, fmi3GetFMUState,
+ *   fmi3FreeInstance) is refused and the step returns fmi3Error.
  * Calls on a NULL or freed instance return fmi3Error without reading it.
  * Exit code 0 when every check held; the first failure is printed. */
 #define _POSIX_C_SOURCE 200809L
