@@ -136,7 +136,7 @@ def test_wheel_tag_layout_and_auditwheel(installed):
         entry_points = zf.read(f"seatfmu-{VERSION}.dist-info/entry_points.txt").decode()
     assert "Root-Is-Purelib: false" in meta and "Tag: py3-none-manylinux_2_17_x86_64" in meta, meta
     # the native library in platlib (the wheel's root), never in .data/purelib
-    assert {"seatfmu/_native_loop.so", "seatfmu/SeatSuspension.fmu"} <= names
+    assert {"seatfmu/_native_loop.so", "seatfmu/SeatSuspension.fmu", "seatfmu/SeatSuspension-fmi3.fmu"} <= names
     assert not any(".data/" in n for n in names), sorted(n for n in names if ".data/" in n)
     assert {f"seatfmu/plans/{p.name}" for p in (ROOT / "plans").glob("*.toml")} <= names
     assert "seatfmu.pytest_plugin = seatfmu.pytest_plugin" in entry_points
