@@ -995,8 +995,6 @@ def _on_sigterm(signum, frame):
 def main(argv: list[str] | None = None) -> int:
     """Run one command; every failure ends with one line ``seatfmu: error: ...``
     on stderr (SEATFMU_DEBUG=1 adds the traceback of an unexpected one)."""
-    from .fmu.slave import FMIError
-
     previous = signal.signal(signal.SIGTERM, _on_sigterm) if _main_thread() else None
     _CREATED.clear()
     code = None
@@ -1014,8 +1012,6 @@ def main(argv: list[str] | None = None) -> int:
         print("seatfmu: error: terminated (finished points are kept: rerun with --resume to continue)",
               file=sys.stderr)
         return EXIT_TERMINATED
-    except FMIError as exc:
-        return _fail(exc, EXIT_FAILED)
     except BrokenPipeError:  # the reader stopped reading (seatfmu params | head): nothing to report
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_BROKEN_PIPE

@@ -19,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import RunError
+
 FMU_NAME = "SeatSuspension.fmu"
 FMU3_NAME = "SeatSuspension-fmi3.fmu"  # FMI 3.0, from the same core (build_fmu.py builds both)
 FMU_NAMES = {2: FMU_NAME, 3: FMU3_NAME}
@@ -80,7 +82,7 @@ def _shared_logger():
     return fmi2CallbackLoggerTYPE(logger)
 
 
-class FMIError(RuntimeError):
+class FMIError(RunError, RuntimeError):
     """An FMI call returned an error; ``messages`` holds what the FMU logged."""
 
     def __init__(self, function: str, status: int, messages: list[str]):
