@@ -559,7 +559,8 @@ def cmd_fit(args) -> int:
                 "params": base, "free": bounds, "settings": settings.__dict__}
     cp = _checkpoint(args, out, "fit", identity)
     try:
-        result = fitting.fit(data, base, free, settings, workers=args.workers, scheduler=scheduler, checkpoint=cp)
+        result = fitting.fit(data, base, free, settings, workers=args.workers, scheduler=scheduler, checkpoint=cp,
+                             progress=True, log_file=out / "fit.log")
     except fitting.FitError as exc:
         raise RunError(str(exc)) from None
     except (OSError, TimeoutError) as exc:  # e.g. no scheduler at that address
@@ -574,7 +575,8 @@ def cmd_fit(args) -> int:
     for a, e in result.per_amplitude.items():
         print(f"  {a}: rms log residual {e['rms_log_residual']:.4f} over {e['points']} points")
     print(f"evaluations: {result.evaluations['linearized']} linearised, {result.evaluations['fmu']} FMU "
-          f"({result.evaluations['fmu_runs']} runs, {result.evaluations['from_checkpoint']} from the checkpoint)")
+          f"({result.evaluations['fmu_runs']} runs, {result.evaluations['from_checkpoint']} from the checkpoint, "
+          f"{result.evaluations['failed']} failed)")
     for w in result.warnings:
         print(f"warning: {w}", file=sys.stderr)
     print("wrote " + ", ".join(str(p) for p in files.values()))

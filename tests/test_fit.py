@@ -238,7 +238,8 @@ def test_command_outputs_and_resume(tmp_path, capsys, monkeypatch):
     assert "K1A" in printed.out and "resuming" in printed.err
     fit_json = json.loads((out / "fit.json").read_text())
     assert set(fit_json) == {"parameters", "correlation", "rms_log_residual", "per_amplitude", "evaluations", "method",
-                             "warnings", "linearity_check"}
+                             "warnings", "linearity_check", "failures"}
+    assert fit_json["failures"] == [] and fit_json["evaluations"]["failed"] == 0
     # the issue's keys, and beside them the profile interval (none here: noise-free data, a zero-width interval)
     assert {"value", "stderr", "ci95", "start", "bounds"} <= set(fit_json["parameters"]["K1A"]) <= {
         "value", "stderr", "ci95", "start", "bounds", "ci95_profile"}
@@ -250,3 +251,118 @@ def test_command_outputs_and_resume(tmp_path, capsys, monkeypatch):
     assert all(fitted[n] == BASE[n] for n in BASE if n != "K1A")
     assert cli.main(["sweep", "--preset", str(out / "fitted.ssv"), "--frequencies", "2.6", "--amplitudes-pp", "0.025",
                      "--out", str(tmp_path / "sweep"), "--workers", "1"]) == 0
+
+
+# -- hard cases: bounds, failed runs -----------------------------------------------
+
+HARD = F.FitSettings(starts=2, curve_points=0, samples_per_cycle=200)
+
+
+def _inconsistent_isri_points():
+    """The issue's hard case: the ISRI laboratory points at 1.25 and 2.5 cm,
+    the peaks given as plain frequency points and 1.6 times too high, which
+    no parameter set fits (the fit drives the bleed damping C1A to its lower
+    bound); it left the bounds before (C1A = 3e-69 N s/m)."""
+    from pathlib import Path
+
+    from seatfmu.lab import measurements
+
+    pts = measurements.load(Path(__file__).parent.parent / "examples" / "data" / "isri_lab_points.csv")
+    pts = pts.select(pts.amplitude_pp_m < 0.03)
+    peak = np.array([p == "peak" for p in pts.point])
+    return SweepPoints(pts.path, pts.frequency_hz, pts.amplitude_pp_m, pts.quantity,
+                       pts.transmissibility * np.where(peak, 1.6, 1.0), pts.phase_deg, ("at",) * pts.n)
+
+
+def _record_evaluations(monkeypatch, names):
+    """Every parameter set the fit evaluates, on the linearisation and on the FMU."""
+    seen = []
+    linear, task = F._linear_values, F._fmu_task
+
+    def linear_values(params, pts):
+        seen.append({n: params[n] for n in names})
+        return linear(params, pts)
+
+    def fmu_task(chunk, *args):
+        seen.extend({n: p[n] for n in names} for p, _, _ in chunk)
+        return task(chunk, *args)
+
+    monkeypatch.setattr(F, "_linear_values", linear_values)
+    monkeypatch.setattr(F, "_fmu_task", fmu_task)
+    return seen
+
+
+@pytest.mark.parametrize("case", ["inconsistent data", "undetermined, start at a bound"])
+def test_no_evaluation_leaves_the_bounds(monkeypatch, case):
+    """Issue 25: no stage (starts, refinement, Jacobian stencils, statistics,
+    linearity check, profiles) evaluates the model outside the bounds, on
+    inconsistent data and on a parameter the data cannot determine (the
+    blow-off rate C1B with Vs far above any damper velocity) fitted with
+    the bleed damping starting on its lower bound."""
+    if case == "inconsistent data":
+        data, base, free = _inconsistent_isri_points(), BASE, {"K1A": None, "C1A": None, "FCD": None}
+    else:
+        base = dict(BASE, Vs=1.0)
+        data = _points([1.2, 1.8, 2.6, 4.0], [0.025], ("seat",))
+        data = _with_values(data, F.model_points(dict(base, C1A=base["C1A"] * 1.3), data, settings=HARD))
+        free = {"C1A": (base["C1A"], 20000.0), "C1B": None}
+    bounds = F.check_free(base, free)
+    seen = _record_evaluations(monkeypatch, list(bounds))
+    result = F.fit(data, base, free, HARD, workers=1)
+    assert len(seen) > 100 and result.evaluations["fmu"] > 0
+    outside = [s for s in seen if any(not bounds[n][0] * (1 - 1e-12) <= v <= bounds[n][1] * (1 + 1e-12)
+                                      for n, v in s.items())]
+    assert not outside, outside[:3]
+    if case == "inconsistent data":
+        assert result.params["C1A"] == pytest.approx(10.0, rel=0.05)  # driven to its lower bound
+    else:
+        assert any(w.startswith("C1B: not determined") for w in result.warnings), result.warnings
+
+
+def _failing_below(monkeypatch, name, limit):
+    """run_frequency raising the FMU's error wherever ``name`` < ``limit``
+    (as the FMU does where its state becomes NaN)."""
+    from seatfmu.fmu.slave import FMIError
+    from seatfmu.lab import sweep
+
+    run = sweep.run_frequency
+
+    def run_frequency(fmu, params, *args, **kw):
+        if params[name] < limit:
+            raise FMIError("fmi2DoStep", 3, ["[error] the state became NaN or infinite"])
+        return run(fmu, params, *args, **kw)
+
+    monkeypatch.setattr(sweep, "run_frequency", run_frequency)
+
+
+def test_a_fit_whose_runs_partly_fail_finishes_and_reports_them(monkeypatch):
+    """Issue 25: where the FMU fails (here: wherever C1A < 150 N s/m, where
+    the inconsistent data drive it), the optimiser steps back, the profile
+    walk stops, and the fit ends inside the region that evaluates, saying how
+    many evaluations failed and where."""
+    _failing_below(monkeypatch, "C1A", 150.0)
+    result = F.fit(_inconsistent_isri_points(), BASE, {"K1A": None, "C1A": None, "FCD": None}, HARD, workers=1)
+    assert result.evaluations["failed"] == len(result.failures) > 0
+    assert all(f["stage"] == "fmu" and f["parameters"]["C1A"] < 150.0 and "NaN or infinite" in f["error"]
+               and "Hz" in f["error"] for f in result.failures)
+    assert result.params["C1A"] >= 150.0
+    assert result.parameters["C1A"]["ci95_profile"][0] >= 150.0
+    assert any(re.match(rf"{len(result.failures)} model evaluations failed .*C1A=", w) for w in result.warnings)
+    assert json.loads(json.dumps(result.to_json()))["failures"] == result.failures
+
+
+def test_a_fit_nothing_of_which_evaluates_is_one_error_line(tmp_path, capsys):
+    """Issue 25: an FMU that fails every run (a step budget of one internal
+    step), on two Dask workers: one `seatfmu: error:` line naming the
+    parameters, no worker traceback on stderr, the workers' log in fit.log."""
+    pts = _points([1.2, 1.8, 2.6, 4.0], [0.025], ("seat",))
+    data = _write(tmp_path / "points.csv", _with_values(pts, np.ones(pts.n)))
+    out = tmp_path / "out"
+    code = cli.main(["fit", str(data), "--free", "K1A,C1A", "--preset", "isri", "--driver", "rigid",
+                     "--set", "max_internal_steps=1", "--out", str(out), "--workers", "2", "--starts", "1"])
+    err = capsys.readouterr().err
+    assert code == 1, err
+    errors = [line for line in err.splitlines() if line.startswith("seatfmu: error:")]
+    assert len(errors) == 1 and re.search(r"K1A=[\d.]+, C1A=[\d.]+: at [\d.]+ Hz", errors[0]), err
+    assert "Traceback" not in err and "distributed" not in err, err
+    assert (out / "fit.log").is_file()

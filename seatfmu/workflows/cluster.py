@@ -14,6 +14,10 @@ path to the workers, never FMU objects; each worker thread loads the FMU once
   removed when the cluster closes (a worker process killed at the end cannot
   remove a copy of its own).
 
+``log_file``: distributed's logging (the scheduler's, the nannies' and every
+worker's, e.g. a task's traceback) goes to that file instead of stderr, for
+as long as the cluster is open: a command's stderr keeps its own lines.
+
 ``Pool.map`` returns results in the order of its items whatever order the
 workers finish in, so a batch's outcome does not depend on the number of
 workers.
@@ -21,6 +25,7 @@ workers.
 
 from __future__ import annotations
 
+import logging
 import os
 import shutil
 import tempfile
@@ -43,6 +48,44 @@ def worker_fmu(fmu_file: str):
     return cache[fmu_file]
 
 
+def _log_to(path) -> list:
+    """Route the ``distributed`` logger (which does not propagate) to ``path``;
+    returns the handlers it had, for :func:`_restore_log`."""
+    log = logging.getLogger("distributed")
+    old = list(log.handlers)
+    handler = logging.FileHandler(path, mode="a", encoding="utf-8")
+    handler.setFormatter(logging.Formatter("%(asctime)s %(process)d %(name)s - %(levelname)s - %(message)s"))
+    for h in old:
+        log.removeHandler(h)
+    log.addHandler(handler)
+    return old
+
+
+def _restore_log(old: list) -> None:
+    log = logging.getLogger("distributed")
+    for h in list(log.handlers):
+        log.removeHandler(h)
+        h.close()
+    for h in old:
+        log.addHandler(h)
+
+
+class _WorkerLogToFile:
+    """A worker plugin: the worker process's distributed logging to the file
+    (run again on a worker that restarts)."""
+
+    name = "seatfmu-log-to-file"
+
+    def __init__(self, path: str):
+        self.path = path
+
+    def setup(self, worker) -> None:
+        _log_to(self.path)
+
+    def teardown(self, worker) -> None:
+        pass
+
+
 class Pool:
     """An open place to run: ``client`` (None when inline) and ``fmu_file``
     (the path the workers load, None when the runs need no FMU)."""
@@ -51,24 +94,36 @@ class Pool:
         self.client = client
         self.fmu_file = fmu_file
 
-    def map(self, fn, items, *args) -> list:
+    def map(self, fn, items, *args, on_done=None) -> list:
         """[fn(item, *args) for item in items], on the workers; in item order.
-        An exception in ``fn`` propagates (let ``fn`` catch what it can report)."""
+        An exception in ``fn`` propagates (let ``fn`` catch what it can report).
+        ``on_done()`` is called as each item finishes (progress)."""
         items = list(items)
         if self.client is None:
-            return [fn(item, *args) for item in items]
+            out = []
+            for item in items:
+                out.append(fn(item, *args))
+                if on_done is not None:
+                    on_done()
+            return out
         futures = [self.client.submit(fn, item, *args, pure=False) for item in items]
+        if on_done is not None:
+            from dask.distributed import as_completed
+
+            for _ in as_completed(futures):
+                on_done()
         return self.client.gather(futures)
 
 
 @contextmanager
 def cluster(fmu: bool = True, scheduler: str | None = None, workers: int | None = None, client=None,
-            inline: bool = False):
+            inline: bool = False, log_file=None):
     """Yield a Pool; close what was opened here when the block ends.
     ``fmu``: whether the runs need the FMU (its path is then ``pool.fmu_file``)."""
     inline = inline and client is None and not scheduler
     fmu_file = unzip_dir = None
     own_cluster = own_client = None
+    old_handlers = None
     try:
         if fmu:
             from ..fmu import fmu_path
@@ -82,12 +137,19 @@ def cluster(fmu: bool = True, scheduler: str | None = None, workers: int | None 
         if client is None and not inline:
             from dask.distributed import Client, LocalCluster
 
+            if log_file is not None:
+                old_handlers = _log_to(log_file)
             if scheduler:
                 client = own_client = Client(scheduler, timeout=10)
             else:
                 own_cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                                            processes=True, dashboard_address=":0")
                 client = own_client = Client(own_cluster)
+            if log_file is not None and own_cluster is not None:  # a remote scheduler's workers log where they run
+                from distributed.diagnostics.plugin import WorkerPlugin
+
+                plugin = type("WorkerLogToFile", (_WorkerLogToFile, WorkerPlugin), {})(str(log_file))
+                client.register_plugin(plugin)
         yield Pool(client, fmu_file)
     finally:
         if own_client is not None:
@@ -96,3 +158,5 @@ def cluster(fmu: bool = True, scheduler: str | None = None, workers: int | None 
             own_cluster.close()
         if unzip_dir is not None:
             shutil.rmtree(unzip_dir, ignore_errors=True)
+        if old_handlers is not None:
+            _restore_log(old_handlers)

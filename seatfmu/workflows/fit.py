@@ -62,6 +62,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -238,6 +239,27 @@ class _Values:
         return cls(np.array(v[0], float), np.array(v[1], float), np.array(v[2], float), v[3], v[4])
 
 
+
+@dataclass
+class Failure:
+    """An evaluation of the model that gave no values: the FMU returned an
+    error or discarded a step after its retries, hit its step budget, or
+    its state or output became NaN; ``error`` says which and where (the
+    run's frequency and amplitude, or the record)."""
+
+    error: str
+    runs: int = 0
+
+    def to_json(self):
+        return {"failure": self.error, "runs": self.runs}
+
+
+def _from_checkpoint(held, record: bool):
+    if isinstance(held, dict) and "failure" in held:
+        return Failure(held["failure"], held.get("runs", 0))
+    return np.array(held) if record else _Values.from_json(held)
+
+
 def _linear_values(params: dict, pts: SweepPoints) -> _Values:
     from ..analysis.linearized import harmonic_response
 
@@ -246,7 +268,10 @@ def _linear_values(params: dict, pts: SweepPoints) -> _Values:
     for j in np.flatnonzero(is_peak):
         freqs.append(pts.frequency_hz[j] * np.exp(_LIN_GRID))
         amps.append(np.full(len(_LIN_GRID), pts.amplitude_pp_m[j]))
-    h = harmonic_response(params, np.concatenate(freqs), np.concatenate(amps))
+    try:
+        h = harmonic_response(params, np.concatenate(freqs), np.concatenate(amps))
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+        return Failure(f"the linearisation: {exc}")
     seat, susp = np.asarray(h.T_seat), np.asarray(h.T_suspension)
     n = pts.n
     mag, phase, peak = np.full(n, np.nan), np.full(n, np.nan), np.full(n, np.nan)
@@ -265,39 +290,53 @@ def _linear_values(params: dict, pts: SweepPoints) -> _Values:
 
 def _fmu_task(chunk: list, fmu_file: str, settings) -> list:
     """Worker: one sweep run per (params, frequency, amplitude); the seat and
-    suspension transmissibilities as complex numbers, and whether it settled."""
+    suspension transmissibilities as complex numbers, whether it settled, and
+    None or, for a run that failed (an FMU error, a discarded step after its
+    retries, the step budget, NaN), what went wrong: a failed run is a result
+    for the fit to handle, not an exception that ends the batch (and whose
+    traceback a Dask worker would print)."""
     from ..lab.sweep import run_frequency
     from .cluster import worker_fmu
 
     fmu = worker_fmu(fmu_file)
     out = []
     for params, f, a in chunk:
-        r = run_frequency(fmu, params, f, a, settings)
-        out.append((r["transmissibility_seat"] * np.exp(1j * np.radians(r["phase_seat_deg"])),
-                    r["transmissibility_suspension"] * np.exp(1j * np.radians(r["phase_suspension_deg"])),
-                    bool(r["settled"])))
+        try:
+            r = run_frequency(fmu, params, f, a, settings)
+            seat = r["transmissibility_seat"] * np.exp(1j * np.radians(r["phase_seat_deg"]))
+            susp = r["transmissibility_suspension"] * np.exp(1j * np.radians(r["phase_suspension_deg"]))
+            error = None if np.isfinite(seat) and np.isfinite(susp) else "a transmissibility is not finite"
+        except Exception as exc:  # noqa: BLE001 - whatever the FMU or the sweep raised, reported with the run
+            seat = susp = complex(math.nan, math.nan)
+            error = f"{type(exc).__name__}: {exc}"
+        if error is not None:
+            error = f"at {f:g} Hz, {a * 1000:g} mm p-p: {error}"
+        out.append((seat, susp, error is None and bool(r["settled"]), error))
     return out
 
 
-def _fmu_runs(pool, items: list, settings, runs_per_task: int) -> list:
+def _fmu_runs(pool, items: list, settings, runs_per_task: int, on_done=None) -> list:
     chunks = [items[i:i + runs_per_task] for i in range(0, len(items), runs_per_task)]
-    return [r for part in pool.map(_fmu_task, chunks, pool.fmu_file, settings) for r in part]
+    return [r for part in pool.map(_fmu_task, chunks, pool.fmu_file, settings, on_done=on_done) for r in part]
 
 
-def _fmu_values(param_sets: list[dict], pts: SweepPoints, pool, sweep_settings, runs_per_task: int = 8
-                ) -> list[_Values]:
+def _fmu_values(param_sets: list[dict], pts: SweepPoints, pool, sweep_settings, runs_per_task: int = 8,
+                on_done=None) -> list:
     """The FMU at every point, for several parameter sets at once: every run
     of every set in one batch (then one more batch for each widening of a
-    peak stencil)."""
+    peak stencil). A set one of whose runs failed gives a Failure (and no
+    more runs)."""
     is_peak = [p == "peak" for p in pts.point]
-    span = [[-_FMU_HALF, _FMU_HALF] for _ in range(pts.n)]  # per set below
-    spans = [[list(s) for s in span] for _ in param_sets]
+    spans = [[[-_FMU_HALF, _FMU_HALF] for _ in range(pts.n)] for _ in param_sets]
     runs: list[dict] = [{} for _ in param_sets]
+    failed: list = [None] * len(param_sets)
 
     def freq(j, k):
         return float(pts.frequency_hz[j] * math.exp(k * _FMU_STEP)) if k else float(pts.frequency_hz[j])
 
     def needed(s):
+        if failed[s] is not None:
+            return
         for j in range(pts.n):
             ks = range(spans[s][j][0], spans[s][j][1] + 1) if is_peak[j] else (0,)
             for k in ks:
@@ -310,11 +349,16 @@ def _fmu_values(param_sets: list[dict], pts: SweepPoints, pool, sweep_settings, 
         todo = [(s, key) for s in range(len(param_sets)) for key in dict.fromkeys(needed(s))]
         if not todo:
             break
-        results = _fmu_runs(pool, [(param_sets[s], f, a) for s, (f, a) in todo], sweep_settings, runs_per_task)
+        results = _fmu_runs(pool, [(param_sets[s], f, a) for s, (f, a) in todo], sweep_settings, runs_per_task,
+                            on_done)
         for (s, key), r in zip(todo, results):
             runs[s][key] = r
             n_runs[s] += 1
+            if r[3] is not None and failed[s] is None:
+                failed[s] = r[3]
         for s in range(len(param_sets)):  # widen a stencil whose highest value is at its edge
+            if failed[s] is not None:
+                continue
             for j in np.flatnonzero(is_peak):
                 lo, hi = spans[s][j]
                 t = [abs(runs[s][(freq(j, k), float(pts.amplitude_pp_m[j]))][0 if pts.quantity[j] == "seat" else 1])
@@ -326,6 +370,9 @@ def _fmu_values(param_sets: list[dict], pts: SweepPoints, pool, sweep_settings, 
                     spans[s][j][1] += 1
     out = []
     for s in range(len(param_sets)):
+        if failed[s] is not None:
+            out.append(Failure(failed[s], n_runs[s]))
+            continue
         mag, phase, peak = np.full(pts.n, np.nan), np.full(pts.n, np.nan), np.full(pts.n, np.nan)
         unsettled = sum(not r[2] for r in runs[s].values())
         for j in range(pts.n):
@@ -371,6 +418,8 @@ def model_points(params: dict, points: SweepPoints, method: str = "fmu", pool=No
             v = _fmu_values([params], points, own, _sweep_settings(settings), settings.runs_per_task)[0]
     else:
         v = _fmu_values([params], points, pool, _sweep_settings(settings), settings.runs_per_task)[0]
+    if isinstance(v, Failure):
+        raise FitError(f"the model cannot be evaluated with these parameters ({method}): {v.error}")
     return (v.magnitude, v.peak_hz) if peak_hz else v.magnitude
 
 
@@ -409,11 +458,22 @@ def check(data, base: dict, free: dict, settings: FitSettings = FitSettings()) -
     return bounds
 
 
+_BOUND_SLACK = 1e-12  # in x: what rounding may put beyond a bound (pulled back onto it)
+
+
+def free_text(names, values) -> str:
+    """"K1A=5488, C1A=603.5": a parameter set as a message names it."""
+    return ", ".join(f"{n}={v:.6g}" for n, v in zip(names, values))
+
+
 class _Problem:
     """Residuals and Jacobians of a fit in x = log(p / p_base), with every
-    evaluation counted and (FMU) kept in the checkpoint."""
+    evaluation counted and (FMU) kept in the checkpoint. No evaluation leaves
+    the bounds (one that would is a bug, refused here); one that fails gives
+    NaN residuals (the optimiser steps back from it) and is recorded in
+    ``failures``."""
 
-    def __init__(self, data, base: dict, bounds: dict, settings: FitSettings, pool, checkpoint):
+    def __init__(self, data, base: dict, bounds: dict, settings: FitSettings, pool, checkpoint, progress=None):
         self.data, self.settings, self.pool, self.checkpoint = data, settings, pool, checkpoint
         self.names = list(bounds)
         self.base = dict(base)
@@ -421,15 +481,26 @@ class _Problem:
         self.scale = np.array([min(max(float(base[n]), bounds[n][0]), bounds[n][1]) for n in self.names])
         self.lo = np.log(np.array([bounds[n][0] for n in self.names]) / self.scale)
         self.hi = np.log(np.array([bounds[n][1] for n in self.names]) / self.scale)
-        self.evaluations = {"linearized": 0, "fmu": 0, "fmu_runs": 0, "from_checkpoint": 0}
+        self.evaluations = {"linearized": 0, "fmu": 0, "fmu_runs": 0, "from_checkpoint": 0, "failed": 0}
         self.cache: dict = {}
+        self.failures: list[dict] = []  # {"stage", "parameters", "error"} of every evaluation that failed
         self.unsettled = 0
         self.sweep_settings = _sweep_settings(settings)
         self.res_amplitude, self.res_kind, self.res_index, self.h1 = _residual_labels(data, settings)
+        self.progress = progress
+        self.best = {}  # per method: the least rms log residual evaluated
 
     @property
     def m(self) -> int:
         return len(self.res_kind)
+
+    def inside(self, x) -> np.ndarray:
+        """x, checked to be within the bounds (rounding pulled onto them)."""
+        x = np.asarray(x, float)
+        if not (np.all(x >= self.lo - _BOUND_SLACK) and np.all(x <= self.hi + _BOUND_SLACK)):
+            raise RuntimeError("internal error: the fit asked for an evaluation outside the bounds: "
+                               + free_text(self.names, self.scale * np.exp(x)))
+        return np.clip(x, self.lo, self.hi)
 
     def params(self, x) -> dict:
         p = dict(self.base)
@@ -442,71 +513,145 @@ class _Problem:
         return method + ":" + json.dumps([self.params(x)[n] for n in self.names])
 
     def values(self, xs: list, method: str) -> list:
-        """The model at every point for each x (cached; FMU ones in one batch)."""
+        """The model at every point for each x (cached; FMU ones in one
+        batch): _Values (a record: its residuals), or a Failure."""
+        xs = [self.inside(x) for x in xs]
         keys = [self._key(method, x) for x in xs]
         todo = []
+        record = isinstance(self.data, TimeRecord)
         for i, k in enumerate(keys):
             if k in self.cache:
                 continue
             held = self.checkpoint.get(k) if (self.checkpoint is not None and method == "fmu") else None
             if held is not None:
-                self.cache[k] = _Values.from_json(held) if isinstance(self.data, SweepPoints) else np.array(held)
+                self.cache[k] = _from_checkpoint(held, record)
                 self.evaluations["from_checkpoint"] += 1
+                self._seen(method, xs[i], self.cache[k])
             elif i not in todo and k not in [keys[t] for t in todo]:
                 todo.append(i)
         if todo:
             sets = [self.params(xs[i]) for i in todo]
-            if isinstance(self.data, TimeRecord):
-                new = _record_values(sets, self.data, self.h1, self.pool, self.settings)
+            tick = self.progress.tick if self.progress is not None else None
+            if record:
+                new = _record_values(sets, self.data, self.h1, self.pool, self.settings, tick)
             elif method == "linearized":
                 new = [_linear_values(p, self.data) for p in sets]
             else:
-                new = _fmu_values(sets, self.data, self.pool, self.sweep_settings, self.settings.runs_per_task)
+                new = _fmu_values(sets, self.data, self.pool, self.sweep_settings, self.settings.runs_per_task,
+                                  tick)
             for i, v in zip(todo, new):
+                if not isinstance(v, Failure) and not np.all(np.isfinite(self._residual(v))):
+                    v = Failure("the model gave a transmissibility that is zero or not finite at some point",
+                                getattr(v, "runs", 0))
                 self.cache[keys[i]] = v
                 self.evaluations[method] += 1
                 if method == "fmu":  # a record's evaluation is one run of the FMU over the whole record
-                    self.evaluations["fmu_runs"] += v.runs if isinstance(v, _Values) else 1
+                    self.evaluations["fmu_runs"] += v.runs if isinstance(v, (_Values, Failure)) else 1
                 if method == "fmu" and self.checkpoint is not None:
-                    self.checkpoint.put(keys[i], v.to_json() if isinstance(v, _Values) else np.asarray(v).tolist())
+                    self.checkpoint.put(keys[i], v.to_json() if isinstance(v, (_Values, Failure))
+                                        else np.asarray(v).tolist())
+                self._seen(method, xs[i], v)
+        if self.progress is not None:
+            self.progress.tick(0)
         return [self.cache[k] for k in keys]
 
-    def residual_of(self, v) -> np.ndarray:
+    def _seen(self, method: str, x, v) -> None:
+        if isinstance(v, Failure):
+            self.evaluations["failed"] += 1
+            self.failures.append({"stage": method, "parameters": dict(zip(self.names, map(float, self.scale
+                                                                                              * np.exp(x)))),
+                                  "error": v.error})
+        else:
+            rms = _rms_log(self, self._residual(v))
+            if rms < self.best.get(method, math.inf):
+                self.best[method] = rms
+
+    def _residual(self, v) -> np.ndarray:
         if isinstance(self.data, TimeRecord):
             return np.asarray(v, float)
         d, s = self.data, self.settings
         out = []
-        for kind, j in zip(self.res_kind, self.res_index):
-            if kind == "log":
-                out.append(math.log(v.magnitude[j]) - math.log(d.transmissibility[j]))
-            elif kind == "phase":
-                out.append(s.phase_weight * _wrap(v.phase[j] - math.radians(d.phase_deg[j])))
-            else:
-                out.append(s.peak_frequency_weight * (math.log(v.peak_hz[j]) - math.log(d.frequency_hz[j])))
-        r = np.array(out)
-        if not np.all(np.isfinite(r)):
-            raise FitError("the model gave a transmissibility that is zero or not finite at some point")
-        return r
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for kind, j in zip(self.res_kind, self.res_index):
+                if kind == "log":
+                    out.append(np.log(v.magnitude[j]) - math.log(d.transmissibility[j]))
+                elif kind == "phase":
+                    out.append(s.phase_weight * _wrap(v.phase[j] - math.radians(d.phase_deg[j])))
+                else:
+                    out.append(s.peak_frequency_weight * (np.log(v.peak_hz[j]) - math.log(d.frequency_hz[j])))
+        return np.array(out, float)
+
+    def residual_of(self, v) -> np.ndarray:
+        """The residuals of an evaluation; NaN everywhere for a Failure."""
+        return np.full(self.m, np.nan) if isinstance(v, Failure) else self._residual(v)
 
     def residuals(self, x, method: str) -> np.ndarray:
         return self.residual_of(self.values([x], method)[0])
 
+    def steps(self, x, central: bool) -> list[tuple[float, float]]:
+        """Per parameter the finite-difference offsets (up >= 0, down <= 0)
+        in x, within the bounds: ``fd_step`` forward (backward where forward
+        leaves the bounds), or, ``central``, both ways where both fit
+        (one-sided at a bound); where neither fits (bounds closer than
+        ``fd_step``), the larger room."""
+        h = self.settings.fd_step
+        out = []
+        for xi, lo, hi in zip(x, self.lo, self.hi):
+            up, down = hi - xi >= h, xi - lo >= h
+            if central and up and down:
+                out.append((h, -h))
+            elif up:
+                out.append((h, 0.0))
+            elif down:
+                out.append((0.0, -h))
+            else:
+                out.append((hi - xi, 0.0) if hi - xi >= xi - lo else (0.0, lo - xi))
+        return out
+
     def jacobian(self, x, method: str, central: bool = False) -> np.ndarray:
-        """Finite differences of ``fd_step`` in x, all in one batch: forward
-        (backward at an upper bound) or, ``central``, both ways where both
-        are within the bounds (one-sided at a bound)."""
-        x = np.asarray(x, float)
-        h, p = self.settings.fd_step, len(x)
+        """Finite differences (:meth:`steps`), all in one batch. Where an
+        evaluation of the stencil fails, the column is one-sided from the
+        other side (one more batch); where that fails too, zero (the
+        parameter moves no residual that can be computed; counted in
+        ``failures``)."""
+        x = self.inside(x)
+        p = len(x)
         e = np.eye(p)
-        up = x + h <= self.hi
-        down = x - h >= self.lo if central else np.zeros(p, bool)
-        plus = [x + (h if up[i] else 0.0) * e[i] for i in range(p)]
-        minus = [x - (h if (down[i] or not up[i]) else 0.0) * e[i] for i in range(p)]
-        vals = self.values([x] + plus + minus, method)
-        r = [self.residual_of(v) for v in vals]
-        rp, rm = r[1:p + 1], r[p + 1:]
-        width = h * (up.astype(float) + (down | ~up))  # the distance between the two evaluations
-        return np.column_stack([(rp[i] - rm[i]) / width[i] for i in range(p)])
+        steps = self.steps(x, central)
+        pts = [x] + [x + s[0] * e[i] for i, s in enumerate(steps)] + [x + s[1] * e[i] for i, s in enumerate(steps)]
+        r = [self.residual_of(v) for v in self.values(pts, method)]
+        r0 = r[0]
+        if not np.all(np.isfinite(r0)):
+            raise FitError("internal error: a Jacobian asked for at a point that cannot be evaluated")
+        ok = [np.all(np.isfinite(v)) for v in r]
+        cols, retry = [], {}
+        for i, (up, down) in enumerate(steps):
+            rp, rm = r[1 + i], r[1 + p + i]
+            good_p, good_m = ok[1 + i], ok[1 + p + i]
+            if good_p and good_m:
+                cols.append((rp - rm) / (up - down))
+                continue
+            cols.append(None)
+            # the side that failed is dropped; a side that was not taken (0) is tried instead
+            if good_p and up > 0:
+                cols[i] = (rp - r0) / up
+            elif good_m and down < 0:
+                cols[i] = (r0 - rm) / -down
+            else:
+                other = -min(self.settings.fd_step, x[i] - self.lo[i]) if up > 0 else min(self.settings.fd_step,
+                                                                                           self.hi[i] - x[i])
+                if other != 0.0:
+                    retry[i] = other
+        if retry:
+            vals = self.values([x + d * e[i] for i, d in retry.items()], method)
+            for (i, d), v in zip(retry.items(), vals):
+                rv = self.residual_of(v)
+                if np.all(np.isfinite(rv)):
+                    cols[i] = (rv - r0) / d
+        for i, c in enumerate(cols):
+            if c is None:
+                cols[i] = np.zeros(self.m)
+        return np.column_stack(cols)
 
 
 def _wrap(angle: float) -> float:
@@ -533,24 +678,34 @@ def _record_h1(record: TimeRecord, settings: FitSettings) -> dict:
             "band": band}
 
 
-def _record_task(params: dict, fmu_file: str, record: TimeRecord) -> np.ndarray:
+def _record_task(params: dict, fmu_file: str, record: TimeRecord):
+    """Worker: the FMU's a_seat over the record, or what went wrong (a str)."""
     from .cluster import worker_fmu
 
     fmu = worker_fmu(fmu_file)
     t, a = record.time_s, record.a_floor
-    # chord slopes: the FMU sees the piecewise-linear signal through the samples
-    out = fmu.simulate(t, a[:-1], np.diff(a) / np.diff(t), params=params, outputs=("a_seat",))
+    try:
+        # chord slopes: the FMU sees the piecewise-linear signal through the samples
+        out = fmu.simulate(t, a[:-1], np.diff(a) / np.diff(t), params=params, outputs=("a_seat",))
+    except Exception as exc:  # noqa: BLE001 - reported with its parameter set (see _fmu_task)
+        return f"over the record: {type(exc).__name__}: {exc}"
+    if not np.all(np.isfinite(out["a_seat"])):
+        return "over the record: a_seat is not finite"
     return out["a_seat"]
 
 
-def _record_values(sets, record: TimeRecord, h1: dict, pool, settings: FitSettings) -> list:
+def _record_values(sets, record: TimeRecord, h1: dict, pool, settings: FitSettings, on_done=None) -> list:
     from ..lab.measurements import h1_transmissibility
 
     out = []
-    for a_seat in pool.map(_record_task, sets, pool.fmu_file, record):
+    for a_seat in pool.map(_record_task, sets, pool.fmu_file, record, on_done=on_done):
+        if isinstance(a_seat, str):
+            out.append(Failure(a_seat, 1))
+            continue
         k0 = h1["k0"]
         f, H, _ = h1_transmissibility(record.a_floor[k0:], a_seat[k0:], record.fs, settings.nperseg)
-        ratio = H[h1["band"]] / h1["H"]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = H[h1["band"]] / h1["H"]
         w = h1["weight"]
         out.append(np.concatenate([w * np.log(np.abs(ratio)), w * settings.phase_weight * np.angle(ratio)]))
     return out
@@ -633,14 +788,17 @@ _PROFILE_GN_STEPS = 3  # Gauss-Newton steps at each profile point: 3 and 5 agree
 _PROFILE_REFINE = True  # one more profile point, at the interpolated crossing, to interpolate again
 
 
-def linearity_check(residuals, x: np.ndarray, cov_x: np.ndarray, names: list[str], dof: int
-                    ) -> tuple[dict, list[str]]:
+def linearity_check(residuals, x: np.ndarray, cov_x: np.ndarray, names: list[str], dof: int,
+                    lo: np.ndarray | None = None, hi: np.ndarray | None = None) -> tuple[dict, list[str]]:
     """Whether the linear 95 % intervals hold along the direction the data
     determine worst (the covariance's principal axis ``v``, eigenvalue
     ``lambda``, in x = log(p / scale)): the linear model predicts that the
-    sum of squared residuals grows by ``t^2 s^2`` at ``x +- t sqrt(lambda) v``
+    sum of squared residuals grows by ``(d^2 / lambda) s^2`` at ``x +- d v``,
+    ``t^2 s^2`` at the edge of the linear 95 % region ``d = t sqrt(lambda)``
     (``s^2 = SSR / dof``); ``residuals(x)`` (the FMU's) says by how much it
-    does. Returns fit.json's ``linearity_check`` and its warnings."""
+    does. Within bounds ``lo``, ``hi`` a side goes only as far as they let it
+    (``distance``; its prediction scaled to it). Returns fit.json's
+    ``linearity_check`` and its warnings."""
     from scipy.stats import t as student_t
 
     if dof <= 0 or not np.all(np.isfinite(cov_x)):
@@ -652,18 +810,33 @@ def linearity_check(residuals, x: np.ndarray, cov_x: np.ndarray, names: list[str
     ssr0 = float(np.sum(residuals(x) ** 2))
     tq = float(student_t.ppf(0.975, dof))
     c = tq * math.sqrt(lam[-1])
-    target = tq ** 2 * ssr0 / dof
-    grow = [float(np.sum(residuals(x + sign * c * v) ** 2)) - ssr0 for sign in (-1.0, 1.0)]
-    out = {"direction": {n: float(vi) for n, vi in zip(names, v)}, "linear_half_width": c,
-           "ssr_increase_linear": target, "ssr_increase": grow, "ratio": [g / target for g in grow]}
+    distance, predicted, grow = [], [], []
+    for sign in (-1.0, 1.0):
+        d = c
+        if lo is not None and hi is not None:  # as far as the bounds allow along sign * v
+            with np.errstate(divide="ignore", invalid="ignore"):
+                room = np.where(sign * v > 0, (hi - x) / (sign * v), np.where(sign * v < 0, (lo - x) / (sign * v),
+                                                                                np.inf))
+            d = min(c, float(np.min(room)))
+        distance.append(d)
+        predicted.append((d / c) ** 2 * tq ** 2 * ssr0 / dof)
+        grow.append(float(np.sum(residuals(x + sign * d * v) ** 2)) - ssr0 if d > 0 else math.nan)
     main = ", ".join(f"{n} {vi:+.2f}" for n, vi in zip(names, v) if abs(vi) >= _NAMED_COMPONENT)
+    if not all(math.isfinite(g) for g in grow):
+        return {}, [f"the linearity check along the worst-determined direction ({main}, in log) was not made: "
+                    "the model could not be evaluated at the edge of the linear 95 % region"]
+    ratio = [g / t for g, t in zip(grow, predicted)]
+    out = {"direction": {n: float(vi) for n, vi in zip(names, v)}, "linear_half_width": c,
+           "ssr_increase_linear": tq ** 2 * ssr0 / dof, "ssr_increase": grow, "ratio": ratio}
+    if any(d < c for d in distance):
+        out["distance"] = distance  # where a bound cut a side short
     warnings = []
-    if min(out["ratio"]) < 0:
+    if min(ratio) < 0:
         warnings.append(f"along the worst-determined direction ({main}, in log) the residual is smaller a linear "
                         "95 % interval away than at the optimum: the optimiser stopped short of the optimum")
-    elif min(out["ratio"]) < LINEARITY_LIMIT:
+    elif min(ratio) < LINEARITY_LIMIT:
         warnings.append(f"the linear 95 % intervals are too narrow along the worst-determined direction ({main}, "
-                        f"in log): at their edge the residual grows only {100 * min(out['ratio']):.0f} % of what "
+                        f"in log): at their edge the residual grows only {100 * min(ratio):.0f} % of what "
                         "the linearisation predicts (see ci95_profile)")
     return out, warnings
 
@@ -688,7 +861,8 @@ def profile_interval(residuals, x: np.ndarray, jac: np.ndarray, cov_x: np.ndarra
     doubling, and interpolates the crossing in sqrt(SSR - SSR0) (twice:
     once more at the first estimate). Returns
     [(lo, hi) in x, whether each end crossed] (an end that did not cross
-    within the walk or the bounds: the farthest point walked)."""
+    within the walk or the bounds, or where the model fails: the farthest
+    point walked)."""
     from scipy.stats import t as student_t
 
     p = len(x)
@@ -707,11 +881,19 @@ def profile_interval(residuals, x: np.ndarray, jac: np.ndarray, cov_x: np.ndarra
         y[i] = xi
         y[others] = np.clip(y0 + slope * (xi - x0), lo[others], hi[others])
         r = residuals(y)
+        if not np.all(np.isfinite(r)):
+            # a start that fails: from the side's last point unshifted, else the walk ends here
+            y[others] = y0
+            r = residuals(y)
+            if not np.all(np.isfinite(r)):
+                return None
         best = float(r @ r)
         for _ in range(_PROFILE_GN_STEPS):
             z = y.copy()
             z[others] = np.clip(y[others] + np.linalg.lstsq(jo, -r, rcond=_RANK_TOL)[0], lo[others], hi[others])
             rz = residuals(z)
+            if not np.all(np.isfinite(rz)):  # a step to where the model fails is not taken
+                break
             dz = z[others] - y[others]
             if dz @ dz > 0:  # Broyden's update: the Jacobian follows the valley without new evaluations
                 jo = jo + np.outer(rz - r - jo @ dz, dz) / (dz @ dz)
@@ -728,12 +910,16 @@ def profile_interval(residuals, x: np.ndarray, jac: np.ndarray, cov_x: np.ndarra
         d, last_d, last_g, found = min(d0, limit), 0.0, 0.0, None
         for _ in range(_PROFILE_DOUBLINGS + 1):
             g = least_ssr(x[i] + sign * d, sign)
+            if g is None:  # the model fails out there: the end is the last point walked
+                d = last_d
+                break
             if g >= target:  # crossed: interpolate in sqrt(increase), linear in d for a linear model
                 found = _crossing(last_d, last_g, d, g, target)
                 if _PROFILE_REFINE and found < d:  # once more, in the part of the bracket that holds it
                     gf = least_ssr(x[i] + sign * found, sign)
-                    found = _crossing(found, gf, d, g, target) if gf < target else _crossing(
-                        last_d, last_g, found, gf, target)
+                    if gf is not None:
+                        found = _crossing(found, gf, d, g, target) if gf < target else _crossing(
+                            last_d, last_g, found, gf, target)
                 break
             if d >= limit:
                 break
@@ -768,12 +954,13 @@ class FitResult:
     fitted_values: object = field(repr=False, default=None)  # the FMU at the points (sweep points)
     start_values: object = field(repr=False, default=None)
     curves: dict = field(repr=False, default_factory=dict)
+    failures: list = field(default_factory=list)  # {"stage", "parameters", "error"} of each failed evaluation
 
     def to_json(self) -> dict:
         return {"parameters": self.parameters, "correlation": self.correlation,
                 "rms_log_residual": self.rms_log_residual, "per_amplitude": self.per_amplitude,
                 "evaluations": self.evaluations, "method": self.method, "warnings": self.warnings,
-                "linearity_check": self.linearity_check}
+                "linearity_check": self.linearity_check, "failures": self.failures}
 
 
 def _check_data(data, n_free: int, m: int) -> None:
@@ -813,95 +1000,227 @@ def _rms_log(problem: _Problem, r: np.ndarray) -> float:
     return float(np.sqrt(np.mean(r[sel] ** 2)))
 
 
+class _FitProgress:
+    """A line on stderr at least every PROGRESS_INTERVAL_S while a fit runs
+    (as the other commands' progress): the stage, the evaluations made and
+    the least rms log residual so far. ``tick()`` is called as each FMU task
+    and each evaluation finishes."""
+
+    def __init__(self, enabled: bool):
+        from .. import report
+
+        self.enabled, self.problem, self.stage = enabled, None, "starting"
+        self.start = self.last = report._now() if enabled else 0.0
+
+    def set(self, stage: str) -> None:
+        self.stage = stage
+        self.tick(0)
+
+    def tick(self, n: int = 1) -> None:
+        if not self.enabled or self.problem is None:
+            return
+        from .. import report
+
+        now = report._now()
+        if now - self.last < report.PROGRESS_INTERVAL_S:
+            return
+        self.last = now
+        ev, best = self.problem.evaluations, self.problem.best
+        failed = f", {ev['failed']} failed" if ev["failed"] else ""
+        best_text = "; ".join(f"{m} {best[m]:.4f}" for m in ("fmu", "linearized") if m in best) or "none yet"
+        print(f"fit: {self.stage}; {ev['linearized']} linearised and {ev['fmu']} FMU evaluations ({ev['fmu_runs']} "
+              f"runs{failed}); best rms log residual so far {best_text}; {report._duration(now - self.start)} elapsed",
+              file=sys.stderr, flush=True)
+
+
+def _first_failure(problem: _Problem, x) -> str:
+    v = problem.values([x], "fmu")[0]
+    return v.error if isinstance(v, Failure) else "its residuals are not finite"
+
+
+def _linear_stage(problem: _Problem, starts: list, settings: FitSettings, stages: list, progress) -> list:
+    """The least-squares runs on the linearisation from every start; their
+    optima, best first (the FMU stage starts from the best it can evaluate)."""
+    from scipy.optimize import least_squares
+
+    done, skipped = [], 0
+    for i, x0 in enumerate(starts):
+        progress.set(f"linearised stage, start {i + 1} of {len(starts)}")
+        if not np.all(np.isfinite(problem.residuals(x0, "linearized"))):
+            skipped += 1  # a start where the linearisation fails: the next one
+            continue
+        res = least_squares(lambda x: problem.residuals(x, "linearized"), x0, bounds=(problem.lo, problem.hi),
+                            method="trf", diff_step=1e-6, max_nfev=settings.max_evaluations_linearized)
+        done.append((float(res.cost), i, res))
+    if not done:
+        raise FitError(f"the linearisation fails at every start ({len(starts)}), e.g. "
+                       + free_text(problem.names, problem.scale * np.exp(starts[0])) + ": "
+                       + problem.failures[0]["error"])
+    done.sort(key=lambda d: (d[0], d[1]))
+    stages.append({"stage": "linearized", "starts": len(starts), "best_start": done[0][1], "cost": done[0][0],
+                   "status": done[0][2].message, **({"failed_starts": skipped} if skipped else {})})
+    return [d[2].x for d in done]
+
+
+def _fmu_stage(problem: _Problem, starts: list, settings: FitSettings, stages: list, progress,
+               first_only: bool) -> np.ndarray:
+    """The least-squares runs on the FMU: from every start (``first_only``:
+    from the first one the FMU can evaluate, the others being fallbacks). A
+    start the FMU cannot evaluate is skipped; a trial step to a point where it
+    fails gives NaN residuals, and the trust region shrinks back from it."""
+    from scipy.optimize import least_squares
+
+    best, ran, skipped = None, 0, 0
+    for i, x0 in enumerate(starts):
+        progress.set(f"FMU refinement, start {i + 1} of {len(starts)}")
+        if not np.all(np.isfinite(problem.residuals(x0, "fmu"))):
+            skipped += 1
+            continue
+        res = least_squares(lambda x: problem.residuals(x, "fmu"), x0,
+                            jac=lambda x: problem.jacobian(x, "fmu"), bounds=(problem.lo, problem.hi),
+                            method="trf", xtol=1e-4, ftol=1e-6, max_nfev=settings.max_evaluations)
+        ran += 1
+        if best is None or res.cost < best.cost:
+            best = res
+        if first_only:
+            break
+    if best is None:
+        raise FitError(f"the FMU cannot be evaluated at any start ({len(starts)}); the first, "
+                       + free_text(problem.names, problem.scale * np.exp(starts[0])) + ": "
+                       + _first_failure(problem, starts[0]))
+    stages.append({"stage": "fmu", "starts": ran, "cost": float(best.cost), "status": best.message,
+                   **({"failed_starts": skipped} if skipped else {})})
+    return best.x
+
+
+def _intervals(problem: _Problem, x_best, J, stats: dict, settings: FitSettings, progress) -> tuple:
+    """The linearity check and the profile intervals at the FMU optimum:
+    (linearity_check, {name: [lo, hi]}, warnings)."""
+    values = problem.scale * np.exp(x_best)
+
+    def fmu_residuals(x):
+        return problem.residuals(x, "fmu")
+
+    progress.set("linearity check")
+    cov_x = stats["covariance"] / np.outer(values, values)
+    linearity, warnings = linearity_check(fmu_residuals, x_best, cov_x, problem.names, stats["dof"], problem.lo,
+                                          problem.hi)
+    profiles, wider = {}, []
+    for i, n in enumerate(problem.names):
+        if not (settings.profile and math.isfinite(stats["parameters"][n]["stderr"]) and cov_x[i, i] > 0):
+            continue
+        progress.set(f"profile interval of {n}")
+        (a, b), crossed = profile_interval(fmu_residuals, x_best, J, cov_x, i, problem.lo, problem.hi, stats["dof"])
+        profiles[n] = [float(problem.scale[i] * math.exp(a)), float(problem.scale[i] * math.exp(b))]
+        lo_lin, hi_lin = stats["parameters"][n]["ci95"]
+        half = (hi_lin - lo_lin) / 2
+        if profiles[n][0] < lo_lin - PROFILE_WIDER * half or profiles[n][1] > hi_lin + PROFILE_WIDER * half:
+            # an end that did not cross: at the bound, or as far as the walk went
+            at_bound = [min(abs(xe - problem.lo[i]), abs(xe - problem.hi[i])) < 1e-9 for xe in (a, b)]
+            ends = [f"{v:.4g}" + ("" if c else " (its bound)" if bound else (" or less", " or more")[k])
+                    for k, (v, c, bound) in enumerate(zip(profiles[n], crossed, at_bound))]
+            wider.append(f"{n} [{ends[0]}, {ends[1]}] (linear [{lo_lin:.4g}, {hi_lin:.4g}])")
+    if wider:
+        warnings.append("the profile 95 % intervals (ci95_profile) reach well beyond the linear ones: "
+                        + "; ".join(wider))
+    return linearity, profiles, warnings
+
+
+def _failure_warning(problem: _Problem) -> list[str]:
+    f = problem.failures
+    if not f:
+        return []
+    by_stage = ", ".join(f"{sum(e['stage'] == m for e in f)} {m}" for m in ("fmu", "linearized")
+                         if any(e["stage"] == m for e in f))
+    first = f[0]
+    return [f"{len(f)} model evaluations failed ({by_stage}) and were stepped back from or left out; the first, "
+            f"{free_text(first['parameters'], first['parameters'].values())}: {first['error']} (every one in "
+            "fit.json's failures)"]
+
+
+def _write_log(log_file, problem: _Problem) -> None:
+    if log_file is None or not problem.failures:
+        return
+    with open(log_file, "a", encoding="utf-8") as f:
+        for e in problem.failures:
+            f.write(f"seatfmu fit: a {e['stage']} evaluation failed at "
+                    f"{free_text(e['parameters'], e['parameters'].values())}: {e['error']}\n")
+
+
 def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), workers: int | None = None,
-        scheduler: str | None = None, checkpoint=None, progress: bool = False) -> FitResult:
+        scheduler: str | None = None, checkpoint=None, progress: bool = False, log_file=None) -> FitResult:
     """Fit the ``free`` parameters ({name: (lo, hi) or None for the default
     bounds}) of the full parameter set ``base`` to ``data`` (SweepPoints or
     a TimeRecord). ``workers`` / ``scheduler``: where the FMU runs
     (seatfmu.workflows.cluster; ``workers=1``: this process).
-    ``checkpoint``: a seatfmu.results.Checkpoint keeping every FMU evaluation."""
-    from scipy.optimize import least_squares
-
+    ``checkpoint``: a seatfmu.results.Checkpoint keeping every FMU evaluation.
+    ``progress``: a progress line on stderr at least every 5 s. ``log_file``:
+    where the workers' logging and every failed evaluation go (never stderr)."""
     from ..fmu import presets
     from .cluster import cluster
 
     base = {**presets.parameters(), **base}
     bounds = check(data, base, free, settings)
     record = isinstance(data, TimeRecord)
-    with cluster(fmu=True, workers=workers, scheduler=scheduler, inline=(workers == 1)) as pool:
-        problem = _Problem(data, base, bounds, settings, pool, checkpoint)
-        p = len(problem.names)
-        x_base = np.clip(np.zeros(p), problem.lo, problem.hi)
-        starts = [x_base] + _latin_hypercube(settings.starts, problem.lo, problem.hi, settings.seed)
-        stages = []
-        linear = settings.linearized and not record
-        if not (linear or settings.fmu):
-            raise FitError("FitSettings: neither the linearised stage nor the FMU refinement is on")
-        if linear:
-            best = None
-            for i, x0 in enumerate(starts):
-                res = least_squares(lambda x: problem.residuals(x, "linearized"), x0, bounds=(problem.lo, problem.hi),
-                                    method="trf", diff_step=1e-6, max_nfev=settings.max_evaluations_linearized)
-                if best is None or res.cost < best[1].cost:
-                    best = (i, res)
-            stages.append({"stage": "linearized", "starts": len(starts), "best_start": best[0],
-                           "cost": float(best[1].cost), "status": best[1].message})
-            fmu_starts, x_best, jac_method = [best[1].x], best[1].x, "linearized"
-        else:
-            fmu_starts = starts
-        if settings.fmu:
-            best = None
-            for x0 in fmu_starts:
-                res = least_squares(lambda x: problem.residuals(x, "fmu"), x0,
-                                    jac=lambda x: problem.jacobian(x, "fmu"), bounds=(problem.lo, problem.hi),
-                                    method="trf", xtol=1e-4, ftol=1e-6, max_nfev=settings.max_evaluations)
-                if best is None or res.cost < best.cost:
-                    best = res
-            x_best, jac_method = best.x, "fmu"
-            stages.append({"stage": "fmu", "starts": len(fmu_starts), "cost": float(best.cost),
-                           "status": best.message})
-        if jac_method == "fmu":
-            J = problem.jacobian(x_best, "fmu", central=True)
-        else:
-            from scipy.optimize._numdiff import approx_derivative
+    linear = settings.linearized and not record
+    if not (linear or settings.fmu):
+        raise FitError("FitSettings: neither the linearised stage nor the FMU refinement is on")
+    with cluster(fmu=True, workers=workers, scheduler=scheduler, inline=(workers == 1), log_file=log_file) as pool:
+        prog = _FitProgress(progress)
+        problem = _Problem(data, base, bounds, settings, pool, checkpoint, prog)
+        prog.problem = problem
+        try:
+            return _fit(problem, data, base, bounds, settings, pool, prog, [])
+        finally:
+            _write_log(log_file, problem)
 
-            J = approx_derivative(lambda x: problem.residuals(x, "linearized"), x_best, rel_step=1e-6,
-                                  bounds=(problem.lo, problem.hi))
-        r = problem.residuals(x_best, "fmu")
-        r0 = problem.residuals(x_base, "fmu")
-        values = problem.scale * np.exp(x_best)
-        stats = statistics(J / values, r, problem.names, values, [bounds[n] for n in problem.names])
-        fitted, start = problem.params(x_best), problem.params(np.zeros(p))
-        fitted_v, start_v = problem.values([x_best, np.zeros(p)], "fmu") if not record else (None, None)
-        warnings = list(stats["warnings"])
-        linearity, profiles, wider = {}, {}, []
-        if jac_method == "fmu" and stats["dof"] > 0:
-            def fmu_residuals(x):
-                return problem.residuals(x, "fmu")
 
-            cov_x = stats["covariance"] / np.outer(values, values)
-            linearity, more = linearity_check(fmu_residuals, x_best, cov_x, problem.names, stats["dof"])
-            warnings += more
-            for i, n in enumerate(problem.names):
-                if not (settings.profile and math.isfinite(stats["parameters"][n]["stderr"]) and cov_x[i, i] > 0):
-                    continue
-                (a, b), crossed = profile_interval(fmu_residuals, x_best, J, cov_x, i, problem.lo, problem.hi,
-                                                   stats["dof"])
-                profiles[n] = [float(problem.scale[i] * math.exp(a)), float(problem.scale[i] * math.exp(b))]
-                lo_lin, hi_lin = stats["parameters"][n]["ci95"]
-                half = (hi_lin - lo_lin) / 2
-                if profiles[n][0] < lo_lin - PROFILE_WIDER * half or profiles[n][1] > hi_lin + PROFILE_WIDER * half:
-                    # an end that did not cross: at the bound, or as far as the walk went
-                    at_bound = [min(abs(xe - problem.lo[i]), abs(xe - problem.hi[i])) < 1e-9 for xe in (a, b)]
-                    ends = [f"{v:.4g}" + ("" if c else " (its bound)" if bound else (" or less", " or more")[k])
-                            for k, (v, c, bound) in enumerate(zip(profiles[n], crossed, at_bound))]
-                    wider.append(f"{n} [{ends[0]}, {ends[1]}] (linear [{lo_lin:.4g}, {hi_lin:.4g}])")
-            if wider:
-                warnings.append("the profile 95 % intervals (ci95_profile) reach well beyond the linear ones: "
-                                + "; ".join(wider))
-        if isinstance(fitted_v, _Values) and (fitted_v.unsettled or start_v.unsettled):
-            warnings.append(f"{fitted_v.unsettled} FMU runs at the optimum did not settle within the time cap")
-        curves = _curves(data, start, fitted, pool, settings) if settings.curve_points > 0 else {}
+def _fit(problem: _Problem, data, base: dict, bounds: dict, settings: FitSettings, pool, prog, stages: list
+         ) -> FitResult:
+    """The stages of :func:`fit` on an open pool."""
+    from scipy.optimize._numdiff import approx_derivative
+
+    record = isinstance(data, TimeRecord)
+    linear = settings.linearized and not record
+    p = len(problem.names)
+    x_base = np.clip(np.zeros(p), problem.lo, problem.hi)
+    starts = [x_base] + _latin_hypercube(settings.starts, problem.lo, problem.hi, settings.seed)
+    fmu_starts, jac_method = starts, "fmu"
+    if linear:
+        optima = _linear_stage(problem, starts, settings, stages, prog)
+        # should the FMU fail at every optimum of the linearisation, its own starts are the fallback
+        fmu_starts, x_best, jac_method = optima + starts, optima[0], "linearized"
+    if settings.fmu:
+        x_best = _fmu_stage(problem, fmu_starts, settings, stages, prog, first_only=linear)
+        jac_method = "fmu"
+    r = problem.residuals(x_best, "fmu")
+    if not np.all(np.isfinite(r)):  # the linearisation's optimum, with the FMU stage off
+        raise FitError("the fitted parameters cannot be evaluated on the FMU ("
+                       + free_text(problem.names, problem.scale * np.exp(x_best)) + "): "
+                       + _first_failure(problem, x_best))
+    prog.set("statistics")
+    if jac_method == "fmu":
+        J = problem.jacobian(x_best, "fmu", central=True)
+    else:
+        J = approx_derivative(lambda x: problem.residuals(x, "linearized"), x_best, rel_step=1e-6,
+                              bounds=(problem.lo, problem.hi))
+    r0 = problem.residuals(x_base, "fmu")
+    values = problem.scale * np.exp(x_best)
+    stats = statistics(J / values, r, problem.names, values, [bounds[n] for n in problem.names])
+    fitted, start = problem.params(x_best), problem.params(np.zeros(p))
+    fitted_v, start_v = problem.values([x_best, np.zeros(p)], "fmu") if not record else (None, None)
+    if isinstance(start_v, Failure):
+        start_v = _Values(*(np.full(data.n, np.nan) for _ in range(3)))
+    warnings = list(stats["warnings"])
+    linearity, profiles = {}, {}
+    if jac_method == "fmu" and stats["dof"] > 0:
+        linearity, profiles, more = _intervals(problem, x_best, J, stats, settings, prog)
+        warnings += more
+    if isinstance(fitted_v, _Values) and (fitted_v.unsettled or start_v.unsettled):
+        warnings.append(f"{fitted_v.unsettled} FMU runs at the optimum did not settle within the time cap")
+    prog.set("the curves of fit.png")
+    curves = _curves(data, start, fitted, pool, settings) if settings.curve_points > 0 else {}
+    warnings += _failure_warning(problem)
     table = {}
     for n in problem.names:
         e = stats["parameters"][n]
@@ -927,7 +1246,7 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
                      linearity_check=linearity, start_params=start,
                      residuals=r, start_residuals=r0, residual_kind=problem.res_kind,
                      residual_amplitude=problem.res_amplitude, residual_index=problem.res_index,
-                     fitted_values=fitted_v, start_values=start_v, curves=curves)
+                     fitted_values=fitted_v, start_values=start_v, curves=curves, failures=list(problem.failures))
 
 
 def _curves(data, start: dict, fitted: dict, pool, settings: FitSettings) -> dict:
@@ -940,6 +1259,9 @@ def _curves(data, start: dict, fitted: dict, pool, settings: FitSettings) -> dic
 
         out = {"f": h1["f"], "measured": h1["H"], "coherence": h1["coherence"]}
         for label, seat in zip(("start", "fitted"), pool.map(_record_task, [start, fitted], pool.fmu_file, data)):
+            if isinstance(seat, str):  # the start may fail where the fit does not: no curve
+                out[label] = np.full(len(h1["f"]), np.nan, complex)
+                continue
             _, H, _ = h1_transmissibility(data.a_floor[h1["k0"]:], seat[h1["k0"]:], data.fs, settings.nperseg)
             out[label] = H[h1["band"]]
         return out
