@@ -529,11 +529,11 @@ def _free(texts: list[str]) -> dict:
 
 def cmd_fit(args) -> int:
     """``seatfmu fit``: the free parameters of a parameter set fitted to measurements."""
-    from .lab.measurements import MeasurementError, load
+    from .lab.measurements import MeasurementError, channel_map, load
     from .workflows import fit as fitting
 
     try:
-        data = load(args.data)
+        data = load(args.data, channel_map(args.channels) if args.channels else None)
     except MeasurementError as exc:
         raise UsageError(str(exc)) from None
     free = _free(args.free)
@@ -827,9 +827,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_crosscheck)
 
     p = sub.add_parser("fit", help="fit parameters to measured transmissibility points or a time record")
-    p.add_argument("data", metavar="DATA.csv",
+    p.add_argument("data", metavar="DATA",
                    help="sweep points (frequency_hz,amplitude_pp_m,quantity,transmissibility[,phase_deg][,point]) "
-                        "or a time record (time_s,a_floor,a_seat[,travel_m])")
+                        "or a time record (time_s,a_floor,a_seat[,travel_m]) as CSV, or a laboratory file: "
+                        "UFF dataset 58 (.uff, .unv), MATLAB (.mat), NI TDMS (.tdms), HDF5 (.h5, .hdf5)")
+    p.add_argument("--channels", metavar="ROLE=NAME,...|MAP.toml",
+                   help="which channel of a laboratory file is which: roles floor, seat, suspension, travel, time, "
+                        "frequency, amplitude_pp_m (a channel or a number); default: a channel named as its role")
     p.add_argument("--free", action="append", required=True, metavar="NAME[=lo:hi],...",
                    help="the parameters to fit, each with its bounds or the default physical range (repeatable)")
     _common(p)

@@ -195,3 +195,211 @@ def test_time_record_transmissibility_uses_h1(tmp_path):
 def test_h1_refuses_segments_longer_than_the_record():
     with pytest.raises(ValueError, match="Welch segments"):
         h1_transmissibility(np.ones(100), np.ones(100), 10.0, nperseg=200)
+
+
+# -- laboratory formats: UFF 58, MAT v5 and v7.3, TDMS, HDF5 ----------------------
+# Each test makes its example file with the library a laboratory's software
+# would use, from the same numbers as a CSV file, and reads both.
+
+LAB_F = np.array([1.2, 1.8, 2.6, 4.0])
+LAB_A = (0.0125, 0.025)
+
+
+def lab_curves():
+    """{(quantity, amplitude): complex transmissibility at LAB_F}: the
+    linearised ISRI seat, so that the values look like a seat's."""
+    from seatfmu.analysis.linearized import harmonic_response
+    from seatfmu.fmu import presets
+
+    base = presets.parameters("isri", "rigid")
+    out = {}
+    for a in LAB_A:
+        h = harmonic_response(base, LAB_F, a)
+        out["seat", a], out["suspension", a] = np.asarray(h.T_seat), np.asarray(h.T_suspension)
+    return out
+
+
+def write_lab_points(path, curves=None):
+    """The curves as a file of ``path``'s format (channels Ch_seat and Ch_susp,
+    a frequency channel "f", amplitude channel "amp"; UFF: one FRF dataset
+    per quantity and amplitude, the load case numbering the amplitude) and
+    as CSV (``path`` with .csv), with the mapping that reads it."""
+    curves = curves or lab_curves()
+    names = {"seat": "Ch_seat", "suspension": "Ch_susp"}
+    f = np.concatenate([LAB_F for _ in LAB_A])
+    a = np.concatenate([np.full(LAB_F.size, amp) for amp in LAB_A])
+    T = {q: np.concatenate([curves[q, amp] for amp in LAB_A]) for q in names}
+    mapping = {"seat": "Ch_seat", "suspension": "Ch_susp", "frequency": "f", "amplitude_pp_m": "amp"}
+    suffix = path.suffix
+    if suffix == ".uff":
+        import pyuff
+
+        sets = [pyuff.prepare_58(func_type=4, load_case_id=case, rsp_ent_name=names[q], rsp_node=1, rsp_dir=3,
+                                 ref_ent_name="floor", ref_node=1, ref_dir=3, data=curves[q, amp], x=LAB_F,
+                                 abscissa_spacing=0, id1=f"{q} / floor, {amp} m p-p",
+                                 abscissa_spec_data_type=18, ordinate_spec_data_type=12, orddenom_spec_data_type=12)
+                for q in names for case, amp in enumerate(LAB_A, start=1)]
+        pyuff.UFF(str(path)).write_sets(sets, mode="overwrite")
+        mapping = {"seat": "Ch_seat", "suspension": "Ch_susp", "amplitude_pp_m": {"1": LAB_A[0], "2": LAB_A[1]}}
+    elif path.name.endswith("_v73.mat"):
+        write_mat73(path, {"f": f, "amp": a, "Ch_seat": T["seat"], "Ch_susp": T["suspension"]})
+    elif suffix == ".mat":
+        from scipy import io
+
+        io.savemat(path, {"f": f, "amp": a, "Ch_seat": T["seat"], "Ch_susp": T["suspension"]})
+    elif suffix == ".tdms":
+        from nptdms import ChannelObject, TdmsWriter
+
+        with TdmsWriter(str(path)) as w:
+            w.write_segment([ChannelObject("sweep", n, v) for n, v in
+                             (("f", f), ("amp", a), ("Ch_seat", T["seat"]), ("Ch_susp", T["suspension"]))])
+        mapping = {"seat": "sweep/Ch_seat", "suspension": "Ch_susp", "frequency": "sweep/f", "amplitude_pp_m": "amp"}
+    elif suffix == ".h5":
+        import h5py
+
+        with h5py.File(path, "w") as h:
+            g = h.create_group("sweep")
+            for n, v in (("f", f), ("amp", a), ("Ch_seat", T["seat"]), ("Ch_susp", T["suspension"])):
+                g[n] = v
+    csv = path.with_suffix(".csv")
+    with open(csv, "w") as out:
+        out.write(SWEEP)
+        for q in names:
+            for j in range(f.size):
+                t = T[q][j]
+                out.write(f"{float(f[j])!r},{float(a[j])!r},{q},{float(abs(t))!r},{float(np.degrees(np.angle(t)))!r},at\n")
+    return mapping, csv
+
+
+def write_mat73(path, arrays):
+    """A MATLAB v7.3 MAT-file as MATLAB writes it: HDF5 behind a 512-byte
+    header, each vector a 1 x n dataset, a complex one a (real, imag) compound."""
+    import h5py
+
+    with h5py.File(path, "w", userblock_size=512) as h:
+        for name, v in arrays.items():
+            v = np.asarray(v)
+            if np.iscomplexobj(v):
+                c = np.empty(v.shape, dtype=[("real", "<f8"), ("imag", "<f8")])
+                c["real"], c["imag"] = v.real, v.imag
+                v = c
+            h.create_dataset(name, data=v.reshape(-1, 1))  # MATLAB's column-major 1 x n
+            h[name].attrs["MATLAB_class"] = np.bytes_("double")
+    header = b"MATLAB 7.3 MAT-file, Platform: GLNXA64, Created on: Fri Dec 18 12:00:00 2026 HDF5 schema 1.00 ."
+    with open(path, "r+b") as f:
+        f.write(header.ljust(116, b" ") + b"\0" * 8 + b"\x00\x02" + b"IM")
+
+
+@pytest.mark.parametrize("name", ["points.uff", "points.mat", "points_v73.mat", "points.tdms", "points.h5"])
+def test_lab_format_points_equal_csv(tmp_path, name):
+    """Issue 25: transmissibility curves from each laboratory format, the
+    channels mapped by name, are the points of the same data as CSV: every
+    frequency a point "at" it, magnitude and phase (UFF's ASCII numbers to
+    about 1e-12, the binary formats exactly)."""
+    mapping, csv = write_lab_points(tmp_path / name)
+    pts, ref = measurements.load(tmp_path / name, mapping), measurements.load(csv)
+    assert isinstance(pts, SweepPoints) and pts.n == ref.n == 16
+    order = np.lexsort((pts.frequency_hz, pts.amplitude_pp_m, pts.quantity))
+    ref_order = np.lexsort((ref.frequency_hz, ref.amplitude_pp_m, ref.quantity))
+    tol = 1e-11 if name.endswith(".uff") else 0.0
+    for field in ("frequency_hz", "amplitude_pp_m", "transmissibility", "phase_deg"):
+        assert getattr(pts, field)[order] == pytest.approx(getattr(ref, field)[ref_order], rel=tol, abs=tol), field
+    assert [pts.quantity[i] for i in order] == [ref.quantity[i] for i in ref_order]
+
+
+def test_lab_format_time_records_equal_csv(tmp_path):
+    """A time record from UFF (function type 1), MAT, TDMS (a waveform: its
+    time from wf_increment) and HDF5 is the CSV's."""
+    import h5py
+    import pyuff
+    from nptdms import ChannelObject, TdmsWriter
+    from scipy import io
+
+    fs, n = 200.0, 400
+    t = np.arange(n) / fs
+    floor, seat = np.sin(2 * np.pi * 1.5 * t), 0.8 * np.sin(2 * np.pi * 1.5 * t - 0.4)
+    ref = tmp_path / "record.csv"
+    ref.write_text("time_s,a_floor,a_seat\n" + "".join(f"{float(t[i])!r},{float(floor[i])!r},{float(seat[i])!r}\n"
+                                                            for i in range(n)))
+    pyuff.UFF(str(tmp_path / "record.uff")).write_sets(
+        [pyuff.prepare_58(func_type=1, rsp_ent_name=ch, rsp_node=1, rsp_dir=3, ref_ent_name="none", ref_node=0,
+                          ref_dir=0, data=v, x=t, abscissa_spacing=1, abscissa_min=0.0, abscissa_inc=1 / fs,
+                          id1=ch, load_case_id=1, abscissa_spec_data_type=17, ordinate_spec_data_type=12,
+                          orddenom_spec_data_type=0) for ch, v in (("floor", floor), ("seat", seat))], mode="overwrite")
+    io.savemat(tmp_path / "record.mat", {"t": t, "floor": floor, "seat": seat})
+    with TdmsWriter(str(tmp_path / "record.tdms")) as w:
+        w.write_segment([ChannelObject("rig", ch, v, properties={"wf_increment": 1 / fs, "wf_start_offset": 0.0})
+                         for ch, v in (("floor", floor), ("seat", seat))])
+    with h5py.File(tmp_path / "record.h5", "w") as h:
+        h["t"], h["acc/floor"], h["acc/seat"] = t, floor, seat
+    want = measurements.load(ref)
+    for name, mapping in (("record.uff", {}), ("record.mat", {"time": "t"}), ("record.tdms", {}),
+                          ("record.h5", {"time": "t", "floor": "acc/floor", "seat": "seat"})):
+        rec = measurements.load(tmp_path / name, mapping)
+        assert isinstance(rec, TimeRecord) and rec.travel_m is None, name
+        # UFF: ASCII to 12 digits; TDMS: a waveform's times computed, start + i increment
+        tol = 1e-11 if name.endswith(".uff") else 1e-15 if name.endswith(".tdms") else 0.0
+        for field in ("time_s", "a_floor", "a_seat"):
+            assert getattr(rec, field) == pytest.approx(getattr(want, field), rel=tol, abs=tol), (name, field)
+
+
+@pytest.mark.parametrize("name", ["points.uff", "points.mat", "points.tdms", "points.h5"])
+def test_lab_format_missing_channel_is_one_line(tmp_path, name):
+    mapping, _ = write_lab_points(tmp_path / name)
+    mapping = {**mapping, "seat": "Ch_nope", "suspension": "Ch_nada"}
+    with pytest.raises(MeasurementError, match=rf"^{tmp_path / name}: no channel 'Ch_nope' \(seat: .*its channels: "
+                                               r".*Ch_seat.*--channels seat=NAME$"):
+        measurements.load(tmp_path / name, mapping)
+
+
+def test_channel_map_from_the_command_line_and_a_file(tmp_path):
+    assert measurements.channel_map("seat=Ch2, floor=Ch1,amplitude_pp_m=0.025") == {
+        "seat": "Ch2", "floor": "Ch1", "amplitude_pp_m": 0.025}
+    f = tmp_path / "rig.toml"
+    f.write_text('seat = "sweep/Ch_seat"\n[amplitude_pp_m]\n1 = 0.0125\n2 = 0.025\n')
+    assert measurements.channel_map(str(f)) == {"seat": "sweep/Ch_seat", "amplitude_pp_m": {"1": 0.0125, "2": 0.025}}
+    for bad, message in (("sit=Ch2", "'sit' is not a channel role"), ("seat", "expects ROLE=NAME"),
+                         ("amplitude_pp_m=-1", "must be a positive number")):
+        with pytest.raises(MeasurementError, match=message):
+            measurements.channel_map(bad)
+
+
+def test_a_fit_from_each_lab_format_equals_the_csv_fit(tmp_path):
+    """Issue 25: the fit (K1A and C1A, the linearised stage, its final
+    residuals the FMU's) from each format equals the fit from the same data
+    as CSV within 1e-9 relative."""
+    from seatfmu.fmu import presets
+    from seatfmu.workflows import fit as F
+
+    base = presets.parameters("isri", "rigid")
+    # measured curves: the seat's with its bleed damping and spring moved
+    truth = dict(base, K1A=base["K1A"] * 1.1, C1A=base["C1A"] * 0.8)
+    from seatfmu.analysis.linearized import harmonic_response
+
+    curves = {}
+    for a in LAB_A:
+        h = harmonic_response(truth, LAB_F, a)
+        curves["seat", a], curves["suspension", a] = np.asarray(h.T_seat), np.asarray(h.T_suspension)
+    settings = F.FitSettings(fmu=False, starts=0, curve_points=0, samples_per_cycle=200)
+    results = {}
+    for name in ("points.uff", "points.mat", "points_v73.mat", "points.tdms", "points.h5"):
+        mapping, csv = write_lab_points(tmp_path / name, curves)
+        results[name] = F.fit(measurements.load(tmp_path / name, mapping), base, {"K1A": None, "C1A": None},
+                              settings, workers=1)
+    ref = F.fit(measurements.load(csv), base, {"K1A": None, "C1A": None}, settings, workers=1)
+    assert ref.params["K1A"] == pytest.approx(truth["K1A"], rel=1e-4)  # the data are the linearisation's
+    for name, r in results.items():
+        for n in ("K1A", "C1A"):
+            assert r.params[n] == pytest.approx(ref.params[n], rel=1e-9), (name, n)
+        assert r.rms_log_residual == pytest.approx(ref.rms_log_residual, rel=1e-9), name
+
+
+def test_fit_command_names_the_missing_channel_in_one_line(tmp_path, capsys):
+    from seatfmu import cli
+
+    mapping, _ = write_lab_points(tmp_path / "points.mat")
+    code = cli.main(["fit", str(tmp_path / "points.mat"), "--free", "K1A", "--channels", "seat=Ch_x,frequency=f",
+                     "--out", str(tmp_path / "out"), "--workers", "1"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1, err
+    assert err[0].startswith("seatfmu: error: ") and "no channel 'Ch_x' (seat:" in err[0] and "Ch_seat" in err[0]
