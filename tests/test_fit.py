@@ -359,10 +359,29 @@ def test_a_fit_nothing_of_which_evaluates_is_one_error_line(tmp_path, capsys):
     data = _write(tmp_path / "points.csv", _with_values(pts, np.ones(pts.n)))
     out = tmp_path / "out"
     code = cli.main(["fit", str(data), "--free", "K1A,C1A", "--preset", "isri", "--driver", "rigid",
-                     "--set", "max_internal_steps=1", "--out", str(out), "--workers", "2", "--starts", "1"])
+                     "--set", "max_internal_steps=1", "--out", str(out), "--workers", "2", "--starts", "0"])
     err = capsys.readouterr().err
     assert code == 1, err
     errors = [line for line in err.splitlines() if line.startswith("seatfmu: error:")]
     assert len(errors) == 1 and re.search(r"K1A=[\d.]+, C1A=[\d.]+: at [\d.]+ Hz", errors[0]), err
     assert "Traceback" not in err and "distributed" not in err, err
     assert (out / "fit.log").is_file()
+
+
+def test_progress_lines_name_the_stage_evaluations_and_best_residual(monkeypatch, capsys):
+    """A fit prints a progress line at least every PROGRESS_INTERVAL_S (5 s;
+    here 0: at every tick) with the stage, the evaluations and the best rms
+    log residual so far."""
+    from seatfmu import report
+
+    monkeypatch.setattr(report, "PROGRESS_INTERVAL_S", 0.0)
+    pts = _points([1.2, 1.8, 2.6, 4.0], [0.025], ("seat",))
+    pts = _with_values(pts, F.model_points(BASE, pts, settings=HARD))
+    F.fit(pts, BASE, {"K1A": None}, F.FitSettings(starts=1, curve_points=0, samples_per_cycle=200), workers=1,
+          progress=True)
+    lines = capsys.readouterr().err.splitlines()
+    pattern = (r"fit: (?P<stage>[^;]+); (\d+) linearised and (\d+) FMU evaluations \((\d+) runs\); best rms log "
+               r"residual so far (fmu [\d.]+; )?(linearized [\d.]+|none yet); \d+ s elapsed")
+    stages = {re.fullmatch(pattern, line).group("stage") for line in lines}
+    assert {"linearised stage, start 1 of 2", "FMU refinement", "statistics",
+            "profile interval of K1A"} <= stages, stages

@@ -1072,7 +1072,8 @@ def _fmu_stage(problem: _Problem, starts: list, settings: FitSettings, stages: l
 
     best, ran, skipped = None, 0, 0
     for i, x0 in enumerate(starts):
-        progress.set(f"FMU refinement, start {i + 1} of {len(starts)}")
+        progress.set(("FMU refinement" if i == 0 else f"FMU refinement, fallback start {i}") if first_only
+                     else f"FMU refinement, start {i + 1} of {len(starts)}")
         if not np.all(np.isfinite(problem.residuals(x0, "fmu"))):
             skipped += 1
             continue
@@ -1314,55 +1315,100 @@ def write_fit(result: FitResult, data, out_dir, title: str = "") -> dict:
     return results.write(out_dir, "fit", writer, known=FILES)
 
 
+_FREQUENCY_TICKS = [0.2, 0.3, 0.5, 0.7, 1, 1.5, 2, 3, 4, 5, 7, 10, 15, 20, 30, 50, 100]
+_FREQUENCY_TICKS_DENSE = [0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1, 1.2, 1.4, 1.6, 1.8, 2, 2.5, 3, 3.5, 4,
+                          5, 6, 7, 8, 9, 10, 12, 14, 16, 18, 20, 25, 30, 40, 50, 60, 70, 80, 100]
+
+
 def _log_frequency_axis(ax) -> None:
-    """A log frequency axis labelled 0.5, 1, 1.5, 2, 3 ... (not 2 x 10^0), dense
-    enough that a panel spanning one octave still has labels."""
+    """A log frequency axis labelled 0.5, 1, 1.5, 2, 3 ... (not 2 x 10^0), and
+    1.2, 1.4, 1.6 ... where the panel spans too little for four of those
+    (call it once the data are plotted: it looks at the limits)."""
     from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
 
     ax.set_xscale("log")
-    ax.xaxis.set_major_locator(FixedLocator([0.2, 0.3, 0.5, 0.7, 1, 1.5, 2, 3, 4, 5, 7, 10, 15, 20, 30, 50, 100]))
+    lo, hi = ax.get_xlim()
+    ticks = _FREQUENCY_TICKS
+    if sum(lo <= t <= hi for t in ticks) < 4:
+        ticks = _FREQUENCY_TICKS_DENSE
+    ax.xaxis.set_major_locator(FixedLocator(ticks))
     ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlim(lo, hi)
 
 
 def _plain_log_y(ax) -> None:
     """A log y axis labelled in plain numbers, 0.3, 0.5, 1, 2 ... (not 6 x 10^-1):
-    the decades and, between them, 2, 3 and 5 times them."""
-    from matplotlib.ticker import FuncFormatter
+    the decades and, between them, 2, 3 and 5 times them; a panel spanning
+    less than a decade gets more (0.4, 0.5, 0.6, 0.8, 1, 1.5), one spanning
+    less than a factor of 3 0.1 steps (0.6, 0.7 ... 1.2, 1.4)."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
 
+    ax.set_yscale("log")
+    lo, hi = ax.get_ylim()
     ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    if hi / lo < 10:
+        steps = (1, 1.2, 1.4, 1.6, 1.8, 2, 2.5, 3, 4, 5, 6, 7, 8, 9) if hi / lo < 3 else (1, 1.5, 2, 3, 4, 5, 6, 8)
+        ticks = [m * 10.0 ** e for e in range(math.floor(math.log10(lo)) - 1, math.ceil(math.log10(hi)) + 1)
+                 for m in steps]
+        ax.yaxis.set_major_locator(FixedLocator(ticks))
+        ax.yaxis.set_minor_formatter(NullFormatter())
+        ax.set_ylim(lo, hi)
+        return
     ax.yaxis.set_minor_formatter(FuncFormatter(
         lambda v, _: f"{v:g}" if v > 0 and round(v / 10 ** math.floor(math.log10(v) + 1e-9), 6) in (2, 3, 5) else ""))
 
 
-def plot_fit(result: FitResult, data, path: Path, title: str = "") -> Path:
-    """Measured vs model (start dashed, fitted solid) per amplitude and
-    quantity, and the log residuals before and after."""
+_QUANTITY_MARKER = {"seat": "o", "suspension": "s"}
+
+
+def _plot_record(result: FitResult, path: Path, title: str) -> Path:
+    """A time record: the H1 transmissibility's magnitude, phase and
+    coherence, measured and model (start, fitted), and the residuals."""
     from .. import report
 
     plt = report.pyplot()
+    c = result.curves
+    fig, (ax, axp, axc, axr) = plt.subplots(4, 1, figsize=(8, 10), sharex=True,
+                                            gridspec_kw={"height_ratios": [3, 1.6, 1, 1.2]})
+    n = len(result.residuals) // 2
+    f = c["f"] if c else np.arange(1, n + 1, dtype=float)
+    if c:
+        for H, style, color, label in ((c["measured"], ".", "k", "measured (H1)"), (c["start"], "--", "0.5", "start"),
+                                       (c["fitted"], "-", "C0", "fitted")):
+            kw = dict(ms=3) if style == "." else {}
+            ax.plot(c["f"], np.abs(H), style, color=color, label=label, **kw)
+            axp.plot(c["f"], np.degrees(np.angle(H)), style, color=color, label=label, **kw)
+        axc.plot(c["f"], c["coherence"], "-", color="k", lw=1)
+    _plain_log_y(ax)
+    ax.set_ylabel("seat transmissibility")
+    ax.legend()
+    axp.set_ylabel("phase (deg)")
+    axc.set_ylabel("coherence\n(measured)")
+    axc.set_ylim(0, 1.05)
+    axr.plot(f, result.start_residuals[:n], ".", color="0.5", label="start")
+    axr.plot(f, result.residuals[:n], ".", color="C0", label="fitted")
+    axr.axhline(0, color="k", lw=0.5)
+    axr.set_xlabel("frequency (Hz)")
+    axr.set_ylabel("weighted log\nresidual")
+    for a in (ax, axp, axc, axr):
+        a.grid(True, which="both", alpha=0.3)
+    _log_frequency_axis(axr)
+    return report.save_figure(fig, path, title or "seatfmu fit")
+
+
+def plot_fit(result: FitResult, data, path: Path, title: str = "") -> Path:
+    """Measured vs model (start dashed, fitted solid) per amplitude and
+    quantity, and the log residuals before and after, the seat's and the
+    suspension's told apart."""
+    from .. import report
+
     if isinstance(data, TimeRecord):
-        c = result.curves
-        fig, (ax, axr) = plt.subplots(2, 1, figsize=(8, 7), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
-        if c:
-            ax.loglog(c["f"], np.abs(c["measured"]), "k.", ms=3, label="measured (H1)")
-            ax.loglog(c["f"], np.abs(c["start"]), "--", color="0.5", label="start")
-            ax.loglog(c["f"], np.abs(c["fitted"]), "-", color="C0", label="fitted")
-        _plain_log_y(ax)
-        ax.set_ylabel("seat transmissibility")
-        ax.legend()
-        n = len(result.residuals) // 2
-        f = c["f"] if c else np.arange(n)
-        axr.semilogx(f, result.start_residuals[:n], ".", color="0.5", label="start")
-        axr.semilogx(f, result.residuals[:n], ".", color="C0", label="fitted")
-        axr.axhline(0, color="k", lw=0.5)
-        _log_frequency_axis(axr)
-        axr.set_xlabel("frequency (Hz)")
-        axr.set_ylabel("weighted log residual")
-        return report.save_figure(fig, path, title or "seatfmu fit")
+        return _plot_record(result, path, title)
+    plt = report.pyplot()
     amps = data.amplitudes()
     quantities = [q for q in ("seat", "suspension") if q in data.quantity]
-    fig = plt.figure(figsize=(4.2 * len(amps), 3.2 * len(quantities) + 2.6))
+    fig = plt.figure(figsize=(4.2 * len(amps), 3.2 * len(quantities) + 2.8))
     gs = fig.add_gridspec(len(quantities) + 1, len(amps))
     for ci, a in enumerate(amps):
         for qi, q in enumerate(quantities):
@@ -1371,7 +1417,7 @@ def plot_fit(result: FitResult, data, path: Path, title: str = "") -> Path:
             if c is not None:
                 ax.plot(c["f"], c[f"start_{q}"], "--", color="0.5", label="start (FMU)")
                 ax.plot(c["f"], c[f"fitted_{q}"], "-", color="C0", label="fitted (FMU)")
-            for point, marker in (("at", "o"), ("peak", "^")):
+            for point, marker, fitted_marker, color in (("at", "o", "x", "C1"), ("peak", "^", "*", "C3")):
                 sel = [j for j in range(data.n) if data.amplitude_pp_m[j] == a and data.quantity[j] == q
                        and data.point[j] == point]
                 if sel:
@@ -1379,28 +1425,34 @@ def plot_fit(result: FitResult, data, path: Path, title: str = "") -> Path:
                             label=f"measured ({point})")
                     f_model = [result.fitted_values.peak_hz[j] if point == "peak" else data.frequency_hz[j]
                                for j in sel]
-                    ax.plot(f_model, result.fitted_values.magnitude[sel], "x", color="C1", label=f"fitted ({point})")
-            _log_frequency_axis(ax)
+                    ax.plot(f_model, result.fitted_values.magnitude[sel], fitted_marker, color=color, ms=8,
+                            label=f"fitted ({point})")
             ax.set_title(f"{q}, {a * 1000:g} mm p-p")
             ax.set_xlabel("frequency (Hz)")
             ax.set_ylabel("transmissibility")
             ax.grid(True, which="both", alpha=0.3)
+            _log_frequency_axis(ax)
+            _plain_log_y(ax)
             if ci == 0 and qi == 0:
                 ax.legend(fontsize=7)
     axr = fig.add_subplot(gs[len(quantities), :])
     sel = [i for i, k in enumerate(result.residual_kind) if k == "log"]
     idx = result.residual_index[sel]
     for ai, a in enumerate(amps):
-        s = [i for i, j in zip(sel, idx) if data.amplitude_pp_m[j] == a]
-        fj = data.frequency_hz[result.residual_index[s]]
-        axr.plot(fj, result.start_residuals[s], "o", color=f"C{ai}", mfc="none", alpha=0.6)
-        axr.plot(fj, result.residuals[s], "o", color=f"C{ai}", label=f"{a * 1000:g} mm p-p")
+        for q in quantities:
+            s = [i for i, j in zip(sel, idx) if data.amplitude_pp_m[j] == a and data.quantity[j] == q]
+            if not s:
+                continue
+            fj = data.frequency_hz[result.residual_index[s]]
+            m = _QUANTITY_MARKER[q]
+            axr.plot(fj, result.start_residuals[s], m, color=f"C{ai}", mfc="none", alpha=0.6)
+            axr.plot(fj, result.residuals[s], m, color=f"C{ai}", label=f"{q}, {a * 1000:g} mm p-p")
     axr.axhline(0, color="k", lw=0.5)
-    _log_frequency_axis(axr)
     axr.set_xlabel("frequency (Hz)")
-    axr.set_ylabel("log residual (open: start, filled: fitted)")
-    axr.legend(fontsize=7, ncol=len(amps))
+    axr.set_ylabel("log residual\n(open: start, filled: fitted)")
+    axr.legend(fontsize=7, ncol=len(amps) * len(quantities), loc="best")
     axr.grid(True, which="both", alpha=0.3)
+    _log_frequency_axis(axr)
     return report.save_figure(fig, path, title or "seatfmu fit: measured and model transmissibility")
 
 
