@@ -527,6 +527,37 @@ def _free(texts: list[str]) -> dict:
     return free
 
 
+def _suggest_settings(args, data, fitting):
+    """--suggest's candidates: --suggest-frequencies LO:HI and --suggest-amplitudes
+    A,B,... (default: the sweep points' range and amplitudes, else the recovery
+    example's 0.8-5 Hz at 1.25, 2.5 and 3.75 cm)."""
+    if args.suggest < 0:
+        raise UsageError(f"--suggest {args.suggest}: must be 1 or more")
+    default = fitting.SuggestSettings()
+    points = isinstance(data, fitting.SweepPoints)
+    freqs = (float(data.frequency_hz.min()), float(data.frequency_hz.max())) if points else default.frequencies_hz
+    amps = tuple(data.amplitudes()) if points else default.amplitudes_pp_m
+    if args.suggest_frequencies:
+        lo, colon, hi = args.suggest_frequencies.partition(":")
+        try:
+            freqs = (float(lo), float(hi))
+        except ValueError:
+            colon = ""
+        if not colon or not (0 < freqs[0] < freqs[1] and math.isfinite(freqs[1])):
+            raise UsageError(f"--suggest-frequencies {args.suggest_frequencies!r}: expects LO:HI in Hz, 0 < LO < HI")
+    if args.suggest_amplitudes:
+        try:
+            amps = tuple(float(v) for v in args.suggest_amplitudes.split(",") if v.strip())
+        except ValueError:
+            amps = ()
+        if not amps or not all(0 < a < 1 for a in amps):
+            raise UsageError(f"--suggest-amplitudes {args.suggest_amplitudes!r}: expects peak-to-peak floor "
+                             "displacements in m, e.g. 0.0125,0.025")
+    if freqs[0] == freqs[1]:
+        freqs = (freqs[0] / 1.5, freqs[1] * 1.5)
+    return fitting.SuggestSettings(frequencies_hz=freqs, amplitudes_pp_m=amps)
+
+
 def cmd_fit(args) -> int:
     """``seatfmu fit``: the free parameters of a parameter set fitted to measurements."""
     from .lab.measurements import MeasurementError, channel_map, load
@@ -545,6 +576,7 @@ def cmd_fit(args) -> int:
     _workers(args.workers)
     base = _params(args)
     settings = fitting.FitSettings(starts=args.starts, seed=args.seed)
+    suggest_settings = _suggest_settings(args, data, fitting)
     try:
         bounds = fitting.check(data, base, free, settings)
     except fitting.FitError as exc:
@@ -567,8 +599,18 @@ def cmd_fit(args) -> int:
         if scheduler is None:
             raise
         raise UsageError(f"--scheduler {args.scheduler}: {exc}") from None
+    suggestion = None
+    if args.suggest:
+        print(f"fit: choosing {args.suggest} measurements among {len(suggest_settings.amplitudes_pp_m)} amplitudes x "
+              f"{suggest_settings.n_frequencies} frequencies x {len(suggest_settings.quantities)} quantities",
+              file=sys.stderr)
+        try:
+            suggestion = fitting.suggest(result, args.suggest, suggest_settings, settings, workers=args.workers,
+                                         scheduler=scheduler)
+        except fitting.FitError as exc:
+            raise RunError(str(exc)) from None
     title = f"seatfmu fit: {_title(args, base)}, to {Path(args.data).name}"
-    files = fitting.write_fit(result, data, out, title=title)
+    files = fitting.write_fit(result, data, out, title=title, suggestion=suggestion)
     cp.remove()
     print(f"Fit of {_title(args, base)} to {args.data}: rms log residual {result.rms_log_residual:.4f}")
     print(fitting.parameter_table(result))
@@ -577,6 +619,9 @@ def cmd_fit(args) -> int:
     print(f"evaluations: {result.evaluations['linearized']} linearised, {result.evaluations['fmu']} FMU "
           f"({result.evaluations['fmu_runs']} runs, {result.evaluations['from_checkpoint']} from the checkpoint, "
           f"{result.evaluations['failed']} failed)")
+    if suggestion is not None:
+        print(f"suggested: {suggestion['points'].n} measurements (suggested.csv); predicted standard errors with "
+              "them: " + "; ".join(f"{k} {a:.4g} -> {b:.4g}" for k, (a, b) in suggestion["stderr"].items()))
     for w in result.warnings:
         print(f"warning: {w}", file=sys.stderr)
     print("wrote " + ", ".join(str(p) for p in files.values()))
@@ -845,6 +890,13 @@ def build_parser() -> argparse.ArgumentParser:
                    help="worker processes for the FMU runs (default: all cores; 1: this process)")
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted fit in --out from its finished FMU evaluations (same result)")
+    p.add_argument("--suggest", type=int, default=0, metavar="N",
+                   help="propose the N measurements that would most shrink the parameter uncertainty "
+                        "(D-optimal), written to suggested.csv")
+    p.add_argument("--suggest-frequencies", metavar="LO:HI",
+                   help="the shaker table's frequency range for --suggest (Hz; default: the data's)")
+    p.add_argument("--suggest-amplitudes", metavar="A,B,...",
+                   help="the amplitudes for --suggest (m peak-to-peak; default: the data's)")
     p.set_defaults(func=cmd_fit)
 
     from .workflows import verify

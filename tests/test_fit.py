@@ -385,3 +385,57 @@ def test_progress_lines_name_the_stage_evaluations_and_best_residual(monkeypatch
     stages = {re.fullmatch(pattern, line).group("stage") for line in lines}
     assert {"linearised stage, start 1 of 2", "FMU refinement", "statistics",
             "profile interval of K1A"} <= stages, stages
+
+
+# -- what to measure next ------------------------------------------------------------
+
+
+def test_d_optimal_adds_the_ends_of_a_line():
+    """A straight line measured near x = 0: the measurements that most
+    shrink the uncertainty of its intercept and slope are at the ends of the
+    range (the D-optimal design for a line is its two end points), the
+    farther end from the existing points first; each pick lowers both
+    predicted standard errors."""
+    x = np.linspace(-1.0, 1.0, 21)
+    candidates = np.column_stack([np.ones_like(x), x])
+    J0 = np.array([[1.0, 0.0], [1.0, 0.1]])
+    chosen = F.d_optimal(J0, candidates, 2)
+    assert [x[i] for i in chosen] == [-1.0, 1.0]
+    se = [F.predicted_stderr(np.vstack([J0, candidates[chosen[:k]]]), 1.0, np.ones(2)) for k in range(3)]
+    assert np.all(se[1] < se[0]) and np.all(se[2] < se[1])
+
+
+def test_suggest_writes_points_the_fit_reads(tmp_path):
+    """fit --suggest N: suggested.csv holds N distinct measurements in the
+    data file's format (seatfmu fit reads it), within the shaker table's
+    frequencies and amplitudes given, and with them the predicted standard
+    error of every parameter falls."""
+    from seatfmu.lab import measurements
+
+    truth = dict(BASE, K1A=BASE["K1A"] * 1.1, C1A=BASE["C1A"] * 0.9)
+    pts = _points([1.2, 1.8, 2.6, 4.0], [0.025], ("seat",))
+    pts = _with_values(pts, F.model_points(truth, pts, settings=HARD)
+                       * np.exp(0.02 * np.random.default_rng(1).standard_normal(pts.n)))
+    settings = F.FitSettings(starts=0, curve_points=0, samples_per_cycle=200, profile=False)
+    result = F.fit(pts, BASE, {"K1A": None, "C1A": None}, settings, workers=1)
+    table = F.SuggestSettings(frequencies_hz=(1.0, 6.0), amplitudes_pp_m=(0.0125, 0.025), n_frequencies=8)
+    suggestion = F.suggest(result, 3, table, settings, workers=1)
+    F.write_fit(result, pts, tmp_path / "out", suggestion=suggestion)
+    s = measurements.load(tmp_path / "out" / "suggested.csv")
+    assert s.n == 3 and len(set(zip(s.frequency_hz, s.amplitude_pp_m, s.quantity))) == 3
+    assert np.all((s.frequency_hz >= 1.0 * (1 - 1e-3)) & (s.frequency_hz <= 6.0 * (1 + 1e-3)))
+    assert set(s.amplitude_pp_m) <= {0.0125, 0.025}
+    doc = json.loads((tmp_path / "out" / "fit.json").read_text())["suggested"]
+    assert all(after < now for now, after in doc["stderr"].values()), doc
+
+
+@pytest.mark.parametrize("flags, message", [(["--suggest", "-1"], "--suggest -1"),
+                                            (["--suggest", "2", "--suggest-frequencies", "5:1"], "LO:HI"),
+                                            (["--suggest", "2", "--suggest-amplitudes", "25"], "in m")])
+def test_suggest_options_refused_in_one_line(tmp_path, capsys, flags, message):
+    data = tmp_path / "points.csv"
+    data.write_text("frequency_hz,amplitude_pp_m,quantity,transmissibility\n1,0.025,seat,1.1\n2,0.025,seat,0.9\n"
+                    "3,0.025,seat,0.5\n")
+    code = cli.main(["fit", str(data), "--free", "K1A", "--out", str(tmp_path / "out"), "--workers", "1", *flags])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and err[0].startswith("seatfmu: error: ") and message in err[0], err

@@ -955,6 +955,8 @@ class FitResult:
     start_values: object = field(repr=False, default=None)
     curves: dict = field(repr=False, default_factory=dict)
     failures: list = field(default_factory=list)  # {"stage", "parameters", "error"} of each failed evaluation
+    jacobian: np.ndarray = field(repr=False, default=None)  # d residual / d log(p) at the optimum (the statistics')
+    s2: float = math.nan  # SSR / (m - p) at the optimum
 
     def to_json(self) -> dict:
         return {"parameters": self.parameters, "correlation": self.correlation,
@@ -1247,7 +1249,8 @@ def _fit(problem: _Problem, data, base: dict, bounds: dict, settings: FitSetting
                      linearity_check=linearity, start_params=start,
                      residuals=r, start_residuals=r0, residual_kind=problem.res_kind,
                      residual_amplitude=problem.res_amplitude, residual_index=problem.res_index,
-                     fitted_values=fitted_v, start_values=start_v, curves=curves, failures=list(problem.failures))
+                     fitted_values=fitted_v, start_values=start_v, curves=curves, failures=list(problem.failures),
+                     jacobian=J, s2=stats["s2"])
 
 
 def _curves(data, start: dict, fitted: dict, pool, settings: FitSettings) -> dict:
@@ -1280,20 +1283,147 @@ def _curves(data, start: dict, fitted: dict, pool, settings: FitSettings) -> dic
     return out
 
 
+# -- what to measure next ------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SuggestSettings:
+    """The measurements a shaker table can make, among which ``suggest``
+    chooses: sine points at ``n_frequencies`` log-spaced frequencies over
+    ``frequencies_hz`` (lo, hi), each amplitude, each quantity."""
+
+    frequencies_hz: tuple[float, float] = (0.8, 5.0)
+    amplitudes_pp_m: tuple[float, ...] = (0.0125, 0.025, 0.0375)
+    quantities: tuple[str, ...] = ("seat", "suspension")
+    n_frequencies: int = 25
+
+
+def candidate_points(s: SuggestSettings) -> SweepPoints:
+    """Every measurement of ``s``, as sweep points (transmissibility 1: a placeholder)."""
+    f = np.geomspace(s.frequencies_hz[0], s.frequencies_hz[1], s.n_frequencies)
+    rows = [(float(fi), float(a), q) for q in s.quantities for a in s.amplitudes_pp_m for fi in f]
+    n = len(rows)
+    return SweepPoints("candidates", np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
+                       tuple(r[2] for r in rows), np.ones(n), np.full(n, np.nan), ("at",) * n)
+
+
+def d_optimal(J0: np.ndarray, candidates: np.ndarray, n: int) -> list[int]:
+    """Greedy D-optimal choice of ``n`` distinct rows of ``candidates`` (their
+    Jacobian rows) to add to a design whose Jacobian is ``J0``: each step
+    adds the row that most raises det(M), M = J^T J, i.e. the largest
+    j^T M^-1 j (det(M + j j^T) = det(M) (1 + j^T M^-1 j)). A tiny ridge keeps
+    a singular M (a parameter the data do not determine yet) invertible, so
+    that the first choices go where that parameter acts."""
+    p = J0.shape[1]
+    M = J0.T @ J0
+    ridge = 1e-9 * max(np.trace(M) / p, 1e-12) * np.eye(p)
+    chosen: list[int] = []
+    for _ in range(min(n, len(candidates))):
+        Minv = np.linalg.inv(M + ridge)
+        score = np.einsum("ij,jk,ik->i", candidates, Minv, candidates)
+        score[chosen] = -np.inf
+        i = int(np.argmax(score))
+        chosen.append(i)
+        M = M + np.outer(candidates[i], candidates[i])
+    return chosen
+
+
+def predicted_stderr(J: np.ndarray, s2: float, values: np.ndarray) -> np.ndarray:
+    """The standard errors (in the parameters' units) a design with Jacobian
+    ``J`` (in log p) would give with residual variance ``s2``, linearised at ``values``."""
+    cov_x = s2 * np.linalg.pinv(J.T @ J)
+    return values * np.sqrt(np.clip(np.diag(cov_x), 0, None))
+
+
+def points_jacobian(result: FitResult, points: SweepPoints, fit_settings: FitSettings = FitSettings(),
+                    workers: int | None = None, scheduler: str | None = None) -> tuple[np.ndarray, _Values]:
+    """(J, values): the FMU's Jacobian of the log transmissibility at sweep
+    points ``points`` (their "at" values) in the log of the fit's free
+    parameters, forward differences of ``fd_step`` at the fitted values, and
+    the model's values there."""
+    from .cluster import cluster
+
+    names = list(result.parameters)
+    bounds = {k: tuple(result.parameters[k]["bounds"]) for k in names}
+    with cluster(fmu=True, workers=workers, scheduler=scheduler, inline=(workers == 1)) as pool:
+        problem = _Problem(points, result.params, bounds, fit_settings, pool, None)
+        x = np.zeros(len(names))  # the fitted values are the scale: x = 0 is the fit
+        J = problem.jacobian(x, "fmu")
+        values = problem.values([x], "fmu")[0]
+    if isinstance(values, Failure):
+        raise FitError(f"the FMU fails at the fitted values on these points: {values.error}")
+    return J[:points.n], values  # the log-magnitude rows (phase or peak rows, if any, follow)
+
+
+def suggest(result: FitResult, n: int, settings: SuggestSettings = SuggestSettings(),
+            fit_settings: FitSettings = FitSettings(), workers: int | None = None, scheduler: str | None = None
+            ) -> dict:
+    """The ``n`` measurements (frequency, amplitude, quantity) of ``settings``
+    that would most shrink the parameter uncertainty at the fitted point
+    (greedy D-optimal, :func:`d_optimal`, on the FMU's Jacobian of every
+    candidate, forward differences of ``fd_step`` at the fitted values, and
+    the fit's own Jacobian), assuming their noise is the fit's misfit ``s``.
+    Returns {"points": SweepPoints (transmissibility: the fitted model's
+    prediction), "stderr": {name: [now, predicted with them]}, ...}."""
+    if n <= 0:
+        raise FitError(f"--suggest {n}: give the number of measurements to suggest (1 or more)")
+    if result.jacobian is None or not math.isfinite(result.s2):
+        raise FitError("--suggest: the fit has no statistics (no degrees of freedom left) to improve on")
+    cand = candidate_points(settings)
+    names = list(result.parameters)
+    Jc, predicted = points_jacobian(result, cand, fit_settings, workers, scheduler)
+    chosen = d_optimal(result.jacobian, Jc, n)
+    values = np.array([result.parameters[k]["value"] for k in names])
+    now = predicted_stderr(result.jacobian, result.s2, values)
+    after = predicted_stderr(np.vstack([result.jacobian, Jc[chosen]]), result.s2, values)
+    order = list(chosen)
+    pts = SweepPoints("suggested", cand.frequency_hz[order], cand.amplitude_pp_m[order],
+                      tuple(cand.quantity[i] for i in order), predicted.magnitude[order], np.full(len(order), np.nan),
+                      ("at",) * len(order))
+    return {"points": pts, "criterion": "greedy D-optimal on the FMU Jacobian (log parameters) at the fitted values",
+            "candidates": {"frequencies_hz": list(settings.frequencies_hz), "n_frequencies": settings.n_frequencies,
+                           "amplitudes_pp_m": list(settings.amplitudes_pp_m), "quantities": list(settings.quantities)},
+            "stderr": {k: [float(a), float(b)] for k, a, b in zip(names, now, after)}}
+
+
+def write_suggested(path: Path, suggestion: dict) -> Path:
+    """suggested.csv: the suggested measurements as sweep points (the format
+    seatfmu fit reads), their transmissibility the fitted model's prediction,
+    to be replaced by what is measured."""
+    pts = suggestion["points"]
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(f"# seatfmu fit --suggest: {pts.n} measurements, {suggestion['criterion']}\n")
+        f.write("# transmissibility: the fitted model's prediction; replace it with the measured value\n")
+        f.write("# predicted standard errors with them (now -> after): " + "; ".join(
+            f"{k} {a:.4g} -> {b:.4g}" for k, (a, b) in suggestion["stderr"].items()) + "\n")
+        f.write("frequency_hz,amplitude_pp_m,quantity,transmissibility,point\n")
+        for j in range(pts.n):
+            f.write(f"{pts.frequency_hz[j]:.4g},{pts.amplitude_pp_m[j]:g},{pts.quantity[j]},"
+                    f"{pts.transmissibility[j]:.4g},at\n")
+    return path
+
+
 # -- outputs ---------------------------------------------------------------------------
 
-FILES = ("fit.json", "fitted.ssv", "fit.png", "fit_points.csv")
+FILES = ("fit.json", "fitted.ssv", "fit.png", "fit_points.csv", "suggested.csv")
 
 
-def write_fit(result: FitResult, data, out_dir, title: str = "") -> dict:
+def write_fit(result: FitResult, data, out_dir, title: str = "", suggestion: dict | None = None) -> dict:
     """fit.json, fitted.ssv (the whole fitted parameter set), fit_points.csv
-    (sweep points: measured, start and fitted model values) and fit.png, whole
-    or not at all (seatfmu.results.write)."""
+    (sweep points: measured, start and fitted model values), fit.png and,
+    with a ``suggestion`` (:func:`suggest`), suggested.csv, whole or not at
+    all (seatfmu.results.write)."""
     from .. import report, results
     from ..fmu import ssv
 
     def writer(d: Path) -> dict:
-        files = {"fit": report.write_json(d / "fit.json", result.to_json())}
+        doc = result.to_json()
+        if suggestion is not None:
+            doc["suggested"] = {k: v for k, v in suggestion.items() if k != "points"}
+            files_suggested = write_suggested(d / "suggested.csv", suggestion)
+        files = {"fit": report.write_json(d / "fit.json", doc)}
+        if suggestion is not None:
+            files["suggested"] = files_suggested
         sources = {n: f"fitted by seatfmu fit to {Path(getattr(data, 'path', '')).name}: "
                       f"{e['value']:.6g} +- {e['stderr']:.3g} (1 s.e.)" for n, e in result.parameters.items()}
         files["fitted"] = ssv.write(d / "fitted.ssv", result.params, name="fitted",
