@@ -53,6 +53,15 @@ the worst-determined direction (:func:`linearity_check`), and each
 parameter gets a profile interval beside them (:func:`profile_interval`,
 ``ci95_profile``), which follows a curved valley.
 
+No stage evaluates the model outside the bounds (``_Problem.inside``
+refuses it). An evaluation that fails (an FMU error, a step discarded after
+its retries, the step budget, NaN) is a :class:`Failure`, not an exception:
+NaN residuals, from which the optimiser steps back; the fit reports each in
+``failures``.
+
+:func:`suggest` proposes the measurements that would most shrink the
+parameter uncertainty (D-optimal on the FMU Jacobian at the fitted values).
+
 Every FMU evaluation (a parameter vector: the model at all points) can be
 kept in a seatfmu.results.Checkpoint: the fit is deterministic, so a resumed
 fit retraces the same path and finds each evaluation already done.
@@ -63,6 +72,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -1009,10 +1019,8 @@ class _FitProgress:
     and each evaluation finishes."""
 
     def __init__(self, enabled: bool):
-        from .. import report
-
         self.enabled, self.problem, self.stage = enabled, None, "starting"
-        self.start = self.last = report._now() if enabled else 0.0
+        self.start = self.last = time.monotonic()
 
     def set(self, stage: str) -> None:
         self.stage = stage
@@ -1021,17 +1029,17 @@ class _FitProgress:
     def tick(self, n: int = 1) -> None:
         if not self.enabled or self.problem is None:
             return
-        from .. import report
+        from ..report import PROGRESS_INTERVAL_S
 
-        now = report._now()
-        if now - self.last < report.PROGRESS_INTERVAL_S:
+        now = time.monotonic()
+        if now - self.last < PROGRESS_INTERVAL_S:
             return
         self.last = now
         ev, best = self.problem.evaluations, self.problem.best
         failed = f", {ev['failed']} failed" if ev["failed"] else ""
         best_text = "; ".join(f"{m} {best[m]:.4f}" for m in ("fmu", "linearized") if m in best) or "none yet"
         print(f"fit: {self.stage}; {ev['linearized']} linearised and {ev['fmu']} FMU evaluations ({ev['fmu_runs']} "
-              f"runs{failed}); best rms log residual so far {best_text}; {report._duration(now - self.start)} elapsed",
+              f"runs{failed}); best rms log residual so far {best_text}; {now - self.start:.0f} s elapsed",
               file=sys.stderr, flush=True)
 
 
