@@ -101,7 +101,7 @@ def main(out_dir="results/fit_suggest_design", replicates=20, workers=2, profile
               + (f"; truth outside the linear 95 % interval of {', '.join(outside)}" if outside else ""), flush=True)
     table = {k: {"within_10pct": sum(abs(r[f"{k}_error_pct"]) <= 10 for r in results),
                  "linear_covered": sum(r[f"{k}_covered"] for r in results),
-                 "profile_covered": sum(r[f"{k}_profile_covered"] for r in results),
+                 **({"profile_covered": sum(r[f"{k}_profile_covered"] for r in results)} if profile else {}),
                  "largest_error_pct": max(abs(r[f"{k}_error_pct"]) for r in results)} for k in FACTORS}
     summary.update(replicates=replicates, per_parameter=table, seconds=time.perf_counter() - started)
     report.write_json(out / "summary.json", summary)
