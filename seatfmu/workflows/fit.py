@@ -1176,6 +1176,8 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
     linear = settings.linearized and not record
     if not (linear or settings.fmu):
         raise FitError("FitSettings: neither the linearised stage nor the FMU refinement is on")
+    if log_file is not None:
+        open(log_file, "w").close()  # this fit's log only (the cluster and the failures append)
     with cluster(fmu=True, workers=workers, scheduler=scheduler, inline=(workers == 1), log_file=log_file) as pool:
         prog = _FitProgress(progress)
         problem = _Problem(data, base, bounds, settings, pool, checkpoint, prog)
