@@ -53,6 +53,15 @@ the worst-determined direction (:func:`linearity_check`), and each
 parameter gets a profile interval beside them (:func:`profile_interval`,
 ``ci95_profile``), which follows a curved valley.
 
+No stage evaluates the model outside the bounds (``_Problem.inside``
+refuses it). An evaluation that fails (an FMU error, a step discarded after
+its retries, the step budget, NaN) is a :class:`Failure`, not an exception:
+NaN residuals, from which the optimiser steps back; the fit reports each in
+``failures``.
+
+:func:`suggest` proposes the measurements that would most shrink the
+parameter uncertainty (D-optimal on the FMU Jacobian at the fitted values).
+
 Every FMU evaluation (a parameter vector: the model at all points) can be
 kept in a seatfmu.results.Checkpoint: the fit is deterministic, so a resumed
 fit retraces the same path and finds each evaluation already done.
@@ -62,6 +71,8 @@ from __future__ import annotations
 
 import json
 import math
+import sys
+import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -238,6 +249,27 @@ class _Values:
         return cls(np.array(v[0], float), np.array(v[1], float), np.array(v[2], float), v[3], v[4])
 
 
+
+@dataclass
+class Failure:
+    """An evaluation of the model that gave no values: the FMU returned an
+    error or discarded a step after its retries, hit its step budget, or
+    its state or output became NaN; ``error`` says which and where (the
+    run's frequency and amplitude, or the record)."""
+
+    error: str
+    runs: int = 0
+
+    def to_json(self):
+        return {"failure": self.error, "runs": self.runs}
+
+
+def _from_checkpoint(held, record: bool):
+    if isinstance(held, dict) and "failure" in held:
+        return Failure(held["failure"], held.get("runs", 0))
+    return np.array(held) if record else _Values.from_json(held)
+
+
 def _linear_values(params: dict, pts: SweepPoints) -> _Values:
     from ..analysis.linearized import harmonic_response
 
@@ -246,7 +278,10 @@ def _linear_values(params: dict, pts: SweepPoints) -> _Values:
     for j in np.flatnonzero(is_peak):
         freqs.append(pts.frequency_hz[j] * np.exp(_LIN_GRID))
         amps.append(np.full(len(_LIN_GRID), pts.amplitude_pp_m[j]))
-    h = harmonic_response(params, np.concatenate(freqs), np.concatenate(amps))
+    try:
+        h = harmonic_response(params, np.concatenate(freqs), np.concatenate(amps))
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+        return Failure(f"the linearisation: {exc}")
     seat, susp = np.asarray(h.T_seat), np.asarray(h.T_suspension)
     n = pts.n
     mag, phase, peak = np.full(n, np.nan), np.full(n, np.nan), np.full(n, np.nan)
@@ -265,39 +300,53 @@ def _linear_values(params: dict, pts: SweepPoints) -> _Values:
 
 def _fmu_task(chunk: list, fmu_file: str, settings) -> list:
     """Worker: one sweep run per (params, frequency, amplitude); the seat and
-    suspension transmissibilities as complex numbers, and whether it settled."""
+    suspension transmissibilities as complex numbers, whether it settled, and
+    None or, for a run that failed (an FMU error, a discarded step after its
+    retries, the step budget, NaN), what went wrong: a failed run is a result
+    for the fit to handle, not an exception that ends the batch (and whose
+    traceback a Dask worker would print)."""
     from ..lab.sweep import run_frequency
     from .cluster import worker_fmu
 
     fmu = worker_fmu(fmu_file)
     out = []
     for params, f, a in chunk:
-        r = run_frequency(fmu, params, f, a, settings)
-        out.append((r["transmissibility_seat"] * np.exp(1j * np.radians(r["phase_seat_deg"])),
-                    r["transmissibility_suspension"] * np.exp(1j * np.radians(r["phase_suspension_deg"])),
-                    bool(r["settled"])))
+        try:
+            r = run_frequency(fmu, params, f, a, settings)
+            seat = r["transmissibility_seat"] * np.exp(1j * np.radians(r["phase_seat_deg"]))
+            susp = r["transmissibility_suspension"] * np.exp(1j * np.radians(r["phase_suspension_deg"]))
+            error = None if np.isfinite(seat) and np.isfinite(susp) else "a transmissibility is not finite"
+        except Exception as exc:  # noqa: BLE001 - whatever the FMU or the sweep raised, reported with the run
+            seat = susp = complex(math.nan, math.nan)
+            error = f"{type(exc).__name__}: {exc}"
+        if error is not None:
+            error = f"at {f:g} Hz, {a * 1000:g} mm p-p: {error}"
+        out.append((seat, susp, error is None and bool(r["settled"]), error))
     return out
 
 
-def _fmu_runs(pool, items: list, settings, runs_per_task: int) -> list:
+def _fmu_runs(pool, items: list, settings, runs_per_task: int, on_done=None) -> list:
     chunks = [items[i:i + runs_per_task] for i in range(0, len(items), runs_per_task)]
-    return [r for part in pool.map(_fmu_task, chunks, pool.fmu_file, settings) for r in part]
+    return [r for part in pool.map(_fmu_task, chunks, pool.fmu_file, settings, on_done=on_done) for r in part]
 
 
-def _fmu_values(param_sets: list[dict], pts: SweepPoints, pool, sweep_settings, runs_per_task: int = 8
-                ) -> list[_Values]:
+def _fmu_values(param_sets: list[dict], pts: SweepPoints, pool, sweep_settings, runs_per_task: int = 8,
+                on_done=None) -> list:
     """The FMU at every point, for several parameter sets at once: every run
     of every set in one batch (then one more batch for each widening of a
-    peak stencil)."""
+    peak stencil). A set one of whose runs failed gives a Failure (and no
+    more runs)."""
     is_peak = [p == "peak" for p in pts.point]
-    span = [[-_FMU_HALF, _FMU_HALF] for _ in range(pts.n)]  # per set below
-    spans = [[list(s) for s in span] for _ in param_sets]
+    spans = [[[-_FMU_HALF, _FMU_HALF] for _ in range(pts.n)] for _ in param_sets]
     runs: list[dict] = [{} for _ in param_sets]
+    failed: list = [None] * len(param_sets)
 
     def freq(j, k):
         return float(pts.frequency_hz[j] * math.exp(k * _FMU_STEP)) if k else float(pts.frequency_hz[j])
 
     def needed(s):
+        if failed[s] is not None:
+            return
         for j in range(pts.n):
             ks = range(spans[s][j][0], spans[s][j][1] + 1) if is_peak[j] else (0,)
             for k in ks:
@@ -310,11 +359,16 @@ def _fmu_values(param_sets: list[dict], pts: SweepPoints, pool, sweep_settings, 
         todo = [(s, key) for s in range(len(param_sets)) for key in dict.fromkeys(needed(s))]
         if not todo:
             break
-        results = _fmu_runs(pool, [(param_sets[s], f, a) for s, (f, a) in todo], sweep_settings, runs_per_task)
+        results = _fmu_runs(pool, [(param_sets[s], f, a) for s, (f, a) in todo], sweep_settings, runs_per_task,
+                            on_done)
         for (s, key), r in zip(todo, results):
             runs[s][key] = r
             n_runs[s] += 1
+            if r[3] is not None and failed[s] is None:
+                failed[s] = r[3]
         for s in range(len(param_sets)):  # widen a stencil whose highest value is at its edge
+            if failed[s] is not None:
+                continue
             for j in np.flatnonzero(is_peak):
                 lo, hi = spans[s][j]
                 t = [abs(runs[s][(freq(j, k), float(pts.amplitude_pp_m[j]))][0 if pts.quantity[j] == "seat" else 1])
@@ -326,6 +380,9 @@ def _fmu_values(param_sets: list[dict], pts: SweepPoints, pool, sweep_settings, 
                     spans[s][j][1] += 1
     out = []
     for s in range(len(param_sets)):
+        if failed[s] is not None:
+            out.append(Failure(failed[s], n_runs[s]))
+            continue
         mag, phase, peak = np.full(pts.n, np.nan), np.full(pts.n, np.nan), np.full(pts.n, np.nan)
         unsettled = sum(not r[2] for r in runs[s].values())
         for j in range(pts.n):
@@ -371,6 +428,8 @@ def model_points(params: dict, points: SweepPoints, method: str = "fmu", pool=No
             v = _fmu_values([params], points, own, _sweep_settings(settings), settings.runs_per_task)[0]
     else:
         v = _fmu_values([params], points, pool, _sweep_settings(settings), settings.runs_per_task)[0]
+    if isinstance(v, Failure):
+        raise FitError(f"the model cannot be evaluated with these parameters ({method}): {v.error}")
     return (v.magnitude, v.peak_hz) if peak_hz else v.magnitude
 
 
@@ -409,11 +468,22 @@ def check(data, base: dict, free: dict, settings: FitSettings = FitSettings()) -
     return bounds
 
 
+_BOUND_SLACK = 1e-12  # in x: what rounding may put beyond a bound (pulled back onto it)
+
+
+def free_text(names, values) -> str:
+    """"K1A=5488, C1A=603.5": a parameter set as a message names it."""
+    return ", ".join(f"{n}={v:.6g}" for n, v in zip(names, values))
+
+
 class _Problem:
     """Residuals and Jacobians of a fit in x = log(p / p_base), with every
-    evaluation counted and (FMU) kept in the checkpoint."""
+    evaluation counted and (FMU) kept in the checkpoint. No evaluation leaves
+    the bounds (one that would is a bug, refused here); one that fails gives
+    NaN residuals (the optimiser steps back from it) and is recorded in
+    ``failures``."""
 
-    def __init__(self, data, base: dict, bounds: dict, settings: FitSettings, pool, checkpoint):
+    def __init__(self, data, base: dict, bounds: dict, settings: FitSettings, pool, checkpoint, progress=None):
         self.data, self.settings, self.pool, self.checkpoint = data, settings, pool, checkpoint
         self.names = list(bounds)
         self.base = dict(base)
@@ -421,15 +491,26 @@ class _Problem:
         self.scale = np.array([min(max(float(base[n]), bounds[n][0]), bounds[n][1]) for n in self.names])
         self.lo = np.log(np.array([bounds[n][0] for n in self.names]) / self.scale)
         self.hi = np.log(np.array([bounds[n][1] for n in self.names]) / self.scale)
-        self.evaluations = {"linearized": 0, "fmu": 0, "fmu_runs": 0, "from_checkpoint": 0}
+        self.evaluations = {"linearized": 0, "fmu": 0, "fmu_runs": 0, "from_checkpoint": 0, "failed": 0}
         self.cache: dict = {}
+        self.failures: list[dict] = []  # {"stage", "parameters", "error"} of every evaluation that failed
         self.unsettled = 0
         self.sweep_settings = _sweep_settings(settings)
         self.res_amplitude, self.res_kind, self.res_index, self.h1 = _residual_labels(data, settings)
+        self.progress = progress
+        self.best = {}  # per method: the least rms log residual evaluated
 
     @property
     def m(self) -> int:
         return len(self.res_kind)
+
+    def inside(self, x) -> np.ndarray:
+        """x, checked to be within the bounds (rounding pulled onto them)."""
+        x = np.asarray(x, float)
+        if not (np.all(x >= self.lo - _BOUND_SLACK) and np.all(x <= self.hi + _BOUND_SLACK)):
+            raise RuntimeError("internal error: the fit asked for an evaluation outside the bounds: "
+                               + free_text(self.names, self.scale * np.exp(x)))
+        return np.clip(x, self.lo, self.hi)
 
     def params(self, x) -> dict:
         p = dict(self.base)
@@ -442,71 +523,145 @@ class _Problem:
         return method + ":" + json.dumps([self.params(x)[n] for n in self.names])
 
     def values(self, xs: list, method: str) -> list:
-        """The model at every point for each x (cached; FMU ones in one batch)."""
+        """The model at every point for each x (cached; FMU ones in one
+        batch): _Values (a record: its residuals), or a Failure."""
+        xs = [self.inside(x) for x in xs]
         keys = [self._key(method, x) for x in xs]
         todo = []
+        record = isinstance(self.data, TimeRecord)
         for i, k in enumerate(keys):
             if k in self.cache:
                 continue
             held = self.checkpoint.get(k) if (self.checkpoint is not None and method == "fmu") else None
             if held is not None:
-                self.cache[k] = _Values.from_json(held) if isinstance(self.data, SweepPoints) else np.array(held)
+                self.cache[k] = _from_checkpoint(held, record)
                 self.evaluations["from_checkpoint"] += 1
+                self._seen(method, xs[i], self.cache[k])
             elif i not in todo and k not in [keys[t] for t in todo]:
                 todo.append(i)
         if todo:
             sets = [self.params(xs[i]) for i in todo]
-            if isinstance(self.data, TimeRecord):
-                new = _record_values(sets, self.data, self.h1, self.pool, self.settings)
+            tick = self.progress.tick if self.progress is not None else None
+            if record:
+                new = _record_values(sets, self.data, self.h1, self.pool, self.settings, tick)
             elif method == "linearized":
                 new = [_linear_values(p, self.data) for p in sets]
             else:
-                new = _fmu_values(sets, self.data, self.pool, self.sweep_settings, self.settings.runs_per_task)
+                new = _fmu_values(sets, self.data, self.pool, self.sweep_settings, self.settings.runs_per_task,
+                                  tick)
             for i, v in zip(todo, new):
+                if not isinstance(v, Failure) and not np.all(np.isfinite(self._residual(v))):
+                    v = Failure("the model gave a transmissibility that is zero or not finite at some point",
+                                getattr(v, "runs", 0))
                 self.cache[keys[i]] = v
                 self.evaluations[method] += 1
                 if method == "fmu":  # a record's evaluation is one run of the FMU over the whole record
-                    self.evaluations["fmu_runs"] += v.runs if isinstance(v, _Values) else 1
+                    self.evaluations["fmu_runs"] += v.runs if isinstance(v, (_Values, Failure)) else 1
                 if method == "fmu" and self.checkpoint is not None:
-                    self.checkpoint.put(keys[i], v.to_json() if isinstance(v, _Values) else np.asarray(v).tolist())
+                    self.checkpoint.put(keys[i], v.to_json() if isinstance(v, (_Values, Failure))
+                                        else np.asarray(v).tolist())
+                self._seen(method, xs[i], v)
+        if self.progress is not None:
+            self.progress.tick(0)
         return [self.cache[k] for k in keys]
 
-    def residual_of(self, v) -> np.ndarray:
+    def _seen(self, method: str, x, v) -> None:
+        if isinstance(v, Failure):
+            self.evaluations["failed"] += 1
+            self.failures.append({"stage": method, "parameters": dict(zip(self.names, map(float, self.scale
+                                                                                              * np.exp(x)))),
+                                  "error": v.error})
+        else:
+            rms = _rms_log(self, self._residual(v))
+            if rms < self.best.get(method, math.inf):
+                self.best[method] = rms
+
+    def _residual(self, v) -> np.ndarray:
         if isinstance(self.data, TimeRecord):
             return np.asarray(v, float)
         d, s = self.data, self.settings
         out = []
-        for kind, j in zip(self.res_kind, self.res_index):
-            if kind == "log":
-                out.append(math.log(v.magnitude[j]) - math.log(d.transmissibility[j]))
-            elif kind == "phase":
-                out.append(s.phase_weight * _wrap(v.phase[j] - math.radians(d.phase_deg[j])))
-            else:
-                out.append(s.peak_frequency_weight * (math.log(v.peak_hz[j]) - math.log(d.frequency_hz[j])))
-        r = np.array(out)
-        if not np.all(np.isfinite(r)):
-            raise FitError("the model gave a transmissibility that is zero or not finite at some point")
-        return r
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for kind, j in zip(self.res_kind, self.res_index):
+                if kind == "log":
+                    out.append(np.log(v.magnitude[j]) - math.log(d.transmissibility[j]))
+                elif kind == "phase":
+                    out.append(s.phase_weight * _wrap(v.phase[j] - math.radians(d.phase_deg[j])))
+                else:
+                    out.append(s.peak_frequency_weight * (np.log(v.peak_hz[j]) - math.log(d.frequency_hz[j])))
+        return np.array(out, float)
+
+    def residual_of(self, v) -> np.ndarray:
+        """The residuals of an evaluation; NaN everywhere for a Failure."""
+        return np.full(self.m, np.nan) if isinstance(v, Failure) else self._residual(v)
 
     def residuals(self, x, method: str) -> np.ndarray:
         return self.residual_of(self.values([x], method)[0])
 
+    def steps(self, x, central: bool) -> list[tuple[float, float]]:
+        """Per parameter the finite-difference offsets (up >= 0, down <= 0)
+        in x, within the bounds: ``fd_step`` forward (backward where forward
+        leaves the bounds), or, ``central``, both ways where both fit
+        (one-sided at a bound); where neither fits (bounds closer than
+        ``fd_step``), the larger room."""
+        h = self.settings.fd_step
+        out = []
+        for xi, lo, hi in zip(x, self.lo, self.hi):
+            up, down = hi - xi >= h, xi - lo >= h
+            if central and up and down:
+                out.append((h, -h))
+            elif up:
+                out.append((h, 0.0))
+            elif down:
+                out.append((0.0, -h))
+            else:
+                out.append((hi - xi, 0.0) if hi - xi >= xi - lo else (0.0, lo - xi))
+        return out
+
     def jacobian(self, x, method: str, central: bool = False) -> np.ndarray:
-        """Finite differences of ``fd_step`` in x, all in one batch: forward
-        (backward at an upper bound) or, ``central``, both ways where both
-        are within the bounds (one-sided at a bound)."""
-        x = np.asarray(x, float)
-        h, p = self.settings.fd_step, len(x)
+        """Finite differences (:meth:`steps`), all in one batch. Where an
+        evaluation of the stencil fails, the column is one-sided from the
+        other side (one more batch); where that fails too, zero (the
+        parameter moves no residual that can be computed; counted in
+        ``failures``)."""
+        x = self.inside(x)
+        p = len(x)
         e = np.eye(p)
-        up = x + h <= self.hi
-        down = x - h >= self.lo if central else np.zeros(p, bool)
-        plus = [x + (h if up[i] else 0.0) * e[i] for i in range(p)]
-        minus = [x - (h if (down[i] or not up[i]) else 0.0) * e[i] for i in range(p)]
-        vals = self.values([x] + plus + minus, method)
-        r = [self.residual_of(v) for v in vals]
-        rp, rm = r[1:p + 1], r[p + 1:]
-        width = h * (up.astype(float) + (down | ~up))  # the distance between the two evaluations
-        return np.column_stack([(rp[i] - rm[i]) / width[i] for i in range(p)])
+        steps = self.steps(x, central)
+        pts = [x] + [x + s[0] * e[i] for i, s in enumerate(steps)] + [x + s[1] * e[i] for i, s in enumerate(steps)]
+        r = [self.residual_of(v) for v in self.values(pts, method)]
+        r0 = r[0]
+        if not np.all(np.isfinite(r0)):
+            raise FitError("internal error: a Jacobian asked for at a point that cannot be evaluated")
+        ok = [np.all(np.isfinite(v)) for v in r]
+        cols, retry = [], {}
+        for i, (up, down) in enumerate(steps):
+            rp, rm = r[1 + i], r[1 + p + i]
+            good_p, good_m = ok[1 + i], ok[1 + p + i]
+            if good_p and good_m:
+                cols.append((rp - rm) / (up - down))
+                continue
+            cols.append(None)
+            # the side that failed is dropped; a side that was not taken (0) is tried instead
+            if good_p and up > 0:
+                cols[i] = (rp - r0) / up
+            elif good_m and down < 0:
+                cols[i] = (r0 - rm) / -down
+            else:
+                other = -min(self.settings.fd_step, x[i] - self.lo[i]) if up > 0 else min(self.settings.fd_step,
+                                                                                           self.hi[i] - x[i])
+                if other != 0.0:
+                    retry[i] = other
+        if retry:
+            vals = self.values([x + d * e[i] for i, d in retry.items()], method)
+            for (i, d), v in zip(retry.items(), vals):
+                rv = self.residual_of(v)
+                if np.all(np.isfinite(rv)):
+                    cols[i] = (rv - r0) / d
+        for i, c in enumerate(cols):
+            if c is None:
+                cols[i] = np.zeros(self.m)
+        return np.column_stack(cols)
 
 
 def _wrap(angle: float) -> float:
@@ -533,24 +688,34 @@ def _record_h1(record: TimeRecord, settings: FitSettings) -> dict:
             "band": band}
 
 
-def _record_task(params: dict, fmu_file: str, record: TimeRecord) -> np.ndarray:
+def _record_task(params: dict, fmu_file: str, record: TimeRecord):
+    """Worker: the FMU's a_seat over the record, or what went wrong (a str)."""
     from .cluster import worker_fmu
 
     fmu = worker_fmu(fmu_file)
     t, a = record.time_s, record.a_floor
-    # chord slopes: the FMU sees the piecewise-linear signal through the samples
-    out = fmu.simulate(t, a[:-1], np.diff(a) / np.diff(t), params=params, outputs=("a_seat",))
+    try:
+        # chord slopes: the FMU sees the piecewise-linear signal through the samples
+        out = fmu.simulate(t, a[:-1], np.diff(a) / np.diff(t), params=params, outputs=("a_seat",))
+    except Exception as exc:  # noqa: BLE001 - reported with its parameter set (see _fmu_task)
+        return f"over the record: {type(exc).__name__}: {exc}"
+    if not np.all(np.isfinite(out["a_seat"])):
+        return "over the record: a_seat is not finite"
     return out["a_seat"]
 
 
-def _record_values(sets, record: TimeRecord, h1: dict, pool, settings: FitSettings) -> list:
+def _record_values(sets, record: TimeRecord, h1: dict, pool, settings: FitSettings, on_done=None) -> list:
     from ..lab.measurements import h1_transmissibility
 
     out = []
-    for a_seat in pool.map(_record_task, sets, pool.fmu_file, record):
+    for a_seat in pool.map(_record_task, sets, pool.fmu_file, record, on_done=on_done):
+        if isinstance(a_seat, str):
+            out.append(Failure(a_seat, 1))
+            continue
         k0 = h1["k0"]
         f, H, _ = h1_transmissibility(record.a_floor[k0:], a_seat[k0:], record.fs, settings.nperseg)
-        ratio = H[h1["band"]] / h1["H"]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = H[h1["band"]] / h1["H"]
         w = h1["weight"]
         out.append(np.concatenate([w * np.log(np.abs(ratio)), w * settings.phase_weight * np.angle(ratio)]))
     return out
@@ -633,14 +798,17 @@ _PROFILE_GN_STEPS = 3  # Gauss-Newton steps at each profile point: 3 and 5 agree
 _PROFILE_REFINE = True  # one more profile point, at the interpolated crossing, to interpolate again
 
 
-def linearity_check(residuals, x: np.ndarray, cov_x: np.ndarray, names: list[str], dof: int
-                    ) -> tuple[dict, list[str]]:
+def linearity_check(residuals, x: np.ndarray, cov_x: np.ndarray, names: list[str], dof: int,
+                    lo: np.ndarray | None = None, hi: np.ndarray | None = None) -> tuple[dict, list[str]]:
     """Whether the linear 95 % intervals hold along the direction the data
     determine worst (the covariance's principal axis ``v``, eigenvalue
     ``lambda``, in x = log(p / scale)): the linear model predicts that the
-    sum of squared residuals grows by ``t^2 s^2`` at ``x +- t sqrt(lambda) v``
+    sum of squared residuals grows by ``(d^2 / lambda) s^2`` at ``x +- d v``,
+    ``t^2 s^2`` at the edge of the linear 95 % region ``d = t sqrt(lambda)``
     (``s^2 = SSR / dof``); ``residuals(x)`` (the FMU's) says by how much it
-    does. Returns fit.json's ``linearity_check`` and its warnings."""
+    does. Within bounds ``lo``, ``hi`` a side goes only as far as they let it
+    (``distance``; its prediction scaled to it). Returns fit.json's
+    ``linearity_check`` and its warnings."""
     from scipy.stats import t as student_t
 
     if dof <= 0 or not np.all(np.isfinite(cov_x)):
@@ -652,18 +820,33 @@ def linearity_check(residuals, x: np.ndarray, cov_x: np.ndarray, names: list[str
     ssr0 = float(np.sum(residuals(x) ** 2))
     tq = float(student_t.ppf(0.975, dof))
     c = tq * math.sqrt(lam[-1])
-    target = tq ** 2 * ssr0 / dof
-    grow = [float(np.sum(residuals(x + sign * c * v) ** 2)) - ssr0 for sign in (-1.0, 1.0)]
-    out = {"direction": {n: float(vi) for n, vi in zip(names, v)}, "linear_half_width": c,
-           "ssr_increase_linear": target, "ssr_increase": grow, "ratio": [g / target for g in grow]}
+    distance, predicted, grow = [], [], []
+    for sign in (-1.0, 1.0):
+        d = c
+        if lo is not None and hi is not None:  # as far as the bounds allow along sign * v
+            with np.errstate(divide="ignore", invalid="ignore"):
+                room = np.where(sign * v > 0, (hi - x) / (sign * v), np.where(sign * v < 0, (lo - x) / (sign * v),
+                                                                                np.inf))
+            d = min(c, float(np.min(room)))
+        distance.append(d)
+        predicted.append((d / c) ** 2 * tq ** 2 * ssr0 / dof)
+        grow.append(float(np.sum(residuals(x + sign * d * v) ** 2)) - ssr0 if d > 0 else math.nan)
     main = ", ".join(f"{n} {vi:+.2f}" for n, vi in zip(names, v) if abs(vi) >= _NAMED_COMPONENT)
+    if not all(math.isfinite(g) for g in grow):
+        return {}, [f"the linearity check along the worst-determined direction ({main}, in log) was not made: "
+                    "the model could not be evaluated at the edge of the linear 95 % region"]
+    ratio = [g / t for g, t in zip(grow, predicted)]
+    out = {"direction": {n: float(vi) for n, vi in zip(names, v)}, "linear_half_width": c,
+           "ssr_increase_linear": tq ** 2 * ssr0 / dof, "ssr_increase": grow, "ratio": ratio}
+    if any(d < c for d in distance):
+        out["distance"] = distance  # where a bound cut a side short
     warnings = []
-    if min(out["ratio"]) < 0:
+    if min(ratio) < 0:
         warnings.append(f"along the worst-determined direction ({main}, in log) the residual is smaller a linear "
                         "95 % interval away than at the optimum: the optimiser stopped short of the optimum")
-    elif min(out["ratio"]) < LINEARITY_LIMIT:
+    elif min(ratio) < LINEARITY_LIMIT:
         warnings.append(f"the linear 95 % intervals are too narrow along the worst-determined direction ({main}, "
-                        f"in log): at their edge the residual grows only {100 * min(out['ratio']):.0f} % of what "
+                        f"in log): at their edge the residual grows only {100 * min(ratio):.0f} % of what "
                         "the linearisation predicts (see ci95_profile)")
     return out, warnings
 
@@ -688,7 +871,8 @@ def profile_interval(residuals, x: np.ndarray, jac: np.ndarray, cov_x: np.ndarra
     doubling, and interpolates the crossing in sqrt(SSR - SSR0) (twice:
     once more at the first estimate). Returns
     [(lo, hi) in x, whether each end crossed] (an end that did not cross
-    within the walk or the bounds: the farthest point walked)."""
+    within the walk or the bounds, or where the model fails: the farthest
+    point walked)."""
     from scipy.stats import t as student_t
 
     p = len(x)
@@ -707,11 +891,19 @@ def profile_interval(residuals, x: np.ndarray, jac: np.ndarray, cov_x: np.ndarra
         y[i] = xi
         y[others] = np.clip(y0 + slope * (xi - x0), lo[others], hi[others])
         r = residuals(y)
+        if not np.all(np.isfinite(r)):
+            # a start that fails: from the side's last point unshifted, else the walk ends here
+            y[others] = y0
+            r = residuals(y)
+            if not np.all(np.isfinite(r)):
+                return None
         best = float(r @ r)
         for _ in range(_PROFILE_GN_STEPS):
             z = y.copy()
             z[others] = np.clip(y[others] + np.linalg.lstsq(jo, -r, rcond=_RANK_TOL)[0], lo[others], hi[others])
             rz = residuals(z)
+            if not np.all(np.isfinite(rz)):  # a step to where the model fails is not taken
+                break
             dz = z[others] - y[others]
             if dz @ dz > 0:  # Broyden's update: the Jacobian follows the valley without new evaluations
                 jo = jo + np.outer(rz - r - jo @ dz, dz) / (dz @ dz)
@@ -728,12 +920,16 @@ def profile_interval(residuals, x: np.ndarray, jac: np.ndarray, cov_x: np.ndarra
         d, last_d, last_g, found = min(d0, limit), 0.0, 0.0, None
         for _ in range(_PROFILE_DOUBLINGS + 1):
             g = least_ssr(x[i] + sign * d, sign)
+            if g is None:  # the model fails out there: the end is the last point walked
+                d = last_d
+                break
             if g >= target:  # crossed: interpolate in sqrt(increase), linear in d for a linear model
                 found = _crossing(last_d, last_g, d, g, target)
                 if _PROFILE_REFINE and found < d:  # once more, in the part of the bracket that holds it
                     gf = least_ssr(x[i] + sign * found, sign)
-                    found = _crossing(found, gf, d, g, target) if gf < target else _crossing(
-                        last_d, last_g, found, gf, target)
+                    if gf is not None:
+                        found = _crossing(found, gf, d, g, target) if gf < target else _crossing(
+                            last_d, last_g, found, gf, target)
                 break
             if d >= limit:
                 break
@@ -768,12 +964,15 @@ class FitResult:
     fitted_values: object = field(repr=False, default=None)  # the FMU at the points (sweep points)
     start_values: object = field(repr=False, default=None)
     curves: dict = field(repr=False, default_factory=dict)
+    failures: list = field(default_factory=list)  # {"stage", "parameters", "error"} of each failed evaluation
+    jacobian: np.ndarray = field(repr=False, default=None)  # d residual / d log(p) at the optimum (the statistics')
+    s2: float = math.nan  # SSR / (m - p) at the optimum
 
     def to_json(self) -> dict:
         return {"parameters": self.parameters, "correlation": self.correlation,
                 "rms_log_residual": self.rms_log_residual, "per_amplitude": self.per_amplitude,
                 "evaluations": self.evaluations, "method": self.method, "warnings": self.warnings,
-                "linearity_check": self.linearity_check}
+                "linearity_check": self.linearity_check, "failures": self.failures}
 
 
 def _check_data(data, n_free: int, m: int) -> None:
@@ -813,95 +1012,228 @@ def _rms_log(problem: _Problem, r: np.ndarray) -> float:
     return float(np.sqrt(np.mean(r[sel] ** 2)))
 
 
+class _FitProgress:
+    """A line on stderr at least every PROGRESS_INTERVAL_S while a fit runs
+    (as the other commands' progress): the stage, the evaluations made and
+    the least rms log residual so far. ``tick()`` is called as each FMU task
+    and each evaluation finishes."""
+
+    def __init__(self, enabled: bool):
+        self.enabled, self.problem, self.stage = enabled, None, "starting"
+        self.start = self.last = time.monotonic()
+
+    def set(self, stage: str) -> None:
+        self.stage = stage
+        self.tick(0)
+
+    def tick(self, n: int = 1) -> None:
+        if not self.enabled or self.problem is None:
+            return
+        from ..report import PROGRESS_INTERVAL_S
+
+        now = time.monotonic()
+        if now - self.last < PROGRESS_INTERVAL_S:
+            return
+        self.last = now
+        ev, best = self.problem.evaluations, self.problem.best
+        failed = f", {ev['failed']} failed" if ev["failed"] else ""
+        best_text = "; ".join(f"{m} {best[m]:.4f}" for m in ("fmu", "linearized") if m in best) or "none yet"
+        print(f"fit: {self.stage}; {ev['linearized']} linearised and {ev['fmu']} FMU evaluations ({ev['fmu_runs']} "
+              f"runs{failed}); best rms log residual so far {best_text}; {now - self.start:.0f} s elapsed",
+              file=sys.stderr, flush=True)
+
+
+def _first_failure(problem: _Problem, x) -> str:
+    v = problem.values([x], "fmu")[0]
+    return v.error if isinstance(v, Failure) else "its residuals are not finite"
+
+
+def _linear_stage(problem: _Problem, starts: list, settings: FitSettings, stages: list, progress) -> list:
+    """The least-squares runs on the linearisation from every start; their
+    optima, best first (the FMU stage starts from the best it can evaluate)."""
+    from scipy.optimize import least_squares
+
+    done, skipped = [], 0
+    for i, x0 in enumerate(starts):
+        progress.set(f"linearised stage, start {i + 1} of {len(starts)}")
+        if not np.all(np.isfinite(problem.residuals(x0, "linearized"))):
+            skipped += 1  # a start where the linearisation fails: the next one
+            continue
+        res = least_squares(lambda x: problem.residuals(x, "linearized"), x0, bounds=(problem.lo, problem.hi),
+                            method="trf", diff_step=1e-6, max_nfev=settings.max_evaluations_linearized)
+        done.append((float(res.cost), i, res))
+    if not done:
+        raise FitError(f"the linearisation fails at every start ({len(starts)}), e.g. "
+                       + free_text(problem.names, problem.scale * np.exp(starts[0])) + ": "
+                       + problem.failures[0]["error"])
+    done.sort(key=lambda d: (d[0], d[1]))
+    stages.append({"stage": "linearized", "starts": len(starts), "best_start": done[0][1], "cost": done[0][0],
+                   "status": done[0][2].message, **({"failed_starts": skipped} if skipped else {})})
+    return [d[2].x for d in done]
+
+
+def _fmu_stage(problem: _Problem, starts: list, settings: FitSettings, stages: list, progress,
+               first_only: bool) -> np.ndarray:
+    """The least-squares runs on the FMU: from every start (``first_only``:
+    from the first one the FMU can evaluate, the others being fallbacks). A
+    start the FMU cannot evaluate is skipped; a trial step to a point where it
+    fails gives NaN residuals, and the trust region shrinks back from it."""
+    from scipy.optimize import least_squares
+
+    best, ran, skipped = None, 0, 0
+    for i, x0 in enumerate(starts):
+        progress.set(("FMU refinement" if i == 0 else f"FMU refinement, fallback start {i}") if first_only
+                     else f"FMU refinement, start {i + 1} of {len(starts)}")
+        if not np.all(np.isfinite(problem.residuals(x0, "fmu"))):
+            skipped += 1
+            continue
+        res = least_squares(lambda x: problem.residuals(x, "fmu"), x0,
+                            jac=lambda x: problem.jacobian(x, "fmu"), bounds=(problem.lo, problem.hi),
+                            method="trf", xtol=1e-4, ftol=1e-6, max_nfev=settings.max_evaluations)
+        ran += 1
+        if best is None or res.cost < best.cost:
+            best = res
+        if first_only:
+            break
+    if best is None:
+        raise FitError(f"the FMU cannot be evaluated at any start ({len(starts)}); the first, "
+                       + free_text(problem.names, problem.scale * np.exp(starts[0])) + ": "
+                       + _first_failure(problem, starts[0]))
+    stages.append({"stage": "fmu", "starts": ran, "cost": float(best.cost), "status": best.message,
+                   **({"failed_starts": skipped} if skipped else {})})
+    return best.x
+
+
+def _intervals(problem: _Problem, x_best, J, stats: dict, settings: FitSettings, progress) -> tuple:
+    """The linearity check and the profile intervals at the FMU optimum:
+    (linearity_check, {name: [lo, hi]}, warnings)."""
+    values = problem.scale * np.exp(x_best)
+
+    def fmu_residuals(x):
+        return problem.residuals(x, "fmu")
+
+    progress.set("linearity check")
+    cov_x = stats["covariance"] / np.outer(values, values)
+    linearity, warnings = linearity_check(fmu_residuals, x_best, cov_x, problem.names, stats["dof"], problem.lo,
+                                          problem.hi)
+    profiles, wider = {}, []
+    for i, n in enumerate(problem.names):
+        if not (settings.profile and math.isfinite(stats["parameters"][n]["stderr"]) and cov_x[i, i] > 0):
+            continue
+        progress.set(f"profile interval of {n}")
+        (a, b), crossed = profile_interval(fmu_residuals, x_best, J, cov_x, i, problem.lo, problem.hi, stats["dof"])
+        profiles[n] = [float(problem.scale[i] * math.exp(a)), float(problem.scale[i] * math.exp(b))]
+        lo_lin, hi_lin = stats["parameters"][n]["ci95"]
+        half = (hi_lin - lo_lin) / 2
+        if profiles[n][0] < lo_lin - PROFILE_WIDER * half or profiles[n][1] > hi_lin + PROFILE_WIDER * half:
+            # an end that did not cross: at the bound, or as far as the walk went
+            at_bound = [min(abs(xe - problem.lo[i]), abs(xe - problem.hi[i])) < 1e-9 for xe in (a, b)]
+            ends = [f"{v:.4g}" + ("" if c else " (its bound)" if bound else (" or less", " or more")[k])
+                    for k, (v, c, bound) in enumerate(zip(profiles[n], crossed, at_bound))]
+            wider.append(f"{n} [{ends[0]}, {ends[1]}] (linear [{lo_lin:.4g}, {hi_lin:.4g}])")
+    if wider:
+        warnings.append("the profile 95 % intervals (ci95_profile) reach well beyond the linear ones: "
+                        + "; ".join(wider))
+    return linearity, profiles, warnings
+
+
+def _failure_warning(problem: _Problem) -> list[str]:
+    f = problem.failures
+    if not f:
+        return []
+    by_stage = ", ".join(f"{sum(e['stage'] == m for e in f)} {m}" for m in ("fmu", "linearized")
+                         if any(e["stage"] == m for e in f))
+    first = f[0]
+    return [f"{len(f)} model evaluations failed ({by_stage}) and were stepped back from or left out; the first, "
+            f"{free_text(first['parameters'], first['parameters'].values())}: {first['error']} (every one in "
+            "fit.json's failures)"]
+
+
+def _write_log(log_file, problem: _Problem) -> None:
+    if log_file is None or not problem.failures:
+        return
+    with open(log_file, "a", encoding="utf-8") as f:
+        for e in problem.failures:
+            f.write(f"seatfmu fit: a {e['stage']} evaluation failed at "
+                    f"{free_text(e['parameters'], e['parameters'].values())}: {e['error']}\n")
+
+
 def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), workers: int | None = None,
-        scheduler: str | None = None, checkpoint=None, progress: bool = False) -> FitResult:
+        scheduler: str | None = None, checkpoint=None, progress: bool = False, log_file=None) -> FitResult:
     """Fit the ``free`` parameters ({name: (lo, hi) or None for the default
     bounds}) of the full parameter set ``base`` to ``data`` (SweepPoints or
     a TimeRecord). ``workers`` / ``scheduler``: where the FMU runs
     (seatfmu.workflows.cluster; ``workers=1``: this process).
-    ``checkpoint``: a seatfmu.results.Checkpoint keeping every FMU evaluation."""
-    from scipy.optimize import least_squares
-
+    ``checkpoint``: a seatfmu.results.Checkpoint keeping every FMU evaluation.
+    ``progress``: a progress line on stderr at least every 5 s. ``log_file``:
+    where the workers' logging and every failed evaluation go (never stderr)."""
     from ..fmu import presets
     from .cluster import cluster
 
     base = {**presets.parameters(), **base}
     bounds = check(data, base, free, settings)
     record = isinstance(data, TimeRecord)
-    with cluster(fmu=True, workers=workers, scheduler=scheduler, inline=(workers == 1)) as pool:
-        problem = _Problem(data, base, bounds, settings, pool, checkpoint)
-        p = len(problem.names)
-        x_base = np.clip(np.zeros(p), problem.lo, problem.hi)
-        starts = [x_base] + _latin_hypercube(settings.starts, problem.lo, problem.hi, settings.seed)
-        stages = []
-        linear = settings.linearized and not record
-        if not (linear or settings.fmu):
-            raise FitError("FitSettings: neither the linearised stage nor the FMU refinement is on")
-        if linear:
-            best = None
-            for i, x0 in enumerate(starts):
-                res = least_squares(lambda x: problem.residuals(x, "linearized"), x0, bounds=(problem.lo, problem.hi),
-                                    method="trf", diff_step=1e-6, max_nfev=settings.max_evaluations_linearized)
-                if best is None or res.cost < best[1].cost:
-                    best = (i, res)
-            stages.append({"stage": "linearized", "starts": len(starts), "best_start": best[0],
-                           "cost": float(best[1].cost), "status": best[1].message})
-            fmu_starts, x_best, jac_method = [best[1].x], best[1].x, "linearized"
-        else:
-            fmu_starts = starts
-        if settings.fmu:
-            best = None
-            for x0 in fmu_starts:
-                res = least_squares(lambda x: problem.residuals(x, "fmu"), x0,
-                                    jac=lambda x: problem.jacobian(x, "fmu"), bounds=(problem.lo, problem.hi),
-                                    method="trf", xtol=1e-4, ftol=1e-6, max_nfev=settings.max_evaluations)
-                if best is None or res.cost < best.cost:
-                    best = res
-            x_best, jac_method = best.x, "fmu"
-            stages.append({"stage": "fmu", "starts": len(fmu_starts), "cost": float(best.cost),
-                           "status": best.message})
-        if jac_method == "fmu":
-            J = problem.jacobian(x_best, "fmu", central=True)
-        else:
-            from scipy.optimize._numdiff import approx_derivative
+    linear = settings.linearized and not record
+    if not (linear or settings.fmu):
+        raise FitError("FitSettings: neither the linearised stage nor the FMU refinement is on")
+    if log_file is not None:
+        open(log_file, "w").close()  # this fit's log only (the cluster and the failures append)
+    with cluster(fmu=True, workers=workers, scheduler=scheduler, inline=(workers == 1), log_file=log_file) as pool:
+        prog = _FitProgress(progress)
+        problem = _Problem(data, base, bounds, settings, pool, checkpoint, prog)
+        prog.problem = problem
+        try:
+            return _fit(problem, data, base, bounds, settings, pool, prog, [])
+        finally:
+            _write_log(log_file, problem)
 
-            J = approx_derivative(lambda x: problem.residuals(x, "linearized"), x_best, rel_step=1e-6,
-                                  bounds=(problem.lo, problem.hi))
-        r = problem.residuals(x_best, "fmu")
-        r0 = problem.residuals(x_base, "fmu")
-        values = problem.scale * np.exp(x_best)
-        stats = statistics(J / values, r, problem.names, values, [bounds[n] for n in problem.names])
-        fitted, start = problem.params(x_best), problem.params(np.zeros(p))
-        fitted_v, start_v = problem.values([x_best, np.zeros(p)], "fmu") if not record else (None, None)
-        warnings = list(stats["warnings"])
-        linearity, profiles, wider = {}, {}, []
-        if jac_method == "fmu" and stats["dof"] > 0:
-            def fmu_residuals(x):
-                return problem.residuals(x, "fmu")
 
-            cov_x = stats["covariance"] / np.outer(values, values)
-            linearity, more = linearity_check(fmu_residuals, x_best, cov_x, problem.names, stats["dof"])
-            warnings += more
-            for i, n in enumerate(problem.names):
-                if not (settings.profile and math.isfinite(stats["parameters"][n]["stderr"]) and cov_x[i, i] > 0):
-                    continue
-                (a, b), crossed = profile_interval(fmu_residuals, x_best, J, cov_x, i, problem.lo, problem.hi,
-                                                   stats["dof"])
-                profiles[n] = [float(problem.scale[i] * math.exp(a)), float(problem.scale[i] * math.exp(b))]
-                lo_lin, hi_lin = stats["parameters"][n]["ci95"]
-                half = (hi_lin - lo_lin) / 2
-                if profiles[n][0] < lo_lin - PROFILE_WIDER * half or profiles[n][1] > hi_lin + PROFILE_WIDER * half:
-                    # an end that did not cross: at the bound, or as far as the walk went
-                    at_bound = [min(abs(xe - problem.lo[i]), abs(xe - problem.hi[i])) < 1e-9 for xe in (a, b)]
-                    ends = [f"{v:.4g}" + ("" if c else " (its bound)" if bound else (" or less", " or more")[k])
-                            for k, (v, c, bound) in enumerate(zip(profiles[n], crossed, at_bound))]
-                    wider.append(f"{n} [{ends[0]}, {ends[1]}] (linear [{lo_lin:.4g}, {hi_lin:.4g}])")
-            if wider:
-                warnings.append("the profile 95 % intervals (ci95_profile) reach well beyond the linear ones: "
-                                + "; ".join(wider))
-        if isinstance(fitted_v, _Values) and (fitted_v.unsettled or start_v.unsettled):
-            warnings.append(f"{fitted_v.unsettled} FMU runs at the optimum did not settle within the time cap")
-        curves = _curves(data, start, fitted, pool, settings) if settings.curve_points > 0 else {}
+def _fit(problem: _Problem, data, base: dict, bounds: dict, settings: FitSettings, pool, prog, stages: list
+         ) -> FitResult:
+    """The stages of :func:`fit` on an open pool."""
+    from scipy.optimize._numdiff import approx_derivative
+
+    record = isinstance(data, TimeRecord)
+    linear = settings.linearized and not record
+    p = len(problem.names)
+    x_base = np.clip(np.zeros(p), problem.lo, problem.hi)
+    starts = [x_base] + _latin_hypercube(settings.starts, problem.lo, problem.hi, settings.seed)
+    fmu_starts, jac_method = starts, "fmu"
+    if linear:
+        optima = _linear_stage(problem, starts, settings, stages, prog)
+        # should the FMU fail at every optimum of the linearisation, its own starts are the fallback
+        fmu_starts, x_best, jac_method = optima + starts, optima[0], "linearized"
+    if settings.fmu:
+        x_best = _fmu_stage(problem, fmu_starts, settings, stages, prog, first_only=linear)
+        jac_method = "fmu"
+    r = problem.residuals(x_best, "fmu")
+    if not np.all(np.isfinite(r)):  # the linearisation's optimum, with the FMU stage off
+        raise FitError("the fitted parameters cannot be evaluated on the FMU ("
+                       + free_text(problem.names, problem.scale * np.exp(x_best)) + "): "
+                       + _first_failure(problem, x_best))
+    prog.set("statistics")
+    if jac_method == "fmu":
+        J = problem.jacobian(x_best, "fmu", central=True)
+    else:
+        J = approx_derivative(lambda x: problem.residuals(x, "linearized"), x_best, rel_step=1e-6,
+                              bounds=(problem.lo, problem.hi))
+    r0 = problem.residuals(x_base, "fmu")
+    values = problem.scale * np.exp(x_best)
+    stats = statistics(J / values, r, problem.names, values, [bounds[n] for n in problem.names])
+    fitted, start = problem.params(x_best), problem.params(np.zeros(p))
+    fitted_v, start_v = problem.values([x_best, np.zeros(p)], "fmu") if not record else (None, None)
+    if isinstance(start_v, Failure):
+        start_v = _Values(*(np.full(data.n, np.nan) for _ in range(3)))
+    warnings = list(stats["warnings"])
+    linearity, profiles = {}, {}
+    if jac_method == "fmu" and stats["dof"] > 0:
+        linearity, profiles, more = _intervals(problem, x_best, J, stats, settings, prog)
+        warnings += more
+    if isinstance(fitted_v, _Values) and (fitted_v.unsettled or start_v.unsettled):
+        warnings.append(f"{fitted_v.unsettled} FMU runs at the optimum did not settle within the time cap")
+    prog.set("the curves of fit.png")
+    curves = _curves(data, start, fitted, pool, settings) if settings.curve_points > 0 else {}
+    warnings += _failure_warning(problem)
     table = {}
     for n in problem.names:
         e = stats["parameters"][n]
@@ -927,7 +1259,8 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
                      linearity_check=linearity, start_params=start,
                      residuals=r, start_residuals=r0, residual_kind=problem.res_kind,
                      residual_amplitude=problem.res_amplitude, residual_index=problem.res_index,
-                     fitted_values=fitted_v, start_values=start_v, curves=curves)
+                     fitted_values=fitted_v, start_values=start_v, curves=curves, failures=list(problem.failures),
+                     jacobian=J, s2=stats["s2"])
 
 
 def _curves(data, start: dict, fitted: dict, pool, settings: FitSettings) -> dict:
@@ -940,6 +1273,9 @@ def _curves(data, start: dict, fitted: dict, pool, settings: FitSettings) -> dic
 
         out = {"f": h1["f"], "measured": h1["H"], "coherence": h1["coherence"]}
         for label, seat in zip(("start", "fitted"), pool.map(_record_task, [start, fitted], pool.fmu_file, data)):
+            if isinstance(seat, str):  # the start may fail where the fit does not: no curve
+                out[label] = np.full(len(h1["f"]), np.nan, complex)
+                continue
             _, H, _ = h1_transmissibility(data.a_floor[h1["k0"]:], seat[h1["k0"]:], data.fs, settings.nperseg)
             out[label] = H[h1["band"]]
         return out
@@ -957,20 +1293,147 @@ def _curves(data, start: dict, fitted: dict, pool, settings: FitSettings) -> dic
     return out
 
 
+# -- what to measure next ------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SuggestSettings:
+    """The measurements a shaker table can make, among which ``suggest``
+    chooses: sine points at ``n_frequencies`` log-spaced frequencies over
+    ``frequencies_hz`` (lo, hi), each amplitude, each quantity."""
+
+    frequencies_hz: tuple[float, float] = (0.8, 5.0)
+    amplitudes_pp_m: tuple[float, ...] = (0.0125, 0.025, 0.0375)
+    quantities: tuple[str, ...] = ("seat", "suspension")
+    n_frequencies: int = 25
+
+
+def candidate_points(s: SuggestSettings) -> SweepPoints:
+    """Every measurement of ``s``, as sweep points (transmissibility 1: a placeholder)."""
+    f = np.geomspace(s.frequencies_hz[0], s.frequencies_hz[1], s.n_frequencies)
+    rows = [(float(fi), float(a), q) for q in s.quantities for a in s.amplitudes_pp_m for fi in f]
+    n = len(rows)
+    return SweepPoints("candidates", np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
+                       tuple(r[2] for r in rows), np.ones(n), np.full(n, np.nan), ("at",) * n)
+
+
+def d_optimal(J0: np.ndarray, candidates: np.ndarray, n: int) -> list[int]:
+    """Greedy D-optimal choice of ``n`` distinct rows of ``candidates`` (their
+    Jacobian rows) to add to a design whose Jacobian is ``J0``: each step
+    adds the row that most raises det(M), M = J^T J, i.e. the largest
+    j^T M^-1 j (det(M + j j^T) = det(M) (1 + j^T M^-1 j)). A tiny ridge keeps
+    a singular M (a parameter the data do not determine yet) invertible, so
+    that the first choices go where that parameter acts."""
+    p = J0.shape[1]
+    M = J0.T @ J0
+    ridge = 1e-9 * max(np.trace(M) / p, 1e-12) * np.eye(p)
+    chosen: list[int] = []
+    for _ in range(min(n, len(candidates))):
+        Minv = np.linalg.inv(M + ridge)
+        score = np.einsum("ij,jk,ik->i", candidates, Minv, candidates)
+        score[chosen] = -np.inf
+        i = int(np.argmax(score))
+        chosen.append(i)
+        M = M + np.outer(candidates[i], candidates[i])
+    return chosen
+
+
+def predicted_stderr(J: np.ndarray, s2: float, values: np.ndarray) -> np.ndarray:
+    """The standard errors (in the parameters' units) a design with Jacobian
+    ``J`` (in log p) would give with residual variance ``s2``, linearised at ``values``."""
+    cov_x = s2 * np.linalg.pinv(J.T @ J)
+    return values * np.sqrt(np.clip(np.diag(cov_x), 0, None))
+
+
+def points_jacobian(result: FitResult, points: SweepPoints, fit_settings: FitSettings = FitSettings(),
+                    workers: int | None = None, scheduler: str | None = None) -> tuple[np.ndarray, _Values]:
+    """(J, values): the FMU's Jacobian of the log transmissibility at sweep
+    points ``points`` (their "at" values) in the log of the fit's free
+    parameters, forward differences of ``fd_step`` at the fitted values, and
+    the model's values there."""
+    from .cluster import cluster
+
+    names = list(result.parameters)
+    bounds = {k: tuple(result.parameters[k]["bounds"]) for k in names}
+    with cluster(fmu=True, workers=workers, scheduler=scheduler, inline=(workers == 1)) as pool:
+        problem = _Problem(points, result.params, bounds, fit_settings, pool, None)
+        x = np.zeros(len(names))  # the fitted values are the scale: x = 0 is the fit
+        J = problem.jacobian(x, "fmu")
+        values = problem.values([x], "fmu")[0]
+    if isinstance(values, Failure):
+        raise FitError(f"the FMU fails at the fitted values on these points: {values.error}")
+    return J[:points.n], values  # the log-magnitude rows (phase or peak rows, if any, follow)
+
+
+def suggest(result: FitResult, n: int, settings: SuggestSettings = SuggestSettings(),
+            fit_settings: FitSettings = FitSettings(), workers: int | None = None, scheduler: str | None = None
+            ) -> dict:
+    """The ``n`` measurements (frequency, amplitude, quantity) of ``settings``
+    that would most shrink the parameter uncertainty at the fitted point
+    (greedy D-optimal, :func:`d_optimal`, on the FMU's Jacobian of every
+    candidate, forward differences of ``fd_step`` at the fitted values, and
+    the fit's own Jacobian), assuming their noise is the fit's misfit ``s``.
+    Returns {"points": SweepPoints (transmissibility: the fitted model's
+    prediction), "stderr": {name: [now, predicted with them]}, ...}."""
+    if n <= 0:
+        raise FitError(f"--suggest {n}: give the number of measurements to suggest (1 or more)")
+    if result.jacobian is None or not math.isfinite(result.s2):
+        raise FitError("--suggest: the fit has no statistics (no degrees of freedom left) to improve on")
+    cand = candidate_points(settings)
+    names = list(result.parameters)
+    Jc, predicted = points_jacobian(result, cand, fit_settings, workers, scheduler)
+    chosen = d_optimal(result.jacobian, Jc, n)
+    values = np.array([result.parameters[k]["value"] for k in names])
+    now = predicted_stderr(result.jacobian, result.s2, values)
+    after = predicted_stderr(np.vstack([result.jacobian, Jc[chosen]]), result.s2, values)
+    order = list(chosen)
+    pts = SweepPoints("suggested", cand.frequency_hz[order], cand.amplitude_pp_m[order],
+                      tuple(cand.quantity[i] for i in order), predicted.magnitude[order], np.full(len(order), np.nan),
+                      ("at",) * len(order))
+    return {"points": pts, "criterion": "greedy D-optimal on the FMU Jacobian (log parameters) at the fitted values",
+            "candidates": {"frequencies_hz": list(settings.frequencies_hz), "n_frequencies": settings.n_frequencies,
+                           "amplitudes_pp_m": list(settings.amplitudes_pp_m), "quantities": list(settings.quantities)},
+            "stderr": {k: [float(a), float(b)] for k, a, b in zip(names, now, after)}}
+
+
+def write_suggested(path: Path, suggestion: dict) -> Path:
+    """suggested.csv: the suggested measurements as sweep points (the format
+    seatfmu fit reads), their transmissibility the fitted model's prediction,
+    to be replaced by what is measured."""
+    pts = suggestion["points"]
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(f"# seatfmu fit --suggest: {pts.n} measurements, {suggestion['criterion']}\n")
+        f.write("# transmissibility: the fitted model's prediction; replace it with the measured value\n")
+        f.write("# predicted standard errors with them (now -> after): " + "; ".join(
+            f"{k} {a:.4g} -> {b:.4g}" for k, (a, b) in suggestion["stderr"].items()) + "\n")
+        f.write("frequency_hz,amplitude_pp_m,quantity,transmissibility,point\n")
+        for j in range(pts.n):
+            f.write(f"{pts.frequency_hz[j]:.4g},{pts.amplitude_pp_m[j]:g},{pts.quantity[j]},"
+                    f"{pts.transmissibility[j]:.4g},at\n")
+    return path
+
+
 # -- outputs ---------------------------------------------------------------------------
 
-FILES = ("fit.json", "fitted.ssv", "fit.png", "fit_points.csv")
+FILES = ("fit.json", "fitted.ssv", "fit.png", "fit_points.csv", "suggested.csv")
 
 
-def write_fit(result: FitResult, data, out_dir, title: str = "") -> dict:
+def write_fit(result: FitResult, data, out_dir, title: str = "", suggestion: dict | None = None) -> dict:
     """fit.json, fitted.ssv (the whole fitted parameter set), fit_points.csv
-    (sweep points: measured, start and fitted model values) and fit.png, whole
-    or not at all (seatfmu.results.write)."""
+    (sweep points: measured, start and fitted model values), fit.png and,
+    with a ``suggestion`` (:func:`suggest`), suggested.csv, whole or not at
+    all (seatfmu.results.write)."""
     from .. import report, results
     from ..fmu import ssv
 
     def writer(d: Path) -> dict:
-        files = {"fit": report.write_json(d / "fit.json", result.to_json())}
+        doc = result.to_json()
+        if suggestion is not None:
+            doc["suggested"] = {k: v for k, v in suggestion.items() if k != "points"}
+            files_suggested = write_suggested(d / "suggested.csv", suggestion)
+        files = {"fit": report.write_json(d / "fit.json", doc)}
+        if suggestion is not None:
+            files["suggested"] = files_suggested
         sources = {n: f"fitted by seatfmu fit to {Path(getattr(data, 'path', '')).name}: "
                       f"{e['value']:.6g} +- {e['stderr']:.3g} (1 s.e.)" for n, e in result.parameters.items()}
         files["fitted"] = ssv.write(d / "fitted.ssv", result.params, name="fitted",
@@ -992,55 +1455,100 @@ def write_fit(result: FitResult, data, out_dir, title: str = "") -> dict:
     return results.write(out_dir, "fit", writer, known=FILES)
 
 
+_FREQUENCY_TICKS = [0.2, 0.3, 0.5, 0.7, 1, 1.5, 2, 3, 4, 5, 7, 10, 15, 20, 30, 50, 100]
+_FREQUENCY_TICKS_DENSE = [0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1, 1.2, 1.4, 1.6, 1.8, 2, 2.5, 3, 3.5, 4,
+                          5, 6, 7, 8, 9, 10, 12, 14, 16, 18, 20, 25, 30, 40, 50, 60, 70, 80, 100]
+
+
 def _log_frequency_axis(ax) -> None:
-    """A log frequency axis labelled 0.5, 1, 1.5, 2, 3 ... (not 2 x 10^0), dense
-    enough that a panel spanning one octave still has labels."""
+    """A log frequency axis labelled 0.5, 1, 1.5, 2, 3 ... (not 2 x 10^0), and
+    1.2, 1.4, 1.6 ... where the panel spans too little for four of those
+    (call it once the data are plotted: it looks at the limits)."""
     from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
 
     ax.set_xscale("log")
-    ax.xaxis.set_major_locator(FixedLocator([0.2, 0.3, 0.5, 0.7, 1, 1.5, 2, 3, 4, 5, 7, 10, 15, 20, 30, 50, 100]))
+    lo, hi = ax.get_xlim()
+    ticks = _FREQUENCY_TICKS
+    if sum(lo <= t <= hi for t in ticks) < 4:
+        ticks = _FREQUENCY_TICKS_DENSE
+    ax.xaxis.set_major_locator(FixedLocator(ticks))
     ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlim(lo, hi)
 
 
 def _plain_log_y(ax) -> None:
     """A log y axis labelled in plain numbers, 0.3, 0.5, 1, 2 ... (not 6 x 10^-1):
-    the decades and, between them, 2, 3 and 5 times them."""
-    from matplotlib.ticker import FuncFormatter
+    the decades and, between them, 2, 3 and 5 times them; a panel spanning
+    less than a decade gets more (0.4, 0.5, 0.6, 0.8, 1, 1.5), one spanning
+    less than a factor of 3 0.1 steps (0.6, 0.7 ... 1.2, 1.4)."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
 
+    ax.set_yscale("log")
+    lo, hi = ax.get_ylim()
     ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    if hi / lo < 10:
+        steps = (1, 1.2, 1.4, 1.6, 1.8, 2, 2.5, 3, 4, 5, 6, 7, 8, 9) if hi / lo < 3 else (1, 1.5, 2, 3, 4, 5, 6, 8)
+        ticks = [m * 10.0 ** e for e in range(math.floor(math.log10(lo)) - 1, math.ceil(math.log10(hi)) + 1)
+                 for m in steps]
+        ax.yaxis.set_major_locator(FixedLocator(ticks))
+        ax.yaxis.set_minor_formatter(NullFormatter())
+        ax.set_ylim(lo, hi)
+        return
     ax.yaxis.set_minor_formatter(FuncFormatter(
         lambda v, _: f"{v:g}" if v > 0 and round(v / 10 ** math.floor(math.log10(v) + 1e-9), 6) in (2, 3, 5) else ""))
 
 
-def plot_fit(result: FitResult, data, path: Path, title: str = "") -> Path:
-    """Measured vs model (start dashed, fitted solid) per amplitude and
-    quantity, and the log residuals before and after."""
+_QUANTITY_MARKER = {"seat": "o", "suspension": "s"}
+
+
+def _plot_record(result: FitResult, path: Path, title: str) -> Path:
+    """A time record: the H1 transmissibility's magnitude, phase and
+    coherence, measured and model (start, fitted), and the residuals."""
     from .. import report
 
     plt = report.pyplot()
+    c = result.curves
+    fig, (ax, axp, axc, axr) = plt.subplots(4, 1, figsize=(8, 10), sharex=True,
+                                            gridspec_kw={"height_ratios": [3, 1.6, 1, 1.2]})
+    n = len(result.residuals) // 2
+    f = c["f"] if c else np.arange(1, n + 1, dtype=float)
+    if c:
+        for H, style, color, label in ((c["measured"], ".", "k", "measured (H1)"), (c["start"], "--", "0.5", "start"),
+                                       (c["fitted"], "-", "C0", "fitted")):
+            kw = dict(ms=3) if style == "." else {}
+            ax.plot(c["f"], np.abs(H), style, color=color, label=label, **kw)
+            axp.plot(c["f"], np.degrees(np.angle(H)), style, color=color, label=label, **kw)
+        axc.plot(c["f"], c["coherence"], "-", color="k", lw=1)
+    _plain_log_y(ax)
+    ax.set_ylabel("seat transmissibility")
+    ax.legend()
+    axp.set_ylabel("phase (deg)")
+    axc.set_ylabel("coherence\n(measured)")
+    axc.set_ylim(0, 1.05)
+    axr.plot(f, result.start_residuals[:n], ".", color="0.5", label="start")
+    axr.plot(f, result.residuals[:n], ".", color="C0", label="fitted")
+    axr.axhline(0, color="k", lw=0.5)
+    axr.set_xlabel("frequency (Hz)")
+    axr.set_ylabel("weighted log\nresidual")
+    for a in (ax, axp, axc, axr):
+        a.grid(True, which="both", alpha=0.3)
+    _log_frequency_axis(axr)
+    return report.save_figure(fig, path, title or "seatfmu fit")
+
+
+def plot_fit(result: FitResult, data, path: Path, title: str = "") -> Path:
+    """Measured vs model (start dashed, fitted solid) per amplitude and
+    quantity, and the log residuals before and after, the seat's and the
+    suspension's told apart."""
+    from .. import report
+
     if isinstance(data, TimeRecord):
-        c = result.curves
-        fig, (ax, axr) = plt.subplots(2, 1, figsize=(8, 7), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
-        if c:
-            ax.loglog(c["f"], np.abs(c["measured"]), "k.", ms=3, label="measured (H1)")
-            ax.loglog(c["f"], np.abs(c["start"]), "--", color="0.5", label="start")
-            ax.loglog(c["f"], np.abs(c["fitted"]), "-", color="C0", label="fitted")
-        _plain_log_y(ax)
-        ax.set_ylabel("seat transmissibility")
-        ax.legend()
-        n = len(result.residuals) // 2
-        f = c["f"] if c else np.arange(n)
-        axr.semilogx(f, result.start_residuals[:n], ".", color="0.5", label="start")
-        axr.semilogx(f, result.residuals[:n], ".", color="C0", label="fitted")
-        axr.axhline(0, color="k", lw=0.5)
-        _log_frequency_axis(axr)
-        axr.set_xlabel("frequency (Hz)")
-        axr.set_ylabel("weighted log residual")
-        return report.save_figure(fig, path, title or "seatfmu fit")
+        return _plot_record(result, path, title)
+    plt = report.pyplot()
     amps = data.amplitudes()
     quantities = [q for q in ("seat", "suspension") if q in data.quantity]
-    fig = plt.figure(figsize=(4.2 * len(amps), 3.2 * len(quantities) + 2.6))
+    fig = plt.figure(figsize=(4.2 * len(amps), 3.2 * len(quantities) + 2.8))
     gs = fig.add_gridspec(len(quantities) + 1, len(amps))
     for ci, a in enumerate(amps):
         for qi, q in enumerate(quantities):
@@ -1049,7 +1557,7 @@ def plot_fit(result: FitResult, data, path: Path, title: str = "") -> Path:
             if c is not None:
                 ax.plot(c["f"], c[f"start_{q}"], "--", color="0.5", label="start (FMU)")
                 ax.plot(c["f"], c[f"fitted_{q}"], "-", color="C0", label="fitted (FMU)")
-            for point, marker in (("at", "o"), ("peak", "^")):
+            for point, marker, fitted_marker, color in (("at", "o", "x", "C1"), ("peak", "^", "*", "C3")):
                 sel = [j for j in range(data.n) if data.amplitude_pp_m[j] == a and data.quantity[j] == q
                        and data.point[j] == point]
                 if sel:
@@ -1057,28 +1565,34 @@ def plot_fit(result: FitResult, data, path: Path, title: str = "") -> Path:
                             label=f"measured ({point})")
                     f_model = [result.fitted_values.peak_hz[j] if point == "peak" else data.frequency_hz[j]
                                for j in sel]
-                    ax.plot(f_model, result.fitted_values.magnitude[sel], "x", color="C1", label=f"fitted ({point})")
-            _log_frequency_axis(ax)
+                    ax.plot(f_model, result.fitted_values.magnitude[sel], fitted_marker, color=color, ms=8,
+                            label=f"fitted ({point})")
             ax.set_title(f"{q}, {a * 1000:g} mm p-p")
             ax.set_xlabel("frequency (Hz)")
             ax.set_ylabel("transmissibility")
             ax.grid(True, which="both", alpha=0.3)
+            _log_frequency_axis(ax)
+            _plain_log_y(ax)
             if ci == 0 and qi == 0:
                 ax.legend(fontsize=7)
     axr = fig.add_subplot(gs[len(quantities), :])
     sel = [i for i, k in enumerate(result.residual_kind) if k == "log"]
     idx = result.residual_index[sel]
     for ai, a in enumerate(amps):
-        s = [i for i, j in zip(sel, idx) if data.amplitude_pp_m[j] == a]
-        fj = data.frequency_hz[result.residual_index[s]]
-        axr.plot(fj, result.start_residuals[s], "o", color=f"C{ai}", mfc="none", alpha=0.6)
-        axr.plot(fj, result.residuals[s], "o", color=f"C{ai}", label=f"{a * 1000:g} mm p-p")
+        for q in quantities:
+            s = [i for i, j in zip(sel, idx) if data.amplitude_pp_m[j] == a and data.quantity[j] == q]
+            if not s:
+                continue
+            fj = data.frequency_hz[result.residual_index[s]]
+            m = _QUANTITY_MARKER[q]
+            axr.plot(fj, result.start_residuals[s], m, color=f"C{ai}", mfc="none", alpha=0.6)
+            axr.plot(fj, result.residuals[s], m, color=f"C{ai}", label=f"{q}, {a * 1000:g} mm p-p")
     axr.axhline(0, color="k", lw=0.5)
-    _log_frequency_axis(axr)
     axr.set_xlabel("frequency (Hz)")
-    axr.set_ylabel("log residual (open: start, filled: fitted)")
-    axr.legend(fontsize=7, ncol=len(amps))
+    axr.set_ylabel("log residual\n(open: start, filled: fitted)")
+    axr.legend(fontsize=7, ncol=len(amps) * len(quantities), loc="best")
     axr.grid(True, which="both", alpha=0.3)
+    _log_frequency_axis(axr)
     return report.save_figure(fig, path, title or "seatfmu fit: measured and model transmissibility")
 
 
