@@ -29,6 +29,8 @@ from pathlib import Path
 import numpy as np
 from scipy import signal
 
+from ..errors import UsageError
+
 QUANTITIES = ("seat", "suspension")
 POINTS = ("at", "peak")
 SWEEP_COLUMNS = ("frequency_hz", "amplitude_pp_m", "quantity", "transmissibility")
@@ -45,7 +47,7 @@ MAX_SAMPLING_JITTER = 1e-6  # max |dt - step| / step, step the median dt
 SEGMENTS_PER_RECORD = 8
 
 
-class MeasurementError(ValueError):
+class MeasurementError(UsageError, ValueError):
     """Bad measurement data: one line naming the file, and the line, column or value."""
 
 

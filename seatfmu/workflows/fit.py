@@ -78,10 +78,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import UsageError
 from ..lab.measurements import SweepPoints, TimeRecord
 
 
-class FitError(ValueError):
+class FitError(UsageError, ValueError):
     """A fit that cannot be set up (free names, bounds, too few data); one line."""
 
 
