@@ -848,6 +848,55 @@ def cmd_optimize(args) -> int:
     return 0
 
 
+def _body_arguments(p: argparse.ArgumentParser) -> None:
+    from .analysis.body import CHECK_FREQUENCIES_HZ
+
+    p.add_argument("--driver", default="four_dof", metavar="NAME|FILE.ssv",
+                   help=f"body model: {', '.join(presets.drivers())}, or an .ssv file (default: four_dof)")
+    p.add_argument("--parameters", action="append", default=[], metavar="FILE.ssv",
+                   help="SSP parameter file applied after --driver, before --set (repeatable)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="override any FMU parameter (repeatable)")
+    p.add_argument("--frequencies", default="0.5:20:0.1", metavar="START:STOP:STEP",
+                   help="frequency grid of the linear model (Hz), inclusive, or a list (default: 0.5:20:0.1)")
+    p.add_argument("--check-frequencies", default=",".join(f"{f:g}" for f in CHECK_FREQUENCIES_HZ), metavar="F,F,...",
+                   help="frequencies of the FMU sine runs that check the linear model")
+    p.add_argument("--no-fmu-check", action="store_true", help="linear model only, no FMU runs")
+    p.add_argument("--head", type=int, default=None, metavar="N",
+                   help="body mass taken as the head for the STHT (default: the last of a body tree; 0: none)")
+    p.add_argument("--out", required=True, metavar="DIR", help="directory for body.csv, body.json, body.png")
+    p.set_defaults(preset="isri")  # the seat is made rigid; its preset only fills the other parameters
+
+
+def cmd_body(args) -> int:
+    """``seatfmu body``: the body alone on a rigid seat (seatfmu.analysis.body)."""
+    from .analysis import body
+    from .fmu.parameters import code_name
+
+    params = _params(args)
+    frequencies = parse_frequencies(args.frequencies)
+    check = None if args.no_fmu_check else _floats(args.check_frequencies, "--check-frequencies")
+    out = _out(args)
+    try:
+        lin, comparison, fmu_check = body.analyse(params, frequencies, args.head, check)
+    except body.BodyError as exc:
+        raise exc.at(flag="--head" if exc.key == "head" else None) from None
+    name = args.driver if args.driver in presets.available() else Path(args.driver).name
+    title = f"{name} body ({code_name('driver', params['driver'])}) on a rigid seat"
+    files = body.write_body(out, lin, comparison, fmu_check, body.rigid_seat(params), title)
+    data = body.summary(lin, comparison)
+    print(title)
+    print("\n".join(body.summary_lines(data)))
+    check_data = data.get("fmu_check") or {}
+    worst = max((v for v in (check_data.get("max_apparent_mass_difference_pct"),
+                             check_data.get("max_stht_difference_pct")) if v is not None), default=0.0)
+    if worst > 1.0:
+        print(f"warning: the FMU differs from the linear model by up to {worst:.3g} % (see body_fmu_check.csv)",
+              file=sys.stderr)
+    print("wrote " + ", ".join(str(p) for p in files.values()))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
     from .lab.excitation import THESIS_CLASSES, spectrum_names
@@ -1020,11 +1069,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="continue an interrupted optimisation in --out from its finished trials (same result)")
     p.set_defaults(func=cmd_optimize)
 
-    from .analysis import body
-
-    p = sub.add_parser("body", help="the seated body alone on a rigid seat: apparent mass, STHT, ISO 5982 target")
-    body.add_arguments(p)
-    p.set_defaults(func=body.body_command)
+    p = sub.add_parser("body", help="the seated body alone on a rigid seat: apparent mass, STHT, ISO 5982 target "
+                                    "(this project's model: it needs its body-tree parameters)")
+    _body_arguments(p)
+    p.set_defaults(func=cmd_body)
 
     p = sub.add_parser("params", help="list every FMU parameter: unit, start (or preset) value, min, max, "
                                       "description: the names --set, --vary and --free take")

@@ -190,14 +190,18 @@ def test_old_parameter_files_still_load():
 # -- the command --------------------------------------------------------------
 
 def run(argv):
-    parser = cli._Parser(prog="seatfmu body")
-    body.add_arguments(parser)
-    return body.body_command(parser.parse_args(argv))
+    return cli.main(["body", *argv])
 
 
 def test_body_command_writes_table_summary_and_plot(tmp_path, capsys):
+    from seatfmu import results
+
     out = tmp_path / "four"
     assert run(["--driver", "four_dof", "--check-frequencies", "1,4.5,15", "--out", str(out)]) == 0
+    assert results.verify(out) == []  # written whole, with its manifest
+    assert json.loads((out / "manifest.json").read_text())["command"] == "body"
+    assert set(json.loads((out / "manifest.json").read_text())["files"]) == {
+        "body.csv", "body.json", "body_fmu_check.csv", "body.png", "parameters.ssv"}
     header = (out / "body.csv").read_text().splitlines()[0]
     assert header == ",".join(body.CSV_COLUMNS)
     data = json.loads((out / "body.json").read_text())
@@ -220,11 +224,14 @@ def test_body_command_without_a_head_leaves_stht_out(tmp_path):
     assert first[3] == "" and first[4] == "" and float(first[5]) == pytest.approx(1.0, abs=0.005)
 
 
-def test_body_command_bad_head_is_one_line(tmp_path):
-    with pytest.raises(cli.UsageError, match="head = 7"):
-        run(["--driver", "four_dof", "--head", "7", "--no-fmu-check", "--out", str(tmp_path)])
-    with pytest.raises(cli.UsageError, match="--driver"):
-        run(["--driver", "nobody", "--out", str(tmp_path)])
+def test_body_command_bad_head_is_one_line(tmp_path, capsys):
+    assert run(["--driver", "four_dof", "--head", "7", "--no-fmu-check", "--out", str(tmp_path / "a")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("seatfmu: error: --head: head = 7"), err
+    assert run(["--driver", "nobody", "--out", str(tmp_path / "b")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--driver" in err[0], err
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()  # nothing left behind
 
 
 def test_example_runs_quick(tmp_path):

@@ -34,12 +34,12 @@ takes the ratios of the fundamentals, as the laboratory sweep does.
 from __future__ import annotations
 
 import math
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ..errors import UsageError
 from ..fmu.parameters import code_name
 from ..fmu.presets import SEATED_FRACTION
 from ..lab import iso5982
@@ -48,7 +48,7 @@ from .reference import body_tree
 __all__ = [
     "DEFAULT_FREQUENCIES_HZ", "CHECK_FREQUENCIES_HZ", "SEATED_FRACTION", "BodyResponse",
     "head_index", "total_mass", "rigid_seat", "linear_response", "fmu_response", "summary",
-    "scale_body", "write_scaled", "write_body", "add_arguments", "body_command",
+    "scale_body", "write_scaled", "write_body", "analyse", "summary_lines", "BodyError",
 ]
 
 DEFAULT_FREQUENCIES_HZ = tuple(round(0.5 + 0.1 * i, 10) for i in range(196))  # 0.5-20 Hz by 0.1 Hz
@@ -62,6 +62,10 @@ RIGID_CUSHION_C_WITH_CONTACT = 1.0e9  # N s/m: in series with the contact, far s
 RIGID_CUSHION_ZETA = 0.5  # without contact: m0 on the stiff cushion, damping ratio of that mode (~1.3 kHz)
 
 
+class BodyError(UsageError, ValueError):
+    """A body model or an option of its analysis that cannot be used (``key`` names the option)."""
+
+
 def head_index(params: dict, head: int | None = None) -> int | None:
     """1-based body mass taken as the head: ``head`` if given (0: none), else
     the last body mass of a body tree; None for the thesis drivers (no head)."""
@@ -71,9 +75,11 @@ def head_index(params: dict, head: int | None = None) -> int | None:
         if head == 0:
             return None
         if not 1 <= head <= n:
-            raise ValueError(f"head = {head}: the body has {n} body masses above m0 (choose 1..{n}, or 0 for none)")
+            raise BodyError(f"head = {head}: the body has {n} body masses above m0 (choose 1..{n}, or 0 for none)",
+                            key="head", value=head)
         if code_name("driver", params["driver"]) != "body_tree":
-            raise ValueError(f"head = {head}: only a body tree (driver = body_tree) has a head mass")
+            raise BodyError(f"head = {head}: only a body tree (driver = body_tree) has a head mass", key="head",
+                            value=head)
         return head
     if code_name("driver", params["driver"]) == "body_tree" and n > 0:
         return n
@@ -432,22 +438,37 @@ def plot_body(lin: BodyResponse, path, title: str = "", check: BodyResponse | No
     return report.save_figure(fig, Path(path), title)
 
 
+BODY_FILES = ("body.csv", "body.json", "body_fmu_check.csv", "body.png", "parameters.ssv")
+
+
 def write_body(out_dir, lin: BodyResponse, comparison: list[dict] | None = None, check: BodyResponse | None = None,
                params: dict | None = None, title: str = "") -> dict:
-    """body.csv, body.json, body.png (and body_fmu_check.csv, parameters.ssv)."""
-    from .. import report
+    """body.csv, body.json, body.png (and body_fmu_check.csv, parameters.ssv),
+    written whole or not at all (seatfmu.results.write)."""
+    from .. import report, results
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    files = {"csv": report.write_csv(out / "body.csv", rows(lin), list(CSV_COLUMNS))}
-    data = summary(lin, comparison)
-    files["json"] = report.write_json(out / "body.json", {**data, "title": title})
-    if comparison:
-        files["check"] = report.write_csv(out / "body_fmu_check.csv", comparison)
-    files["png"] = plot_body(lin, out / "body.png", title, check)
-    if params is not None:
-        files["parameters"] = report.write_parameters(out, params, "body")
-    return files
+    def files(out: Path) -> dict:
+        written = {"csv": report.write_csv(out / "body.csv", rows(lin), list(CSV_COLUMNS))}
+        written["json"] = report.write_json(out / "body.json", {**summary(lin, comparison), "title": title})
+        if comparison:
+            written["check"] = report.write_csv(out / "body_fmu_check.csv", comparison)
+        written["png"] = plot_body(lin, out / "body.png", title, check)
+        if params is not None:
+            written["parameters"] = report.write_parameters(out, params, "body")
+        return written
+
+    return results.write(out_dir, "body", files, known=BODY_FILES)
+
+
+def analyse(params: dict, frequencies, head: int | None = None, check_frequencies=None):
+    """The body on the rigid seat: its linear response over ``frequencies``
+    and, at ``check_frequencies`` (None: none), FMU sine runs beside the
+    linear model at the same points. Returns (linear, comparison, check)."""
+    lin = linear_response(params, frequencies, head)
+    if check_frequencies is None:
+        return lin, None, None
+    check = fmu_response(params, check_frequencies, head)
+    return lin, compare(linear_response(params, check_frequencies, head, over="floor"), check), check
 
 
 def summary_lines(data: dict) -> list[str]:
@@ -471,57 +492,3 @@ def summary_lines(data: dict) -> list[str]:
                    + ("" if check["settled"] else "; WARNING: not every run settled"))
     out.append(f"seat surface over floor within {data['seat_base_max_deviation']:.1e} of 1 (rigid seat)")
     return out
-
-
-def add_arguments(p) -> None:
-    """The arguments of ``seatfmu body`` (for seatfmu.cli)."""
-    from ..fmu import presets
-
-    p.add_argument("--driver", default="four_dof", metavar="NAME|FILE.ssv",
-                   help=f"body model: {', '.join(presets.drivers())}, or an .ssv file (default: four_dof)")
-    p.add_argument("--parameters", action="append", default=[], metavar="FILE.ssv",
-                   help="SSP parameter file applied after --driver, before --set (repeatable)")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="override any FMU parameter (repeatable)")
-    p.add_argument("--frequencies", default="0.5:20:0.1", metavar="START:STOP:STEP",
-                   help="frequency grid of the linear model (Hz), inclusive, or a list (default: 0.5:20:0.1)")
-    p.add_argument("--check-frequencies", default=",".join(f"{f:g}" for f in CHECK_FREQUENCIES_HZ), metavar="F,F,...",
-                   help="frequencies of the FMU sine runs that check the linear model")
-    p.add_argument("--no-fmu-check", action="store_true", help="linear model only, no FMU runs")
-    p.add_argument("--head", type=int, default=None, metavar="N",
-                   help="body mass taken as the head for the STHT (default: the last of a body tree; 0: none)")
-    p.add_argument("--out", required=True, metavar="DIR", help="directory for body.csv, body.json, body.png")
-    p.set_defaults(preset="isri")  # the seat is made rigid; its preset only fills the other parameters
-
-
-def body_command(args) -> int:
-    """``seatfmu body``: the body alone on a rigid seat (raises cli.UsageError on bad arguments)."""
-    from .. import cli
-    from ..fmu import presets
-    from ..fmu.parameters import code_name
-
-    params = cli._params(args)
-    frequencies = cli.parse_frequencies(args.frequencies)
-    try:
-        lin = linear_response(params, frequencies, args.head)
-    except ValueError as exc:
-        raise cli.UsageError(f"--head: {exc}" if "head" in str(exc) else str(exc)) from None
-    comparison = check = None
-    if not args.no_fmu_check:
-        f_check = cli._floats(args.check_frequencies, "--check-frequencies")
-        check = fmu_response(params, f_check, args.head)
-        comparison = compare(linear_response(params, f_check, args.head, over="floor"), check)
-    name = args.driver if args.driver in presets.available() else Path(args.driver).name
-    title = f"{name} body ({code_name('driver', params['driver'])}) on a rigid seat"
-    files = write_body(args.out, lin, comparison, check, rigid_seat(params), title)
-    data = summary(lin, comparison)
-    print(title)
-    print("\n".join(summary_lines(data)))
-    check_data = data.get("fmu_check") or {}
-    worst = max((v for v in (check_data.get("max_apparent_mass_difference_pct"),
-                             check_data.get("max_stht_difference_pct")) if v is not None), default=0.0)
-    if worst > 1.0:
-        print(f"warning: the FMU differs from the linear model by up to {worst:.3g} % (see body_fmu_check.csv)",
-              file=sys.stderr)
-    print("wrote " + ", ".join(str(p) for p in files.values()))
-    return 0
