@@ -653,9 +653,10 @@ def cmd_fmu(args) -> int:
     import shutil
     import tempfile
 
-    from .fmu import fmu_path, slave
+    from .fmu import fmu_path
+    from .locations import in_checkout
 
-    if args.rebuild and not slave._in_checkout():
+    if args.rebuild and not in_checkout():
         raise UsageError(f"--rebuild: this seatfmu is an installed package and carries a prebuilt FMU "
                          f"({fmu_path()}); nothing here to rebuild it from: reinstall the package to rebuild "
                          "(pip install --force-reinstall PATH-TO-CHECKOUT), or install a checkout editable "

@@ -42,17 +42,17 @@ def compile_library(output: Path, cc: str | None = None) -> Path:
 
 
 def _library_path() -> Path | None:
-    from .slave import _CHECKOUT, _PACKAGE_DIR, _in_checkout
+    from ..locations import BUILD_DIR, PACKAGE_DIR, in_checkout
 
-    if _in_checkout():
-        built = _CHECKOUT / "build" / "native" / LIBRARY_NAME
+    if in_checkout():
+        built = BUILD_DIR / "native" / LIBRARY_NAME
         if not built.exists() or built.stat().st_mtime < SOURCE.stat().st_mtime:
             try:
                 compile_library(built)
             except (RuntimeError, OSError):
                 return None
         return built
-    packaged = _PACKAGE_DIR / LIBRARY_NAME
+    packaged = PACKAGE_DIR / LIBRARY_NAME
     return packaged if packaged.exists() else None
 
 

@@ -39,9 +39,10 @@ def model_description(fmu=None):
     the checkout's modelDescription.xml, or the one inside the installed FMU
     (read without building or loading anything)."""
     if fmu is None:
-        from .slave import _CHECKOUT, _PACKAGE_DIR, FMU_NAME, _in_checkout
+        from ..locations import CHECKOUT, PACKAGE_DIR, in_checkout
+        from .slave import FMU_NAME
 
-        fmu = _CHECKOUT / "modelDescription.xml" if _in_checkout() else _PACKAGE_DIR / FMU_NAME
+        fmu = CHECKOUT / "modelDescription.xml" if in_checkout() else PACKAGE_DIR / FMU_NAME
     return _description(str(Path(fmu)))
 
 

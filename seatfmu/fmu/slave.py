@@ -20,24 +20,19 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import RunError
+from ..locations import BUILD_DIR, CHECKOUT, PACKAGE_DIR, in_checkout
 
 FMU_NAME = "SeatSuspension.fmu"
 FMU3_NAME = "SeatSuspension-fmi3.fmu"  # FMI 3.0, from the same core (build_fmu.py builds both)
 FMU_NAMES = {2: FMU_NAME, 3: FMU3_NAME}
-_PACKAGE_DIR = Path(__file__).resolve().parents[1]  # seatfmu/: the wheel puts the FMU here
-_CHECKOUT = _PACKAGE_DIR.parent
 
 DEFAULT_OUTPUTS = ("a_seat", "a_suspension", "travel")
 
 _STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
 
 
-def _in_checkout() -> bool:
-    return (_CHECKOUT / "build_fmu.py").is_file() and (_CHECKOUT / "fmu_src").is_dir()
-
-
 def _load_build_script():
-    spec = importlib.util.spec_from_file_location("build_fmu", _CHECKOUT / "build_fmu.py")
+    spec = importlib.util.spec_from_file_location("build_fmu", CHECKOUT / "build_fmu.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -49,16 +44,16 @@ def fmu_path(rebuild: bool = False, fmi_version: int = 2) -> Path:
     if fmi_version not in FMU_NAMES:
         raise ValueError(f"fmi_version must be 2 or 3, not {fmi_version!r}")
     name = FMU_NAMES[fmi_version]
-    if _in_checkout():
-        built = _CHECKOUT / "build" / name
+    if in_checkout():
+        built = BUILD_DIR / name
         # the presets too: the FMU ships them in its resources/
-        inputs = [_CHECKOUT / "modelDescription.xml", _CHECKOUT / "build_fmu.py", *(_CHECKOUT / "fmu_src").iterdir(),
-                  *(_PACKAGE_DIR / "fmu" / "presets").glob("*.ssv")]
+        inputs = [CHECKOUT / "modelDescription.xml", CHECKOUT / "build_fmu.py", *(CHECKOUT / "fmu_src").iterdir(),
+                  *(PACKAGE_DIR / "fmu" / "presets").glob("*.ssv")]
         newest = max(p.stat().st_mtime for p in inputs)
         if rebuild or not built.exists() or built.stat().st_mtime < newest:
             _load_build_script().build(out_dir=built.parent, quiet=True)
         return built
-    packaged = _PACKAGE_DIR / name
+    packaged = PACKAGE_DIR / name
     if packaged.exists():
         return packaged
     raise FileNotFoundError(f"{name} is not installed with seatfmu; reinstall the package (pip install .)")

@@ -196,8 +196,9 @@ class TabulatedPSD:
                 f"{self.frequency_hz[0]:g}-{self.frequency_hz[-1]:g} Hz)")
 
 
-def _as_psd_function(psd, **kw) -> Callable:
-    """Normalise a PSD argument to a callable ``f -> S``."""
+def psd_function(psd, **kw) -> Callable:
+    """A PSD argument (a spectrum name, a callable, a TabulatedPSD or a
+    (frequencies, values) pair) as a callable ``f -> S``."""
     if isinstance(psd, str):
         if str(psd).upper() in TEST_SPECTRA:
             if kw:
@@ -243,7 +244,7 @@ def spectrum_psd(f, name, **kw):
     ValueError
         For an unknown name; the message lists the valid names.
     """
-    return np.asarray(_as_psd_function(name, **kw)(np.asarray(f, dtype=float)), dtype=float)
+    return np.asarray(psd_function(name, **kw)(np.asarray(f, dtype=float)), dtype=float)
 
 
 # ---------------------------------------------------------------------------
@@ -368,7 +369,8 @@ def read_floor_csv(path, rtol: float = 1e-2):
 # ---------------------------------------------------------------------------
 # Time-history synthesis
 
-def _n_samples(duration, fs) -> int:
+def n_samples(duration, fs) -> int:
+    """Samples of a record of ``duration`` s at ``fs`` Hz (at least 2)."""
     if not (duration > 0 and fs > 0 and math.isfinite(duration) and math.isfinite(fs)):
         raise ValueError("duration and fs must be positive and finite")
     n = int(round(duration * fs))
@@ -377,7 +379,7 @@ def _n_samples(duration, fs) -> int:
     return n
 
 
-def _band_integrals(fun, fk, df, n_gauss: int = 5):
+def band_integrals(fun, fk, df, n_gauss: int = 5):
     """int_{fk - df/2}^{fk + df/2} S(f) df by Gauss-Legendre per band."""
     x, w = np.polynomial.legendre.leggauss(n_gauss)
     ff = fk[:, None] + 0.5 * df * x[None, :]
@@ -444,15 +446,15 @@ def sum_of_sines(psd, duration: float, fs: float, seed=None, f_min: float = 0.0,
     da : ndarray
         Only with ``return_derivative``: its time derivative (m/s^3).
     """
-    fun = _as_psd_function(psd)
-    n = _n_samples(duration, fs)
+    fun = psd_function(psd)
+    n = n_samples(duration, fs)
     fs = float(fs)
     df = fs / n if df is None else float(df)
     if not df > 0:
         raise ValueError("df must be positive")
     k = component_indices(fs, df, f_min, f_max)
     fk = k * df
-    amp = np.sqrt(2.0 * np.maximum(_band_integrals(fun, fk, df), 0.0))
+    amp = np.sqrt(2.0 * np.maximum(band_integrals(fun, fk, df), 0.0))
     rng = np.random.default_rng(seed)
     phi = rng.uniform(0.0, 2 * math.pi, k.size)
     t = np.arange(n) / fs
@@ -510,8 +512,8 @@ def gaussian_noise(psd, duration: float, fs: float, seed=None, f_min: float = 0.
     t, a[, da] : ndarray
         Times (s), acceleration (m/s^2)[, derivative (m/s^3)].
     """
-    fun = _as_psd_function(psd)
-    n = _n_samples(duration, fs)
+    fun = psd_function(psd)
+    n = n_samples(duration, fs)
     fs = float(fs)
     rng = np.random.default_rng(seed)
     white = rng.standard_normal(n)

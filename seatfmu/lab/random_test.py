@@ -83,10 +83,10 @@ class _SinesRecord(FloorRecord):
     sum_of_sines does."""
 
     def __init__(self, psd, duration, fs, seed, f_min, f_max, df):
-        from .excitation import _as_psd_function, _band_integrals, _n_samples, component_indices
+        from .excitation import band_integrals, component_indices, n_samples, psd_function
 
-        fun = _as_psd_function(psd)
-        self.n = _n_samples(duration, fs)
+        fun = psd_function(psd)
+        self.n = n_samples(duration, fs)
         self.fs = fs = float(fs)
         df = float(df)
         self.k = component_indices(fs, df, f_min, f_max)
@@ -94,7 +94,7 @@ class _SinesRecord(FloorRecord):
         fk = self.k * df
         self.amp = np.empty(self.k.size)
         for b in range(0, self.k.size, _BLOCK):
-            self.amp[b:b + _BLOCK] = np.sqrt(2.0 * np.maximum(_band_integrals(fun, fk[b:b + _BLOCK], df), 0.0))
+            self.amp[b:b + _BLOCK] = np.sqrt(2.0 * np.maximum(band_integrals(fun, fk[b:b + _BLOCK], df), 0.0))
         self.phi = np.random.default_rng(seed).uniform(0.0, 2 * math.pi, self.k.size)
         self.w = 2 * math.pi * fk
         m_real = fs / df
@@ -164,10 +164,10 @@ class _GaussianRecord(FloorRecord):
     def __init__(self, psd, duration, fs, seed, f_min, f_max, fir_s: float = 32.0):
         from scipy.signal.windows import hann
 
-        from .excitation import _as_psd_function, _n_samples
+        from .excitation import n_samples, psd_function
 
-        fun = _as_psd_function(psd)
-        self.n = _n_samples(duration, fs)
+        fun = psd_function(psd)
+        self.n = n_samples(duration, fs)
         self.fs = fs = float(fs)
         taps = 2 ** max(4, math.ceil(math.log2(fir_s * fs)))
         f = np.fft.rfftfreq(taps, 1.0 / fs)
@@ -245,7 +245,7 @@ def floor_record(spectrum=None, duration: float = 120.0, fs: float = 1000.0, see
     if seed is not None and not (isinstance(seed, (int, np.integer)) and seed >= 0):
         raise ValueError(f"seed = {seed!r} must be a non-negative integer")
     kw = {} if phi_max is None else {"phi_max": phi_max}
-    psd = excitation._as_psd_function(name, **kw)
+    psd = excitation.psd_function(name, **kw)
     _check_band_power(psd, f_min, f_max, spectrum)
     n_duration = duration + 1.0 / fs  # one sample more: the value at the end of the last step
     if method == "sines":
@@ -465,7 +465,7 @@ def _target_psd(spectrum, phi_max, f: np.ndarray) -> np.ndarray:
     """The target PSD of a synthesised record at ``f``, zero outside the band
     floor_record synthesises."""
     name = excitation.read_psd_csv(spectrum) if str(spectrum).lower().endswith(".csv") else spectrum
-    fun = excitation._as_psd_function(name, **({} if phi_max is None else {"phi_max": phi_max}))
+    fun = excitation.psd_function(name, **({} if phi_max is None else {"phi_max": phi_max}))
     band = (f >= SYNTHESIS_BAND_HZ[0]) & (f <= SYNTHESIS_BAND_HZ[1])
     return np.where(band, np.asarray(fun(f), dtype=float), 0.0)
 

@@ -248,8 +248,8 @@ def _linear_bands(spectrum: str):
 
     lo, hi = SYNTHESIS_BAND_HZ
     f = np.arange(lo + LINEAR_DF_HZ / 2, hi, LINEAR_DF_HZ)
-    fun = excitation._as_psd_function(spectrum)
-    s = excitation._band_integrals(fun, f, LINEAR_DF_HZ) / LINEAR_DF_HZ
+    fun = excitation.psd_function(spectrum)
+    s = excitation.band_integrals(fun, f, LINEAR_DF_HZ) / LINEAR_DF_HZ
     f.setflags(write=False)
     s.setflags(write=False)
     return f, s

@@ -406,11 +406,9 @@ def shipped_plans() -> dict[str, Path]:
     """The plans that come with seatfmu, by name (the file's stem): the
     package's plans/ once installed, the checkout's top-level plans/ in a
     source checkout."""
-    package = Path(__file__).resolve().parents[1]
-    folder = package / "plans"
-    if not folder.is_dir() and (package.parent / "build_fmu.py").is_file():  # a source checkout
-        folder = package.parent / "plans"
-    return {p.stem: p for p in sorted(folder.glob("*.toml"))}
+    from ..locations import plans_dir
+
+    return {p.stem: p for p in sorted(plans_dir().glob("*.toml"))}
 
 
 def resolve_plan(plan) -> Path:
