@@ -599,13 +599,13 @@ class _Problem:
     def residuals(self, x, method: str) -> np.ndarray:
         return self.residual_of(self.values([x], method)[0])
 
-    def steps(self, x, central: bool) -> list[tuple[float, float]]:
+    def steps(self, x, central: bool, step: float | None = None) -> list[tuple[float, float]]:
         """Per parameter the finite-difference offsets (up >= 0, down <= 0)
-        in x, within the bounds: ``fd_step`` forward (backward where forward
-        leaves the bounds), or, ``central``, both ways where both fit
-        (one-sided at a bound); where neither fits (bounds closer than
-        ``fd_step``), the larger room."""
-        h = self.settings.fd_step
+        in x, within the bounds: ``step`` (default ``fd_step``) forward
+        (backward where forward leaves the bounds), or, ``central``, both
+        ways where both fit (one-sided at a bound); where neither fits
+        (bounds closer than the step), the larger room."""
+        h = self.settings.fd_step if step is None else step
         out = []
         for xi, lo, hi in zip(x, self.lo, self.hi):
             up, down = hi - xi >= h, xi - lo >= h
@@ -619,7 +619,7 @@ class _Problem:
                 out.append((hi - xi, 0.0) if hi - xi >= xi - lo else (0.0, lo - xi))
         return out
 
-    def jacobian(self, x, method: str, central: bool = False) -> np.ndarray:
+    def jacobian(self, x, method: str, central: bool = False, step: float | None = None) -> np.ndarray:
         """Finite differences (:meth:`steps`), all in one batch. Where an
         evaluation of the stencil fails, the column is one-sided from the
         other side (one more batch); where that fails too, zero (the
@@ -628,7 +628,7 @@ class _Problem:
         x = self.inside(x)
         p = len(x)
         e = np.eye(p)
-        steps = self.steps(x, central)
+        steps = self.steps(x, central, step)
         pts = [x] + [x + s[0] * e[i] for i, s in enumerate(steps)] + [x + s[1] * e[i] for i, s in enumerate(steps)]
         r = [self.residual_of(v) for v in self.values(pts, method)]
         r0 = r[0]
@@ -649,8 +649,8 @@ class _Problem:
             elif good_m and down < 0:
                 cols[i] = (r0 - rm) / -down
             else:
-                other = -min(self.settings.fd_step, x[i] - self.lo[i]) if up > 0 else min(self.settings.fd_step,
-                                                                                           self.hi[i] - x[i])
+                h = self.settings.fd_step if step is None else step
+                other = -min(h, x[i] - self.lo[i]) if up > 0 else min(h, self.hi[i] - x[i])
                 if other != 0.0:
                     retry[i] = other
         if retry:
@@ -1192,8 +1192,6 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
 def _fit(problem: _Problem, data, base: dict, bounds: dict, settings: FitSettings, pool, prog, stages: list
          ) -> FitResult:
     """The stages of :func:`fit` on an open pool."""
-    from scipy.optimize._numdiff import approx_derivative
-
     record = isinstance(data, TimeRecord)
     linear = settings.linearized and not record
     p = len(problem.names)
@@ -1216,8 +1214,8 @@ def _fit(problem: _Problem, data, base: dict, bounds: dict, settings: FitSetting
     if jac_method == "fmu":
         J = problem.jacobian(x_best, "fmu", central=True)
     else:
-        J = approx_derivative(lambda x: problem.residuals(x, "linearized"), x_best, rel_step=1e-6,
-                              bounds=(problem.lo, problem.hi))
+        # the linearisation is smooth: a small forward step (1e-6 in log parameters) is exact enough
+        J = problem.jacobian(x_best, "linearized", step=1e-6)
     r0 = problem.residuals(x_base, "fmu")
     values = problem.scale * np.exp(x_best)
     stats = statistics(J / values, r, problem.names, values, [bounds[n] for n in problem.names])
