@@ -33,6 +33,7 @@
       <File name="fmi2_cosim.c"/>
       <File name="fmu_instance.c"/>
       <File name="fmu_vars.c"/>
+      <File name="fmu_values.c"/>
       <File name="fmu_state.c"/>
       <File name="fmu_registry.c"/>
       <File name="model.c"/>

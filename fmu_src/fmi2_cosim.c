@@ -74,7 +74,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     return inst;
 }
 
-void fmi2FreeInstance(fmi2Component c) { fmu_free_instance((Instance *)c); }
+void fmi2FreeInstance(fmi2Component c) { fmu_free_instance((Instance *)c, fmu_free_states); }
 
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[])

@@ -137,7 +137,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     return inst;
 }
 
-void fmi3FreeInstance(fmi3Instance instance) { fmu_free_instance((Instance *)instance); }
+void fmi3FreeInstance(fmi3Instance instance) { fmu_free_instance((Instance *)instance, fmu_free_states); }
 
 fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
                                        fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime)

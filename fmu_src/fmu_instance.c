@@ -201,7 +201,7 @@ Instance *fmu_instantiate(const Instance *proto, const char *name, int logging_o
     return inst;
 }
 
-void fmu_free_instance(Instance *inst)
+void fmu_free_instance(Instance *inst, void (*release)(Instance *inst))
 {
     if (registry_has(inst, HANDLE_INSTANCE) && inst->state == ST_INTERMEDIATE) {
         /* inside fmi3DoStep (its intermediate update callback): freeing now would pull the
@@ -210,7 +210,7 @@ void fmu_free_instance(Instance *inst)
         return;
     }
     if (!registry_remove(inst, HANDLE_INSTANCE)) return; /* freed already, or never ours */
-    fmu_free_states(inst);
+    if (release) release(inst);
     const Instance memory = *inst; /* the release callback outlives the instance */
     fmu_free(&memory, inst->name);
     fmu_free(&memory, inst);

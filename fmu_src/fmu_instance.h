@@ -108,7 +108,10 @@ void fmu_free(const Instance *inst, void *p);
  * callbacks of ``proto`` (env, logger, adapter, memory); NULL if out of
  * memory (nothing is left allocated). */
 Instance *fmu_instantiate(const Instance *proto, const char *name, int logging_on);
-void fmu_free_instance(Instance *inst);
+/* Frees a live instance (a stale or foreign pointer is ignored); first
+ * ``release`` frees what other files keep for it (the API files pass
+ * fmu_free_states), so that this file calls none of them. */
+void fmu_free_instance(Instance *inst, void (*release)(Instance *inst));
 
 FmuStatus fmu_set_debug_logging(Instance *inst, const char *function, int logging_on, size_t n,
                                 const char *const categories[]);
@@ -139,6 +142,7 @@ void fmu_outputs(const Instance *inst, ModelOutputs *o);
 /* Variable access (fmu_vars.c); Booleans are written and read as
  * ``bool_size`` bytes (an int in FMI 2.0, a bool in FMI 3.0). */
 enum { VT_REAL, VT_INTEGER, VT_BOOLEAN };
+/* (fmu_values.c) */
 FmuStatus fmu_get_values(Instance *inst, const char *function, int type, const unsigned int vr[], size_t nvr,
                          void *value, size_t bool_size);
 FmuStatus fmu_set_values(Instance *inst, const char *function, int type, const unsigned int vr[], size_t nvr,

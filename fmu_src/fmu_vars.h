@@ -33,6 +33,8 @@ typedef struct {
     const char *codes; /* "1 (rigid), 2 (one_dof), ..." of a coded Integer, else NULL */
 } VarInfo;
 
+/* The row of a value reference; NULL where there is none. */
+const VarInfo *vars_find(unsigned int vr);
 size_t vars_count(void);
 const VarInfo *vars_row(size_t i);
 double *vars_real_parameter(ModelParams *p, const VarInfo *v);
