@@ -11,6 +11,9 @@ from pathlib import Path
 PACKAGE_DIR = Path(__file__).resolve().parent  # seatfmu/: a wheel puts the FMUs, the loop and plans/ here
 CHECKOUT = PACKAGE_DIR.parent  # the repository root, when this is a source checkout
 BUILD_DIR = CHECKOUT / "build"  # where a checkout builds the FMUs and the native loop
+FMU_NAME = "SeatSuspension.fmu"
+FMU3_NAME = "SeatSuspension-fmi3.fmu"  # FMI 3.0, from the same core (build_fmu.py builds both)
+FMU_NAMES = {2: FMU_NAME, 3: FMU3_NAME}
 
 
 def in_checkout() -> bool:

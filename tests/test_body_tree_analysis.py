@@ -20,7 +20,8 @@ from scipy.linalg import eig
 from seatfmu import linearized as L
 from seatfmu import presets
 from seatfmu import reference as ref
-from seatfmu.fmu.parameters import ParameterError, check
+from seatfmu.fmu import check_parameters as check
+from seatfmu.fmu.parameters import ParameterError
 
 # Illustrative seated bodies (not a published model): m0 the buttocks and
 # thighs on the cushion, then pelvis, torso and head in a chain; the branching

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 from lxml import etree
 
-from seatfmu.fmu import parameters, presets, ssv
+from seatfmu.fmu import check_parameters, parameters, presets, ssv
 
 SCHEMA_DIR = Path(__import__("pyssp_standard").__file__).parent / "resources"
 
@@ -70,7 +70,7 @@ def test_published_values():
 @pytest.mark.parametrize("seat", ["isri", "sifra"])
 @pytest.mark.parametrize("driver", ["rigid", "one_dof", "two_dof"])
 def test_the_fmu_accepts_every_combination(seat, driver):
-    p = parameters.check(presets.parameters(seat, driver))
+    p = check_parameters(presets.parameters(seat, driver))
     assert isinstance(p["driver"], int) and isinstance(p["damper_mount"], int)
 
 

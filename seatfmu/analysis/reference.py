@@ -48,7 +48,7 @@ seat-pad accelerometer), ``a_body0`` is m0's acceleration.
 
 Parameters are taken as the FMU takes them: every value through the model
 description's types and bounds and the FMU's own rules
-(:func:`seatfmu.fmu.parameters.check`, which asks the FMU), a parameter not
+(:func:`seatfmu.fmu.check_parameters`, which asks the FMU), a parameter not
 given at its start value; coded parameters by code or name.
 
 Sign convention (MODEL.md section 2): absolute displacements ``z0`` (floor),
@@ -160,8 +160,10 @@ def checked_parameters(params: Mapping) -> dict:
     """The parameter set as the FMU takes it, or ParameterError (a ValueError)
     with the FMU's own message: the model description's types and bounds,
     start values for parameters not given, and the rules of the FMU's C core
-    (:func:`seatfmu.fmu.parameters.check` asks the FMU itself)."""
-    return parameters.check(dict(params))
+    (:func:`seatfmu.fmu.check_parameters` asks the FMU itself)."""
+    from ..fmu.slave import check_parameters
+
+    return check_parameters(dict(params))
 
 
 class Modes(NamedTuple):

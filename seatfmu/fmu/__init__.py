@@ -3,6 +3,6 @@ the model description states them (``parameters``), SSP parameter files
 (``ssv``) and the parameter sets shipped as such files (``presets``)."""
 
 from . import parameters, presets, ssv
-from .slave import DEFAULT_OUTPUTS, FMIError, SeatFMU, fmu_path
+from .slave import DEFAULT_OUTPUTS, FMIError, SeatFMU, check_parameters, fmu_path
 
-__all__ = ["DEFAULT_OUTPUTS", "FMIError", "SeatFMU", "fmu_path", "parameters", "presets", "ssv"]
+__all__ = ["DEFAULT_OUTPUTS", "FMIError", "SeatFMU", "check_parameters", "fmu_path", "parameters", "presets", "ssv"]

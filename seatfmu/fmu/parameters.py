@@ -39,8 +39,7 @@ def model_description(fmu=None):
     the checkout's modelDescription.xml, or the one inside the installed FMU
     (read without building or loading anything)."""
     if fmu is None:
-        from ..locations import CHECKOUT, PACKAGE_DIR, in_checkout
-        from .slave import FMU_NAME
+        from ..locations import CHECKOUT, FMU_NAME, PACKAGE_DIR, in_checkout
 
         fmu = CHECKOUT / "modelDescription.xml" if in_checkout() else PACKAGE_DIR / FMU_NAME
     return _description(str(Path(fmu)))
@@ -198,29 +197,6 @@ def resolve(params: dict, fmu=None, complete: bool = True) -> dict:
     for name, value in params.items():
         out[name] = convert(name, value, fmu)
     return out
-
-
-_checker = None
-
-
-def check(params: dict) -> dict:
-    """Ask the FMU whether it accepts ``params`` (every rule, those of the
-    XML and those of the C core): returns the resolved set, or raises
-    ParameterError with the FMU's own message. Loads the FMU once per process."""
-    global _checker
-    import atexit
-
-    from .slave import FMIError, SeatFMU
-
-    full = resolve(params)
-    if _checker is None:
-        _checker = SeatFMU(instance_name="parameter-check")
-        atexit.register(_checker.close)
-    try:
-        _checker.start(full)
-    except FMIError as exc:
-        raise ParameterError(exc.messages[-1].partition(": ")[2] if exc.messages else str(exc)) from None
-    return full
 
 
 # The body-model parameters each `driver` code reads (modelDescription.xml: 1 rigid, 2 one_dof,

@@ -20,11 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import RunError
-from ..locations import BUILD_DIR, CHECKOUT, PACKAGE_DIR, in_checkout
+from ..locations import BUILD_DIR, CHECKOUT, FMU3_NAME, FMU_NAME, FMU_NAMES, PACKAGE_DIR, in_checkout  # noqa: F401
 
-FMU_NAME = "SeatSuspension.fmu"
-FMU3_NAME = "SeatSuspension-fmi3.fmu"  # FMI 3.0, from the same core (build_fmu.py builds both)
-FMU_NAMES = {2: FMU_NAME, 3: FMU3_NAME}
 
 DEFAULT_OUTPUTS = ("a_seat", "a_suspension", "travel")
 
@@ -548,3 +545,26 @@ class SeatFMU:
         initial = self.start(params, float(np.asarray(a_floor)[0]), float(t[0]), outputs, tolerance)
         rest = self.advance(t, a_floor, a_floor_slope)
         return {name: np.concatenate(([initial[name]], rest[name])) for name in rest}
+
+
+_checker = None  # the process's one instance for check_parameters
+
+
+def check_parameters(params: dict) -> dict:
+    """Ask the FMU whether it accepts ``params`` (every rule, those of the
+    XML and those of the C core): returns the resolved set, or raises
+    ParameterError with the FMU's own message. Loads the FMU once per process."""
+    global _checker
+    import atexit
+
+    from .parameters import ParameterError, resolve
+
+    full = resolve(params)
+    if _checker is None:
+        _checker = SeatFMU(instance_name="parameter-check")
+        atexit.register(_checker.close)
+    try:
+        _checker.start(full)
+    except FMIError as exc:
+        raise ParameterError(exc.messages[-1].partition(": ")[2] if exc.messages else str(exc)) from None
+    return full

@@ -179,14 +179,15 @@ def run_case(case: Case, settings: StudySettings, fmu_file: str | None) -> dict:
 
 def refused(cases: list[Case], settings: StudySettings) -> dict[int, dict]:
     """One validation for every method: the FMU judges each case's
-    parameters (seatfmu.fmu.parameters.check), so that the linearised method
+    parameters (seatfmu.fmu.check_parameters), so that the linearised method
     refuses what the FMU method refuses. {index: error row} of the refused."""
-    from ..fmu.parameters import ParameterError, check
+    from ..fmu import check_parameters
+    from ..fmu.parameters import ParameterError
 
     out = {}
     for i, case in enumerate(cases):
         try:
-            check(case.params)
+            check_parameters(case.params)
         except ParameterError as exc:
             out[i] = _row(case, settings, f"ParameterError: {exc}")
     return out

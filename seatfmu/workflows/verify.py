@@ -241,8 +241,10 @@ def load_parameters(plan, info: FMUInfo) -> dict:
     for load in plan.loads:
         full = {**common, **_convert(load.parameters, info, f"load {load.name!r}", parameters)}
         if info.native and plan.fmu.path is None:
+            from ..fmu import check_parameters
+
             try:  # the rules the XML cannot state live in the FMU's C core
-                full = parameters.check(full)
+                full = check_parameters(full)
             except parameters.ParameterError as exc:
                 raise PlanError(f"load {load.name!r}: {exc}") from None
         out[load.name] = full
