@@ -412,3 +412,37 @@ def format_table(rows: list[dict], columns: list[tuple[str, str, str]]) -> str:
     out = ["  ".join(c.rjust(w) for c, w in zip(row, widths)) for row in cells]
     out.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(out)
+
+
+def exposure_figure(result: dict, title: str = "", day_hours: float = 24.0):
+    """A(8) and VDV against hours a day (every task lengthened alike), the
+    Directive's action and limit values as labelled lines, the duty's own day
+    marked (the figure of exposure.png and of report.html). ``result``:
+    seatfmu.workflows.exposure's day (a8, vdv, total_hours, action_value,
+    limit_value, hours_to_*)."""
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4))
+    day = result["total_hours"]
+    h = np.linspace(0.0, day_hours, 241)[1:]
+    for ax, key, power, unit, name in ((axes[0], "a8", 2, ACC, "A(8)"), (axes[1], "vdv", 4, VDV, "VDV")):
+        action, limit = result["action_value"][key], result["limit_value"][key]
+        value = result[key]
+        ax.plot(h, value * (h / day) ** (1.0 / power), color="C0", label=f"{name}, tasks lengthened alike")
+        ax.plot([day], [value], "o", color="C0", ms=8, label=f"this duty: {day:g} h, {name} = {value:.3g} {unit}")
+        for level, label, color in ((action, "action value", "C1"), (limit, "limit value", "C3")):
+            ax.axhline(level, color=color, ls="--", lw=1.2)
+            ax.annotate(f"{label} {level:g} {unit}", (0.01, level), xycoords=("axes fraction", "data"),
+                        xytext=(0, 3), textcoords="offset points", color=color, fontsize=8)
+            reach = result[f"hours_to_{key}_{label.split()[0]}"]
+            if reach is not None:
+                ax.plot([reach], [level], "x", color=color, ms=8, mew=2, label=f"{label} reached at {reach:.3g} h")
+        ax.set_xlim(0, day_hours)
+        ax.set_ylim(0, max(limit, value) * 1.25)
+        ax.set_xlabel("hours a day (h)")
+        ax.set_ylabel(f"{name} ({unit})")
+        ax.set_title(f"daily {name}, vertical axis (a lower bound)", fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="lower right")
+    if title:
+        fig.suptitle(title)
+    return fig

@@ -255,7 +255,7 @@ def render(summary: dict) -> str:
                 out.append(_img(plot_psd(r), f"PSDs, {name}, {r['load']}"))
                 out.append(_img(plot_event(r, beta), f"worst event, {name}, {r['load']}"))
         elif runs[0]["kind"] == "exposure":
-            from .workflows.exposure import exposure_figure
+            from .report import exposure_figure
 
             for r in runs:
                 day = r["curves"]["exposure"]["day"]

@@ -376,48 +376,11 @@ EXPOSURE_FILES = ("exposure.json", "exposure_tasks.csv", "exposure.png", "parame
 TASK_COLUMNS = ("name", "hours", "input", "seat_rms_wk", "vdv_record", "record_s", "vdv_task", "stop_impacts")
 
 
-def exposure_figure(result: dict, title: str = ""):
-    """A(8) and VDV against hours a day (every task lengthened alike), the
-    Directive's action and limit values as labelled lines, the duty's own day
-    marked (the figure of exposure.png and of report.html)."""
-    import numpy as np
-
-    from ..report import ACC, VDV, pyplot
-
-    plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4))
-    day = result["total_hours"]
-    h = np.linspace(0.0, DAY_HOURS, 241)[1:]
-    for ax, key, power, action, limit, unit, name in (
-            (axes[0], "a8", 2, ACTION_A8, LIMIT_A8, ACC, "A(8)"),
-            (axes[1], "vdv", 4, ACTION_VDV, LIMIT_VDV, VDV, "VDV")):
-        value = result[key]
-        ax.plot(h, value * (h / day) ** (1.0 / power), color="C0", label=f"{name}, tasks lengthened alike")
-        ax.plot([day], [value], "o", color="C0", ms=8, label=f"this duty: {day:g} h, {name} = {value:.3g} {unit}")
-        for level, label, color in ((action, "action value", "C1"), (limit, "limit value", "C3")):
-            ax.axhline(level, color=color, ls="--", lw=1.2)
-            ax.annotate(f"{label} {level:g} {unit}", (0.01, level), xycoords=("axes fraction", "data"),
-                        xytext=(0, 3), textcoords="offset points", color=color, fontsize=8)
-            reach = result[f"hours_to_{key}_{label.split()[0]}"]
-            if reach is not None:
-                ax.plot([reach], [level], "x", color=color, ms=8, mew=2, label=f"{label} reached at {reach:.3g} h")
-        ax.set_xlim(0, DAY_HOURS)
-        ax.set_ylim(0, max(limit, value) * 1.25)
-        ax.set_xlabel("hours a day (h)")
-        ax.set_ylabel(f"{name} ({unit})")
-        ax.set_title(f"daily {name}, vertical axis (a lower bound)", fontsize=10)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="lower right")
-    if title:
-        fig.suptitle(title)
-    return fig
-
-
 def plot_exposure(path: Path, result: dict, title: str = "") -> Path:
-    """exposure.png: :func:`exposure_figure`."""
-    from ..report import save_figure
+    """exposure.png: seatfmu.report.exposure_figure, up to a day of DAY_HOURS."""
+    from ..report import exposure_figure, save_figure
 
-    return save_figure(exposure_figure(result), path, title)
+    return save_figure(exposure_figure(result, day_hours=DAY_HOURS), path, title)
 
 
 def write_exposure(result: dict, out_dir, title: str = "") -> dict:
