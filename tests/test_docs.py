@@ -96,6 +96,10 @@ NOT_RUN = {
     ("README.md", "python bench/run.py"): "the benchmarks, minutes (tests/test_bench_smoke.py runs --smoke)",
     ("fit.md", "python examples/fit_recovery_coverage.py OUT 20 2 100"): "20 fits, about 10 minutes on 2 cores "
                                                                         "(tests/test_examples.py runs the script)",
+    ("fit.md", "python examples/fit_suggest_design.py OUT 20 2 0"): "40 fits, about 17 minutes on 2 cores; its "
+        "pilot and suggestion alone take a minute, more than the suite can give (tests/test_fit.py tests --suggest)",
+    ("README.md", "python -c \"from seatfmu import presets; print(presets.parameters('sifra', 'two_dof'))\""):
+        "prints a preset (presets.parameters, tests/test_presets.py)",
     ("verification.md", "pytest --junitxml"): "an option named in the text, not a command",
     ("verification.md", "seatfmu optimize --constraint"): "an option named in the text, not a command",
     ("README.md", "python -m build"): "builds the sdist and the wheel, a minute (tests/test_wheel.py)",
@@ -502,9 +506,12 @@ def test_example_plan_runs_on_this_fmu_and_gives_what_the_page_says(tmp_path, ca
     assert cli.main(["verify", str(plan), "--workers", "1", "--out", str(tmp_path / "out")]) == 1
     capsys.readouterr()
     tests = json.loads((tmp_path / "out" / "results.json").read_text())["tests"]
-    checks = {c["metric"]: c for t in tests for c in t["checks"]}
+    checks = {c["metric"]: c for t in tests if t["load"] == "light" for c in t["checks"]}
     failed = sorted(m for m, c in checks.items() if not c["passed"])
     assert failed == ["seat at 2.6 Hz", "suspension at 2.6 Hz"], failed
+    person = [(t["name"], c["metric"]) for t in tests if t["load"] == "person 98 kg" for c in t["checks"]
+              if not c["passed"]]
+    assert person == [], person  # "the 98 kg person meets every limit"
     stated = {"seat_value": 0.85, "peak_seat": 1.22, "seat at 2.6 Hz": 0.85, "suspension at 2.6 Hz": 0.725}
     for metric, value in stated.items():  # the page gives 2-3 digits
         assert checks[metric]["value"] == pytest.approx(value, abs=0.006), metric
@@ -552,7 +559,8 @@ def test_ci_recipe_passes_on_its_first_run(tmp_path, built_distributions):
     (site / "zz_test_environment.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
     env = {**os.environ, "SEATFMU": str(built_distributions["wheel"]), "PATH": f"{venv / 'bin'}{os.pathsep}{os.environ['PATH']}"}
     env.pop("PYTHONPATH", None)
-    pip = f"{venv / 'bin' / 'python'} -m pip install -q --no-deps"
+    # --ignore-installed: this environment sees the test run's own seatfmu through the .pth file
+    pip = f"{venv / 'bin' / 'python'} -m pip install -q --no-deps --ignore-installed"
 
     project = tmp_path / "project"
     (project / "plans").mkdir(parents=True)
