@@ -849,6 +849,45 @@ def cmd_optimize(args) -> int:
     return 0
 
 
+def _exposure_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("duty", metavar="DUTY.toml", help="duty cycle: the seat and the tasks of a working day")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="directory for exposure.json, exposure_tasks.csv, exposure.png and parameters.ssv")
+    p.add_argument("--preset", default=None, metavar="NAME|FILE.ssv",
+                   help=f"seat parameter set instead of the duty file's [seat] preset: {', '.join(presets.seats())}, "
+                        "or an .ssv file (default: the duty file's, else isri)")
+    p.add_argument("--driver", default=None, metavar="NAME|FILE.ssv",
+                   help=f"driver model instead of the duty file's [seat] driver: {', '.join(presets.drivers())}, "
+                        "or an .ssv file (default: the duty file's, else rigid)")
+    p.add_argument("--parameters", action="append", default=[], metavar="FILE.ssv",
+                   help="SSP parameter file applied after the duty file's (repeatable)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="override any FMU parameter after the duty file's [seat] set (repeatable)")
+
+
+def cmd_exposure(args) -> int:
+    """``seatfmu exposure``: 0 when the day is judged (whatever the verdict), 2 for a bad duty file,
+    1 when a task's record cannot be run (seatfmu.workflows.exposure)."""
+    from .workflows import exposure
+
+    out = _out(args)
+    duty = exposure.load_duty(args.duty)
+    seat = exposure.override_seat(duty.seat, args.preset, args.driver, args.parameters, parse_overrides(args.set))
+    params = exposure.seat_parameters(seat)
+    exposure.check_records(duty)
+    n = sum(not t.idle for t in duty.tasks)
+    print(f"exposure: {n} random tests ({len(duty.tasks) - n} idle tasks)", file=sys.stderr)
+    try:
+        result = exposure.run_duty(duty, params)
+    except (OSError, ValueError) as exc:  # a task's record the random test refuses (rate, values, file)
+        raise RunError(f"{duty.path}: {' '.join(str(exc).split())}") from None
+    files = exposure.write_exposure(result, out)
+    print(f"Daily exposure, {duty.title}")
+    print("\n".join(exposure.summary_lines(result)))
+    print("wrote " + ", ".join(str(p) for p in files.values()))
+    return 0
+
+
 def _body_arguments(p: argparse.ArgumentParser) -> None:
     from .analysis.body import CHECK_FREQUENCIES_HZ
 
@@ -1013,12 +1052,10 @@ def build_parser() -> argparse.ArgumentParser:
     verify.add_arguments(p)
     p.set_defaults(func=cmd_verify)
 
-    from .workflows import exposure
-
     p = sub.add_parser("exposure", help="daily vibration exposure of a duty cycle: A(8) and VDV against "
                                         "Directive 2002/44/EC")
-    exposure.add_arguments(p)
-    p.set_defaults(func=exposure.exposure_command)
+    _exposure_arguments(p)
+    p.set_defaults(func=cmd_exposure)
 
     p = sub.add_parser("ssp", help="write an SSP 1.0 package: the FMU with the parameter set bound to it")
     _parameter_set(p)

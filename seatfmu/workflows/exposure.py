@@ -421,63 +421,12 @@ def summary_lines(result: dict) -> list[str]:
 
 # -- command line ------------------------------------------------------------------
 
-def add_arguments(p) -> None:
-    """The arguments of ``seatfmu exposure`` (for seatfmu.cli)."""
-    from ..fmu import presets
-
-    p.add_argument("duty", metavar="DUTY.toml", help="duty cycle: the seat and the tasks of a working day")
-    p.add_argument("--out", required=True, metavar="DIR",
-                   help="directory for exposure.json, exposure_tasks.csv, exposure.png and parameters.ssv")
-    p.add_argument("--preset", default=None, metavar="NAME|FILE.ssv",
-                   help=f"seat parameter set instead of the duty file's [seat] preset: {', '.join(presets.seats())}, "
-                        "or an .ssv file (default: the duty file's, else isri)")
-    p.add_argument("--driver", default=None, metavar="NAME|FILE.ssv",
-                   help=f"driver model instead of the duty file's [seat] driver: {', '.join(presets.drivers())}, "
-                        "or an .ssv file (default: the duty file's, else rigid)")
-    p.add_argument("--parameters", action="append", default=[], metavar="FILE.ssv",
-                   help="SSP parameter file applied after the duty file's (repeatable)")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="override any FMU parameter after the duty file's [seat] set (repeatable)")
-
-
-def seat_from_arguments(seat: dict, args) -> dict:
-    """The duty file's [seat] with the command line's --preset, --driver,
-    --parameters and --set applied over it."""
-    seat = {**seat, "parameters": list(seat.get("parameters", [])) + list(args.parameters),
-            "set": dict(seat.get("set", {}))}
-    for key in ("preset", "driver"):
-        if getattr(args, key) is not None:
-            seat[key] = getattr(args, key)
-    for pair in args.set:
-        name, sep, text = pair.partition("=")
-        if not sep or not name.strip() or not text.strip():
-            raise DutyError(f"--set expects NAME=VALUE, not {pair!r}")
-        seat["set"][name.strip()] = text.strip()
+def override_seat(seat: dict, preset=None, driver=None, parameters=(), values=None) -> dict:
+    """The duty file's [seat] with a preset, a driver, parameter files and
+    single values given beside it (the command line's) applied over it."""
+    seat = {**seat, "parameters": list(seat.get("parameters", [])) + list(parameters),
+            "set": {**seat.get("set", {}), **(values or {})}}
+    for key, value in (("preset", preset), ("driver", driver)):
+        if value is not None:
+            seat[key] = value
     return seat
-
-
-def exposure_command(args) -> int:
-    """``seatfmu exposure``: 0 when the day is judged (whatever the verdict), 2 for a bad duty file,
-    1 when a task's record cannot be run."""
-    from ..results import OutputError, check_out
-
-    try:
-        check_out(args.out)
-        duty = load_duty(args.duty)
-        params = seat_parameters(seat_from_arguments(duty.seat, args))
-        check_records(duty)
-    except (DutyError, OutputError) as exc:
-        print(f"seatfmu: error: {exc}", file=sys.stderr)
-        return 2
-    n = sum(not t.idle for t in duty.tasks)
-    print(f"exposure: {n} random tests ({len(duty.tasks) - n} idle tasks)", file=sys.stderr)
-    try:
-        result = run_duty(duty, params)
-    except (OSError, ValueError) as exc:  # a task's record the random test refuses (rate, values, file)
-        print(f"seatfmu: error: {duty.path}: {' '.join(str(exc).split())}", file=sys.stderr)
-        return 1
-    files = write_exposure(result, args.out)
-    print(f"Daily exposure, {duty.title}")
-    print("\n".join(summary_lines(result)))
-    print("wrote " + ", ".join(str(p) for p in files.values()))
-    return 0
