@@ -268,14 +268,16 @@ def test_linux64_gives_the_same_bits_on_a_cpu_without_fma(loader, fmu_dir, tmp_p
 
     from fp_paths import GLIBC_OFF, glibc_active
 
-    other = {**os.environ, "GLIBC_TUNABLES": GLIBC_OFF}
-    here, there = glibc_active(), glibc_active(other)
+    # this CPU's own path (whatever the suite runs under: .ci/run's second pass clears FMA) and the non-FMA one
+    own = {k: v for k, v in os.environ.items() if k != "GLIBC_TUNABLES"}
+    other = {**own, "GLIBC_TUNABLES": GLIBC_OFF}
+    here, there = glibc_active(own), glibc_active(other)
     if here is None or not here["FMA"]:
         pytest.skip("needs an x86-64 CPU with FMA and an ld.so that lists its features (glibc 2.33 or newer)")
     assert there == {"FMA": False, "AVX2": False}, there  # the tunable took effect
     params, a = CASES[case]()
     path, names = write_case(tmp_path / "case.txt", fmu_dir, params, a, 1e-3)
-    runs = [loader(linux64_library(fmu_dir), path, env) for env in (None, other)]
+    runs = [loader(linux64_library(fmu_dir), path, env) for env in (own, other)]
     assert all(r.returncode == 0 for r in runs), [r.stderr for r in runs]
     assert len(runs[0].stdout.splitlines()) == len(a) and runs[0].stdout == runs[1].stdout
 
