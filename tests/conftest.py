@@ -1,7 +1,7 @@
 """Shared fixtures: the FMU is built (or found) once per test session;
 ``require_tool`` for tests that need an optional system tool,
-``require_developer_tool`` for one of the developers' tools beside a
-checkout; a run under another CPU's floating-point paths (fp_paths.py)
+``require_developer_tool`` / ``require_developer_file`` for the developers'
+tools and schemas beside a checkout (skipped, named, in a user's clone); a run under another CPU's floating-point paths (fp_paths.py)
 only when the switches took effect."""
 
 import os
@@ -20,7 +20,7 @@ REQUIRE_TOOLS = os.environ.get("SEATFMU_REQUIRE_TOOLS") == "1"
 # The developers keep tools that are no Debian package (the FMU Compliance
 # Checker, the Reference FMUs' fmusim) in shared/tools beside the checkout;
 # a user's clone has no such folder.
-DEVELOPER_TOOLS = Path(__file__).resolve().parents[2] / "shared" / "tools"
+DEVELOPER_SHARED = Path(__file__).resolve().parents[2] / "shared"
 
 
 def pytest_configure(config):
@@ -50,15 +50,6 @@ def require_tool(name: str, package: str) -> str:
     _missing(f"needs {name} (Debian package {package})")
 
 
-def require_file(path, what: str):
-    """``path`` when it exists; otherwise skips the test saying what is
-    missing (``what``), or fails under SEATFMU_REQUIRE_TOOLS=1. For tools
-    that come with a developer's checkout rather than from Debian."""
-    if os.path.exists(path):
-        return path
-    _missing(f"needs {what}: {path} is absent")
-
-
 def require_libraries(program, packages: str):
     """``program`` when the dynamic linker finds every library it needs;
     otherwise skips naming the Debian ``packages`` that provide them (or
@@ -72,18 +63,23 @@ def require_libraries(program, packages: str):
     return program
 
 
-def require_developer_tool(name: str, what: str) -> Path:
-    """``DEVELOPER_TOOLS / name``; where a clone has no such folder (a user's),
-    skips saying what the tool is and where it comes from; where the folder
-    exists but lacks the tool, fails under SEATFMU_REQUIRE_TOOLS=1."""
-    path = DEVELOPER_TOOLS / name
+def require_developer_file(relative: str, what: str) -> Path:
+    """``shared/RELATIVE`` beside the checkout (the developers' tools and
+    schemas); where a clone has no shared/ folder (a user's), skips saying
+    what it is and where it comes from; where the folder exists but lacks the
+    file, fails under SEATFMU_REQUIRE_TOOLS=1."""
+    path = DEVELOPER_SHARED / relative
     if path.exists():
         return path
-    reason = (f"needs {what} ({name}), a developer tool kept in shared/tools beside the repository "
-              f"({DEVELOPER_TOOLS} is absent: a user's clone has none)")
-    if not DEVELOPER_TOOLS.is_dir():
-        pytest.skip(reason)
+    if not DEVELOPER_SHARED.is_dir():
+        pytest.skip(f"needs {what} ({relative}), which the developers keep in shared/ beside the repository "
+                    f"({DEVELOPER_SHARED} is absent: a user's clone has none)")
     _missing(f"needs {what}: {path} is absent")
+
+
+def require_developer_tool(name: str, what: str) -> Path:
+    """A developer tool of shared/tools (require_developer_file)."""
+    return require_developer_file(f"tools/{name}", what)
 
 
 @pytest.fixture(scope="session")

@@ -20,10 +20,9 @@ from fmpy import simulate_fmu
 
 import seatfmu
 
-from conftest import require_developer_tool, require_file, require_libraries
+from conftest import require_developer_file, require_developer_tool, require_libraries
 
 ROOT = Path(__file__).resolve().parents[1]
-SCHEMAS = ROOT.parent / "shared" / "fmi-ls-ref"
 LS_REF = "extra/org.fmi-standard.fmi-ls-ref"
 FMUS = {"fmi2": "SeatSuspension.fmu", "fmi3": "SeatSuspension-fmi3.fmu"}
 
@@ -61,10 +60,12 @@ def runs(path: Path) -> list[tuple[str, str, float]]:
 def test_manifest_validates_against_the_layered_standard_schemas(version, tmp_path):
     from lxml import etree
 
-    require_file(SCHEMAS / "fmi3LayeredStandardReferenceManifest.xsd", "the FMI-LS-REF schemas (../shared)")
+    schemas = require_developer_file("fmi-ls-ref/fmi3LayeredStandardReferenceManifest.xsd",
+                                     "the FMI-LS-REF schemas (modelica/fmi-ls-ref), local copies for offline "
+                                     "validation").parent
     # the schema imports and includes by URL: point them at the local copies
-    text = (SCHEMAS / "fmi3LayeredStandardReferenceManifest.xsd").read_text()
-    text = re.sub(r'schemaLocation="https://[^"]*/(fmi3\w+\.xsd)"', lambda m: f'schemaLocation="{SCHEMAS / m.group(1)}"',
+    text = (schemas / "fmi3LayeredStandardReferenceManifest.xsd").read_text()
+    text = re.sub(r'schemaLocation="https://[^"]*/(fmi3\w+\.xsd)"', lambda m: f'schemaLocation="{schemas / m.group(1)}"',
                   text)
     local = tmp_path / "manifest.xsd"
     local.write_text(text)
