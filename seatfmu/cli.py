@@ -260,6 +260,82 @@ def _params(args) -> dict:
         raise UsageError(f"parameters: {exc}") from None
 
 
+def _mapped(args):
+    """The FMU of ``--fmu FILE [--mapping FILE.toml]`` under the lab's names
+    (seatfmu.fmu.mapping): (spec, mapping), or (None, None) for this
+    project's FMU when neither is given."""
+    from .fmu.mapping import MappingError, MappingSpec, map_fmu, read_mapping
+
+    if getattr(args, "fmu", None) is None and getattr(args, "mapping", None) is None:
+        return None, None
+    try:
+        spec = read_mapping(args.mapping) if args.mapping is not None else MappingSpec()
+    except MappingError as exc:
+        raise exc.at(flag="--mapping") from None
+    try:
+        return spec, map_fmu(spec, args.fmu)
+    except MappingError as exc:
+        raise exc.at(flag="--fmu" if args.fmu is not None else "--mapping") from None
+
+
+def _foreign_params(args, spec, mapping) -> dict:
+    """Another FMU's parameter set: its start values, the mapping's parameter
+    file and parameters, each --parameters file (read strictly against that
+    FMU), then --set; our presets do not apply to it."""
+    from .fmu import ssv
+    from .fmu.mapping import MappingError, parameter_set
+
+    if args.preset != "isri" or args.driver is not None:
+        flag = "--preset" if args.preset != "isri" else "--driver"
+        raise UsageError(f"{flag}: this project's presets do not apply to {Path(mapping.path).name}; "
+                         "give its parameters with --parameters FILE.ssv or --set NAME=VALUE")
+    layers = []
+    for path in args.parameters:
+        try:
+            layers.append((f"--parameters {path}", ssv.read(path, fmu=mapping.path)))
+        except ssv.SSVError as exc:
+            raise UsageError(f"--parameters {path}: {exc}") from None
+    sets = {}
+    for pair in args.set:
+        name, sep, text = pair.partition("=")
+        if not sep or not name.strip() or not text.strip():
+            raise UsageError(f"--set expects NAME=VALUE, not {pair!r}")
+        sets[name.strip()] = text.strip()
+    layers.append(("--set", sets))
+    try:
+        return parameter_set(spec, mapping, *layers)
+    except MappingError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def _run_params(args):
+    """(params, mapping, foreign) of a command that runs a seat: our parameter
+    set for our FMU (checked by the FMU), another FMU's own for another."""
+    spec, mapping = _mapped(args)
+    if mapping is None or mapping.native:
+        params = _params(args)
+        _fmu_check([params])
+        return params, mapping, False
+    for note in mapping.notes:
+        print(f"note: {note}", file=sys.stderr)
+    return _foreign_params(args, spec, mapping), mapping, True
+
+
+def _fmu_options(p: argparse.ArgumentParser) -> None:
+    """--fmu, --mapping: any seat FMU instead of this project's."""
+    p.add_argument("--fmu", default=None, metavar="FILE.fmu",
+                   help="run on this FMI 2.0 Co-Simulation seat FMU instead of this project's (default: ours; "
+                        "its variables as --mapping maps them, else by our names)")
+    p.add_argument("--mapping", default=None, metavar="FILE.toml",
+                   help="which variable of the FMU plays which role, unit scales, parameters: the keys of a "
+                        "verification plan's [fmu] table (default: our variable names)")
+
+
+def _fmu_title(mapping) -> str:
+    """E.g. "LinearSeat.fmu" for a run on another FMU."""
+    return Path(mapping.path).name
+
+
 def _title(args, params: dict) -> str:
     """E.g. "SIFRA seat, two_dof driver" ("parameters.ssv, two_dof driver" for a preset file)."""
     from .fmu.parameters import code_name
@@ -299,20 +375,26 @@ def cmd_sweep(args) -> int:
     _count(work["runs"], args.max_runs, f"sweep: {work['runs']} runs ({len(amplitudes)} amplitudes x "
                                         f"{len(frequencies)} frequencies)")
     out = _out(args)
-    params = _params(args)
-    _fmu_check([params])
+    params, mapping, foreign = _run_params(args)
     print(f"sweep: {work['runs']} runs ({len(amplitudes)} amplitudes x {len(frequencies)} frequencies"
           f"{', + the vehicle frequency' if work['extra'] else ''}) and at most {work['refinement']} break-away "
           f"refinement runs, each at most {work['max_steps_per_run']} FMU steps", file=sys.stderr)
-    cp = _checkpoint(args, out, "sweep", {"params": params, "amplitudes": amplitudes, "frequencies": frequencies,
-                                          "vehicle_frequency": vehicle, "settings": SweepSettings().__dict__})
-    result = sweep(params, amplitudes, frequencies, vehicle, workers=args.workers, checkpoint=cp)
-    title = _title(args, params)
+    identity = {"params": params, "amplitudes": amplitudes, "frequencies": frequencies,
+                "vehicle_frequency": vehicle, "settings": SweepSettings().__dict__}
+    if mapping is not None:  # another FMU: its runs are not ours
+        from .fmu.mapping import file_sha256
+
+        identity["fmu_sha256"] = file_sha256(mapping.path)
+    cp = _checkpoint(args, out, "sweep", identity)
+    result = sweep(params, amplitudes, frequencies, vehicle, workers=args.workers, checkpoint=cp, mapping=mapping)
+    title = _fmu_title(mapping) if foreign else _title(args, params)
     files = write_sweep(result, out, title=title)
     cp.remove()
     print(f"Sine sweep, {title} "
           f"({len(frequencies)} frequencies {frequencies[0]:g}-{frequencies[-1]:g} Hz)")
     print(summary_table(result))
+    for note in result.notes:
+        print(f"note: {note}", file=sys.stderr)
     unsettled = [f for s in result.summary.values() for f in s["unsettled_frequencies_hz"]]
     if unsettled:
         print(f"warning: not steady within the time cap at {sorted(set(unsettled))} Hz", file=sys.stderr)
@@ -343,8 +425,7 @@ def cmd_random(args) -> int:
     if args.seed < 0:
         raise UsageError(f"--seed {args.seed}: must be a non-negative integer")
     out = _out(args)
-    params = _params(args)
-    _fmu_check([params])
+    params, mapping, foreign = _run_params(args)
     try:  # the input record first: a bad file or spectrum is found before the FMU runs
         record = floor_record(spectrum, duration, 1000.0, args.seed, args.floor_csv, args.method, args.phi_max)
     except (OSError, ValueError) as exc:
@@ -357,13 +438,16 @@ def cmd_random(args) -> int:
     del record
     try:
         result = random_test(params, spectrum=spectrum, duration=duration, seed=args.seed,
-                             floor_csv=args.floor_csv, method=args.method, phi_max=args.phi_max, progress=True)
+                             floor_csv=args.floor_csv, method=args.method, phi_max=args.phi_max, progress=True,
+                             mapping=mapping)
     except (OSError, ValueError) as exc:
         raise RunError(str(exc)) from None
-    title = _title(args, params)
+    title = _fmu_title(mapping) if foreign else _title(args, params)
     files = write_random(result, out, title=title)
     print(f"Random test, {title}, input {result.input_label}")
     print("\n".join(summary_lines(result)))
+    for note in result.notes:
+        print(f"note: {note}", file=sys.stderr)
     for w in result.metrics["warnings"]:
         print(f"warning: {w}", file=sys.stderr)
     print("wrote " + ", ".join(str(p) for p in files.values()))
@@ -872,6 +956,7 @@ def build_parser() -> argparse.ArgumentParser:
     _guard(p, DEFAULT_MAX_RUNS, "runs (one per amplitude and frequency)")
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted sweep in --out from its finished runs (same result)")
+    _fmu_options(p)
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("random", help="random cab-floor vibration: PSDs and ride metrics")
@@ -891,6 +976,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "(default: none, the record is synthesised from --spectrum)")
     p.add_argument("--max-duration", type=float, default=DEFAULT_MAX_DURATION_S, metavar="S",
                    help=f"refuse a longer record (default: {DEFAULT_MAX_DURATION_S:g} s; 8 bytes a sample)")
+    _fmu_options(p)
     p.set_defaults(func=cmd_random)
 
     p = sub.add_parser("study", help="parametric study (one at a time or grid) on Dask")

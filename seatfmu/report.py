@@ -50,14 +50,16 @@ def write_json(path: Path, data: dict) -> Path:
     return path
 
 
-def write_parameters(out_dir, params: dict, command: str) -> Path:
+def write_parameters(out_dir, params: dict, command: str, fmu=None) -> Path:
     """``parameters.ssv``: every FMU parameter a run used, as an SSP 1.0
-    parameter file; ``seatfmu COMMAND --preset DIR/parameters.ssv`` reruns it."""
+    parameter file; ``seatfmu COMMAND --preset DIR/parameters.ssv`` reruns it
+    (``fmu``: another FMU, whose parameters they are; --parameters reruns it)."""
     from .fmu import ssv
 
-    return ssv.write(Path(out_dir) / "parameters.ssv", params, name="parameters",
+    again = "--preset parameters.ssv" if fmu is None else "--fmu and --parameters parameters.ssv"
+    return ssv.write(Path(out_dir) / "parameters.ssv", params, name="parameters", fmu=fmu,
                      description=f"Every FMU parameter of a seatfmu {command} run; rerun it with "
-                                 f"--preset parameters.ssv (the FMU's start values for any parameter not listed)")
+                                 f"{again} (the FMU's start values for any parameter not listed)")
 
 
 PROGRESS_INTERVAL_S = 5.0  # without a terminal: one progress line this often

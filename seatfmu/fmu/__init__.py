@@ -1,8 +1,11 @@
 """The FMU layer: find or build the FMU, load it, step it; its parameters as
 the model description states them (``parameters``), SSP parameter files
-(``ssv``) and the parameter sets shipped as such files (``presets``)."""
+(``ssv``), the parameter sets shipped as such files (``presets``), and any
+other seat FMU under the lab's names (``mapping``)."""
 
-from . import parameters, presets, ssv
+from . import mapping, parameters, presets, ssv
+from .mapping import FMUMapping, MappingError, map_fmu, own_mapping, read_mapping
 from .slave import DEFAULT_OUTPUTS, FMIError, SeatFMU, fmu_path
 
-__all__ = ["DEFAULT_OUTPUTS", "FMIError", "SeatFMU", "fmu_path", "parameters", "presets", "ssv"]
+__all__ = ["DEFAULT_OUTPUTS", "FMIError", "FMUMapping", "MappingError", "SeatFMU", "fmu_path", "map_fmu",
+           "mapping", "own_mapping", "parameters", "presets", "read_mapping", "ssv"]

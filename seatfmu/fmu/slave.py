@@ -4,7 +4,9 @@
 (rebuilding it when modelDescription.xml or fmu_src/ are newer), else the
 copy installed inside the package. ``SeatFMU`` loads the FMU once and runs
 any number of simulations on one instance (reset between runs), with the
-communication-step loop on preallocated ctypes arrays.
+communication-step loop on preallocated ctypes arrays. Any other seat FMU
+enters through a mapping (seatfmu.fmu.mapping): the same object then speaks
+the lab's names and SI units on that FMU's variables.
 """
 
 from __future__ import annotations
@@ -178,13 +180,19 @@ class SeatFMU:
     """
 
     def __init__(self, path: str | Path | None = None, instance_name: str = "seat", logging_on: bool = False,
-                 native: bool | None = None):
-        """``path``: a .fmu file or an unzipped FMU directory (default:
-        fmu_path()), FMI 2.0 or FMI 3.0 Co-Simulation (SeatSuspension-fmi3.fmu:
-        the same calls made through FMI 3.0, on the Python stepping loop)."""
+                 native: bool | None = None, mapping=None):
+        """``path``: a .fmu file or an unzipped FMU directory (default: the
+        mapping's, else fmu_path()), FMI 2.0 or FMI 3.0 Co-Simulation
+        (SeatSuspension-fmi3.fmu: the same calls made through FMI 3.0, on the
+        Python stepping loop). ``mapping``: a seatfmu.fmu.mapping.FMUMapping
+        that puts another FMU's variables under the lab's names and SI units
+        (None: the FMU's variables by their own names, as ours has them)."""
         from fmpy import extract, read_model_description
 
+        if path is None and mapping is not None:
+            path = mapping.path
         self.path = Path(path) if path is not None else fmu_path()
+        self.mapping = mapping
         self.model_description = read_model_description(str(self.path))
         self.variables = {v.name: v for v in self.model_description.modelVariables}
         self.fmi_version = 3 if self.model_description.fmiVersion.startswith("3") else 2
@@ -269,6 +277,27 @@ class SeatFMU:
         self._callbacks = None
         self._finalizer = weakref.finalize(self, _release, self._slave, self._unzip_dir, self._owns_dir, None, 0)
 
+    @property
+    def foreign(self) -> bool:
+        """True for an FMU under a mapping other than our own FMU's names
+        (the lab then sets only its own parameters and skips our model's)."""
+        return self.mapping is not None and not self.mapping.native
+
+    @property
+    def provides(self) -> frozenset:
+        """The lab outputs this FMU gives (a_seat, a_suspension, travel,
+        travel_velocity, stop_impacts): the lab leaves out the metrics of the others."""
+        if self.mapping is not None:
+            return self.mapping.provides
+        return frozenset(n for n in ("a_seat", "a_suspension", "travel", "travel_velocity", "stop_impacts")
+                         if n in self.variables)
+
+    def _lab(self, name: str) -> tuple[str | None, float]:
+        """(FMU variable, scale to SI) of a lab name."""
+        if self.mapping is None:
+            return name, 1.0
+        return self.mapping.variable(name)
+
     def _type(self, name: str) -> str:
         """The variable's type by its FMI 2.0 name (Real, Integer, Boolean)."""
         t = self._variable(name).type
@@ -323,7 +352,12 @@ class SeatFMU:
             value = convert(name, value, self.path)
             vr = (fmi2ValueReference * 1)(v.valueReference)
             kind = self._type(name)
-            if kind == "Real":
+            if kind == "Boolean" and self.fmi_version == 2:
+                from fmpy.fmi2 import fmi2Boolean
+
+                self._check("fmi2SetBoolean",
+                            self.dll.fmi2SetBoolean(self.component, vr, 1, (fmi2Boolean * 1)(int(bool(value)))))
+            elif kind == "Real":
                 self._check(self.dll.fmi2SetReal.__name__,
                             self.dll.fmi2SetReal(self.component, vr, 1, (fmi2Real * 1)(value)))
             elif kind == "Integer":
@@ -354,7 +388,12 @@ class SeatFMU:
         self.messages.clear()
         if params:
             self.set_parameters(params)
-        self._vr_in = (fmi2ValueReference * 1)(self.variables["a_floor"].valueReference)
+        name_in, scale_in = self._lab("a_floor")
+        self._in_scale = scale_in  # FMU input x scale = SI: the FMU gets SI / scale
+        # derivatives only to an FMU that can take them; else it holds each value over its step
+        self._derivatives = self.mapping is None or self.mapping.input_derivatives
+        self._vr_in = (fmi2ValueReference * 1)(self._variable(name_in).valueReference)
+        a_floor = a_floor / scale_in if scale_in != 1.0 else a_floor
         self._value_in = (fmi2Real * 1)(a_floor)
         self._value_der = (fmi2Real * 1)(0.0)
         self._order = (fmi2Integer * 1)(1)
@@ -367,21 +406,28 @@ class SeatFMU:
         self._check("fmi2ExitInitializationMode", dll.fmi2ExitInitializationMode(comp))
         self.time = float(start_time)
 
-        # Outputs grouped by type, each group read with one call per step.
+        # Outputs grouped by type, each group read with one call per step
+        # (groups hold the lab's names; an output the FMU lacks reads as zero).
+        fmu_names = {n: self._lab(n) for n in outputs}
+        self._missing = [n for n in outputs if fmu_names[n][0] is None]
+        self._scales = {n: sc for n, (v, sc) in fmu_names.items() if v is not None and sc != 1.0}
         self._groups = []
         for kind, getter, ctype in (
             ("Real", dll.fmi2GetReal, fmi2Real),
             ("Integer", dll.fmi2GetInteger, fmi2Integer),
             ("Boolean", dll.fmi2GetBoolean, fmi2Boolean),
         ):
-            names = [n for n in outputs if self._type(n) == kind]
+            names = [n for n in outputs if fmu_names[n][0] is not None and self._type(fmu_names[n][0]) == kind]
             if names:
-                vrs = (fmi2ValueReference * len(names))(*[self.variables[n].valueReference for n in names])
+                vrs = (fmi2ValueReference * len(names))(*[self.variables[fmu_names[n][0]].valueReference
+                                                          for n in names])
                 self._groups.append((names, getter, vrs, (ctype * len(names))()))
-        initial = {}
+        initial = dict.fromkeys(self._missing, 0.0)
         for names, getter, vrs, buf in self._groups:
             self._check(getter.__name__, getter(comp, vrs, len(names), buf))
             initial.update(zip(names, buf))
+        for n, sc in self._scales.items():
+            initial[n] = initial[n] * sc
         return initial
 
     # A discarded step is retried in halves this many times at most.
@@ -403,9 +449,12 @@ class SeatFMU:
         n_steps = len(t) - 1
         if n_steps < 1 or len(a) < n_steps:
             raise ValueError("need at least two communication points and one input value per step")
-        slope = None if a_floor_slope is None else np.asarray(a_floor_slope, dtype=float)
+        slope = None if a_floor_slope is None or not self._derivatives else np.asarray(a_floor_slope, dtype=float)
         a = a[:n_steps]
         slope = None if slope is None else slope[:n_steps]
+        if self._in_scale != 1.0:  # the FMU's own input unit
+            a = a / self._in_scale
+            slope = None if slope is None else slope / self._in_scale
         stores = [np.empty((n_steps, len(names))) for names, *_ in self._groups]
         can_retry = bool(getattr(self.model_description.coSimulation, "canGetAndSetFMUstate", False))
         k0 = 0
@@ -433,6 +482,10 @@ class SeatFMU:
         for (names, *_), store in zip(self._groups, stores):
             for j, name in enumerate(names):
                 result[name] = store[:, j].copy()
+        for name, sc in self._scales.items():
+            result[name] *= sc
+        for name in self._missing:
+            result[name] = np.zeros(n_steps)
         return result
 
     def _save_state(self, slot: str) -> None:
@@ -524,19 +577,24 @@ class SeatFMU:
             store[k] = buf
 
     def get(self, names) -> dict:
-        """Current values of any variables, by name (one call per type)."""
+        """Current values of any variables, by name (one call per type); under
+        a mapping the lab's names in SI units, zero for an output the FMU lacks."""
         from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real, fmi2ValueReference
 
-        values = {}
+        lab = {n: self._lab(n) for n in names}
+        values = {n: 0 if n == "stop_impacts" else 0.0 for n, (v, _) in lab.items() if v is None}
         for kinds, getter, ctype in ((("Real",), self.dll.fmi2GetReal, fmi2Real),
                                      (("Integer", "Enumeration"), self.dll.fmi2GetInteger, fmi2Integer),
                                      (("Boolean",), self.dll.fmi2GetBoolean, fmi2Boolean)):
-            sel = [n for n in names if self._type(n) in kinds]
+            sel = [n for n in names if lab[n][0] is not None and self._type(lab[n][0]) in kinds]
             if sel:
                 buf = (ctype * len(sel))()
-                vrs = (fmi2ValueReference * len(sel))(*[self.variables[n].valueReference for n in sel])
+                vrs = (fmi2ValueReference * len(sel))(*[self.variables[lab[n][0]].valueReference for n in sel])
                 self._check(getter.__name__, getter(self.component, vrs, len(sel), buf))
                 values.update(zip(sel, buf))
+        for n, (v, sc) in lab.items():
+            if v is not None and sc != 1.0:
+                values[n] = values[n] * sc
         return values
 
     def simulate(

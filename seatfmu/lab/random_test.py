@@ -6,6 +6,10 @@ section 7) or read from a measured CSV, fed to the FMU at the sample rate
 through the samples), and the responses are assessed as ISO 2631-1 asks,
 plus the thesis's ISO 2631 (1985) fatigue-decreased-proficiency comparison. The first ``settle_s`` seconds,
 where the seat starts from rest, are left out of every metric.
+
+Any seat FMU can be tested (``mapping``, seatfmu.fmu.mapping): the metrics
+its outputs cannot give are left out and ``notes`` says which. An FMU of
+another exporter always runs in a worker process.
 """
 
 from __future__ import annotations
@@ -33,6 +37,9 @@ class RandomResult:
     input_label: str
     params: dict = field(default_factory=dict)
     target_psd: np.ndarray | None = None  # the target floor PSD at psd["frequency_hz"] (None: a measured record)
+    notes: list = field(default_factory=list)  # the metrics the FMU's outputs could not give
+    settle_s: float = 0.0  # the start left out of every metric
+    fmu: str | None = None  # the FMU of another exporter it ran on (None: ours)
 
 
 # Bounds of a floor record that a random test can assess: ISO 2631-1's Wk
@@ -402,13 +409,18 @@ class Assessor:
         return metrics, psd, band_table
 
 
+# the metrics each lab output is needed for
+UNAVAILABLE = {"travel": ("max_abs_travel_m", "travel_rms_m"), "stop_impacts": ("stop_impacts",),
+               "a_suspension": ("friction_locked_fraction",)}
+
+
 def _record_warnings(params: dict, settle_s: float, f: np.ndarray) -> list[str]:
     """What makes a record too short to trust: the seat's start from rest
     not yet decayed (the cushion mode, time constant 2 m0 / Cc, is the least
     damped), or a PSD resolution coarser than the 0.1 Hz the thesis spectra
     need (their bandwidth is 0.3 Hz)."""
     warnings = []
-    if params["Cc"] > 0 and settle_s < 4 * 2 * params["m0"] / params["Cc"]:
+    if params.get("Cc", 0) > 0 and "m0" in params and settle_s < 4 * 2 * params["m0"] / params["Cc"]:
         warnings.append(f"settling time {settle_s:.3g} s is shorter than 4 cushion time constants "
                         f"({8 * params['m0'] / params['Cc']:.3g} s): start-up transients reach VDV and MTVV")
     df = float(f[1] - f[0])
@@ -479,43 +491,66 @@ def default_settle_s(record_s: float) -> float:
 def random_test(params: dict | None = None, spectrum="class2", duration: float = 120.0, fs: float = 1000.0,
                 seed: int = 0, floor_csv=None, method: str = "sines", phi_max: float | None = None,
                 settle_s: float | None = None, fmu=None, chunk_s: float = 60.0, excerpt_s: float = 10.0,
-                progress: bool = False) -> RandomResult:
+                progress: bool = False, mapping=None, input_scale: float = 1.0) -> RandomResult:
     """Synthesise (or read) the floor input, run the FMU chunk by chunk and
     assess the seat as it goes (memory does not grow with the record beyond
     the input itself).
 
-    ``settle_s`` defaults to default_settle_s(record length).
+    ``settle_s`` defaults to default_settle_s(record length). ``fmu``: an
+    open SeatFMU to run on, else one is opened on ``mapping`` (any seat FMU,
+    seatfmu.fmu.mapping; ``params`` then are that FMU's own), else on ours.
+    ``input_scale``: every floor sample multiplied by it (a laboratory's
+    input set to a reference level).
     """
     from ..fmu import SeatFMU
+    from ..fmu import worker as fmu_worker
     from ..report import progress_bar
 
-    params = dict(params or presets.parameters())
-    record = floor_record(spectrum, duration, fs, seed, floor_csv, method, phi_max)
+    if fmu is None and mapping is not None and not mapping.native and not fmu_worker.in_worker():
+        # another exporter's FMU: in a worker process, so that its crash cannot take this one down
+        return fmu_worker.run_isolated(random_test, params, spectrum, duration, fs, seed, floor_csv, method,
+                                       phi_max, settle_s, None, chunk_s, excerpt_s, False, mapping, input_scale)
+    own = fmu is None
+    fmu = fmu or SeatFMU(instance_name="random", mapping=mapping)
+    foreign = getattr(fmu, "foreign", False)
+    provides = getattr(fmu, "provides", frozenset(RANDOM_OUTPUTS) | {"stop_impacts"})
+    params = dict(params or ({} if foreign else presets.parameters()))
+    try:
+        record = floor_record(spectrum, duration, fs, seed, floor_csv, method, phi_max)
+    except BaseException:
+        if own:
+            fmu.close()
+        raise
     fs = record.fs
     n_steps = record.n - 1
     t_end = float(record.times(n_steps, n_steps)[0])
     settle_s = default_settle_s(t_end) if settle_s is None else settle_s
     # first kept sample: the first at or after settle_s (np.searchsorted(t, settle_s) on the whole record)
     k0 = max(_first_at_or_after(record, settle_s), 1)
-    assessor = Assessor(fs, t_end - float(record.times(k0, k0)[0]), params["beta"])
+    assessor = Assessor(fs, t_end - float(record.times(k0, k0)[0]), params.get("beta", math.nan))
     worst = WorstWindow(int(round(excerpt_s * fs)))
     # chunks of steps; one ends where the settling ends (outputs of steps
     # i..j-1 are the samples i+1..j), so that each chunk is wholly one or the other
     chunk = max(int(round(chunk_s * fs)), 1)
     edges = sorted({0, n_steps, *range(k0 - 1, n_steps, chunk)})
-    own = fmu is None
-    fmu = fmu or SeatFMU(instance_name="random")
+    locked = kept = 0
     try:
-        a0 = record.values(0, 0)
+        a0 = record.values(0, 0) * input_scale if input_scale != 1.0 else record.values(0, 0)
         fmu.start(params, float(a0[0]), 0.0, RANDOM_OUTPUTS)
         with progress_bar(n_steps, "random", "step", progress, unit_scale=True) as bar:
             for i, j in zip(edges[:-1], edges[1:]):
                 t, a = record.times(i, j), record.values(i, j)  # samples i..j
+                if input_scale != 1.0:
+                    a = a * input_scale
                 slope = np.diff(a) / np.diff(t) if floor_csv is not None else np.diff(a) * fs
                 out = fmu.advance(t, a[:-1], slope)
                 settling = j < k0
                 assessor.add(a[1:], out, fmu.get(["stop_impacts"])["stop_impacts"], settling)
                 if not settling:
+                    # locked: the suspension moves with the floor (its acceleration is the floor's, to rounding)
+                    floor = a[1:]
+                    locked += int(np.count_nonzero(np.abs(out["a_suspension"] - floor) <= 1e-9 * (1.0 + np.abs(floor))))
+                    kept += j - i
                     worst.add({"time_s": t[1:], "a_floor": a[1:], "a_seat": out["a_seat"],
                                "a_suspension": out["a_suspension"], "travel": out["travel"]})
                 bar.update(j - i)
@@ -523,13 +558,27 @@ def random_test(params: dict | None = None, spectrum="class2", duration: float =
         if own:
             fmu.close()
     metrics, psd, bands = assessor.result()
+    metrics["friction_locked_fraction"] = locked / kept if kept else 0.0
+    if not math.isfinite(metrics["beta_m"]):  # another FMU's model has no stops of ours
+        metrics.pop("beta_m")
+    notes = []
+    for output, keys in UNAVAILABLE.items():
+        if output not in provides:
+            notes.append(f"the FMU has no {output} output: {', '.join(keys)} not reported")
+            for k in keys:
+                metrics.pop(k, None)
     metrics["warnings"] = _record_warnings(params, settle_s, psd["frequency_hz"])
-    bad = [k for k, v in metrics.items() if isinstance(v, float) and not math.isfinite(v)]
+    # (an exposure beyond the 24 h table is honestly infinite: fdp_status says so)
+    bad = [k for k, v in metrics.items() if isinstance(v, float) and not math.isfinite(v)
+           and not (k == "fdp_exposure_hours" and metrics["fdp_status"] == "exceeds_24h")]
     if bad:  # e.g. an absurd input the FMU followed to overflow: no result to report
         raise ValueError(f"the random test gave non-finite {', '.join(bad)}: check the input record and parameters")
     target = None if floor_csv is not None else _target_psd(spectrum, phi_max, psd["frequency_hz"])
+    if target is not None and input_scale != 1.0:
+        target = target * input_scale ** 2
     return RandomResult(metrics=metrics, psd=psd, bands=bands, excerpt=dict(worst.result()),
-                        fs=fs, input_label=record.label, params=params, target_psd=target)
+                        fs=fs, input_label=record.label, params=params, target_psd=target, notes=notes,
+                        settle_s=settle_s, fmu=str(fmu.path) if foreign else None)
 
 
 def _first_at_or_after(record: FloorRecord, time_s: float) -> int:
@@ -554,6 +603,8 @@ def summary_lines(result: RandomResult) -> list[str]:
     width = max(len(label) for _, label in SUMMARY_KEYS)
     lines = []
     for key, label in SUMMARY_KEYS:
+        if key not in result.metrics:  # not from this FMU's outputs (result.notes says so)
+            continue
         v = result.metrics[key]
         lines.append(f"{label:<{width}}  {v:.4g}" if isinstance(v, float) else f"{label:<{width}}  {v}")
     if result.metrics["fdp_status"] != "in_table":
@@ -580,7 +631,8 @@ def write_random(result: RandomResult, out_dir, title: str = "") -> dict:
         return {
             "summary": report.write_json(out / "summary.json", {**result.metrics, "input": result.input_label,
                                                                 "sample_rate_hz": result.fs,
-                                                                "parameters": result.params}),
+                                                                "parameters": result.params,
+                                                                **({"notes": result.notes} if result.notes else {})}),
             "psd": report.write_columns_csv(out / "psd.csv", {
                 "frequency_hz": f, "floor_psd": result.psd["floor"], "seat_psd": result.psd["seat"],
                 "suspension_psd": result.psd["suspension"], "travel_psd_m2_per_hz": result.psd["travel"]}),
@@ -596,8 +648,8 @@ def write_random(result: RandomResult, out_dir, title: str = "") -> dict:
                 (f, result.target_psd, "target floor PSD\n(no tolerance band known)")),
             "time_plot": report.plot_time_history(out / "time_history.png", ex["time_s"],
                                                   {"floor": ex["a_floor"], "seat": ex["a_seat"]},
-                                                  ex["travel"], result.metrics["beta_m"], title=title, mark="seat"),
-            "parameters": report.write_parameters(out, result.params, "random"),
+                                                  ex["travel"], result.metrics.get("beta_m"), title=title, mark="seat"),
+            "parameters": report.write_parameters(out, result.params, "random", fmu=result.fmu),
         }
 
     return results.write(out_dir, "random", files, known=RANDOM_FILES)

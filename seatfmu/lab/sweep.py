@@ -18,21 +18,25 @@ computed over whole cycles; phases are those of the same complex ratio. The
 received signal's fundamental is that of the samples times
 sinc^2(pi f dt), exactly, for linear interpolation (about 1 - 8e-5 at 200
 samples a cycle): dividing by it leaves the ratio free of the sampling.
+
+Any seat FMU can be swept (``mapping``, seatfmu.fmu.mapping): the summary
+leaves out what its outputs cannot give (no suspension output: no
+suspension transmissibility; no travel velocity: no lock-up and no
+break-away frequency) and its ``notes`` say so. An FMU of another exporter
+always runs in worker processes, even for one run.
 """
 
 from __future__ import annotations
 
 import math
 import os
-import sys
-import threading
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
-from multiprocessing import get_context
 
 import numpy as np
 
 from ..fmu import presets
+from ..fmu import worker as fmu_worker
 from .excitation import sine_floor
 
 DEFAULT_AMPLITUDES_PP = (0.0125, 0.025, 0.0375)  # m peak-to-peak: the thesis's laboratory amplitudes
@@ -78,7 +82,13 @@ def run_frequency(fmu, params: dict, frequency_hz: float, amplitude_pp: float,
     dt = period / n
     ramp_s = settings.ramp_cycles * period
     a_start = sine_floor(0.0, frequency_hz, amplitude_pp, ramp_s)[0]  # 0: the fade-in starts at rest
-    params = {**presets.parameters(), **params}
+    foreign = getattr(fmu, "foreign", False)
+    provides = getattr(fmu, "provides", frozenset(SWEEP_OUTPUTS) | {"stop_impacts"})
+    if not foreign:  # our model's parameters complete the set; another FMU takes its own only
+        params = {**presets.parameters(), **params}
+    beta = params.get("beta", math.inf) if not foreign else math.inf  # the stop's travel: ours only
+    # locked: the travel held exactly still and its rate exactly zero, which needs both outputs
+    can_lock = {"travel", "travel_velocity"} <= provides
     fmu.start(params, float(a_start), 0.0, SWEEP_OUTPUTS)
 
     k = np.arange(n + 1)
@@ -103,9 +113,9 @@ def run_frequency(fmu, params: dict, frequency_hz: float, amplitude_pp: float,
             "seat": _fundamental(out["a_seat"], basis) / floor,
             "max_abs_travel": float(np.abs(travel).max()),
             # in a stop at a sample, or an impact between samples
-            "stop_contact": bool(np.abs(travel).max() > params["beta"] or impacts > last_impacts),
+            "stop_contact": bool(np.abs(travel).max() > beta or impacts > last_impacts),
             # locked all cycle: the FMU holds the travel exactly still and its rate exactly zero
-            "locked": bool(np.all(travel == last_travel) and np.all(out["travel_velocity"] == 0.0)),
+            "locked": can_lock and bool(np.all(travel == last_travel) and np.all(out["travel_velocity"] == 0.0)),
             "impacts": impacts,
         }
         last_impacts, last_travel = impacts, travel[-1]
@@ -125,7 +135,7 @@ def run_frequency(fmu, params: dict, frequency_hz: float, amplitude_pp: float,
                 break
     measured = cycles[-settings.measure_cycles:]
     impacts_before = cycles[-settings.measure_cycles - 1]["impacts"] if len(cycles) > settings.measure_cycles else 0
-    t_susp = np.mean([m["suspension"] for m in measured])
+    t_susp = np.mean([m["suspension"] for m in measured]) if "a_suspension" in provides else complex(math.nan)
     t_seat = np.mean([m["seat"] for m in measured])
     return {
         "amplitude_pp_m": amplitude_pp,
@@ -149,7 +159,7 @@ def run_frequency(fmu, params: dict, frequency_hz: float, amplitude_pp: float,
 _worker_fmu = None
 
 
-def _worker_init(fmu_dir: str, in_worker: bool = True) -> None:
+def _worker_init(fmu_dir: str, in_worker: bool = True, mapping=None) -> None:
     global _worker_fmu
     from ..fmu import SeatFMU
 
@@ -161,7 +171,7 @@ def _worker_init(fmu_dir: str, in_worker: bool = True) -> None:
         # terminate just ends (a forked worker inherits the parent's handlers).
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    _worker_fmu = SeatFMU(fmu_dir, instance_name=f"sweep-{os.getpid()}")
+    _worker_fmu = SeatFMU(fmu_dir, instance_name=f"sweep-{os.getpid()}", mapping=mapping)
 
 
 def _worker_run(task: tuple) -> dict:
@@ -184,11 +194,14 @@ class _Runner:
     it ends (a worker process ends without running its own clean-up). If
     the sweep stops early (an error, Ctrl-C, SIGTERM) the workers are
     terminated, not waited for. With a ``checkpoint`` every finished run is
-    recorded, and a run it already holds is not run again."""
+    recorded, and a run it already holds is not run again. An FMU of
+    another exporter (``mapping`` not our own) runs in a worker process even
+    for one worker, unless this process is a worker already."""
 
-    def __init__(self, workers: int, fmu_file: str, checkpoint=None):
+    def __init__(self, workers: int, fmu_file: str, checkpoint=None, mapping=None):
         self.workers, self.fmu_file, self.pool, self.checkpoint = workers, fmu_file, None, checkpoint
         self.unzip_dir = None
+        self.mapping = mapping
 
     def __enter__(self):
         import tempfile
@@ -201,17 +214,16 @@ class _Runner:
             with zipfile.ZipFile(self.fmu_file) as zf:
                 zf.extractall(self.unzip_dir)
             fmu_dir = self.unzip_dir
+        mapping = None if self.mapping is None else self.mapping.at(fmu_dir)
+        foreign = mapping is not None and not mapping.native
         try:
-            if self.workers > 1:
+            if self.workers > 1 or (foreign and not fmu_worker.in_worker()):
                 # fork starts a worker in milliseconds, spawn re-imports everything
-                # (about a second, as long as a whole sweep's worth of gain); fork
-                # only while this process runs no other thread, where it is safe.
-                fork_safe = sys.platform.startswith("linux") and threading.active_count() == 1
-                context = get_context("fork" if fork_safe else "spawn")
-                self.pool = ProcessPoolExecutor(self.workers, mp_context=context, initializer=_worker_init,
-                                                initargs=(fmu_dir,))
+                # (about a second, as long as a whole sweep's worth of gain)
+                self.pool = ProcessPoolExecutor(self.workers, mp_context=fmu_worker.context(),
+                                                initializer=_worker_init, initargs=(fmu_dir, True, mapping))
             else:
-                _worker_init(fmu_dir, in_worker=False)
+                _worker_init(fmu_dir, in_worker=False, mapping=mapping)
         except BaseException:
             self._remove_unzipped()
             raise
@@ -252,13 +264,20 @@ class _Runner:
         rows = [cp.get(_task_key(t)) if cp is not None else None for t in tasks]
         todo = [i for i, row in enumerate(rows) if row is None]
         todo_tasks = [tasks[i] for i in todo]
+        from concurrent.futures.process import BrokenProcessPool
+
+        from ..errors import RunError
+
         results = self.pool.map(_worker_run, todo_tasks, chunksize=1) if self.pool else map(_worker_run, todo_tasks)
         with progress_bar(len(tasks), "sweep", "run", progress, initial=len(tasks) - len(todo)) as bar:
-            for i, row in zip(todo, results):
-                if cp is not None:
-                    cp.put(_task_key(tasks[i]), row)
-                rows[i] = row
-                bar.update()
+            try:
+                for i, row in zip(todo, results):
+                    if cp is not None:
+                        cp.put(_task_key(tasks[i]), row)
+                    rows[i] = row
+                    bar.update()
+            except BrokenProcessPool:  # the finished runs are in the checkpoint
+                raise RunError("a worker process died while running the FMU (did the FMU crash?)") from None
         return rows
 
 
@@ -290,6 +309,8 @@ class SweepResult:
     summary: dict
     params: dict
     settings: SweepSettings = field(default_factory=SweepSettings)
+    notes: list = field(default_factory=list)  # what the FMU's outputs could not give
+    fmu: str | None = None  # the FMU of another exporter it ran on (None: ours)
 
     def table(self, amplitude_pp: float, column: str) -> tuple[np.ndarray, np.ndarray]:
         """(frequencies, values) of one column for one amplitude, grid only."""
@@ -320,6 +341,7 @@ def sweep(
     fmu_file=None,
     progress: bool = True,
     checkpoint=None,
+    mapping=None,
 ) -> SweepResult:
     """Run the laboratory sweep; returns rows and per-amplitude summary.
 
@@ -329,11 +351,15 @@ def sweep(
     ``breakaway_resolution_hz``; the vehicle frequency is run exactly.
     ``checkpoint``: a seatfmu.results.Checkpoint that records each finished
     run and supplies those an interrupted sweep already finished.
+    ``mapping``: any seat FMU (seatfmu.fmu.mapping.FMUMapping; its file
+    unless ``fmu_file`` is given); ``params`` then are that FMU's own.
     """
     from ..fmu import fmu_path
 
-    params = dict(params or presets.parameters())
-    fmu_file = str(fmu_file or fmu_path())
+    foreign = mapping is not None and not mapping.native
+    params = dict(params or ({} if foreign else presets.parameters()))
+    fmu_file = str(fmu_file or (mapping.path if mapping is not None else fmu_path()))
+    provides = mapping.provides if mapping is not None else frozenset(SWEEP_OUTPUTS) | {"stop_impacts"}
     workers = workers or os.cpu_count() or 1
     freqs = [float(f) for f in frequencies_hz]
     amps = [float(a) for a in amplitudes_pp]
@@ -341,7 +367,7 @@ def sweep(
         raise ValueError("frequencies and amplitudes must be positive")
     tasks = [(params, f, a, settings) for a in amps for f in freqs]
     extra = [(params, vehicle_frequency_hz, a, settings) for a in amps if vehicle_frequency_hz not in freqs]
-    with _Runner(min(workers, len(tasks + extra)), fmu_file, checkpoint) as runner:
+    with _Runner(min(workers, len(tasks + extra)), fmu_file, checkpoint, mapping) as runner:
         rows = runner.map(tasks + extra, progress)
         for r in rows[: len(tasks)]:
             r["on_grid"] = True
@@ -379,15 +405,34 @@ def sweep(
             "breakaway_frequency_hz": None if b is None or not math.isfinite(b[1]) else 0.5 * (b[0] + b[1]),
             "breakaway_status": ("locked at every frequency" if b is not None and not math.isfinite(b[1])
                                  else "found" if b is not None
-                                 else "no friction" if params["FCD"] == 0
+                                 else "no friction" if params.get("FCD") == 0
                                  else "not in the grid: sliding already at its lowest frequency"),
             "locked_at_all_frequencies": b is not None and not math.isfinite(b[1]),
             "max_abs_travel_m": max(r["max_abs_travel_m"] for r in grid),
             "all_settled": all(r["settled"] for r in grid),
             "unsettled_frequencies_hz": [r["frequency_hz"] for r in grid if not r["settled"]],
         }
+    notes = []
+    for keys, output, what in (
+            (UNAVAILABLE["a_suspension"], "a_suspension", "no suspension acceleration output"),
+            (UNAVAILABLE["travel"], "travel", "no travel output"),
+            (UNAVAILABLE["travel_velocity"], "travel_velocity", "no travel velocity output (lock-up unknown)")):
+        if output not in provides:
+            notes.append(f"the FMU has {what}: {', '.join(keys)} not reported")
+            for s in summary.values():
+                for k in keys:
+                    s.pop(k, None)
     return SweepResult(rows=sorted(rows, key=lambda r: (r["amplitude_pp_m"], r["frequency_hz"])),
-                       summary=summary, params=params, settings=settings)
+                       summary=summary, params=params, settings=settings, notes=notes,
+                       fmu=mapping.path if foreign else None)
+
+
+# the summary keys each lab output is needed for
+UNAVAILABLE = {
+    "a_suspension": ("peak_suspension", "peak_suspension_frequency_hz", "suspension_at_vehicle_frequency"),
+    "travel": ("max_abs_travel_m",),
+    "travel_velocity": ("breakaway_frequency_hz", "breakaway_status", "locked_at_all_frequencies"),
+}
 
 
 # -- output --------------------------------------------------------------------
@@ -425,9 +470,10 @@ def write_sweep(result: SweepResult, out_dir, title: str = "") -> dict:
                 "amplitudes": result.summary,
                 "parameters": result.params,
                 "settings": result.settings.__dict__,
+                **({"notes": result.notes} if result.notes else {}),
             }),
             "plot": report.plot_transmissibility(result, out / "transmissibility.png", title=title),
-            "parameters": report.write_parameters(out, result.params, "sweep"),
+            "parameters": report.write_parameters(out, result.params, "sweep", fmu=result.fmu),
         }
 
     return results.write(out_dir, "sweep", files, known=SWEEP_FILES)

@@ -16,10 +16,15 @@ from __future__ import annotations
 import hashlib
 import math
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import UsageError
+# ``[fmu]`` is a mapping (seatfmu.fmu.mapping): which FMU, the variable of each
+# role, scale factors (FMU value x scale = SI value) and start values;
+# ROLES, DEFAULT_NAMES and FMUSpec keep their old import paths here
+from ..fmu.mapping import DEFAULT_NAMES, ROLES, MappingError, parse_mapping  # noqa: F401
+from ..fmu.mapping import MappingSpec as FMUSpec
 from ..lab import limits
 from ..lab.limits import Limit
 
@@ -55,14 +60,8 @@ EXPOSURE_METRICS = ("a8", "vdv", "hours_to_a8_action", "hours_to_a8_limit", "hou
 METRICS = {"random": RANDOM_METRICS, "sweep": SWEEP_METRICS, "resonance": RESONANCE_METRICS,
            "exposure": EXPOSURE_METRICS}
 
-# Roles of the FMU's variables, with the unit the harness works in.
-ROLES = {"floor_acceleration": "m/s2", "seat_acceleration": "m/s2", "travel": "m",
-         "suspension_acceleration": "m/s2"}
-DEFAULT_NAMES = {"floor_acceleration": "a_floor", "seat_acceleration": "a_seat", "travel": "travel",
-                 "suspension_acceleration": "a_suspension"}
 
 _TOP_KEYS = {"title", "description", "fmu", "load", "test", "regression"}
-_FMU_KEYS = {"path", "parameters", "parameter_file", "scale", *ROLES}
 _LOAD_KEYS = {"name", "description", "parameters", "body"}
 _COMMON_TEST_KEYS = {"name", "kind", "description", "loads", "limits"}
 _TEST_KEYS = {
@@ -85,17 +84,6 @@ def parse_limit(text, where: str) -> Limit:
         raise PlanError(f"{where}: {exc}") from None
 
 
-@dataclass(frozen=True)
-class FMUSpec:
-    """``[fmu]``: which FMU, which of its variables play which role, their
-    scale factors (FMU value x scale = SI value) and start values."""
-
-    path: Path | None = None  # None: this project's FMU
-    names: dict = field(default_factory=lambda: dict(DEFAULT_NAMES))
-    mapped: frozenset = frozenset()  # roles the plan names explicitly
-    scale: dict = field(default_factory=dict)
-    parameters: dict = field(default_factory=dict)
-    parameter_file: Path | None = None
 
 
 @dataclass(frozen=True)
@@ -224,25 +212,10 @@ def frequency_grid(value, where: str) -> list[float]:
 # -- the plan --------------------------------------------------------------------
 
 def _fmu_spec(table: dict, base: Path, where: str) -> FMUSpec:
-    _unknown(table, _FMU_KEYS, where)
-    names = dict(DEFAULT_NAMES)
-    mapped = set()
-    for role in ROLES:
-        if role in table:
-            names[role] = _string(table[role], f"{where}.{role}")
-            mapped.add(role)
-    scale = {}
-    if "scale" in table:
-        st = _table(table["scale"], f"{where}.scale")
-        _unknown(st, set(ROLES), f"{where}.scale")
-        scale = {k: _number(v, f"{where}.scale.{k}", positive=True) for k, v in st.items()}
-    return FMUSpec(
-        path=_file(table["path"], base, f"{where}.path") if "path" in table else None,
-        names=names, mapped=frozenset(mapped), scale=scale,
-        parameters=_parameters(table.get("parameters", {}), f"{where}.parameters"),
-        parameter_file=_file(table["parameter_file"], base, f"{where}.parameter_file")
-        if "parameter_file" in table else None,
-    )
+    try:  # the same keys as a mapping file (seatfmu.fmu.mapping)
+        return parse_mapping(table, base, where)
+    except MappingError as exc:
+        raise PlanError(str(exc)) from None
 
 
 # a random test's settings where the plan gives none

@@ -8,68 +8,38 @@ test for every load in worker processes, evaluates every limit and, with
 ``verify_command(args)`` is the command line: exit 0 when every limit holds,
 1 when one fails, 2 when the plan or the FMU cannot be used.
 
-Any FMI 2.0 Co-Simulation FMU can be verified. The lab layer drives our
-FMU's own variable names; :class:`MappedFMU` gives it the same stepping
-protocol (``start``, ``advance``, ``get``, ``close``) on another FMU's
-variables, scaled to SI, with input derivatives only when the FMU declares
-``canInterpolateInputs``. Outputs the FMU lacks read as zero and the
-metrics made from them are dropped.
+Any FMI 2.0 Co-Simulation FMU can be verified: the plan's ``[fmu]`` table is
+a mapping (seatfmu.fmu.mapping) and the tests are the lab's own
+(seatfmu.lab.random_test, seatfmu.lab.sweep) on the mapped FMU, so a plan's
+random test and ``seatfmu random`` on the same input give the same metrics.
+Metrics made from outputs the FMU lacks are dropped.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import os
 import shutil
 import sys
-import threading
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
-from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import EXIT_FAILED, EXIT_UNUSABLE
+from ..fmu import mapping as fmu_mapping
+from ..fmu.mapping import FMUMapping, MappingError, file_sha256  # noqa: F401  (old import paths)
 from ..report import plain
 from .notes import random_notes, sweep_notes
-from .plan import DEFAULT_NAMES, ROLES, PlanError, load_plan, resolve_plan, shipped_plans
+from .plan import PlanError, load_plan, resolve_plan, shipped_plans
 
 EXIT_PASSED = 0  # and seatfmu.errors' EXIT_FAILED (a failed verdict), EXIT_UNUSABLE (an unusable plan)
-# spellings of the two units the harness works in, for FMUs that name a unit without defining it
-_UNIT_SPELLINGS = {"m/s2": {"m/s2", "m/s^2", "m.s-2", "m/s/s", "m/s²"}, "m": {"m"}}
-_UNIT_BASE = {"m/s2": {"m": 1, "s": -2}, "m": {"m": 1}}
-_EXPONENTS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
-# lab names (what seatfmu.lab reads) of the roles
-_LAB_NAMES = {"floor_acceleration": "a_floor", "seat_acceleration": "a_seat", "travel": "travel",
-              "suspension_acceleration": "a_suspension"}
-# what only our FMU offers; used when present
-_COUNTER, _TRAVEL_VELOCITY = "stop_impacts", "travel_velocity"
 
 
 # -- the FMU and its variables ---------------------------------------------------
-
-@dataclass(frozen=True)
-class FMUMapping:
-    """Everything a worker needs to drive one FMU under the lab's names:
-    the FMU file, the FMU variable of each role (None: the FMU has none), the
-    scale of each (FMU value x scale = SI value), whether it takes input
-    derivatives, and its stop-impact counter and travel-velocity output if
-    it has them (only our FMU does)."""
-
-    path: str
-    names: dict  # role -> FMU variable name or None
-    scale: dict  # role -> float
-    input_derivatives: bool
-    counter: str | None = None
-    travel_velocity: str | None = None
-
-    def has(self, role: str) -> bool:
-        return self.names.get(role) is not None
-
 
 @dataclass
 class FMUInfo:
@@ -81,141 +51,38 @@ class FMUInfo:
     sha256: str
     generation_tool: str
     mapping: FMUMapping
-    native: bool  # our FMU with its own names: the lab's sweep runs it as it is
+    native: bool  # our FMU with its own names: every metric, our parameter rules
     parameters: dict  # parameter name -> type
     notes: list = field(default_factory=list)
 
 
-def file_sha256(path) -> str:
-    path = Path(path)
-    h = hashlib.sha256()
-    files = [path] if path.is_file() else sorted(p for p in path.rglob("*") if p.is_file())
-    for p in files:
-        if path.is_dir():
-            h.update(str(p.relative_to(path)).encode())
-        h.update(p.read_bytes())
-    return h.hexdigest()
-
-
-def _unit_definition(md, unit: str):
-    return next((u for u in md.unitDefinitions if u.name == unit), None)
-
-
 def check_unit(md, variable, role: str, plan_scale: float | None, where: str) -> tuple[float, str | None]:
-    """The scale to apply to a mapped variable and a note for the report.
-
-    A declared unit is compared by its definition (UnitDefinitions base-unit
-    exponents and factor) where the FMU gives one, else by its spelling.
-    Refused: a different dimension; a unit other than the role's without a
-    plan scale; a plan scale that contradicts the definition's factor."""
-    want = ROLES[role]
-    unit = variable.unit or (variable.declaredType.unit if variable.declaredType is not None else None)
-    if not unit:
-        if plan_scale is not None:
-            return plan_scale, f"{variable.name} declares no unit; the plan's scale {plan_scale:g} makes it {want}"
-        return 1.0, f"{variable.name} declares no unit: taken as {want}"
-    definition = _unit_definition(md, unit)
-    base = definition.baseUnit if definition is not None else None
-    if base is not None:
-        exps = {k: int(getattr(base, k) or 0) for k in _EXPONENTS}
-        wanted = {k: _UNIT_BASE[want].get(k, 0) for k in _EXPONENTS}
-        if exps != wanted:
-            raise PlanError(f"{where}: variable {variable.name!r} has unit {unit!r}, not of the dimension of {want}")
-        if float(base.offset or 0.0) != 0.0:
-            raise PlanError(f"{where}: variable {variable.name!r}: unit {unit!r} has an offset")
-        factor = float(base.factor if base.factor is not None else 1.0)
-        if factor == 1.0 and plan_scale is None:
-            return 1.0, None
-        if plan_scale is None:
-            raise PlanError(f"{where}: variable {variable.name!r} is in {unit!r} ({factor:g} {want}): "
-                            f"give [fmu.scale] {role} = {factor:g}")
-        if abs(plan_scale - factor) > 1e-3 * factor:
-            raise PlanError(f"{where}: [fmu.scale] {role} = {plan_scale:g} contradicts the unit definition of "
-                            f"{unit!r} (factor {factor:g})")
-        return plan_scale, f"{variable.name} in {unit!r}, scaled by {plan_scale:g} to {want}"
-    if unit in _UNIT_SPELLINGS[want] and plan_scale is None:
-        return 1.0, None
-    if plan_scale is None:
-        raise PlanError(f"{where}: variable {variable.name!r} has unit {unit!r}, not {want}: "
-                        f"give a scale factor in [fmu.scale] {role}")
-    return plan_scale, f"{variable.name} in {unit!r} (no unit definition), scaled by {plan_scale:g} to {want}"
+    """seatfmu.fmu.mapping.check_unit, its refusal a PlanError (as before it moved)."""
+    try:
+        return fmu_mapping.check_unit(md, variable, role, plan_scale, where)
+    except MappingError as exc:
+        raise PlanError(str(exc)) from None
 
 
 def inspect_fmu(plan, fmu=None) -> FMUInfo:
     """Open the FMU's model description and map the plan's roles onto its
-    variables; raises PlanError for anything that makes it unusable."""
-    from fmpy import read_model_description
-
+    variables (seatfmu.fmu.mapping.map_fmu); raises PlanError for anything
+    that makes it unusable."""
     from ..fmu import fmu_path
 
     spec = plan.fmu
     path = Path(fmu).resolve() if fmu is not None else spec.path or fmu_path()
-    where = str(path)
-    if not path.exists():
-        raise PlanError(f"{path}: FMU not found")
     try:
-        md = read_model_description(str(path))
-    except Exception as exc:  # fmpy raises many kinds for a broken archive
-        reason = " ".join(line.strip() for line in str(exc).splitlines() if line.strip()) or type(exc).__name__
-        raise PlanError(f"{path}: not a readable FMU: {reason}") from None
-    if md.fmiVersion != "2.0" or md.coSimulation is None:
-        raise PlanError(f"{path}: not an FMI 2.0 Co-Simulation FMU")
-    variables = {v.name: v for v in md.modelVariables}
-    names, scales, notes = {}, {}, []
-    for role in ROLES:
-        name = spec.names[role]
-        v = variables.get(name)
-        required = role in ("floor_acceleration", "seat_acceleration") or role in spec.mapped
-        if v is None:
-            if required:
-                raise PlanError(f"{where}: the FMU has no variable {name!r} (plan [fmu] {role})")
-            names[role] = None
-            if role in spec.scale:
-                raise PlanError(f"{where}: [fmu.scale] {role}: the FMU has no {role} variable {name!r}")
-            notes.append(f"no {role} output ({name!r}): its metrics are not reported")
-            continue
-        if v.type != "Real":
-            raise PlanError(f"{where}: variable {name!r} ({role}) is {v.type}, not Real")
-        causality = "input" if role == "floor_acceleration" else "output"
-        if v.causality != causality:
-            raise PlanError(f"{where}: variable {name!r} ({role}) has causality {v.causality!r}, not {causality!r}")
-        scales[role], note = check_unit(md, v, role, spec.scale.get(role), where)
-        names[role] = name
-        if note:
-            notes.append(note)
-    counter = variables.get(_COUNTER)
-    tv = variables.get(_TRAVEL_VELOCITY)
-    has_counter = counter is not None and counter.type == "Integer" and counter.causality == "output"
-    has_tv = tv is not None and tv.type == "Real" and tv.causality == "output"
-    mapping = FMUMapping(path=str(path), names=names, scale=scales,
-                         input_derivatives=bool(md.coSimulation.canInterpolateInputs),
-                         counter=_COUNTER if has_counter and names["travel"] else None,
-                         travel_velocity=_TRAVEL_VELOCITY if has_tv and names["travel"] else None)
-    if not mapping.input_derivatives:
-        notes.append("the FMU does not declare canInterpolateInputs: the floor input is held over each step")
+        md = fmu_mapping.read_description(path)
+        if md.fmiVersion != "2.0":
+            raise PlanError(f"{path}: not an FMI 2.0 Co-Simulation FMU")
+        mapping = fmu_mapping.map_fmu(spec, path, md)
+    except MappingError as exc:
+        raise PlanError(str(exc)) from None
     params = {v.name: v.type for v in md.modelVariables if v.causality == "parameter"}
-    native = (all(names[r] == DEFAULT_NAMES[r] for r in ROLES) and all(s == 1.0 for s in scales.values())
-              and mapping.counter is not None and mapping.travel_velocity is not None and mapping.input_derivatives
-              and {"beta", "m0", "Cc", "FCD"} <= set(params))
     return FMUInfo(path=str(path), model_name=md.modelName, guid=md.guid, sha256=file_sha256(path),
-                   generation_tool=md.generationTool or "", mapping=mapping, native=native, parameters=params,
-                   notes=notes)
-
-
-def _start_values(path: str) -> dict:
-    from ..fmu import parameters
-
-    out = {}
-    for name, v in parameters.variables(path).items():
-        if v.start is None:
-            continue
-        if v.type == "Real":
-            out[name] = float(v.start)
-        elif v.type in ("Integer", "Enumeration"):
-            out[name] = int(v.start)
-        elif v.type == "Boolean":
-            out[name] = 1 if str(v.start).lower() in ("true", "1") else 0
-    return out
+                   generation_tool=md.generationTool or "", mapping=mapping, native=mapping.native,
+                   parameters=params, notes=list(mapping.notes))
 
 
 def load_parameters(plan, info: FMUInfo) -> dict:
@@ -223,7 +90,7 @@ def load_parameters(plan, info: FMUInfo) -> dict:
     [fmu] parameter_file, the [fmu] parameters and the load's own."""
     from ..fmu import parameters
 
-    base = _start_values(info.path)
+    base = fmu_mapping.start_values(info.path)
     layers = []
     if plan.fmu.parameter_file is not None:
         from ..fmu import ssv
@@ -263,144 +130,11 @@ def _convert(values: dict, info: FMUInfo, where: str, parameters) -> dict:
     return out
 
 
-class MappedFMU:
-    """One instance of any FMI 2.0 CS FMU with SeatFMU's stepping protocol
-    under the lab's variable names (``a_floor`` in, ``a_seat``,
-    ``a_suspension``, ``travel``, ``travel_velocity`` out, the
-    ``stop_impacts`` counter), in SI units.
+def open_fmu(info: FMUInfo):
+    """The plan's FMU, open under the lab's names (seatfmu.fmu.SeatFMU on its mapping)."""
+    from ..fmu import SeatFMU
 
-    ``start(params, ...)`` sets those entries of ``params`` that are
-    parameters of the FMU (the lab passes our seat's names too; the plan's
-    own names were checked against the FMU when it was loaded). Roles the
-    FMU has no variable for read as zero. Input derivatives are passed only
-    when the FMU can interpolate inputs; otherwise it holds each input
-    value over its step (a half-step delay: at 200 samples a cycle, 0.9
-    degree of phase and no change of amplitude beyond 1e-4)."""
-
-    def __init__(self, mapping: FMUMapping, instance_name: str = "verify"):
-        from fmpy import extract, read_model_description
-        from fmpy.fmi2 import FMU2Slave
-
-        self.mapping = mapping
-        self.md = read_model_description(mapping.path)
-        self.variables = {v.name: v for v in self.md.modelVariables}
-        self._dir = mapping.path if Path(mapping.path).is_dir() else extract(mapping.path)
-        self._owns_dir = not Path(mapping.path).is_dir()
-        self._slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self._dir,
-                                modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
-        self._slave.instantiate(loggingOn=False)
-        self._fresh = True
-        self._outputs: list[str] = []
-        self.time = 0.0
-
-    def close(self) -> None:
-        if self._slave is not None:
-            self._slave.terminate() if not self._fresh else None
-            self._slave.freeInstance()
-            self._slave = None
-            if self._owns_dir:
-                shutil.rmtree(self._dir, ignore_errors=True)
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def _lab_to_fmu(self, lab_name: str) -> tuple[str | None, float]:
-        if lab_name == "travel_velocity":
-            return self.mapping.travel_velocity, 1.0
-        role = next(r for r, n in _LAB_NAMES.items() if n == lab_name)
-        return self.mapping.names.get(role), self.mapping.scale.get(role, 1.0)
-
-    def start(self, params: dict | None = None, a_floor: float = 0.0, start_time: float = 0.0,
-              outputs: tuple = ("a_seat", "a_suspension", "travel")) -> dict:
-        from ..fmu import FMIError
-
-        if not self._fresh:
-            try:
-                self._slave.reset()
-            except Exception:  # an FMU without a working fmi2Reset: a new instance
-                self._slave.freeInstance()
-                self._slave.instantiate(loggingOn=False)
-        self._fresh = False
-        s = self._slave
-        try:
-            for name, value in (params or {}).items():
-                v = self.variables.get(name)
-                if v is None or v.causality != "parameter":
-                    continue
-                if v.type == "Real":
-                    s.setReal([v.valueReference], [float(value)])
-                elif v.type in ("Integer", "Enumeration"):
-                    s.setInteger([v.valueReference], [int(value)])
-                elif v.type == "Boolean":
-                    s.setBoolean([v.valueReference], [bool(value)])
-            self._vr_in = self.variables[self.mapping.names["floor_acceleration"]].valueReference
-            self._in_scale = self.mapping.scale.get("floor_acceleration", 1.0)
-            s.setReal([self._vr_in], [a_floor / self._in_scale])
-            s.setupExperiment(startTime=start_time)
-            s.enterInitializationMode()
-            s.exitInitializationMode()
-        except Exception as exc:
-            raise FMIError("initialisation", 3, [str(exc)]) from None
-        self.time = float(start_time)
-        self._outputs = list(outputs)
-        self._read = [(n, *self._lab_to_fmu(n)) for n in self._outputs]
-        self._read = [(lab, self.variables[fmu_name].valueReference if fmu_name else None, scale)
-                      for lab, fmu_name, scale in self._read]
-        return {lab: 0.0 if vr is None else s.getReal([vr])[0] * scale for lab, vr, scale in self._read}
-
-    def advance(self, t, a_floor, a_floor_slope=None) -> dict:
-        from ..fmu import FMIError, native
-
-        t = np.asarray(t, dtype=float)
-        n = len(t) - 1
-        a = np.asarray(a_floor, dtype=float)[:n] / self._in_scale
-        slope = None
-        if a_floor_slope is not None and self.mapping.input_derivatives:
-            slope = np.asarray(a_floor_slope, dtype=float)[:n] / self._in_scale
-        vrs = [vr for _, vr, _ in self._read if vr is not None]
-        loop = native.library()
-        if loop is not None:
-            out, status, k, call = native.step(loop, self._slave.dll, self._slave.component, self._vr_in, t, a, slope,
-                                               {"Real": vrs})
-            if status > 1:
-                raise FMIError(f"{call} at t = {t[k]:.6g} s", status, [])
-            values = out["Real"]
-        else:
-            s = self._slave
-            values = np.empty((n, len(vrs)))
-            try:
-                for k in range(n):
-                    s.setReal([self._vr_in], [a[k]])
-                    if slope is not None:
-                        s.setRealInputDerivatives([self._vr_in], [1], [slope[k]])
-                    s.doStep(t[k], t[k + 1] - t[k])
-                    values[k] = s.getReal(vrs) if vrs else ()
-            except Exception as exc:
-                raise FMIError(f"fmi2DoStep at t = {t[k]:.6g} s", 3, [str(exc)]) from None
-        self.time = float(t[-1])
-        result, j = {}, 0
-        for lab, vr, scale in self._read:
-            if vr is None:
-                result[lab] = np.zeros(n)
-            else:
-                result[lab] = values[:, j] * scale
-                j += 1
-        return result
-
-    def get(self, names) -> dict:
-        out = {}
-        for name in names:
-            if name == "stop_impacts":
-                counter = self.mapping.counter
-                out[name] = self._slave.getInteger([self.variables[counter].valueReference])[0] if counter else 0
-            else:
-                fmu_name, scale = self._lab_to_fmu(name)
-                out[name] = self._slave.getReal([self.variables[fmu_name].valueReference])[0] * scale \
-                    if fmu_name else 0.0
-        return out
+    return SeatFMU(instance_name=f"verify-{os.getpid()}", mapping=info.mapping)
 
 
 # -- the tests -------------------------------------------------------------------
@@ -441,129 +175,87 @@ def input_check(a: np.ndarray, fs: float, target, tolerance: float | None, band,
             "frequency_hz": fb[shown], "psd": pb[shown], "target": tb[shown]}
 
 
-def run_random(fmu, params: dict, s: dict, mapping: FMUMapping) -> tuple[dict, dict, dict]:
-    """A random test through the stepping protocol, assessed exactly as
-    seatfmu.random_test assesses it (its Assessor, its input synthesis and
-    chunking); returns metrics, curves and notes about the input."""
+def reference_scale(s: dict) -> float:
+    """The input scale that sets a synthesised record's weighted floor rms
+    (over the assessed samples, filtered from the first, as the Assessor
+    does) to the test's ``reference_weighted_input``: what a laboratory aims at."""
     from scipy import signal
 
-    from ..lab import excitation, iso2631
-    from ..lab.random_test import RANDOM_OUTPUTS, Assessor, default_settle_s, floor_input
+    from ..lab import iso2631
+    from ..lab.random_test import default_settle_s, floor_input
 
-    t, a, slope, label = floor_input(s["spectrum"], s["duration_s"], s["fs_hz"], s["seed"], s["floor_csv"],
-                                     s["method"], s["phi_max"])
-    fs = 1.0 / float(np.median(np.diff(t))) if s["floor_csv"] else s["fs_hz"]
+    t, a, _, _ = floor_input(s["spectrum"], s["duration_s"], s["fs_hz"], s["seed"], None, s["method"], s["phi_max"])
     settle_s = default_settle_s(t[-1] - t[0]) if s["settle_s"] is None else s["settle_s"]
-    n_steps = len(t) - 1
     k0 = max(int(np.searchsorted(t, t[0] + settle_s)), 1)
-    info = {"input": label, "settle_s": settle_s, "sample_rate_hz": fs, "input_scale": 1.0}
+    weighted = signal.sosfilt(iso2631.weighting_sos(s["fs_hz"]), a[1:])[k0 - 1:]
+    return s["reference_weighted_input"] / float(np.sqrt(np.mean(weighted ** 2)))
+
+
+def plan_random(fmu, params: dict, s: dict) -> tuple[dict, dict, dict]:
+    """A plan's random test: the lab's random_test on the open ``fmu`` with the
+    test's settings ``s``; returns its metrics, curves and notes about the input."""
+    from ..lab import excitation
+    from ..lab.random_test import floor_input, random_test
+
     reference = s["reference_weighted_input"]
-    if reference is not None and not s["floor_csv"]:
-        # what a laboratory aims at: the weighted floor rms (over the assessed
-        # samples, filtered from the first, as the Assessor does) equal to the reference
-        weighted = signal.sosfilt(iso2631.weighting_sos(fs), a[1:])[k0 - 1:]
-        scale = reference / float(np.sqrt(np.mean(weighted ** 2)))
-        a, slope = a * scale, slope * scale
-        info["input_scale"] = scale
+    scale = reference_scale(s) if reference is not None and not s["floor_csv"] else 1.0
+    result = random_test(params, s["spectrum"], s["duration_s"], s["fs_hz"], s["seed"], s["floor_csv"], s["method"],
+                         s["phi_max"], s["settle_s"], fmu=fmu, excerpt_s=5.0, input_scale=scale)
+    metrics = dict(result.metrics)
+    for key in ("warnings", "beta_m"):  # a plan's notes say what matters (seatfmu.workflows.notes)
+        metrics.pop(key, None)
+    if "a_suspension" not in fmu.provides:
+        metrics.pop("friction_locked_fraction", None)
+    fs = result.fs
+    info = {"input": result.input_label, "settle_s": result.settle_s, "sample_rate_hz": fs, "input_scale": scale}
+    if reference is not None:
+        metrics["seat_rms_wk_corrected"] = metrics["seat_rms_wk"] * reference / metrics["floor_rms_wk"]
         if str(s["spectrum"]).lower() in ("class1", "class2"):
             phi = s["phi_max"] or excitation.THESIS_CLASSES[str(s["spectrum"]).lower()]["phi_max"]
             info["equivalent_phi_max"] = phi * scale ** 2  # the same input from `seatfmu random --phi-max`
-    assessor = Assessor(fs, t[-1] - t[k0], params.get("beta", math.nan))
-    chunk = max(int(round(60.0 * fs)), 1)
-    edges = sorted({0, n_steps, *range(k0 - 1, n_steps, chunk)})
-    fmu.start(params, float(a[0]), float(t[0]), RANDOM_OUTPUTS)
-    seat, travel = np.empty(n_steps), np.empty(n_steps)
-    locked = kept = 0
-    for i, j in zip(edges[:-1], edges[1:]):
-        out = fmu.advance(t[i:j + 1], a[i:j], slope[i:j])
-        assessor.add(a[i + 1:j + 1], out, fmu.get(["stop_impacts"])["stop_impacts"], j < k0)
-        seat[i:j], travel[i:j] = out["a_seat"], out["travel"]
-        if j >= k0:  # locked: the suspension moves with the floor (its acceleration is the floor's, to rounding)
-            floor = a[i + 1:j + 1]
-            locked += int(np.count_nonzero(np.abs(out["a_suspension"] - floor) <= 1e-9 * (1.0 + np.abs(floor))))
-            kept += j - i
-    metrics, psd, _ = assessor.result()
-    if mapping.has("suspension_acceleration") and kept:
-        metrics["friction_locked_fraction"] = locked / kept
-    drop = set()
-    if not mapping.has("travel"):
-        drop |= {"max_abs_travel_m", "travel_rms_m", "beta_m"}
-    if mapping.counter is None:
-        drop.add("stop_impacts")
-    metrics = {k: v for k, v in metrics.items() if k not in drop}
-    metrics.pop("beta_m", None)
-    if reference is not None:
-        metrics["seat_rms_wk_corrected"] = metrics["seat_rms_wk"] * reference / metrics["floor_rms_wk"]
-    f = psd["frequency_hz"]
+    f = result.psd["frequency_hz"]
     shown = f <= 20.0
-    curves = {"psd": {"frequency_hz": f[shown], "floor": psd["floor"][shown], "seat": psd["seat"][shown]}}
+    curves = {"psd": {"frequency_hz": f[shown], "floor": result.psd["floor"][shown],
+                      "seat": result.psd["seat"][shown]}}
     if s["spectrum"] is not None:
         name = excitation.read_psd_csv(s["spectrum"]) if str(s["spectrum"]).lower().endswith(".csv") \
             else s["spectrum"]
         kw = {"phi_max": s["phi_max"]} if s["phi_max"] is not None else {}
-        level = info["input_scale"] ** 2
+        level = scale ** 2
 
         def target(x):
             return level * excitation.spectrum_psd(x, name, **kw)
 
-        record = a[:int(round(s["duration_s"] * fs))] if not s["floor_csv"] else a
+        # the record the FMU received, whole (the test streamed it)
+        _, a, _, _ = floor_input(s["spectrum"], s["duration_s"], fs, s["seed"], s["floor_csv"], s["method"],
+                                 s["phi_max"])
+        record = a if s["floor_csv"] else a[:int(round(s["duration_s"] * fs))] * scale
         check = input_check(record, fs, target, s["input_tolerance"], s["input_band_hz"], s["input_resolution_hz"])
         metrics["input_psd_deviation"] = check["deviation"]
         curves["input"] = check
     # the worst event: 5 s around the largest seat acceleration after settling
-    kept = np.abs(seat[k0 - 1:])
-    centre = k0 - 1 + int(np.argmax(kept))
-    half = int(round(2.5 * fs))
-    lo, hi = max(centre - half, k0 - 1), min(centre + half, n_steps)
-    curves["event"] = {"time_s": t[lo + 1:hi + 1], "a_floor": a[lo + 1:hi + 1], "a_seat": seat[lo:hi]}
-    if mapping.has("travel"):
-        curves["event"]["travel"] = travel[lo:hi]
+    ex = result.excerpt
+    curves["event"] = {"time_s": ex["time_s"], "a_floor": ex["a_floor"], "a_seat": ex["a_seat"]}
+    if "travel" in fmu.provides:
+        curves["event"]["travel"] = ex["travel"]
+    info["notes"] = list(result.notes)
     return metrics, curves, info
 
 
-def _foreign_sweep(fmu, params: dict, s: dict, extra: list[float], mapping: FMUMapping) -> tuple[list, dict]:
-    """The lab's per-frequency sweep run through the stepping protocol."""
-    from ..lab.sweep import run_frequency
-
-    freqs = list(s["frequencies_hz"])
-    vf = s["vehicle_frequency_hz"]
-    rows = []
-    for f in freqs + [x for x in {vf, *extra} if x not in freqs]:
-        row = run_frequency(fmu, params, f, s["amplitude_pp_m"])
-        row["on_grid"] = f in freqs
-        rows.append(row)
-    grid = [r for r in rows if r["on_grid"]]
-    seat_peak = max(grid, key=lambda r: r["transmissibility_seat"])
-    at_vehicle = next(r for r in rows if r["frequency_hz"] == vf)
-    summary = {"amplitude_pp_m": s["amplitude_pp_m"], "peak_seat": seat_peak["transmissibility_seat"],
-               "peak_seat_frequency_hz": seat_peak["frequency_hz"], "vehicle_frequency_hz": vf,
-               "seat_at_vehicle_frequency": at_vehicle["transmissibility_seat"],
-               "all_settled": all(r["settled"] for r in grid)}
-    if mapping.has("suspension_acceleration"):
-        susp_peak = max(grid, key=lambda r: r["transmissibility_suspension"])
-        summary.update(peak_suspension=susp_peak["transmissibility_suspension"],
-                       peak_suspension_frequency_hz=susp_peak["frequency_hz"],
-                       suspension_at_vehicle_frequency=at_vehicle["transmissibility_suspension"])
-    if mapping.has("travel"):
-        summary["max_abs_travel_m"] = max(r["max_abs_travel_m"] for r in grid)
-    return rows, summary
-
-
 def run_sweep(test, params: dict, info: FMUInfo) -> tuple[dict, dict, dict]:
+    """A plan's sweep or resonance test: the lab's sweep on the mapped FMU
+    (in this worker), its ``at`` frequencies off the grid run too."""
+    from ..lab.sweep import sweep
+
     s = test.settings
     extra = [f for f, _ in test.at if f not in s["frequencies_hz"]]
-    if info.native:
-        from ..lab.sweep import sweep
-
-        common = dict(vehicle_frequency_hz=s["vehicle_frequency_hz"], workers=1, fmu_file=info.path, progress=False)
-        result = sweep(params, [s["amplitude_pp_m"]], s["frequencies_hz"], **common)
-        rows = list(result.rows)
-        if extra:
-            rows += [{**r, "on_grid": False} for r in sweep(params, [s["amplitude_pp_m"]], extra, **common).rows]
-        summary = next(iter(result.summary.values()))
-    else:
-        with MappedFMU(info.mapping, instance_name=f"verify-{os.getpid()}") as fmu:
-            rows, summary = _foreign_sweep(fmu, params, s, extra, info.mapping)
+    common = dict(vehicle_frequency_hz=s["vehicle_frequency_hz"], workers=1, fmu_file=info.path, progress=False,
+                  mapping=info.mapping)
+    result = sweep(params, [s["amplitude_pp_m"]], s["frequencies_hz"], **common)
+    rows = list(result.rows)
+    if extra:
+        rows += [{**r, "on_grid": False} for r in sweep(params, [s["amplitude_pp_m"]], extra, **common).rows]
+    summary = next(iter(result.summary.values()))
     keys = plan_metrics(test.kind)
     metrics = {k: summary[k] for k in summary if k in keys or k in ("all_settled", "breakaway_status")}
     grid = sorted((r for r in rows if r["on_grid"]), key=lambda r: r["frequency_hz"])
@@ -602,9 +294,10 @@ def run_repeated_random(test, params: dict, info: FMUInfo):
 
     s = test.settings
     runs = []
-    with MappedFMU(info.mapping, instance_name=f"verify-{os.getpid()}") as fmu:
+    with open_fmu(info) as fmu:
         for k in range(s["repeats"]):
-            m, c, extra = run_random(fmu, params, {**s, "seed": s["seed"] + k}, info.mapping)
+            m, c, extra = plan_random(fmu, params, {**s, "seed": s["seed"] + k})
+            extra.pop("notes")
             runs.append((m, c, extra, random_notes(m, params, s["input_tolerance"], lowest_hz(c))))
     metrics, curves, extra, notes = runs[0]
     if len(runs) == 1:
@@ -639,7 +332,7 @@ def run_exposure(test, params: dict, info: FMUInfo) -> tuple[dict, dict, dict]:
     from .plan import RANDOM_DEFAULTS
 
     rows = []
-    with MappedFMU(info.mapping, instance_name=f"verify-{os.getpid()}") as fmu:
+    with open_fmu(info) as fmu:
         for task in test.settings["tasks"]:
             if task.idle:
                 rows.append(exposure.task_result(task, None))
@@ -647,7 +340,8 @@ def run_exposure(test, params: dict, info: FMUInfo) -> tuple[dict, dict, dict]:
             s = {**RANDOM_DEFAULTS, "spectrum": task.spectrum, "floor_csv": task.floor_csv,
                  "duration_s": task.duration_s, "seed": task.seed, "method": task.method, "phi_max": task.phi_max,
                  "fs_hz": test.settings["fs_hz"]}
-            m, c, extra = run_random(fmu, params, s, info.mapping)
+            m, c, extra = plan_random(fmu, params, s)
+            extra.pop("notes")
             rows.append(exposure.task_result(task, m, extra["input"], random_notes(m, params, None, lowest_hz(c))))
     day = exposure.combine(rows)
     metrics = {k: day[k] for k in plan_metrics("exposure")}
@@ -811,7 +505,7 @@ def _run_plan(plan, fmu, out, workers, baseline, resume, progress) -> dict:
     done = _resumed(plan, info, Path(out), resume) if out is not None else {}
     todo = [j for j in jobs if j[0] not in done]
     workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
-    for key, result in _execute(todo, workers, progress):
+    for key, result in _execute(todo, workers, progress, isolate=not info.native):
         done[key] = result
         if out is not None:
             _store(Path(out), plan, info, key, result)
@@ -837,14 +531,16 @@ def _run_plan(plan, fmu, out, workers, baseline, resume, progress) -> dict:
     return summary
 
 
-def _execute(todo: list, workers: int, progress: bool):
-    if workers == 1:
+def _execute(todo: list, workers: int, progress: bool, isolate: bool = False):
+    """The jobs' results as they finish: in this process (one worker, our
+    FMU), else in worker processes (an FMU of another exporter always)."""
+    from ..fmu import worker as fmu_worker
+
+    if workers == 1 and not (isolate and not fmu_worker.in_worker()):
         for job in todo:
             yield _collect(_worker(job))
         return
-    # fork starts a worker in milliseconds; only while no other thread runs (as seatfmu.lab.sweep)
-    fork_safe = sys.platform.startswith("linux") and threading.active_count() == 1
-    with ProcessPoolExecutor(workers, mp_context=get_context("fork" if fork_safe else "spawn")) as pool:
+    with ProcessPoolExecutor(workers, mp_context=fmu_worker.context()) as pool:
         futures = [pool.submit(_worker, job) for job in todo]
         try:
             for fut in as_completed(futures):
