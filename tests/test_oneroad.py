@@ -1,0 +1,143 @@
+"""One road for every seat FMU: the pythonfmu linear seat of another exporter,
+through one mapping file, in ``seatfmu sweep`` and ``seatfmu random``
+(against its analytic transmissibility); ``seatfmu random`` and a plan's
+random test give the same metrics to the bit, on our FMU and on that one;
+another exporter's FMU runs in a worker process, so its crash is a one-line
+error here, not the end of this process.
+"""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from seatfmu.cli import main
+from seatfmu.fmu import SeatFMU, map_fmu, own_mapping, read_mapping
+from seatfmu.workflows import verify
+
+DATA = Path(__file__).resolve().parent / "data" / "verify"
+MAPPING = DATA / "linear_seat_mapping.toml"
+M, K, C = 60.0, 6000.0, 300.0  # the FMU's mass and stiffness, the mapping's damping
+
+
+def _build(script: Path, out: Path) -> Path:
+    exe = Path(sys.executable).with_name("pythonfmu")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "pythonfmu"]
+    subprocess.run([*cmd, "build", "-f", str(script), "-d", str(out)], check=True, capture_output=True)
+    return out / f"{script.stem}.fmu"
+
+
+@pytest.fixture(scope="module")
+def linear_fmu(tmp_path_factory):
+    pytest.importorskip("pythonfmu", reason="needs pythonfmu (pip install pythonfmu)")
+    return _build(DATA / "LinearSeat.py", tmp_path_factory.mktemp("linear_fmu"))
+
+
+def transmissibility(f, m=M, k=K, c=C):
+    s = 2j * np.pi * np.asarray(f, dtype=float)
+    return np.abs((k + c * s) / (m * s * s + c * s + k))
+
+
+def test_mapping_states_what_the_fmu_provides(linear_fmu):
+    ours = own_mapping()
+    assert ours.native and ours.provides == {"a_seat", "a_suspension", "travel", "travel_velocity", "stop_impacts"}
+    theirs = map_fmu(read_mapping(MAPPING), linear_fmu)
+    assert not theirs.native and theirs.provides == {"a_seat", "travel"}
+    assert theirs.scale["floor_acceleration"] == 9.80665 and not theirs.input_derivatives
+    # the lab's names and SI units on the FMU's own variables: a constant 1 g floor
+    # input settles the mass at its static deflection m g / k below the floor
+    with SeatFMU(mapping=theirs) as fmu:
+        fmu.start({"damping": C}, 9.80665)
+        t = np.linspace(0.0, 5.0, 501)
+        out = fmu.advance(t, np.full(501, 9.80665))
+        assert out["travel"][-1] == pytest.approx(-M * 9.80665 / K, rel=1e-3)
+        assert not out["a_suspension"].any() and fmu.get(["stop_impacts"]) == {"stop_impacts": 0}
+
+
+def test_sweep_of_another_fmu(linear_fmu, tmp_path):
+    out = tmp_path / "sweep"
+    assert main(["sweep", "--fmu", str(linear_fmu), "--mapping", str(MAPPING), "--amplitudes-pp", "0.02",
+                 "--frequencies", "1.0,1.5,2.0", "--vehicle-frequency", "2.6", "--workers", "1",
+                 "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    s = summary["amplitudes"]["0.02"]
+    assert s["seat_at_vehicle_frequency"] == pytest.approx(transmissibility(2.6), rel=0.01)
+    assert s["peak_seat"] == pytest.approx(transmissibility([1.0, 1.5, 2.0]).max(), rel=0.01)
+    assert "peak_suspension" not in s and "breakaway_frequency_hz" not in s
+    assert any("no suspension acceleration output" in n for n in summary["notes"])
+    assert summary["parameters"]["damping"] == C
+    assert (out / "manifest.json").is_file() and (out / "parameters.ssv").is_file()
+
+
+def _plan(tmp_path, fmu_table: str, params: dict) -> Path:
+    load = ", ".join(f"{k} = {v!r}" for k, v in params.items())
+    plan = tmp_path / "plan.toml"
+    plan.write_text(f"""
+[fmu]
+{fmu_table}
+[[load]]
+name = "the run's"
+parameters = {{ {load} }}
+[[test]]
+name = "random"
+kind = "random"
+spectrum = "EM3"
+duration_s = 12
+seed = 4
+fs_hz = 1000
+""")
+    return plan
+
+
+def _same_metrics(random_dir: Path, verify_dir: Path) -> list:
+    ran = json.loads((random_dir / "summary.json").read_text())
+    planned = json.loads((verify_dir / "results.json").read_text())["tests"][0]["metrics"]
+    shared = [k for k in planned if k in ran]
+    assert len(shared) >= 12, shared
+    assert {k: planned[k] for k in shared} == {k: ran[k] for k in shared}  # to the bit
+    return shared
+
+
+def test_random_and_plan_agree_to_the_bit_on_our_fmu(tmp_path):
+    rnd = tmp_path / "random"
+    assert main(["random", "--spectrum", "EM3", "--duration", "12", "--seed", "4", "--out", str(rnd)]) == 0
+    params = json.loads((rnd / "summary.json").read_text())["parameters"]
+    plan = _plan(tmp_path, "", params)
+    assert main(["verify", str(plan), "--workers", "1", "--out", str(tmp_path / "verify")]) == 0
+    shared = _same_metrics(rnd, tmp_path / "verify")
+    assert {"stop_impacts", "seat_value", "vdv_seat", "friction_locked_fraction"} <= set(shared)
+
+
+def test_random_and_plan_agree_to_the_bit_on_another_fmu(linear_fmu, tmp_path):
+    rnd = tmp_path / "random"
+    assert main(["random", "--fmu", str(linear_fmu), "--mapping", str(MAPPING), "--spectrum", "EM3",
+                 "--duration", "12", "--seed", "4", "--out", str(rnd)]) == 0
+    ran = json.loads((rnd / "summary.json").read_text())
+    assert "stop_impacts" not in ran and any("no stop_impacts output" in n for n in ran["notes"])
+    assert (rnd / "manifest.json").is_file() and (rnd / "parameters.ssv").is_file()
+    fmu_table = MAPPING.read_text() + f'path = "{linear_fmu}"\n'
+    plan = _plan(tmp_path, fmu_table, {"mass": M})
+    assert main(["verify", str(plan), "--workers", "1", "--out", str(tmp_path / "verify")]) == 0
+    _same_metrics(rnd, tmp_path / "verify")
+
+
+CRASH = """
+    def do_step(self, current_time, step_size):
+        if current_time > 0.5:
+            import os
+            os._exit(3)  # the FMU takes its process down
+"""
+
+
+def test_a_crashing_fmu_does_not_take_us_down(linear_fmu, tmp_path, capsys):
+    script = tmp_path / "CrashSeat.py"
+    script.write_text((DATA / "LinearSeat.py").read_text().replace("class LinearSeat", "class CrashSeat")
+                      .replace("    def do_step(self, current_time, step_size):\n", CRASH, 1))
+    crash = _build(script, tmp_path / "fmu")
+    for argv in (["random", "--duration", "4"], ["sweep", "--frequencies", "2.0", "--workers", "1"]):
+        code = main([*argv, "--fmu", str(crash), "--mapping", str(MAPPING), "--out", str(tmp_path / argv[0])])
+        err = capsys.readouterr().err.strip().splitlines()
+        assert code == 1 and "worker process" in err[-1] and err[-1].startswith("seatfmu: error:"), err
