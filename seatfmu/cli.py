@@ -316,9 +316,10 @@ def _run_params(args):
         params = _params(args)
         _fmu_check([params])
         return params, mapping, False
-    for note in mapping.notes:
+    params = _foreign_params(args, spec, mapping)
+    for note in mapping.notes:  # once the run can start
         print(f"note: {note}", file=sys.stderr)
-    return _foreign_params(args, spec, mapping), mapping, True
+    return params, mapping, True
 
 
 def _fmu_options(p: argparse.ArgumentParser) -> None:
@@ -1000,7 +1001,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="continue an interrupted study in --out from its finished cases (same result)")
     p.set_defaults(func=cmd_study)
 
-    p = sub.add_parser("crosscheck", help="the same sweep linearised and by the FMU, difference per frequency")
+    p = sub.add_parser("crosscheck", help="the same sweep linearised and by the FMU, difference per frequency",
+                       description="The same sweep by this project's equivalent linearisation and by its FMU, "
+                                   "difference per frequency. On this project's FMU only (it needs our model's "
+                                   "linearisation): no --fmu.")
     _common(p)
     p.add_argument("--amplitude-pp", type=float, default=0.025, help="peak-to-peak floor displacement (m)")
     p.add_argument("--frequencies", default=grid, metavar="START:STOP:STEP",
@@ -1056,7 +1060,9 @@ def build_parser() -> argparse.ArgumentParser:
     exposure.add_arguments(p)
     p.set_defaults(func=exposure.exposure_command)
 
-    p = sub.add_parser("ssp", help="write an SSP 1.0 package: the FMU with the parameter set bound to it")
+    p = sub.add_parser("ssp", help="write an SSP 1.0 package: the FMU with the parameter set bound to it",
+                       description="Write an SSP 1.0 package: this project's FMU with the parameter set bound "
+                                   "to it. On this project's FMU only (it binds our model's parameters): no --fmu.")
     _parameter_set(p)
     p.add_argument("--out", required=True, metavar="FILE.ssp", help="the SSP package to write")
     p.add_argument("--stop-time", type=float, default=10.0, help="the default experiment's stop time (s)")
@@ -1108,7 +1114,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     from .analysis import body
 
-    p = sub.add_parser("body", help="the seated body alone on a rigid seat: apparent mass, STHT, ISO 5982 target")
+    p = sub.add_parser("body", help="the seated body alone on a rigid seat: apparent mass, STHT, ISO 5982 target",
+                       description="The seated body alone on a rigid seat: apparent mass, STHT, the ISO 5982 "
+                                   "target. On this project's model only (its body models and their "
+                                   "linearisation): no --fmu.")
     body.add_arguments(p)
     p.set_defaults(func=body.body_command)
 

@@ -141,3 +141,21 @@ def test_a_crashing_fmu_does_not_take_us_down(linear_fmu, tmp_path, capsys):
         code = main([*argv, "--fmu", str(crash), "--mapping", str(MAPPING), "--out", str(tmp_path / argv[0])])
         err = capsys.readouterr().err.strip().splitlines()
         assert code == 1 and "worker process" in err[-1] and err[-1].startswith("seatfmu: error:"), err
+
+
+@pytest.mark.parametrize("mapping, extra, expected", [
+    ('seat_acceleration = "body_acc"\nfloor_acceleration = "floor_acc_g"\nstroke = "stroke"', [],
+     "--mapping: {map}: mapping: unknown key 'stroke'"),
+    ('seat_acceleration = "body_acc"', [], "--fmu: {fmu}: the FMU has no variable 'a_floor'"),
+    (MAPPING.read_text(), ["--preset", "sifra"], "--preset: this project's presets do not apply to"),
+    (MAPPING.read_text(), ["--set", "beta=0.05"], "'beta' is not a parameter of the FMU"),
+], ids=["unknown key", "no floor input", "our preset", "our parameter"])
+def test_unusable_mapping_is_one_line(linear_fmu, tmp_path, capsys, mapping, extra, expected):
+    path = tmp_path / "map.toml"
+    path.write_text(mapping)
+    argv = ["sweep", "--fmu", str(linear_fmu), "--mapping", str(path), "--frequencies", "2", *extra,
+            "--out", str(tmp_path / "out")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    expected = expected.format(map=path.resolve(), fmu=linear_fmu.resolve())
+    assert len(err) == 1 and expected in err[0], err

@@ -287,7 +287,7 @@ def map_fmu(spec: MappingSpec | None = None, fmu=None, md=None) -> FMUMapping:
         v = variables.get(name)
         if v is None:
             if role in REQUIRED_ROLES or role in spec.mapped:
-                raise MappingError(f"{where}: the FMU has no variable {name!r} (plan [fmu] {role})")
+                raise MappingError(f"{where}: the FMU has no variable {name!r} (the {role} role)")
             names[role] = None
             if role in spec.scale:
                 raise MappingError(f"{where}: [fmu.scale] {role}: the FMU has no {role} variable {name!r}")
