@@ -658,25 +658,31 @@ def cmd_fit(args) -> int:
         raise UsageError(f"--starts {args.starts}: must be 0 or more")
     scheduler = _scheduler(args.scheduler)
     _workers(args.workers)
-    base = _params(args)
+    base, mapping, foreign = _run_params(args)
     settings = fitting.FitSettings(starts=args.starts, seed=args.seed)
     suggest_settings = _suggest_settings(args, data, fitting)
+    if foreign and args.suggest:
+        raise UsageError(f"--suggest: its candidates are judged on this project's model, not on "
+                         f"{_fmu_title(mapping)}")
     try:
-        bounds = fitting.check(data, base, free, settings)
+        bounds = fitting.check(data, base, free, settings, mapping)
     except fitting.FitError as exc:
         raise UsageError(str(exc)) from None
     out = _out(args)
-    _fmu_check([base])
     kind = "sweep points" if isinstance(data, fitting.SweepPoints) else "a time record"
     print(f"fit: {', '.join(bounds)} to {kind} ({args.data}); {args.starts} Latin hypercube starts "
           f"(seed {args.seed})", file=sys.stderr)
     identity = {"data": {k: (v.tolist() if hasattr(v, "tolist") else v) for k, v in vars(data).items()
                          if k != "path"},
                 "params": base, "free": bounds, "settings": settings.__dict__}
+    if mapping is not None:  # another FMU: its evaluations are not ours
+        from .fmu.mapping import file_sha256
+
+        identity["fmu_sha256"] = file_sha256(mapping.path)
     cp = _checkpoint(args, out, "fit", identity)
     try:
         result = fitting.fit(data, base, free, settings, workers=args.workers, scheduler=scheduler, checkpoint=cp,
-                             progress=True, log_file=out / "fit.log")
+                             progress=True, log_file=out / "fit.log", mapping=mapping)
     except fitting.FitError as exc:
         raise RunError(str(exc)) from None
     except (OSError, TimeoutError) as exc:  # e.g. no scheduler at that address
@@ -693,10 +699,12 @@ def cmd_fit(args) -> int:
                                          scheduler=scheduler)
         except fitting.FitError as exc:
             raise RunError(str(exc)) from None
-    title = f"seatfmu fit: {_title(args, base)}, to {Path(args.data).name}"
-    files = fitting.write_fit(result, data, out, title=title, suggestion=suggestion)
+    seat = _fmu_title(mapping) if foreign else _title(args, base)
+    title = f"seatfmu fit: {seat}, to {Path(args.data).name}"
+    files = fitting.write_fit(result, data, out, title=title, suggestion=suggestion,
+                              fmu=mapping.path if foreign else None)
     cp.remove()
-    print(f"Fit of {_title(args, base)} to {args.data}: rms log residual {result.rms_log_residual:.4f}")
+    print(f"Fit of {seat} to {args.data}: rms log residual {result.rms_log_residual:.4f}")
     print(fitting.parameter_table(result))
     for a, e in result.per_amplitude.items():
         print(f"  {a}: rms log residual {e['rms_log_residual']:.4f} over {e['points']} points")
@@ -1095,6 +1103,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the shaker table's frequency range for --suggest (Hz; default: the data's)")
     p.add_argument("--suggest-amplitudes", metavar="A,B,...",
                    help="the amplitudes for --suggest (m peak-to-peak; default: the data's)")
+    _fmu_options(p)
     p.set_defaults(func=cmd_fit)
 
     from .workflows import verify

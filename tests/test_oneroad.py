@@ -159,3 +159,20 @@ def test_unusable_mapping_is_one_line(linear_fmu, tmp_path, capsys, mapping, ext
     err = capsys.readouterr().err.strip().splitlines()
     expected = expected.format(map=path.resolve(), fmu=linear_fmu.resolve())
     assert len(err) == 1 and expected in err[0], err
+
+
+def test_fit_recovers_the_other_fmus_own_damping(linear_fmu, tmp_path, capsys):
+    """Points of the linear seat's own model (its damping 400 N s/m), fitted
+    from the mapping's 300: the multistart runs on the FMU, and says so."""
+    freqs = [1.0, 1.4, 1.6, 1.8, 2.0, 2.6, 3.5]
+    rows = [f"{f},0.02,seat,{transmissibility(f, c=400.0):.8f}" for f in freqs]
+    data = tmp_path / "points.csv"
+    data.write_text("frequency_hz,amplitude_pp_m,quantity,transmissibility\n" + "\n".join(rows) + "\n")
+    out = tmp_path / "fit"
+    assert main(["fit", str(data), "--free", "damping", "--starts", "0", "--workers", "1",
+                 "--fmu", str(linear_fmu), "--mapping", str(MAPPING), "--out", str(out)]) == 0
+    fitted = json.loads((out / "fit.json").read_text())
+    damping = fitted["parameters"]["damping"]
+    assert damping["start"] == C and damping["value"] == pytest.approx(400.0, rel=0.02)
+    assert "the multistart ran on the FMU" in capsys.readouterr().err
+    assert (out / "manifest.json").is_file() and (out / "fitted.ssv").is_file()

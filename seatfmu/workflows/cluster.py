@@ -36,15 +36,17 @@ from contextlib import contextmanager
 _local = threading.local()
 
 
-def worker_fmu(fmu_file: str):
-    """One SeatFMU per worker thread and FMU file, loaded on first use."""
+def worker_fmu(fmu_file: str, mapping=None):
+    """One SeatFMU per worker thread and FMU file, loaded on first use
+    (``mapping``: another seat FMU's, seatfmu.fmu.mapping)."""
     from ..fmu import SeatFMU
 
     cache = getattr(_local, "fmus", None)
     if cache is None:
         cache = _local.fmus = {}
     if fmu_file not in cache:
-        cache[fmu_file] = SeatFMU(fmu_file, instance_name=f"worker-{threading.get_ident()}")
+        cache[fmu_file] = SeatFMU(fmu_file, instance_name=f"worker-{threading.get_ident()}",
+                                  mapping=None if mapping is None else mapping.at(fmu_file))
     return cache[fmu_file]
 
 
@@ -87,12 +89,14 @@ class _WorkerLogToFile:
 
 
 class Pool:
-    """An open place to run: ``client`` (None when inline) and ``fmu_file``
-    (the path the workers load, None when the runs need no FMU)."""
+    """An open place to run: ``client`` (None when inline), ``fmu_file``
+    (the path the workers load, None when the runs need no FMU) and
+    ``mapping`` (another seat FMU's, None for ours)."""
 
-    def __init__(self, client, fmu_file: str | None):
+    def __init__(self, client, fmu_file: str | None, mapping=None):
         self.client = client
         self.fmu_file = fmu_file
+        self.mapping = mapping
 
     def map(self, fn, items, *args, on_done=None) -> list:
         """[fn(item, *args) for item in items], on the workers; in item order.
@@ -117,10 +121,15 @@ class Pool:
 
 @contextmanager
 def cluster(fmu: bool = True, scheduler: str | None = None, workers: int | None = None, client=None,
-            inline: bool = False, log_file=None):
+            inline: bool = False, log_file=None, mapping=None):
     """Yield a Pool; close what was opened here when the block ends.
-    ``fmu``: whether the runs need the FMU (its path is then ``pool.fmu_file``)."""
-    inline = inline and client is None and not scheduler
+    ``fmu``: whether the runs need the FMU (its path is then ``pool.fmu_file``);
+    ``mapping``: another seat FMU (seatfmu.fmu.mapping), which never runs in
+    this process: in worker processes even when ``inline`` asks for one."""
+    from ..fmu import worker as fmu_worker
+
+    foreign = mapping is not None and not mapping.native
+    inline = inline and client is None and not scheduler and not (foreign and not fmu_worker.in_worker())
     fmu_file = unzip_dir = None
     own_cluster = own_client = None
     old_handlers = None
@@ -128,7 +137,7 @@ def cluster(fmu: bool = True, scheduler: str | None = None, workers: int | None 
         if fmu:
             from ..fmu import fmu_path
 
-            fmu_file = str(fmu_path())
+            fmu_file = str(mapping.path if mapping is not None else fmu_path())
             if client is None and not scheduler and not inline:
                 unzip_dir = tempfile.mkdtemp(prefix="seatfmu-workers-")
                 with zipfile.ZipFile(fmu_file) as zf:
@@ -150,7 +159,7 @@ def cluster(fmu: bool = True, scheduler: str | None = None, workers: int | None 
 
                 plugin = type("WorkerLogToFile", (_WorkerLogToFile, WorkerPlugin), {})(str(log_file))
                 client.register_plugin(plugin)
-        yield Pool(client, fmu_file)
+        yield Pool(client, fmu_file, None if mapping is None else mapping.at(fmu_file))
     finally:
         if own_client is not None:
             own_client.close()

@@ -146,19 +146,20 @@ PHYSICAL_RANGES = {
 RANGE_FACTOR = 10.0  # any other Real parameter: a factor of 10 either way of its base value
 
 
-def default_bounds(name: str, base_value: float) -> tuple[float, float]:
+def default_bounds(name: str, base_value: float, fmu=None) -> tuple[float, float]:
     """The physical range a free parameter is fitted in: the table above
     (else a factor of 10 about the base value), always including the base
-    value (a factor of 2 around it), within the model description's min/max."""
+    value (a factor of 2 around it), within the model description's min/max
+    (``fmu``: another seat FMU's file, whose parameters take the factor of 10)."""
     from ..fmu.parameters import bounds, unknown_hint, variables
 
-    v = variables().get(name)
+    v = variables(fmu).get(name)
     if v is None:
-        raise FitError(f"--free {name}: not a parameter of the FMU; {unknown_hint(name, variables())}")
+        raise FitError(f"--free {name}: not a parameter of the FMU; {unknown_hint(name, variables(fmu))}")
     if v.type != "Real":
         raise FitError(f"--free {name}: only Real parameters can be fitted, {name} is {v.type}")
     base_value = float(base_value)
-    if name in PHYSICAL_RANGES:
+    if name in PHYSICAL_RANGES and fmu is None:
         lo, hi = PHYSICAL_RANGES[name]
     elif base_value > 0:
         lo, hi = base_value / RANGE_FACTOR, base_value * RANGE_FACTOR
@@ -166,29 +167,30 @@ def default_bounds(name: str, base_value: float) -> tuple[float, float]:
         raise FitError(f"--free {name}: base value {base_value:g} is not positive: give bounds ({name}=lo:hi, lo > 0)")
     if base_value > 0:
         lo, hi = min(lo, base_value / 2.0), max(hi, base_value * 2.0)
-    mlo, mhi = bounds(name)
+    mlo, mhi = bounds(name, fmu)
     lo, hi = max(lo, mlo), min(hi, mhi)
     if lo <= 0:  # a model minimum of 0 is allowed by the FMU but not in log(p)
         lo = hi / 1e6
     return lo, hi
 
 
-def check_free(base: dict, free: dict) -> dict[str, tuple[float, float]]:
+def check_free(base: dict, free: dict, fmu=None) -> dict[str, tuple[float, float]]:
     """{name: (lo, hi)} of the free parameters, the defaults filled in;
-    FitError naming a name that is not a Real parameter, or bad bounds."""
+    FitError naming a name that is not a Real parameter, or bad bounds
+    (``fmu``: another seat FMU's file)."""
     from ..fmu.parameters import bounds, unknown_hint, variables
 
     if not free:
         raise FitError("--free: no parameter to fit")
-    known = variables()
+    known = variables(fmu)
     out = {}
     for name, given in free.items():
         if name not in known:
             raise FitError(f"--free {name}: not a parameter of the FMU; {unknown_hint(name, known)}")
-        if known[name].type != "Real":
+        if known[name].type not in ("Real", "Float64"):
             raise FitError(f"--free {name}: only Real parameters can be fitted, {name} is {known[name].type}")
         if given is None:
-            out[name] = default_bounds(name, base[name])
+            out[name] = default_bounds(name, base[name], fmu)
             continue
         lo, hi = (float(v) for v in given)
         if not (math.isfinite(lo) and math.isfinite(hi)):
@@ -197,7 +199,7 @@ def check_free(base: dict, free: dict) -> dict[str, tuple[float, float]]:
             raise FitError(f"--free {name}={lo:g}:{hi:g}: need lo < hi")
         if lo <= 0:
             raise FitError(f"--free {name}={lo:g}:{hi:g}: need lo > 0 (the fit works in log of the parameter)")
-        mlo, mhi = bounds(name)
+        mlo, mhi = bounds(name, fmu)
         if lo < mlo or hi > mhi:
             raise FitError(f"--free {name}={lo:g}:{hi:g}: outside the model's range [{mlo:g}, {mhi:g}] "
                            "(modelDescription.xml)")
@@ -299,7 +301,7 @@ def _linear_values(params: dict, pts: SweepPoints) -> _Values:
     return _Values(mag, phase, peak)
 
 
-def _fmu_task(chunk: list, fmu_file: str, settings) -> list:
+def _fmu_task(chunk: list, fmu_file: str, settings, mapping=None) -> list:
     """Worker: one sweep run per (params, frequency, amplitude); the seat and
     suspension transmissibilities as complex numbers, whether it settled, and
     None or, for a run that failed (an FMU error, a discarded step after its
@@ -309,14 +311,16 @@ def _fmu_task(chunk: list, fmu_file: str, settings) -> list:
     from ..lab.sweep import run_frequency
     from .cluster import worker_fmu
 
-    fmu = worker_fmu(fmu_file)
+    fmu = worker_fmu(fmu_file, mapping)
+    needs_suspension = "a_suspension" in fmu.provides  # another FMU may have no suspension output
     out = []
     for params, f, a in chunk:
         try:
             r = run_frequency(fmu, params, f, a, settings)
             seat = r["transmissibility_seat"] * np.exp(1j * np.radians(r["phase_seat_deg"]))
             susp = r["transmissibility_suspension"] * np.exp(1j * np.radians(r["phase_suspension_deg"]))
-            error = None if np.isfinite(seat) and np.isfinite(susp) else "a transmissibility is not finite"
+            error = None if np.isfinite(seat) and (np.isfinite(susp) or not needs_suspension) \
+                else "a transmissibility is not finite"
         except Exception as exc:  # noqa: BLE001 - whatever the FMU or the sweep raised, reported with the run
             seat = susp = complex(math.nan, math.nan)
             error = f"{type(exc).__name__}: {exc}"
@@ -328,7 +332,8 @@ def _fmu_task(chunk: list, fmu_file: str, settings) -> list:
 
 def _fmu_runs(pool, items: list, settings, runs_per_task: int, on_done=None) -> list:
     chunks = [items[i:i + runs_per_task] for i in range(0, len(items), runs_per_task)]
-    return [r for part in pool.map(_fmu_task, chunks, pool.fmu_file, settings, on_done=on_done) for r in part]
+    return [r for part in pool.map(_fmu_task, chunks, pool.fmu_file, settings, pool.mapping, on_done=on_done)
+            for r in part]
 
 
 def _fmu_values(param_sets: list[dict], pts: SweepPoints, pool, sweep_settings, runs_per_task: int = 8,
@@ -459,11 +464,18 @@ def _residual_labels(data, settings: FitSettings):
     return np.array(amp, float), kind, np.array(index, int), h1
 
 
-def check(data, base: dict, free: dict, settings: FitSettings = FitSettings()) -> dict[str, tuple[float, float]]:
+def check(data, base: dict, free: dict, settings: FitSettings = FitSettings(), mapping=None
+          ) -> dict[str, tuple[float, float]]:
     """Everything a fit can refuse before it runs: the free names and their
-    bounds (:func:`check_free`), and enough data for them; FitError otherwise.
+    bounds (:func:`check_free`), and enough data for them, the outputs they
+    need (``mapping``: another seat FMU's); FitError otherwise.
     Returns {name: (lo, hi)}."""
-    bounds = check_free(base, free)
+    foreign = mapping is not None and not mapping.native
+    bounds = check_free(base, free, mapping.path if foreign else None)
+    if foreign and isinstance(data, SweepPoints) and "suspension" in set(data.quantity) \
+            and "a_suspension" not in mapping.provides:
+        raise FitError(f"{data.path}: suspension points, but the FMU {Path(mapping.path).name} has no suspension "
+                       "acceleration output")
     _, kind, _, _ = _residual_labels(data, settings)
     _check_data(data, len(bounds), len(kind))
     return bounds
@@ -689,11 +701,11 @@ def _record_h1(record: TimeRecord, settings: FitSettings) -> dict:
             "band": band}
 
 
-def _record_task(params: dict, fmu_file: str, record: TimeRecord):
+def _record_task(params: dict, fmu_file: str, record: TimeRecord, mapping=None):
     """Worker: the FMU's a_seat over the record, or what went wrong (a str)."""
     from .cluster import worker_fmu
 
-    fmu = worker_fmu(fmu_file)
+    fmu = worker_fmu(fmu_file, mapping)
     t, a = record.time_s, record.a_floor
     try:
         # chord slopes: the FMU sees the piecewise-linear signal through the samples
@@ -709,7 +721,7 @@ def _record_values(sets, record: TimeRecord, h1: dict, pool, settings: FitSettin
     from ..lab.measurements import h1_transmissibility
 
     out = []
-    for a_seat in pool.map(_record_task, sets, pool.fmu_file, record, on_done=on_done):
+    for a_seat in pool.map(_record_task, sets, pool.fmu_file, record, pool.mapping, on_done=on_done):
         if isinstance(a_seat, str):
             out.append(Failure(a_seat, 1))
             continue
@@ -1160,31 +1172,46 @@ def _write_log(log_file, problem: _Problem) -> None:
 
 
 def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), workers: int | None = None,
-        scheduler: str | None = None, checkpoint=None, progress: bool = False, log_file=None) -> FitResult:
+        scheduler: str | None = None, checkpoint=None, progress: bool = False, log_file=None,
+        mapping=None) -> FitResult:
     """Fit the ``free`` parameters ({name: (lo, hi) or None for the default
     bounds}) of the full parameter set ``base`` to ``data`` (SweepPoints or
     a TimeRecord). ``workers`` / ``scheduler``: where the FMU runs
     (seatfmu.workflows.cluster; ``workers=1``: this process).
     ``checkpoint``: a seatfmu.results.Checkpoint keeping every FMU evaluation.
     ``progress``: a progress line on stderr at least every 5 s. ``log_file``:
-    where the workers' logging and every failed evaluation go (never stderr)."""
+    where the workers' logging and every failed evaluation go (never stderr).
+    ``mapping``: another seat FMU (seatfmu.fmu.mapping), ``base`` its own
+    parameters; our linearisation does not describe it, so the multistart
+    runs on the FMU (the result's warnings say so)."""
+    from dataclasses import replace
+
     from ..fmu import presets
     from .cluster import cluster
 
-    base = {**presets.parameters(), **base}
-    bounds = check(data, base, free, settings)
+    foreign = mapping is not None and not mapping.native
+    base = dict(base) if foreign else {**presets.parameters(), **base}
+    bounds = check(data, base, free, settings, mapping)
+    notes = []
+    if foreign and settings.linearized:
+        settings = replace(settings, linearized=False)
+        notes.append(f"the multistart ran on the FMU: the equivalent linearisation is this project's model, not "
+                     f"{Path(mapping.path).name}'s")
     record = isinstance(data, TimeRecord)
     linear = settings.linearized and not record
     if not (linear or settings.fmu):
         raise FitError("FitSettings: neither the linearised stage nor the FMU refinement is on")
     if log_file is not None:
         open(log_file, "w").close()  # this fit's log only (the cluster and the failures append)
-    with cluster(fmu=True, workers=workers, scheduler=scheduler, inline=(workers == 1), log_file=log_file) as pool:
+    with cluster(fmu=True, workers=workers, scheduler=scheduler, inline=(workers == 1), log_file=log_file,
+                 mapping=mapping) as pool:
         prog = _FitProgress(progress)
         problem = _Problem(data, base, bounds, settings, pool, checkpoint, prog)
         prog.problem = problem
         try:
-            return _fit(problem, data, base, bounds, settings, pool, prog, [])
+            result = _fit(problem, data, base, bounds, settings, pool, prog, [])
+            result.warnings[:0] = notes
+            return result
         finally:
             _write_log(log_file, problem)
 
@@ -1271,7 +1298,8 @@ def _curves(data, start: dict, fitted: dict, pool, settings: FitSettings) -> dic
         from ..lab.measurements import h1_transmissibility
 
         out = {"f": h1["f"], "measured": h1["H"], "coherence": h1["coherence"]}
-        for label, seat in zip(("start", "fitted"), pool.map(_record_task, [start, fitted], pool.fmu_file, data)):
+        for label, seat in zip(("start", "fitted"), pool.map(_record_task, [start, fitted], pool.fmu_file, data,
+                                                                    pool.mapping)):
             if isinstance(seat, str):  # the start may fail where the fit does not: no curve
                 out[label] = np.full(len(h1["f"]), np.nan, complex)
                 continue
@@ -1417,11 +1445,12 @@ def write_suggested(path: Path, suggestion: dict) -> Path:
 FILES = ("fit.json", "fitted.ssv", "fit.png", "fit_points.csv", "suggested.csv")
 
 
-def write_fit(result: FitResult, data, out_dir, title: str = "", suggestion: dict | None = None) -> dict:
-    """fit.json, fitted.ssv (the whole fitted parameter set), fit_points.csv
-    (sweep points: measured, start and fitted model values), fit.png and,
-    with a ``suggestion`` (:func:`suggest`), suggested.csv, whole or not at
-    all (seatfmu.results.write)."""
+def write_fit(result: FitResult, data, out_dir, title: str = "", suggestion: dict | None = None,
+              fmu=None) -> dict:
+    """fit.json, fitted.ssv (the whole fitted parameter set; ``fmu``: of that
+    other seat FMU), fit_points.csv (sweep points: measured, start and fitted
+    model values), fit.png and, with a ``suggestion`` (:func:`suggest`),
+    suggested.csv, whole or not at all (seatfmu.results.write)."""
     from .. import report, results
     from ..fmu import ssv
 
@@ -1435,9 +1464,10 @@ def write_fit(result: FitResult, data, out_dir, title: str = "", suggestion: dic
             files["suggested"] = files_suggested
         sources = {n: f"fitted by seatfmu fit to {Path(getattr(data, 'path', '')).name}: "
                       f"{e['value']:.6g} +- {e['stderr']:.3g} (1 s.e.)" for n, e in result.parameters.items()}
-        files["fitted"] = ssv.write(d / "fitted.ssv", result.params, name="fitted",
+        files["fitted"] = ssv.write(d / "fitted.ssv", result.params, name="fitted", fmu=fmu,
                                     description="Every FMU parameter after seatfmu fit; use it with "
-                                                "--preset fitted.ssv", sources=sources)
+                                                + ("--preset fitted.ssv" if fmu is None
+                                                   else "--fmu and --parameters fitted.ssv"), sources=sources)
         if isinstance(data, SweepPoints):
             rows = []
             for j in range(data.n):
