@@ -878,9 +878,9 @@ def cmd_optimize(args) -> int:
     _count(args.trials, args.max_runs, f"optimize: {args.trials} FMU trials")
     scheduler = _scheduler(args.scheduler)
     _workers(args.workers)
-    base = _params(args)
+    base, mapping, foreign = _run_params(args)
     try:
-        free = opt.parse_free(",".join(args.free), base)
+        free = opt.parse_free(",".join(args.free), base, mapping.path if foreign else None)
         constraints = [opt.parse_constraint(c) for c in args.constraint]
     except opt.ProblemError as exc:
         raise UsageError(str(exc)) from None
@@ -895,17 +895,28 @@ def cmd_optimize(args) -> int:
         loads = [(ld.name, tuple(sorted(ld.parameters.items()))) for ld in plan.loads]
     out = _out(args)
     corners = [{**base, **{f.name: getattr(f, side) for f in free}} for side in ("lo", "hi")]
-    _fmu_check([base] + [{**base, **dict(o)} for _, o in loads] + corners,
-               ["parameters"] + [f"--plan load {n!r}" for n, _ in loads] +
-               ["--free: every lower bound", "--free: every upper bound"])
+    if not foreign:
+        _fmu_check([base] + [{**base, **dict(o)} for _, o in loads] + corners,
+                   ["parameters"] + [f"--plan load {n!r}" for n, _ in loads] +
+                   ["--free: every lower bound", "--free: every upper bound"])
     problem = opt.Problem(base=base, free=tuple(free), objective=args.objective, constraints=tuple(constraints),
                           spectra=tuple(spectra), loads=tuple(loads), combine=args.combine, duration_s=duration,
                           seed=args.seed, amplitude_pp=amplitude, frequencies_hz=tuple(frequencies),
-                          vehicle_frequency_hz=vehicle, pareto=args.pareto)
-    print(f"optimize: {args.screen_trials} linearised screen trials, then {args.trials} FMU trials "
+                          vehicle_frequency_hz=vehicle, pareto=args.pareto, mapping=mapping)
+    try:
+        opt.check_outputs(problem)
+    except opt.ProblemError as exc:
+        raise exc.at(flag="--constraint") from None
+    screen = 0 if foreign else args.screen_trials
+    print(f"optimize: {screen} linearised screen trials, then {args.trials} FMU trials "
           f"({len(loads)} loads x {len(spectra)} spectra, {duration:g} s records) and the robustness check",
           file=sys.stderr)
-    cp = _checkpoint(args, out, "optimize", {"problem": asdict(problem), "trials": args.trials,
+    identity = {k: v for k, v in asdict(problem).items() if k != "mapping" or v is not None}
+    if mapping is not None:  # another FMU: its trials are not ours
+        from .fmu.mapping import file_sha256
+
+        identity["mapping"] = {"path": mapping.path, "sha256": file_sha256(mapping.path)}
+    cp = _checkpoint(args, out, "optimize", {"problem": identity, "trials": args.trials,
                                              "screen_trials": args.screen_trials, "robust_seeds": args.robust_seeds,
                                              "batch": opt.BATCH, "optuna": optuna.__version__})
     try:
@@ -919,7 +930,8 @@ def cmd_optimize(args) -> int:
     files = opt.write_optimize(res, out)
     cp.remove()
     s = opt.summary(res)
-    print(f"Optimisation of {args.objective}, {_title(args, base)}: {s['status']}")
+    print(f"Optimisation of {args.objective}, {_fmu_title(mapping) if foreign else _title(args, base)}: "
+          f"{s['status']}")
     print(f"  best (trial {s['best']['trial']}): " +
           ", ".join(f"{k} = {v:.6g}" for k, v in s["best"]["parameters"].items()))
     print(f"  {args.objective}: {s['best']['objective']:.4f} (baseline {s['baseline']['objective']:.4f}, "
@@ -1169,6 +1181,7 @@ def build_parser() -> argparse.ArgumentParser:
     _guard(p, DEFAULT_MAX_RUNS, "FMU trials")
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted optimisation in --out from its finished trials (same result)")
+    _fmu_options(p)
     p.set_defaults(func=cmd_optimize)
 
     p = sub.add_parser("body", help="the seated body alone on a rigid seat: apparent mass, STHT, ISO 5982 target "

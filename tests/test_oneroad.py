@@ -176,3 +176,21 @@ def test_fit_recovers_the_other_fmus_own_damping(linear_fmu, tmp_path, capsys):
     assert damping["start"] == C and damping["value"] == pytest.approx(400.0, rel=0.02)
     assert "the multistart ran on the FMU" in capsys.readouterr().err
     assert (out / "manifest.json").is_file() and (out / "fitted.ssv").is_file()
+
+
+def test_optimize_another_fmu(linear_fmu, tmp_path, capsys):
+    """The linear seat's damping optimised on the FMU alone (no linearised
+    screen of our model); a metric it has no output for is refused."""
+    args = ["optimize", "--free", "damping=100:2000", "--spectrum", "EM3", "--trials", "8", "--duration", "6",
+            "--robust-seeds", "0", "--workers", "1", "--fmu", str(linear_fmu), "--mapping", str(MAPPING)]
+    assert main([*args, "--constraint", "stop_impacts == 0", "--out", str(tmp_path / "refused")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert "has no stop_impacts output" in err[-1], err
+    out = tmp_path / "opt"
+    assert main([*args, "--constraint", "max_abs_travel_m <= 0.05", "--out", str(out)]) == 0
+    assert "no linearised screen" in capsys.readouterr().err
+    optimum = json.loads((out / "optimum.json").read_text())
+    # the mapping's light damping (zeta 0.25) amplifies EM3's band near the seat's 1.6 Hz resonance: more helps
+    assert optimum["best"]["objective"] < optimum["baseline"]["objective"]
+    assert optimum["best"]["parameters"]["damping"] > C
+    assert (out / "manifest.json").is_file() and (out / "best.ssv").is_file()

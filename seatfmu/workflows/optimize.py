@@ -67,6 +67,7 @@ import time
 import warnings
 from dataclasses import asdict, dataclass, field
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
@@ -136,6 +137,12 @@ class Problem:
     frequencies_hz: tuple = DEFAULT_FREQUENCIES
     vehicle_frequency_hz: float = DEFAULT_VEHICLE_FREQUENCY_HZ
     pareto: str | None = None        # second metric of a Pareto front (minimised)
+    mapping: object = None           # another seat FMU (seatfmu.fmu.mapping.FMUMapping), None: ours
+
+    @property
+    def foreign(self) -> bool:
+        """Another exporter's FMU: no linearisation of ours, no presets of ours."""
+        return self.mapping is not None and not self.mapping.native
 
     def metrics(self) -> tuple:
         """Every metric the problem needs, objective first."""
@@ -159,11 +166,12 @@ def parse_constraint(text: str) -> Constraint:
     return Constraint(metric, limit)
 
 
-def parse_free(text: str, base: dict) -> list[Free]:
-    """``NAME=lo:hi,NAME=lo:hi`` checked against the model description's bounds."""
+def parse_free(text: str, base: dict, fmu=None) -> list[Free]:
+    """``NAME=lo:hi,NAME=lo:hi`` checked against the model description's
+    bounds (``fmu``: another seat FMU's file)."""
     from ..fmu.parameters import bounds, unknown_hint, variables
 
-    known = variables()
+    known = variables(fmu)
     out = []
     for item in (s.strip() for s in str(text).split(",") if s.strip()):
         name, sep, rng = item.partition("=")
@@ -173,7 +181,7 @@ def parse_free(text: str, base: dict) -> list[Free]:
             raise ProblemError(f"--free {item!r}: expected NAME=lo:hi")
         if name not in known:
             raise ProblemError(f"--free {name}: not a parameter of the FMU; {unknown_hint(name, known)}")
-        if known[name].type != "Real":
+        if known[name].type not in ("Real", "Float64"):
             raise ProblemError(f"--free {name}: only Real parameters can be free, it is {known[name].type}")
         if name == "driver" or name in (f.name for f in out):
             raise ProblemError(f"--free {name}: given twice")
@@ -185,7 +193,7 @@ def parse_free(text: str, base: dict) -> list[Free]:
             raise ProblemError(f"--free {item!r}: bounds must be finite")
         if not lo < hi:
             raise ProblemError(f"--free {item!r}: need lo < hi")
-        mn, mx = bounds(name)
+        mn, mx = bounds(name, fmu)
         if lo < mn or hi > mx:
             raise ProblemError(f"--free {item!r}: outside the model's [{mn:g}, {mx:g}] for {name} "
                                "(modelDescription.xml)")
@@ -193,6 +201,20 @@ def parse_free(text: str, base: dict) -> list[Free]:
     if not out:
         raise ProblemError("--free: give at least one NAME=lo:hi")
     return out
+
+
+# the FMU output each metric is made from, where not the seat's
+METRIC_OUTPUTS = {"max_abs_travel_m": "travel", "travel_rms_m": "travel", "stop_impacts": "stop_impacts"}
+
+
+def check_outputs(problem: "Problem") -> None:
+    """ProblemError for a metric the problem needs that the FMU's outputs cannot give."""
+    if problem.mapping is None:
+        return
+    for m in problem.metrics():
+        need = METRIC_OUTPUTS.get(m)
+        if need is not None and need not in problem.mapping.provides:
+            raise ProblemError(f"{m}: the FMU {Path(problem.mapping.path).name} has no {need} output")
 
 
 def light_heavy_loads(base: dict) -> list[tuple[str, tuple]]:
@@ -203,6 +225,8 @@ def light_heavy_loads(base: dict) -> list[tuple[str, tuple]]:
     from ..fmu import presets
     from ..fmu.parameters import code_name
 
+    if "driver" not in base:  # another FMU: no driver model of ours
+        return []
     driver = code_name("driver", base["driver"])
     if driver == "rigid":
         return [(f"{kg:g} kg driver (rigid m0 = {presets.SEATED_FRACTION * kg:.1f} kg)",
@@ -224,7 +248,7 @@ def _random_fmu(fmu, p: dict, spectrum: str, problem: Problem, seed: int) -> dic
     from ..lab.random_test import random_test
 
     m = random_test(p, spectrum, duration=problem.duration_s, seed=seed, fmu=fmu).metrics
-    return {k: float(m[k]) for k in RANDOM_METRICS}
+    return {k: float(m[k]) for k in RANDOM_METRICS if k in m}  # (another FMU may lack what some need)
 
 
 def _sine_fmu(fmu, p: dict, problem: Problem) -> dict:
@@ -316,7 +340,7 @@ def evaluate(params: dict, problem: Problem, method: str, fmu_file: str | None =
     sine = _needs_sine(problem.metrics())
     rows = []
     try:
-        fmu = worker_fmu(fmu_file) if method == "fmu" else None
+        fmu = worker_fmu(fmu_file, problem.mapping) if method == "fmu" else None
         for label, overrides in loads:
             p = {**params, **dict(overrides)}
             sine_m = (_sine_fmu(fmu, p, problem) if fmu else _sine_linear(p, problem)) if sine else {}
@@ -336,7 +360,7 @@ def _evaluate_trial(item: tuple, problem: Problem, fmu_file: str | None) -> dict
     method, x = item
     p = problem.design(x)
     out = evaluate(p, problem, method, fmu_file)
-    if method == "fmu":
+    if method == "fmu" and not problem.foreign:  # our linearisation describes our model only
         lin = evaluate(p, problem, "linearized")
         out["linearized"] = lin.get("combined")
     return out
@@ -523,6 +547,10 @@ def optimize(problem: Problem, trials: int = 48, screen_trials: int = 200, worke
     result_warnings = []
 
     screen: list[Trial] = []
+    if screen_trials > 0 and problem.foreign:
+        result_warnings.append(f"no linearised screen: the equivalent linearisation is this project's model, not "
+                               f"{Path(problem.mapping.path).name}'s; every trial ran on the FMU")
+        screen_trials = 0
     if screen_trials > 0:
         def run_screen(items, numbers):
             counts["screen"] += len(items)
@@ -531,7 +559,8 @@ def optimize(problem: Problem, trials: int = 48, screen_trials: int = 200, worke
         screen = search(problem, screen_trials, "linearized", run_screen, problem.seed)
     picks = _screen_picks(screen, problem, BATCH) if screen else []
 
-    with cluster(fmu=True, workers=workers, scheduler=scheduler, client=client, inline=(workers == 1)) as pool:
+    with cluster(fmu=True, workers=workers, scheduler=scheduler, client=client, inline=(workers == 1),
+                 mapping=problem.mapping) as pool:
         def cached_map(fn, keyed_items):
             """pool.map over the items the checkpoint does not hold, in item order."""
             out = [checkpoint.get(_key(k)) if checkpoint is not None else None for k, _ in keyed_items]
@@ -626,7 +655,7 @@ def _curve_job(item: tuple, problem: Problem, fmu_file: str) -> dict:
     from ..lab.sweep import run_frequency
 
     params, freqs = item
-    fmu = worker_fmu(fmu_file)
+    fmu = worker_fmu(fmu_file, problem.mapping)
     p = {**params, **dict(problem.loads[0][1])}
     t = [run_frequency(fmu, p, f, problem.amplitude_pp)["transmissibility_seat"] for f in freqs]
     r = random_test(p, problem.spectra[0], duration=problem.duration_s, seed=problem.seed, fmu=fmu)
@@ -796,6 +825,7 @@ def write_optimize(res: OptimizeResult, out_dir) -> dict:
         written = {"optimum": report.write_json(out / "optimum.json", summary(res))}
         status = "optimum" if res.feasible else "least-violating design (no design met every constraint)"
         written["best"] = ssv.write(out / "best.ssv", p.design(res.best.x), name="best",
+                                    fmu=p.mapping.path if p.foreign else None,
                                     description=f"seatfmu optimize: {status} for {p.objective} "
                                                 f"({', '.join(c.text() for c in p.constraints) or 'no constraints'})")
         rows, cols = _trial_rows(res)
