@@ -510,33 +510,45 @@ def cmd_study(args) -> int:
     vehicle = _number(args.vehicle_frequency, "--vehicle-frequency", MIN_FREQUENCY_HZ, MAX_FREQUENCY_HZ, False)
     scheduler = _scheduler(args.scheduler)
     _workers(args.workers)
-    base = _params(args)
+    base, mapping, foreign = _run_params(args)
     vary = _vary(args.vary, base)
     if args.grid and not vary:
         raise UsageError("--grid needs --vary")
+    if foreign and not vary:
+        raise UsageError(f"--vary: the default variations are this project's parameters; name "
+                         f"{_fmu_title(mapping)}'s")
+    method = args.method
+    if foreign and method == "linearized":  # our linearisation is our model's: the cases run on the FMU
+        print(f"note: --method linearized: the equivalent linearisation is this project's model, not "
+              f"{_fmu_title(mapping)}'s; every case runs on the FMU (method fmu)", file=sys.stderr)
+        method = "fmu"
     n_cases = math.prod(len(v) for v in vary.values()) if args.grid else \
         1 + (sum(len(v) for v in vary.values()) if vary else 0)
     _count(n_cases, args.max_runs, f"study: {n_cases} cases")
     out = _out(args)
     cases = grid(base, vary) if args.grid else one_at_a_time(base, vary or None)
-    # one validation for every method: the FMU judges each case, as the FMU method would
-    _fmu_check([base] + [c.params for c in cases],
-               ["parameters"] + [f"--vary: case {c.parameter} = {c.value}" for c in cases])
-    settings = StudySettings(method=args.method, amplitude_pp=amplitude, spectrum=args.spectrum,
+    if not foreign:  # one validation for every method: the FMU judges each case, as the FMU method would
+        _fmu_check([base] + [c.params for c in cases],
+                   ["parameters"] + [f"--vary: case {c.parameter} = {c.value}" for c in cases])
+    settings = StudySettings(method=method, amplitude_pp=amplitude, spectrum=args.spectrum,
                              vehicle_frequency_hz=vehicle)
-    print(f"study: {len(cases)} cases ({args.method})", file=sys.stderr)
+    print(f"study: {len(cases)} cases ({method})", file=sys.stderr)
     from dataclasses import asdict
 
-    cp = _checkpoint(args, out, "study", {"cases": [[c.parameter, c.value, c.factor, c.params] for c in cases],
-                                          "settings": asdict(settings)})
+    identity = {"cases": [[c.parameter, c.value, c.factor, c.params] for c in cases], "settings": asdict(settings)}
+    if mapping is not None:  # another FMU: its cases are not ours
+        from .fmu.mapping import file_sha256
+
+        identity["fmu_sha256"] = file_sha256(mapping.path)
+    cp = _checkpoint(args, out, "study", identity)
     try:
-        rows = run_study(cases, settings, scheduler=scheduler, workers=args.workers, checkpoint=cp)
+        rows = run_study(cases, settings, scheduler=scheduler, workers=args.workers, checkpoint=cp, mapping=mapping)
     except (OSError, TimeoutError) as exc:  # e.g. no scheduler at that address
         raise UsageError(f"--scheduler {args.scheduler}: {exc}") from None
-    files = write_study(rows, out, settings, base=base)
+    files = write_study(rows, out, settings, base=base, fmu=mapping.path if foreign else None)
     cp.remove()
     failed = [r for r in rows if r["error"]]
-    print(f"Study ({args.method}), {len(rows)} cases around the {_title(args, base)}")
+    print(f"Study ({method}), {len(rows)} cases around the {_fmu_title(mapping) if foreign else _title(args, base)}")
     from . import report
 
     print(report.format_table(rows, [("parameter", "parameter", ""), ("value", "value", ""),
@@ -1069,6 +1081,7 @@ def build_parser() -> argparse.ArgumentParser:
     _guard(p, DEFAULT_MAX_CASES, "cases")
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted study in --out from its finished cases (same result)")
+    _fmu_options(p)
     p.set_defaults(func=cmd_study)
 
     p = sub.add_parser("crosscheck", help="the same sweep linearised and by the FMU, difference per frequency",

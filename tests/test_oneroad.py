@@ -6,6 +6,7 @@ another exporter's FMU runs in a worker process, so its crash is a one-line
 error here, not the end of this process.
 """
 
+import csv
 import json
 import subprocess
 import sys
@@ -194,3 +195,16 @@ def test_optimize_another_fmu(linear_fmu, tmp_path, capsys):
     assert optimum["best"]["objective"] < optimum["baseline"]["objective"]
     assert optimum["best"]["parameters"]["damping"] > C
     assert (out / "manifest.json").is_file() and (out / "best.ssv").is_file()
+
+
+def test_study_of_another_fmu_runs_on_the_fmu(linear_fmu, tmp_path, capsys):
+    """--method linearized (the default) becomes FMU runs for another FMU, and says so."""
+    out = tmp_path / "study"
+    assert main(["study", "--vary", "damping=600", "--workers", "1", "--fmu", str(linear_fmu),
+                 "--mapping", str(MAPPING), "--out", str(out)]) == 0
+    assert "every case runs on the FMU" in capsys.readouterr().err
+    rows = list(csv.DictReader((out / "study.csv").open()))
+    assert [r["method"] for r in rows] == ["fmu", "fmu"]
+    for row, c in zip(rows, (C, 600.0)):
+        assert float(row["seat_at_vehicle_frequency"]) == pytest.approx(transmissibility(2.6, c=c), rel=0.01)
+    assert (out / "manifest.json").is_file() and (out / "parameters.ssv").is_file()

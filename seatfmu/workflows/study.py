@@ -22,9 +22,14 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..analysis import linearized
+from ..errors import UsageError
 from ..lab import excitation
 from ..lab.sweep import DEFAULT_FREQUENCIES, DEFAULT_VEHICLE_FREQUENCY_HZ
 from .cluster import cluster, worker_fmu
+
+class StudyError(UsageError, ValueError):
+    """A study that cannot run as asked; the message names the setting."""
+
 
 DEFAULT_VARY = ("Kc", "Cc", "K1A", "C1A", "C1B", "Vs", "FCD", "ms", "beta")
 DEFAULT_FACTORS = (0.5, 0.75, 1.25, 1.5)
@@ -133,11 +138,11 @@ def _metrics_linearized(p: dict, s: StudySettings) -> dict:
     return metrics
 
 
-def _metrics_fmu(p: dict, s: StudySettings, fmu_file: str) -> dict:
+def _metrics_fmu(p: dict, s: StudySettings, fmu_file: str, mapping=None) -> dict:
     from ..lab.random_test import random_test
     from ..lab.sweep import run_frequency
 
-    fmu = worker_fmu(fmu_file)
+    fmu = worker_fmu(fmu_file, mapping)
     rows = [run_frequency(fmu, p, f, s.amplitude_pp) for f in s.frequencies_hz]
     vehicle = next((r for r in rows if r["frequency_hz"] == s.vehicle_frequency_hz), None)
     vehicle = vehicle or run_frequency(fmu, p, s.vehicle_frequency_hz, s.amplitude_pp)
@@ -150,7 +155,8 @@ def _metrics_fmu(p: dict, s: StudySettings, fmu_file: str) -> dict:
         "seat_at_vehicle_frequency": vehicle["transmissibility_seat"],
         "psd_seat_at_vehicle_frequency": float(np.interp(s.vehicle_frequency_hz, f, rnd.psd["seat"])),
         "seat_value": rnd.metrics["seat_value"],
-        "max_abs_travel_m": max(r["max_abs_travel_m"] for r in rows),
+        # (another FMU may have no travel output: not reported)
+        "max_abs_travel_m": max(r["max_abs_travel_m"] for r in rows) if "travel" in fmu.provides else None,
     }
 
 
@@ -159,14 +165,15 @@ def _row(case: Case, settings: StudySettings, error: str = "") -> dict:
             **{m: None for m in METRICS}, "error": error, "params": case.params}
 
 
-def run_case(case: Case, settings: StudySettings, fmu_file: str | None) -> dict:
-    """Metrics of one case; an exception becomes the row's ``error``."""
+def run_case(case: Case, settings: StudySettings, fmu_file: str | None, mapping=None) -> dict:
+    """Metrics of one case (``mapping``: another seat FMU's, by the FMU
+    method only); an exception becomes the row's ``error``."""
     row = _row(case, settings)
     try:
         if settings.method == "linearized":
             row.update(_metrics_linearized(case.params, settings))
         elif settings.method == "fmu":
-            row.update(_metrics_fmu(case.params, settings, fmu_file))
+            row.update(_metrics_fmu(case.params, settings, fmu_file, mapping))
         else:
             raise ValueError(f"unknown method {settings.method!r} (linearized or fmu)")
     except Exception as exc:  # reported with the case's parameters, the study goes on
@@ -177,13 +184,17 @@ def run_case(case: Case, settings: StudySettings, fmu_file: str | None) -> dict:
 # -- the study on Dask ----------------------------------------------------------
 
 
-def refused(cases: list[Case], settings: StudySettings) -> dict[int, dict]:
+def refused(cases: list[Case], settings: StudySettings, mapping=None) -> dict[int, dict]:
     """One validation for every method: the FMU judges each case's
     parameters (seatfmu.fmu.parameters.check), so that the linearised method
-    refuses what the FMU method refuses. {index: error row} of the refused."""
+    refuses what the FMU method refuses. {index: error row} of the refused.
+    (Another seat FMU judges its cases when each starts: a refused one's row
+    holds its error.)"""
     from ..fmu.parameters import ParameterError, check
 
     out = {}
+    if mapping is not None and not mapping.native:
+        return out
     for i, case in enumerate(cases):
         try:
             check(case.params)
@@ -197,7 +208,8 @@ def _case_key(i: int) -> str:
 
 
 def run_study(cases: list[Case], settings: StudySettings = StudySettings(), scheduler: str | None = None,
-              workers: int | None = None, progress: bool = True, client=None, checkpoint=None) -> list[dict]:
+              workers: int | None = None, progress: bool = True, client=None, checkpoint=None,
+              mapping=None) -> list[dict]:
     """Run every case on a Dask cluster; rows in the order of ``cases``.
 
     ``client``: an existing dask.distributed Client; else ``scheduler``
@@ -205,12 +217,17 @@ def run_study(cases: list[Case], settings: StudySettings = StudySettings(), sche
     single-threaded worker processes (default: all cores). A case the FMU
     refuses is not run (its row says why). ``checkpoint``: a
     seatfmu.results.Checkpoint that records each finished case and supplies
-    those an interrupted study already finished.
+    those an interrupted study already finished. ``mapping``: another seat
+    FMU (seatfmu.fmu.mapping), by the FMU method (our linearisation is our
+    model's).
     """
     from dask.distributed import as_completed
 
+    if mapping is not None and not mapping.native and settings.method != "fmu":
+        raise StudyError(f"method {settings.method!r}: the equivalent linearisation is this project's model, "
+                         f"not {mapping.path}'s: use method 'fmu'")
     rows: list[dict | None] = [None] * len(cases)
-    for i, row in refused(cases, settings).items():
+    for i, row in refused(cases, settings, mapping).items():
         rows[i] = row
     if checkpoint is not None:
         for i in range(len(cases)):
@@ -220,8 +237,9 @@ def run_study(cases: list[Case], settings: StudySettings = StudySettings(), sche
         return rows
     from ..report import progress_bar
 
-    with cluster(settings.method == "fmu", scheduler, workers, client) as pool:
-        futures = [pool.client.submit(run_case, cases[i], settings, pool.fmu_file, pure=False) for i in todo]
+    with cluster(settings.method == "fmu", scheduler, workers, client, mapping=mapping) as pool:
+        futures = [pool.client.submit(run_case, cases[i], settings, pool.fmu_file, pool.mapping, pure=False)
+                   for i in todo]
         order = {f.key: i for i, f in zip(todo, futures)}
         with progress_bar(len(cases), "study", "case", progress, initial=len(cases) - len(todo)) as bar:
             for future in as_completed(futures):
@@ -562,12 +580,13 @@ def plot_grid(rows: list[dict], path, base: dict | None = None) -> None:
 STUDY_FILES = ("study.csv", "sensitivity.csv", "sensitivity.png", "grid.png", "summary.json", "parameters.ssv")
 
 
-def write_study(rows: list[dict], out_dir, settings: StudySettings, base: dict | None = None) -> dict:
+def write_study(rows: list[dict], out_dir, settings: StudySettings, base: dict | None = None, fmu=None) -> dict:
     """study.csv; one at a time: sensitivity.csv and sensitivity.png (tornado
     chart); a grid: grid.png (heat maps); summary.json and parameters.ssv
     (``base``, the set the cases vary; default: the first case's), written
     whole or not at all, with manifest.json last (seatfmu.results). What a
-    plot cannot show is written in it and listed by plot_problems(rows)."""
+    plot cannot show is written in it and listed by plot_problems(rows).
+    ``fmu``: another seat FMU, whose parameters they are."""
     from .. import report, results
 
     base = dict(base if base is not None else rows[0]["params"])
@@ -592,7 +611,7 @@ def write_study(rows: list[dict], out_dir, settings: StudySettings, base: dict |
             "sensitivity": sens,
             "parameters": base,
         })
-        written["parameters"] = report.write_parameters(out, base, "study")
+        written["parameters"] = report.write_parameters(out, base, "study", fmu=fmu)
         return written
 
     return results.write(out_dir, "study", files, known=STUDY_FILES)
