@@ -119,9 +119,9 @@ def test_random_and_plan_agree_to_the_bit_on_another_fmu(linear_fmu, tmp_path):
     ran = json.loads((rnd / "summary.json").read_text())
     assert "stop_impacts" not in ran and any("no stop_impacts output" in n for n in ran["notes"])
     assert (rnd / "manifest.json").is_file() and (rnd / "parameters.ssv").is_file()
-    fmu_table = MAPPING.read_text() + f'path = "{linear_fmu}"\n'
-    plan = _plan(tmp_path, fmu_table, {"mass": M})
-    assert main(["verify", str(plan), "--workers", "1", "--out", str(tmp_path / "verify")]) == 0
+    plan = _plan(tmp_path, "", {"mass": M})  # the same mapping file instead of the plan's [fmu] table
+    assert main(["verify", str(plan), "--fmu", str(linear_fmu), "--mapping", str(MAPPING), "--workers", "1",
+                 "--out", str(tmp_path / "verify")]) == 0
     _same_metrics(rnd, tmp_path / "verify")
 
 

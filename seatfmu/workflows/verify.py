@@ -680,12 +680,31 @@ def add_arguments(p) -> None:
     p.add_argument("--fmu", default=None, metavar="PATH",
                    help="FMU to verify instead of the plan's [fmu] path (default: that path, or this project's "
                         "FMU when the plan names none)")
+    p.add_argument("--mapping", default=None, metavar="FILE.toml",
+                   help="a mapping file (the keys of the plan's [fmu] table) used instead of the plan's [fmu] "
+                        "table (default: the plan's)")
     p.add_argument("--out", default=None, metavar="DIR",
                    help="directory for results.json, junit.xml, report.html (default: verify-<plan name>)")
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--baseline", default=None, metavar="DIR",
                    help="a previous --out (its results.json) to compare against: a drift fails (default: none)")
     p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
+
+
+def with_mapping(plan, mapping_file):
+    """The plan with a mapping file's table instead of its own [fmu] table
+    (its fingerprint then covers both: a resumed run is of the same pair)."""
+    import hashlib
+    from dataclasses import replace
+
+    try:
+        spec = fmu_mapping.read_mapping(mapping_file)
+    except MappingError as exc:
+        raise PlanError(str(exc)) from None
+    if spec.path is None and plan.fmu.path is not None:
+        spec = replace(spec, path=plan.fmu.path)
+    digest = hashlib.sha256((plan.sha256 + Path(mapping_file).read_text(encoding="utf-8")).encode()).hexdigest()
+    return replace(plan, fmu=spec, sha256=digest)
 
 
 def verify_command(args) -> int:
@@ -697,7 +716,10 @@ def verify_command(args) -> int:
         if args.workers is not None and args.workers < 1:
             raise PlanError(f"--workers {args.workers}: must be at least 1")
         check_out(out)  # before any computation: an unusable --out loses no work
-        summary = run_plan(resolve_plan(args.plan), fmu=args.fmu, out=out, workers=args.workers,
+        plan = resolve_plan(args.plan)
+        if getattr(args, "mapping", None) is not None:
+            plan = with_mapping(load_plan(plan), args.mapping)
+        summary = run_plan(plan, fmu=args.fmu, out=out, workers=args.workers,
                            baseline=args.baseline, resume=args.resume, progress=False)
     except (PlanError, OutputError) as exc:
         print(f"seatfmu: error: {exc}", file=sys.stderr)
