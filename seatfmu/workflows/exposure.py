@@ -376,48 +376,11 @@ EXPOSURE_FILES = ("exposure.json", "exposure_tasks.csv", "exposure.png", "parame
 TASK_COLUMNS = ("name", "hours", "input", "seat_rms_wk", "vdv_record", "record_s", "vdv_task", "stop_impacts")
 
 
-def exposure_figure(result: dict, title: str = ""):
-    """A(8) and VDV against hours a day (every task lengthened alike), the
-    Directive's action and limit values as labelled lines, the duty's own day
-    marked (the figure of exposure.png and of report.html)."""
-    import numpy as np
-
-    from ..report import ACC, VDV, pyplot
-
-    plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4))
-    day = result["total_hours"]
-    h = np.linspace(0.0, DAY_HOURS, 241)[1:]
-    for ax, key, power, action, limit, unit, name in (
-            (axes[0], "a8", 2, ACTION_A8, LIMIT_A8, ACC, "A(8)"),
-            (axes[1], "vdv", 4, ACTION_VDV, LIMIT_VDV, VDV, "VDV")):
-        value = result[key]
-        ax.plot(h, value * (h / day) ** (1.0 / power), color="C0", label=f"{name}, tasks lengthened alike")
-        ax.plot([day], [value], "o", color="C0", ms=8, label=f"this duty: {day:g} h, {name} = {value:.3g} {unit}")
-        for level, label, color in ((action, "action value", "C1"), (limit, "limit value", "C3")):
-            ax.axhline(level, color=color, ls="--", lw=1.2)
-            ax.annotate(f"{label} {level:g} {unit}", (0.01, level), xycoords=("axes fraction", "data"),
-                        xytext=(0, 3), textcoords="offset points", color=color, fontsize=8)
-            reach = result[f"hours_to_{key}_{label.split()[0]}"]
-            if reach is not None:
-                ax.plot([reach], [level], "x", color=color, ms=8, mew=2, label=f"{label} reached at {reach:.3g} h")
-        ax.set_xlim(0, DAY_HOURS)
-        ax.set_ylim(0, max(limit, value) * 1.25)
-        ax.set_xlabel("hours a day (h)")
-        ax.set_ylabel(f"{name} ({unit})")
-        ax.set_title(f"daily {name}, vertical axis (a lower bound)", fontsize=10)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="lower right")
-    if title:
-        fig.suptitle(title)
-    return fig
-
-
 def plot_exposure(path: Path, result: dict, title: str = "") -> Path:
-    """exposure.png: :func:`exposure_figure`."""
-    from ..report import save_figure
+    """exposure.png: seatfmu.report.exposure_figure, up to a day of DAY_HOURS."""
+    from ..report import exposure_figure, save_figure
 
-    return save_figure(exposure_figure(result), path, title)
+    return save_figure(exposure_figure(result, day_hours=DAY_HOURS), path, title)
 
 
 def write_exposure(result: dict, out_dir, title: str = "") -> dict:
@@ -458,63 +421,12 @@ def summary_lines(result: dict) -> list[str]:
 
 # -- command line ------------------------------------------------------------------
 
-def add_arguments(p) -> None:
-    """The arguments of ``seatfmu exposure`` (for seatfmu.cli)."""
-    from ..fmu import presets
-
-    p.add_argument("duty", metavar="DUTY.toml", help="duty cycle: the seat and the tasks of a working day")
-    p.add_argument("--out", required=True, metavar="DIR",
-                   help="directory for exposure.json, exposure_tasks.csv, exposure.png and parameters.ssv")
-    p.add_argument("--preset", default=None, metavar="NAME|FILE.ssv",
-                   help=f"seat parameter set instead of the duty file's [seat] preset: {', '.join(presets.seats())}, "
-                        "or an .ssv file (default: the duty file's, else isri)")
-    p.add_argument("--driver", default=None, metavar="NAME|FILE.ssv",
-                   help=f"driver model instead of the duty file's [seat] driver: {', '.join(presets.drivers())}, "
-                        "or an .ssv file (default: the duty file's, else rigid)")
-    p.add_argument("--parameters", action="append", default=[], metavar="FILE.ssv",
-                   help="SSP parameter file applied after the duty file's (repeatable)")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="override any FMU parameter after the duty file's [seat] set (repeatable)")
-
-
-def seat_from_arguments(seat: dict, args) -> dict:
-    """The duty file's [seat] with the command line's --preset, --driver,
-    --parameters and --set applied over it."""
-    seat = {**seat, "parameters": list(seat.get("parameters", [])) + list(args.parameters),
-            "set": dict(seat.get("set", {}))}
-    for key in ("preset", "driver"):
-        if getattr(args, key) is not None:
-            seat[key] = getattr(args, key)
-    for pair in args.set:
-        name, sep, text = pair.partition("=")
-        if not sep or not name.strip() or not text.strip():
-            raise DutyError(f"--set expects NAME=VALUE, not {pair!r}")
-        seat["set"][name.strip()] = text.strip()
+def override_seat(seat: dict, preset=None, driver=None, parameters=(), values=None) -> dict:
+    """The duty file's [seat] with a preset, a driver, parameter files and
+    single values given beside it (the command line's) applied over it."""
+    seat = {**seat, "parameters": list(seat.get("parameters", [])) + list(parameters),
+            "set": {**seat.get("set", {}), **(values or {})}}
+    for key, value in (("preset", preset), ("driver", driver)):
+        if value is not None:
+            seat[key] = value
     return seat
-
-
-def exposure_command(args) -> int:
-    """``seatfmu exposure``: 0 when the day is judged (whatever the verdict), 2 for a bad duty file,
-    1 when a task's record cannot be run."""
-    from ..results import OutputError, check_out
-
-    try:
-        check_out(args.out)
-        duty = load_duty(args.duty)
-        params = seat_parameters(seat_from_arguments(duty.seat, args))
-        check_records(duty)
-    except (DutyError, OutputError) as exc:
-        print(f"seatfmu: error: {exc}", file=sys.stderr)
-        return 2
-    n = sum(not t.idle for t in duty.tasks)
-    print(f"exposure: {n} random tests ({len(duty.tasks) - n} idle tasks)", file=sys.stderr)
-    try:
-        result = run_duty(duty, params)
-    except (OSError, ValueError) as exc:  # a task's record the random test refuses (rate, values, file)
-        print(f"seatfmu: error: {duty.path}: {' '.join(str(exc).split())}", file=sys.stderr)
-        return 1
-    files = write_exposure(result, args.out)
-    print(f"Daily exposure, {duty.title}")
-    print("\n".join(summary_lines(result)))
-    print("wrote " + ", ".join(str(p) for p in files.values()))
-    return 0
