@@ -221,12 +221,14 @@ def transmissibility_figure(curves: list[tuple], vehicle: float | None = None, b
     get a marker on every point. The figure of transmissibility.png and of
     report.html."""
     plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharey=True, sharex=True)
     panels = (("suspension", "suspension  z1''/z0''"), ("seat", "seat  z2''/z0''"))
     for ax, (panel, name) in zip(axes, panels):
+        drawn = False
         for i, (label, f, values) in enumerate(curves):
-            if panel not in values:
-                continue
+            if panel not in values or not np.isfinite(np.asarray(values[panel], float)).any():
+                continue  # (an FMU without this output: NaN throughout)
+            drawn = True
             f, v = np.asarray(f, float), np.asarray(values[panel], float)
             ax.plot(f, v, color=f"C{i}", label=label, **_marker(len(f)))
             if len(v):
@@ -239,6 +241,9 @@ def transmissibility_figure(curves: list[tuple], vehicle: float | None = None, b
         for i, (label, points) in enumerate((measured or {}).items()):
             if panel in points:
                 ax.plot(*points[panel], "o", mfc="none", ms=7, mew=1.5, color=f"C{i}", label=label)
+        if not drawn and not any(panel in points for points in (measured or {}).values()):
+            ax.text(0.5, 0.5, f"no {panel} output in this FMU", transform=ax.transAxes, ha="center",
+                    va="center", color="0.4")
         if vehicle is not None:
             ax.axvline(vehicle, color="0.35", ls="--", lw=1, label=f"vehicle frequency {vehicle:g} Hz")
         ax.axhline(1.0, color="0.6", lw=0.8)
