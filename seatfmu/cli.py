@@ -260,6 +260,83 @@ def _params(args) -> dict:
         raise UsageError(f"parameters: {exc}") from None
 
 
+def _mapped(args):
+    """The FMU of ``--fmu FILE [--mapping FILE.toml]`` under the lab's names
+    (seatfmu.fmu.mapping): (spec, mapping), or (None, None) for this
+    project's FMU when neither is given."""
+    from .fmu.mapping import MappingError, MappingSpec, map_fmu, read_mapping
+
+    if getattr(args, "fmu", None) is None and getattr(args, "mapping", None) is None:
+        return None, None
+    try:
+        spec = read_mapping(args.mapping) if args.mapping is not None else MappingSpec()
+    except MappingError as exc:
+        raise exc.at(flag="--mapping") from None
+    try:
+        return spec, map_fmu(spec, args.fmu)
+    except MappingError as exc:
+        raise exc.at(flag="--fmu" if args.fmu is not None else "--mapping") from None
+
+
+def _foreign_params(args, spec, mapping) -> dict:
+    """Another FMU's parameter set: its start values, the mapping's parameter
+    file and parameters, each --parameters file (read strictly against that
+    FMU), then --set; our presets do not apply to it."""
+    from .fmu import ssv
+    from .fmu.mapping import MappingError, parameter_set
+
+    if args.preset != "isri" or args.driver is not None:
+        flag = "--preset" if args.preset != "isri" else "--driver"
+        raise UsageError(f"{flag}: this project's presets do not apply to {Path(mapping.path).name}; "
+                         "give its parameters with --parameters FILE.ssv or --set NAME=VALUE")
+    layers = []
+    for path in args.parameters:
+        try:
+            layers.append((f"--parameters {path}", ssv.read(path, fmu=mapping.path)))
+        except ssv.SSVError as exc:
+            raise UsageError(f"--parameters {path}: {exc}") from None
+    sets = {}
+    for pair in args.set:
+        name, sep, text = pair.partition("=")
+        if not sep or not name.strip() or not text.strip():
+            raise UsageError(f"--set expects NAME=VALUE, not {pair!r}")
+        sets[name.strip()] = text.strip()
+    layers.append(("--set", sets))
+    try:
+        return parameter_set(spec, mapping, *layers)
+    except MappingError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def _run_params(args):
+    """(params, mapping, foreign) of a command that runs a seat: our parameter
+    set for our FMU (checked by the FMU), another FMU's own for another."""
+    spec, mapping = _mapped(args)
+    if mapping is None or mapping.native:
+        params = _params(args)
+        _fmu_check([params])
+        return params, mapping, False
+    params = _foreign_params(args, spec, mapping)
+    for note in mapping.notes:  # once the run can start
+        print(f"note: {note}", file=sys.stderr)
+    return params, mapping, True
+
+
+def _fmu_options(p: argparse.ArgumentParser) -> None:
+    """--fmu, --mapping: any seat FMU instead of this project's."""
+    p.add_argument("--fmu", default=None, metavar="FILE.fmu",
+                   help="run on this FMI 2.0 Co-Simulation seat FMU instead of this project's (default: ours; "
+                        "its variables as --mapping maps them, else by our names)")
+    p.add_argument("--mapping", default=None, metavar="FILE.toml",
+                   help="which variable of the FMU plays which role, unit scales, parameters: the keys of a "
+                        "verification plan's [fmu] table (default: our variable names)")
+
+
+def _fmu_title(mapping) -> str:
+    """E.g. "LinearSeat.fmu" for a run on another FMU."""
+    return Path(mapping.path).name
+
+
 def _title(args, params: dict) -> str:
     """E.g. "SIFRA seat, two_dof driver" ("parameters.ssv, two_dof driver" for a preset file)."""
     from .fmu.parameters import code_name
@@ -299,20 +376,26 @@ def cmd_sweep(args) -> int:
     _count(work["runs"], args.max_runs, f"sweep: {work['runs']} runs ({len(amplitudes)} amplitudes x "
                                         f"{len(frequencies)} frequencies)")
     out = _out(args)
-    params = _params(args)
-    _fmu_check([params])
+    params, mapping, foreign = _run_params(args)
     print(f"sweep: {work['runs']} runs ({len(amplitudes)} amplitudes x {len(frequencies)} frequencies"
           f"{', + the vehicle frequency' if work['extra'] else ''}) and at most {work['refinement']} break-away "
           f"refinement runs, each at most {work['max_steps_per_run']} FMU steps", file=sys.stderr)
-    cp = _checkpoint(args, out, "sweep", {"params": params, "amplitudes": amplitudes, "frequencies": frequencies,
-                                          "vehicle_frequency": vehicle, "settings": SweepSettings().__dict__})
-    result = sweep(params, amplitudes, frequencies, vehicle, workers=args.workers, checkpoint=cp)
-    title = _title(args, params)
+    identity = {"params": params, "amplitudes": amplitudes, "frequencies": frequencies,
+                "vehicle_frequency": vehicle, "settings": SweepSettings().__dict__}
+    if mapping is not None:  # another FMU: its runs are not ours
+        from .fmu.mapping import file_sha256
+
+        identity["fmu_sha256"] = file_sha256(mapping.path)
+    cp = _checkpoint(args, out, "sweep", identity)
+    result = sweep(params, amplitudes, frequencies, vehicle, workers=args.workers, checkpoint=cp, mapping=mapping)
+    title = _fmu_title(mapping) if foreign else _title(args, params)
     files = write_sweep(result, out, title=title)
     cp.remove()
     print(f"Sine sweep, {title} "
           f"({len(frequencies)} frequencies {frequencies[0]:g}-{frequencies[-1]:g} Hz)")
     print(summary_table(result))
+    for note in result.notes:
+        print(f"note: {note}", file=sys.stderr)
     unsettled = [f for s in result.summary.values() for f in s["unsettled_frequencies_hz"]]
     if unsettled:
         print(f"warning: not steady within the time cap at {sorted(set(unsettled))} Hz", file=sys.stderr)
@@ -343,8 +426,7 @@ def cmd_random(args) -> int:
     if args.seed < 0:
         raise UsageError(f"--seed {args.seed}: must be a non-negative integer")
     out = _out(args)
-    params = _params(args)
-    _fmu_check([params])
+    params, mapping, foreign = _run_params(args)
     try:  # the input record first: a bad file or spectrum is found before the FMU runs
         record = floor_record(spectrum, duration, 1000.0, args.seed, args.floor_csv, args.method, args.phi_max)
     except (OSError, ValueError) as exc:
@@ -357,13 +439,16 @@ def cmd_random(args) -> int:
     del record
     try:
         result = random_test(params, spectrum=spectrum, duration=duration, seed=args.seed,
-                             floor_csv=args.floor_csv, method=args.method, phi_max=args.phi_max, progress=True)
+                             floor_csv=args.floor_csv, method=args.method, phi_max=args.phi_max, progress=True,
+                             mapping=mapping)
     except (OSError, ValueError) as exc:
         raise RunError(str(exc)) from None
-    title = _title(args, params)
+    title = _fmu_title(mapping) if foreign else _title(args, params)
     files = write_random(result, out, title=title)
     print(f"Random test, {title}, input {result.input_label}")
     print("\n".join(summary_lines(result)))
+    for note in result.notes:
+        print(f"note: {note}", file=sys.stderr)
     for w in result.metrics["warnings"]:
         print(f"warning: {w}", file=sys.stderr)
     print("wrote " + ", ".join(str(p) for p in files.values()))
@@ -425,33 +510,45 @@ def cmd_study(args) -> int:
     vehicle = _number(args.vehicle_frequency, "--vehicle-frequency", MIN_FREQUENCY_HZ, MAX_FREQUENCY_HZ, False)
     scheduler = _scheduler(args.scheduler)
     _workers(args.workers)
-    base = _params(args)
+    base, mapping, foreign = _run_params(args)
     vary = _vary(args.vary, base)
     if args.grid and not vary:
         raise UsageError("--grid needs --vary")
+    if foreign and not vary:
+        raise UsageError(f"--vary: the default variations are this project's parameters; name "
+                         f"{_fmu_title(mapping)}'s")
+    method = args.method
+    if foreign and method == "linearized":  # our linearisation is our model's: the cases run on the FMU
+        print(f"note: --method linearized: the equivalent linearisation is this project's model, not "
+              f"{_fmu_title(mapping)}'s; every case runs on the FMU (method fmu)", file=sys.stderr)
+        method = "fmu"
     n_cases = math.prod(len(v) for v in vary.values()) if args.grid else \
         1 + (sum(len(v) for v in vary.values()) if vary else 0)
     _count(n_cases, args.max_runs, f"study: {n_cases} cases")
     out = _out(args)
     cases = grid(base, vary) if args.grid else one_at_a_time(base, vary or None)
-    # one validation for every method: the FMU judges each case, as the FMU method would
-    _fmu_check([base] + [c.params for c in cases],
-               ["parameters"] + [f"--vary: case {c.parameter} = {c.value}" for c in cases])
-    settings = StudySettings(method=args.method, amplitude_pp=amplitude, spectrum=args.spectrum,
+    if not foreign:  # one validation for every method: the FMU judges each case, as the FMU method would
+        _fmu_check([base] + [c.params for c in cases],
+                   ["parameters"] + [f"--vary: case {c.parameter} = {c.value}" for c in cases])
+    settings = StudySettings(method=method, amplitude_pp=amplitude, spectrum=args.spectrum,
                              vehicle_frequency_hz=vehicle)
-    print(f"study: {len(cases)} cases ({args.method})", file=sys.stderr)
+    print(f"study: {len(cases)} cases ({method})", file=sys.stderr)
     from dataclasses import asdict
 
-    cp = _checkpoint(args, out, "study", {"cases": [[c.parameter, c.value, c.factor, c.params] for c in cases],
-                                          "settings": asdict(settings)})
+    identity = {"cases": [[c.parameter, c.value, c.factor, c.params] for c in cases], "settings": asdict(settings)}
+    if mapping is not None:  # another FMU: its cases are not ours
+        from .fmu.mapping import file_sha256
+
+        identity["fmu_sha256"] = file_sha256(mapping.path)
+    cp = _checkpoint(args, out, "study", identity)
     try:
-        rows = run_study(cases, settings, scheduler=scheduler, workers=args.workers, checkpoint=cp)
+        rows = run_study(cases, settings, scheduler=scheduler, workers=args.workers, checkpoint=cp, mapping=mapping)
     except (OSError, TimeoutError) as exc:  # e.g. no scheduler at that address
         raise UsageError(f"--scheduler {args.scheduler}: {exc}") from None
-    files = write_study(rows, out, settings, base=base)
+    files = write_study(rows, out, settings, base=base, fmu=mapping.path if foreign else None)
     cp.remove()
     failed = [r for r in rows if r["error"]]
-    print(f"Study ({args.method}), {len(rows)} cases around the {_title(args, base)}")
+    print(f"Study ({method}), {len(rows)} cases around the {_fmu_title(mapping) if foreign else _title(args, base)}")
     from . import report
 
     print(report.format_table(rows, [("parameter", "parameter", ""), ("value", "value", ""),
@@ -573,25 +670,31 @@ def cmd_fit(args) -> int:
         raise UsageError(f"--starts {args.starts}: must be 0 or more")
     scheduler = _scheduler(args.scheduler)
     _workers(args.workers)
-    base = _params(args)
+    base, mapping, foreign = _run_params(args)
     settings = fitting.FitSettings(starts=args.starts, seed=args.seed)
     suggest_settings = _suggest_settings(args, data, fitting)
+    if foreign and args.suggest:
+        raise UsageError(f"--suggest: its candidates are judged on this project's model, not on "
+                         f"{_fmu_title(mapping)}")
     try:
-        bounds = fitting.check(data, base, free, settings)
+        bounds = fitting.check(data, base, free, settings, mapping)
     except fitting.FitError as exc:
         raise UsageError(str(exc)) from None
     out = _out(args)
-    _fmu_check([base])
     kind = "sweep points" if isinstance(data, fitting.SweepPoints) else "a time record"
     print(f"fit: {', '.join(bounds)} to {kind} ({args.data}); {args.starts} Latin hypercube starts "
           f"(seed {args.seed})", file=sys.stderr)
     identity = {"data": {k: (v.tolist() if hasattr(v, "tolist") else v) for k, v in vars(data).items()
                          if k != "path"},
                 "params": base, "free": bounds, "settings": settings.__dict__}
+    if mapping is not None:  # another FMU: its evaluations are not ours
+        from .fmu.mapping import file_sha256
+
+        identity["fmu_sha256"] = file_sha256(mapping.path)
     cp = _checkpoint(args, out, "fit", identity)
     try:
         result = fitting.fit(data, base, free, settings, workers=args.workers, scheduler=scheduler, checkpoint=cp,
-                             progress=True, log_file=out / "fit.log")
+                             progress=True, log_file=out / "fit.log", mapping=mapping)
     except fitting.FitError as exc:
         raise RunError(str(exc)) from None
     except (OSError, TimeoutError) as exc:  # e.g. no scheduler at that address
@@ -608,10 +711,12 @@ def cmd_fit(args) -> int:
                                          scheduler=scheduler)
         except fitting.FitError as exc:
             raise RunError(str(exc)) from None
-    title = f"seatfmu fit: {_title(args, base)}, to {Path(args.data).name}"
-    files = fitting.write_fit(result, data, out, title=title, suggestion=suggestion)
+    seat = _fmu_title(mapping) if foreign else _title(args, base)
+    title = f"seatfmu fit: {seat}, to {Path(args.data).name}"
+    files = fitting.write_fit(result, data, out, title=title, suggestion=suggestion,
+                              fmu=mapping.path if foreign else None)
     cp.remove()
-    print(f"Fit of {_title(args, base)} to {args.data}: rms log residual {result.rms_log_residual:.4f}")
+    print(f"Fit of {seat} to {args.data}: rms log residual {result.rms_log_residual:.4f}")
     print(fitting.parameter_table(result))
     for a, e in result.per_amplitude.items():
         print(f"  {a}: rms log residual {e['rms_log_residual']:.4f} over {e['points']} points")
@@ -785,9 +890,9 @@ def cmd_optimize(args) -> int:
     _count(args.trials, args.max_runs, f"optimize: {args.trials} FMU trials")
     scheduler = _scheduler(args.scheduler)
     _workers(args.workers)
-    base = _params(args)
+    base, mapping, foreign = _run_params(args)
     try:
-        free = opt.parse_free(",".join(args.free), base)
+        free = opt.parse_free(",".join(args.free), base, mapping.path if foreign else None)
         constraints = [opt.parse_constraint(c) for c in args.constraint]
     except opt.ProblemError as exc:
         raise UsageError(str(exc)) from None
@@ -802,17 +907,28 @@ def cmd_optimize(args) -> int:
         loads = [(ld.name, tuple(sorted(ld.parameters.items()))) for ld in plan.loads]
     out = _out(args)
     corners = [{**base, **{f.name: getattr(f, side) for f in free}} for side in ("lo", "hi")]
-    _fmu_check([base] + [{**base, **dict(o)} for _, o in loads] + corners,
-               ["parameters"] + [f"--plan load {n!r}" for n, _ in loads] +
-               ["--free: every lower bound", "--free: every upper bound"])
+    if not foreign:
+        _fmu_check([base] + [{**base, **dict(o)} for _, o in loads] + corners,
+                   ["parameters"] + [f"--plan load {n!r}" for n, _ in loads] +
+                   ["--free: every lower bound", "--free: every upper bound"])
     problem = opt.Problem(base=base, free=tuple(free), objective=args.objective, constraints=tuple(constraints),
                           spectra=tuple(spectra), loads=tuple(loads), combine=args.combine, duration_s=duration,
                           seed=args.seed, amplitude_pp=amplitude, frequencies_hz=tuple(frequencies),
-                          vehicle_frequency_hz=vehicle, pareto=args.pareto)
-    print(f"optimize: {args.screen_trials} linearised screen trials, then {args.trials} FMU trials "
+                          vehicle_frequency_hz=vehicle, pareto=args.pareto, mapping=mapping)
+    try:
+        opt.check_outputs(problem)
+    except opt.ProblemError as exc:
+        raise exc.at(flag="--constraint") from None
+    screen = 0 if foreign else args.screen_trials
+    print(f"optimize: {screen} linearised screen trials, then {args.trials} FMU trials "
           f"({len(loads)} loads x {len(spectra)} spectra, {duration:g} s records) and the robustness check",
           file=sys.stderr)
-    cp = _checkpoint(args, out, "optimize", {"problem": asdict(problem), "trials": args.trials,
+    identity = {k: v for k, v in asdict(problem).items() if k != "mapping" or v is not None}
+    if mapping is not None:  # another FMU: its trials are not ours
+        from .fmu.mapping import file_sha256
+
+        identity["mapping"] = {"path": mapping.path, "sha256": file_sha256(mapping.path)}
+    cp = _checkpoint(args, out, "optimize", {"problem": identity, "trials": args.trials,
                                              "screen_trials": args.screen_trials, "robust_seeds": args.robust_seeds,
                                              "batch": opt.BATCH, "optuna": optuna.__version__})
     try:
@@ -826,7 +942,8 @@ def cmd_optimize(args) -> int:
     files = opt.write_optimize(res, out)
     cp.remove()
     s = opt.summary(res)
-    print(f"Optimisation of {args.objective}, {_title(args, base)}: {s['status']}")
+    print(f"Optimisation of {args.objective}, {_fmu_title(mapping) if foreign else _title(args, base)}: "
+          f"{s['status']}")
     print(f"  best (trial {s['best']['trial']}): " +
           ", ".join(f"{k} = {v:.6g}" for k, v in s["best"]["parameters"].items()))
     print(f"  {args.objective}: {s['best']['objective']:.4f} (baseline {s['baseline']['objective']:.4f}, "
@@ -961,6 +1078,7 @@ def build_parser() -> argparse.ArgumentParser:
     _guard(p, DEFAULT_MAX_RUNS, "runs (one per amplitude and frequency)")
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted sweep in --out from its finished runs (same result)")
+    _fmu_options(p)
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("random", help="random cab-floor vibration: PSDs and ride metrics")
@@ -980,6 +1098,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "(default: none, the record is synthesised from --spectrum)")
     p.add_argument("--max-duration", type=float, default=DEFAULT_MAX_DURATION_S, metavar="S",
                    help=f"refuse a longer record (default: {DEFAULT_MAX_DURATION_S:g} s; 8 bytes a sample)")
+    _fmu_options(p)
     p.set_defaults(func=cmd_random)
 
     p = sub.add_parser("study", help="parametric study (one at a time or grid) on Dask")
@@ -1001,9 +1120,13 @@ def build_parser() -> argparse.ArgumentParser:
     _guard(p, DEFAULT_MAX_CASES, "cases")
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted study in --out from its finished cases (same result)")
+    _fmu_options(p)
     p.set_defaults(func=cmd_study)
 
-    p = sub.add_parser("crosscheck", help="the same sweep linearised and by the FMU, difference per frequency")
+    p = sub.add_parser("crosscheck", help="the same sweep linearised and by the FMU, difference per frequency",
+                       description="The same sweep by this project's equivalent linearisation and by its FMU, "
+                                   "difference per frequency. On this project's FMU only (it needs our model's "
+                                   "linearisation): no --fmu.")
     _common(p)
     p.add_argument("--amplitude-pp", type=float, default=0.025, help="peak-to-peak floor displacement (m)")
     p.add_argument("--frequencies", default=grid, metavar="START:STOP:STEP",
@@ -1044,6 +1167,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the shaker table's frequency range for --suggest (Hz; default: the data's)")
     p.add_argument("--suggest-amplitudes", metavar="A,B,...",
                    help="the amplitudes for --suggest (m peak-to-peak; default: the data's)")
+    _fmu_options(p)
     p.set_defaults(func=cmd_fit)
 
     from .workflows import verify
@@ -1057,7 +1181,9 @@ def build_parser() -> argparse.ArgumentParser:
     _exposure_arguments(p)
     p.set_defaults(func=cmd_exposure)
 
-    p = sub.add_parser("ssp", help="write an SSP 1.0 package: the FMU with the parameter set bound to it")
+    p = sub.add_parser("ssp", help="write an SSP 1.0 package: the FMU with the parameter set bound to it",
+                       description="Write an SSP 1.0 package: this project's FMU with the parameter set bound "
+                                   "to it. On this project's FMU only (it binds our model's parameters): no --fmu.")
     _parameter_set(p)
     p.add_argument("--out", required=True, metavar="FILE.ssp", help="the SSP package to write")
     p.add_argument("--stop-time", type=float, default=10.0, help="the default experiment's stop time (s)")
@@ -1105,10 +1231,14 @@ def build_parser() -> argparse.ArgumentParser:
     _guard(p, DEFAULT_MAX_RUNS, "FMU trials")
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted optimisation in --out from its finished trials (same result)")
+    _fmu_options(p)
     p.set_defaults(func=cmd_optimize)
 
     p = sub.add_parser("body", help="the seated body alone on a rigid seat: apparent mass, STHT, ISO 5982 target "
-                                    "(this project's model: it needs its body-tree parameters)")
+                                    "(this project's model: it needs its body-tree parameters)",
+                       description="The seated body alone on a rigid seat: apparent mass, STHT, the ISO 5982 "
+                                   "target. On this project's model only (its body models and their "
+                                   "linearisation): no --fmu.")
     _body_arguments(p)
     p.set_defaults(func=cmd_body)
 
