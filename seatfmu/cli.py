@@ -345,16 +345,28 @@ def _title(args, params: dict) -> str:
     return f"{seat}, {code_name('driver', params['driver'])} driver"
 
 
-def _parameter_set(p: argparse.ArgumentParser) -> None:
-    """--preset, --driver, --parameters, --set: the options every command builds its parameter set from."""
-    p.add_argument("--preset", default="isri", metavar="NAME|FILE.ssv",
-                   help=f"seat parameter set: {', '.join(presets.seats())}, or any SSP parameter file (.ssv), "
-                        "e.g. a run's parameters.ssv to rerun it (default: isri)")
-    p.add_argument("--driver", default=None, metavar="NAME|FILE.ssv",
-                   help=f"driver model: {', '.join(presets.drivers())}, or an .ssv file (default: rigid, "
-                        "or the driver the --preset file sets)")
+def _parameter_set(p: argparse.ArgumentParser, over: str | None = None) -> None:
+    """--preset, --driver, --parameters, --set: the options every command builds its parameter set from;
+    ``over``: a file whose own seat they replace or extend (exposure's duty file)."""
+    seats, drivers = ", ".join(presets.seats()), ", ".join(presets.drivers())
+    if over is None:
+        p.add_argument("--preset", default="isri", metavar="NAME|FILE.ssv",
+                       help=f"seat parameter set: {seats}, or any SSP parameter file (.ssv), "
+                            "e.g. a run's parameters.ssv to rerun it (default: isri)")
+        p.add_argument("--driver", default=None, metavar="NAME|FILE.ssv",
+                       help=f"driver model: {drivers}, or an .ssv file (default: rigid, "
+                            "or the driver the --preset file sets)")
+        after = "--preset and --driver"
+    else:
+        p.add_argument("--preset", default=None, metavar="NAME|FILE.ssv",
+                       help=f"seat parameter set instead of {over} preset: {seats}, or an .ssv file "
+                            "(default: the file's, else isri)")
+        p.add_argument("--driver", default=None, metavar="NAME|FILE.ssv",
+                       help=f"driver model instead of {over} driver: {drivers}, or an .ssv file "
+                            "(default: the file's, else rigid)")
+        after = f"{over} parameter files"
     p.add_argument("--parameters", action="append", default=[], metavar="FILE.ssv",
-                   help="SSP parameter file applied after --preset and --driver, before --set (repeatable)")
+                   help=f"SSP parameter file applied after {after}, before --set (repeatable)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="override any FMU parameter, by the names `seatfmu params` lists (repeatable)")
 
@@ -970,16 +982,7 @@ def _exposure_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("duty", metavar="DUTY.toml", help="duty cycle: the seat and the tasks of a working day")
     p.add_argument("--out", required=True, metavar="DIR",
                    help="directory for exposure.json, exposure_tasks.csv, exposure.png and parameters.ssv")
-    p.add_argument("--preset", default=None, metavar="NAME|FILE.ssv",
-                   help=f"seat parameter set instead of the duty file's [seat] preset: {', '.join(presets.seats())}, "
-                        "or an .ssv file (default: the duty file's, else isri)")
-    p.add_argument("--driver", default=None, metavar="NAME|FILE.ssv",
-                   help=f"driver model instead of the duty file's [seat] driver: {', '.join(presets.drivers())}, "
-                        "or an .ssv file (default: the duty file's, else rigid)")
-    p.add_argument("--parameters", action="append", default=[], metavar="FILE.ssv",
-                   help="SSP parameter file applied after the duty file's (repeatable)")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="override any FMU parameter after the duty file's [seat] set (repeatable)")
+    _parameter_set(p, over="the duty file's [seat]")
 
 
 def cmd_exposure(args) -> int:
