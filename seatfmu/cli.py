@@ -325,7 +325,8 @@ def _run_params(args):
 def _fmu_options(p: argparse.ArgumentParser) -> None:
     """--fmu, --mapping: any seat FMU instead of this project's."""
     p.add_argument("--fmu", default=None, metavar="FILE.fmu",
-                   help="run on this FMI 2.0 Co-Simulation seat FMU instead of this project's (default: ours; "
+                   help="run on this FMI 2.0 Co-Simulation seat FMU (or our FMI 3.0 one) instead of this project's "
+                        "(default: ours; "
                         "its variables as --mapping maps them, else by our names)")
     p.add_argument("--mapping", default=None, metavar="FILE.toml",
                    help="which variable of the FMU plays which role, unit scales, parameters: the keys of a "

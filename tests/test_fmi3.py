@@ -475,3 +475,37 @@ def test_intermediate_update_mode_allows_only_output_reads(fmu3):
         assert "not updated in intermediate update mode" in "".join(fmu.messages)
     finally:
         fmu.close()
+
+
+PLAN = """
+title = "FMI 3.0 beside FMI 2.0"
+[[load]]
+name = "rigid"
+[[test]]
+name = "ride"
+kind = "random"
+spectrum = "class2"
+duration_s = 20
+seed = 3
+limits = { seat_value = "<= 2" }
+[[test]]
+name = "isolation"
+kind = "sweep"
+amplitude_pp_m = 0.025
+frequencies_hz = [1.5, 2.6]
+at = [{ frequency_hz = 2.6, seat = "<= 2" }]
+"""
+
+
+def test_a_plan_on_the_fmi3_fmu_gives_the_fmi2_results(fmu3, tmp_path):
+    """seatfmu verify --fmu SeatSuspension-fmi3.fmu: the same metrics as on the FMI 2.0 FMU, to the bit
+    (held inputs on one, the a_floor_rate input on the other give the same slopes)."""
+    from seatfmu import cli
+
+    plan = tmp_path / "plan.toml"
+    plan.write_text(PLAN)
+    runs = {}
+    for name, fmu in (("fmi2", seatfmu.fmu_path()), ("fmi3", fmu3)):
+        assert cli.main(["verify", str(plan), "--fmu", str(fmu), "--workers", "1", "--out", str(tmp_path / name)]) == 0
+        runs[name] = [t["metrics"] for t in json.loads((tmp_path / name / "results.json").read_text())["tests"]]
+    assert runs["fmi3"] == runs["fmi2"] and runs["fmi2"][0]["seat_value"] > 0.1

@@ -74,8 +74,6 @@ def inspect_fmu(plan, fmu=None) -> FMUInfo:
     path = Path(fmu).resolve() if fmu is not None else spec.path or fmu_path()
     try:
         md = fmu_mapping.read_description(path)
-        if md.fmiVersion != "2.0":
-            raise PlanError(f"{path}: not an FMI 2.0 Co-Simulation FMU")
         mapping = fmu_mapping.map_fmu(spec, path, md)
     except MappingError as exc:
         raise PlanError(str(exc)) from None
