@@ -88,11 +88,11 @@ def test_bad_arguments_give_one_line_and_exit_2(argv, needle, capsys, tmp_path, 
 
 
 def test_study_notes_an_absolute_value_that_looks_like_a_factor(tmp_path, capsys):
-    from seatfmu.cli import _vary
+    from seatfmu.cli.study import parse_vary
     from seatfmu.fmu import presets
 
     base = presets.parameters()
-    _vary(["K1A=0.75,1.25", "FCD=30,50"], base)  # K1A 0.75 N/m: surely meant x0.75; FCD 30 N: plausible
+    parse_vary(["K1A=0.75,1.25", "FCD=30,50"], base)  # K1A 0.75 N/m: surely meant x0.75; FCD 30 N: plausible
     err = capsys.readouterr().err
     assert "--vary K1A: 0.75 is an absolute value" in err and "write x0.75" in err and "FCD" not in err
 

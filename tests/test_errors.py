@@ -16,7 +16,7 @@ from seatfmu.errors import EXIT_FAILED, EXIT_UNUSABLE, RunError, SeatfmuError, U
 def library_error_classes():
     found = {}
     for info in pkgutil.walk_packages(seatfmu.__path__, "seatfmu."):
-        if info.name in ("seatfmu.cli", "seatfmu.pytest_plugin"):
+        if info.name.startswith(("seatfmu.cli", "seatfmu.pytest_plugin")):
             continue
         module = importlib.import_module(info.name)
         for name, obj in vars(module).items():

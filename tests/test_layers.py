@@ -34,12 +34,31 @@ def modules() -> dict[str, Path]:
             for p in sorted(PACKAGE.rglob("*.py"))}
 
 
+def _is_main_block(node) -> bool:
+    """``if __name__ == "__main__":``: a module run as a program (``python -m``), never imported."""
+    test = node.test if isinstance(node, ast.If) else None
+    return (isinstance(test, ast.Compare) and isinstance(test.left, ast.Name) and test.left.id == "__name__"
+            and len(test.comparators) == 1 and isinstance(test.comparators[0], ast.Constant)
+            and test.comparators[0].value == "__main__")
+
+
+def walk(tree):
+    """ast.walk, without the ``if __name__ == "__main__":`` blocks: what runs
+    when a module is imported (a library module's program entry, such as
+    ``python -m seatfmu.workflows.verify`` calling the CLI, is no import)."""
+    todo = [tree]
+    while todo:
+        node = todo.pop()
+        yield node
+        todo += [child for child in ast.iter_child_nodes(node) if not _is_main_block(child)]
+
+
 def imports(module: str, path: Path, known: dict) -> list[tuple[str, str | None]]:
     """(imported module, imported name or None) for every import anywhere in
     the file, function-level imports included."""
     package = module.split(".") if path.name == "__init__.py" else module.split(".")[:-1]
     found = []
-    for node in ast.walk(ast.parse(path.read_text())):
+    for node in walk(ast.parse(path.read_text())):
         if isinstance(node, ast.ImportFrom):
             base = package[:len(package) - node.level + 1] if node.level else []
             target = ".".join(base + ([node.module] if node.module else [])) if node.level else node.module
@@ -92,6 +111,10 @@ def cycles(edges: dict[str, set[str]]) -> list[list[str]]:
 
 def test_the_checks_see_a_circle_and_an_upward_import():
     assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    program = ast.parse("import seatfmu.a\ndef f():\n    import seatfmu.b\nif __name__ == '__main__':\n"
+                        "    import seatfmu.c\n")
+    found = sorted(a.name for n in walk(program) if isinstance(n, ast.Import) for a in n.names)
+    assert found == ["seatfmu.a", "seatfmu.b"]
     edges = graph()
     assert "seatfmu.fmu" in edges["seatfmu.lab.sweep"] and "seatfmu.lab.excitation" in edges["seatfmu.lab.sweep"]
     assert layer("seatfmu.cli") > layer("seatfmu.workflows.verify") > layer("seatfmu.lab.sweep") > \

@@ -348,7 +348,7 @@ def test_lab_format_missing_channel_is_one_line(tmp_path, name):
     mapping, _ = write_lab_points(tmp_path / name)
     mapping = {**mapping, "seat": "Ch_nope", "suspension": "Ch_nada"}
     with pytest.raises(MeasurementError, match=rf"^{tmp_path / name}: no channel 'Ch_nope' \(seat: .*its channels: "
-                                               r".*Ch_seat.*--channels seat=NAME$"):
+                                               r".*Ch_seat.*in the channel map: seat=NAME$"):
         measurements.load(tmp_path / name, mapping)
 
 

@@ -5,7 +5,6 @@ run independently on the same input; the weighted floor rms against the
 plan's reference input; junit.xml read by a JUnit consumer (junitparser).
 """
 
-import argparse
 import json
 import math
 import subprocess
@@ -27,11 +26,14 @@ ROOT = Path(__file__).resolve().parents[1]
 PLANS = ROOT / "plans"
 
 
-def args(plan, out, **kw):
-    ns = argparse.Namespace(plan=str(plan), fmu=None, out=str(out), workers=1, baseline=None, resume=False)
-    for k, v in kw.items():
-        setattr(ns, k, v)
-    return ns
+def verify_cli(plan, out, fmu=None, workers=1, baseline=None):
+    """``seatfmu verify PLAN --out OUT ...``: its exit status."""
+    from seatfmu.cli import main
+
+    argv = ["verify", str(plan), "--out", str(out), "--workers", str(workers)]
+    argv += ["--fmu", str(fmu)] if fmu is not None else []
+    argv += ["--baseline", str(baseline)] if baseline is not None else []
+    return main(argv)
 
 
 def write(tmp_path, text, name="plan.toml"):
@@ -89,7 +91,7 @@ def test_pass_and_fail(tmp_path, capsys):
     import junitparser
 
     ok = write(tmp_path, small(5.0), "ok.toml")
-    assert verify.verify_command(args(ok, tmp_path / "ok")) == 0
+    assert verify_cli(ok, tmp_path / "ok") == 0
     res = json.loads((tmp_path / "ok" / "results.json").read_text())
     assert res["passed"] is True and set(res) >= {"passed", "plan", "tests"}
     for t in res["tests"]:
@@ -105,7 +107,7 @@ def test_pass_and_fail(tmp_path, capsys):
     failing_load = max(values, key=values.get)
     bad = write(tmp_path, small(round(between, 4)), "bad.toml")
     capsys.readouterr()
-    assert verify.verify_command(args(bad, tmp_path / "bad")) == 1
+    assert verify_cli(bad, tmp_path / "bad") == 1
     printed = capsys.readouterr().out
     assert "FAIL" in printed and "FAILED (6 of 7 limits hold)" in printed
 
@@ -211,14 +213,14 @@ BAD = [
 @pytest.mark.parametrize("text, expected", BAD, ids=[e for _, e in BAD])
 def test_bad_plan_exit_2(tmp_path, capsys, text, expected):
     plan = write(tmp_path, text)
-    assert verify.verify_command(args(plan, tmp_path / "out")) == 2
+    assert verify_cli(plan, tmp_path / "out") == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1, err
     assert expected in err and str(plan) in err
 
 
 def test_missing_plan_file(tmp_path, capsys):
-    assert verify.verify_command(args(tmp_path / "nope.toml", tmp_path / "out")) == 2
+    assert verify_cli(tmp_path / "nope.toml", tmp_path / "out") == 2
     assert "nope.toml" in capsys.readouterr().err
 
 
@@ -285,15 +287,15 @@ amplitude_pp_m = 0.025
 frequencies_hz = [1.2, 2.0, 2.6]
 """
     same = write(tmp_path, plan.replace("KC", "70000.0"), "a.toml")
-    assert verify.verify_command(args(same, tmp_path / "base")) == 0
+    assert verify_cli(same, tmp_path / "base") == 0
     # the same model against itself: every metric and curve within rtol
-    assert verify.verify_command(args(same, tmp_path / "again", baseline=str(tmp_path / "base"))) == 0
+    assert verify_cli(same, tmp_path / "again", baseline=str(tmp_path / "base")) == 0
     again = json.loads((tmp_path / "again" / "results.json").read_text())
     names = [c["metric"] for c in again["tests"][0]["checks"]]
     assert "baseline peak_seat" in names and "baseline transmissibility seat" in names
     # a softer cushion moves the seat's transmissibility: drift
     soft = write(tmp_path, plan.replace("KC", "35000.0"), "b.toml")
-    assert verify.verify_command(args(soft, tmp_path / "soft", baseline=str(tmp_path / "base"))) == 1
+    assert verify_cli(soft, tmp_path / "soft", baseline=str(tmp_path / "base")) == 1
     res = json.loads((tmp_path / "soft" / "results.json").read_text())
     failed = {c["metric"] for c in res["tests"][0]["checks"] if not c["passed"]}
     assert "baseline transmissibility seat" in failed

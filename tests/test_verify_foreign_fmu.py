@@ -4,7 +4,6 @@ the harness's transmissibility and SEAT value against the analytic ones of
 the linear model it contains. And the unit rules on a model description.
 """
 
-import argparse
 import math
 import subprocess
 import sys
@@ -41,11 +40,14 @@ def transmissibility(f, m, k, c):
     return np.abs((k + c * s) / (m * s * s + c * s + k))
 
 
-def args(plan, out, fmu, **kw):
-    ns = argparse.Namespace(plan=str(plan), fmu=str(fmu), out=str(out), workers=2, baseline=None, resume=False)
-    for k, v in kw.items():
-        setattr(ns, k, v)
-    return ns
+def verify_cli(plan, out, fmu=None, workers=2, baseline=None):
+    """``seatfmu verify PLAN --out OUT ...``: its exit status."""
+    from seatfmu.cli import main
+
+    argv = ["verify", str(plan), "--out", str(out), "--workers", str(workers)]
+    argv += ["--fmu", str(fmu)] if fmu is not None else []
+    argv += ["--baseline", str(baseline)] if baseline is not None else []
+    return main(argv)
 
 
 def test_harness_equals_analytic(linear_fmu, tmp_path):
@@ -117,7 +119,7 @@ REFUSED = [
 def test_foreign_fmu_refused(linear_fmu, tmp_path, capsys, mapping, limits, expected):
     plan = tmp_path / "plan.toml"
     plan.write_text(PLAN.replace("MAPPING", mapping).replace("LIMITS", limits))
-    assert verify.verify_command(args(plan, tmp_path / "out", linear_fmu, workers=1)) == 2
+    assert verify_cli(plan, tmp_path / "out", linear_fmu, workers=1) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and expected in err, err
 

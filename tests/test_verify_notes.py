@@ -54,8 +54,7 @@ def test_notes_in_every_output(tmp_path, capsys):
 
     plan = tmp_path / "plan.toml"
     plan.write_text(PLAN)
-    args = verify_args(plan, tmp_path / "out")
-    assert verify.verify_command(args) == 1  # only the input check fails; the notes say what no limit asks
+    assert verify_cli(plan, tmp_path / "out") == 1  # only the input check fails; the notes say what no limit asks
     table = capsys.readouterr().out
     results = json.loads((tmp_path / "out" / "results.json").read_text())
     rough, smooth = results["tests"]
@@ -79,14 +78,11 @@ def test_notes_in_every_output(tmp_path, capsys):
     assert all(n in cases["rough"][0].system_out for n in rough["notes"])
 
 
-def verify_args(plan, out):
-    import argparse
+def verify_cli(plan, out) -> int:
+    """``seatfmu verify PLAN --out OUT --workers 1``: its exit status."""
+    from seatfmu.cli import main
 
-    from seatfmu.workflows import verify
-
-    p = argparse.ArgumentParser()
-    verify.add_arguments(p)
-    return p.parse_args([str(plan), "--out", str(out), "--workers", "1"])
+    return main(["verify", str(plan), "--out", str(out), "--workers", "1"])
 
 
 @pytest.mark.parametrize("plan", ["eec-78-764-class2.toml"])

@@ -170,8 +170,8 @@ def load(path, channels: dict | None = None) -> SweepPoints | TimeRecord:
     if fmt != "CSV":
         return _foreign(path, fmt, channels or {})
     if channels:
-        raise MeasurementError(f"{path}: a CSV file's columns are named by its header: --channels is for "
-                               f"{', '.join(sorted(set(FORMATS.values()) - {'CSV'}))} files")
+        raise MeasurementError(f"{path}: a CSV file's columns are named by its header: a channel map is for "
+                               f"{', '.join(sorted(set(FORMATS.values()) - {'CSV'}))} files", key="channels")
     header_line, header, rows = _rows(path)
     sweep_only = set(SWEEP_COLUMNS + SWEEP_OPTIONAL)
     time_only = set(TIME_COLUMNS + TIME_OPTIONAL)
@@ -317,26 +317,27 @@ def channel_map(spec: str) -> dict:
             with open(spec, "rb") as f:
                 raw = tomllib.load(f)
         except OSError as exc:
-            raise MeasurementError(f"--channels {spec}: cannot read ({exc.strerror or exc})") from None
+            raise MeasurementError(f"{spec}: cannot read ({exc.strerror or exc})", file=spec, key="channels") from None
         except tomllib.TOMLDecodeError as exc:
-            raise MeasurementError(f"--channels {spec}: not a TOML file ({exc})") from None
-        where = spec
+            raise MeasurementError(f"{spec}: not a TOML file ({exc})", file=spec, key="channels") from None
+        where = f"{spec}: "
     else:
-        raw, where = {}, "--channels"
+        raw, where = {}, ""
         for item in (v.strip() for v in spec.split(",") if v.strip()):
             role, sep, name = item.partition("=")
             if not sep or not name.strip():
-                raise MeasurementError(f"--channels {item!r}: expects ROLE=NAME (e.g. seat=Ch2,floor=Ch1) or a "
-                                       "mapping file (.toml)")
+                raise MeasurementError(f"{item!r}: expects ROLE=NAME (e.g. seat=Ch2,floor=Ch1) or a "
+                                       "mapping file (.toml)", key="channels", value=item)
             raw[role.strip()] = name.strip()
     out = {}
     for role, name in raw.items():
         if role not in ROLES:
-            raise MeasurementError(f"{where}: {role!r} is not a channel role (roles: {', '.join(ROLES)})")
+            raise MeasurementError(f"{where}{role!r} is not a channel role (roles: {', '.join(ROLES)})",
+                                   key="channels", value=role)
         if role == "amplitude_pp_m":
             out[role] = _amplitude_spec(name, where)
         elif not isinstance(name, str):
-            raise MeasurementError(f"{where}: {role} = {name!r}: a channel name (a string)")
+            raise MeasurementError(f"{where}{role} = {name!r}: a channel name (a string)", key="channels")
         else:
             out[role] = name
     return out
@@ -350,7 +351,8 @@ def _amplitude_spec(value, where):
         except (TypeError, ValueError):
             return None
         if not (np.isfinite(a) and a > 0):
-            raise MeasurementError(f"{where}: {key} = {v!r} must be a positive number (m peak-to-peak)")
+            raise MeasurementError(f"{where}{key} = {v!r} must be a positive number (m peak-to-peak)",
+                                   key="channels")
         return a
 
     if isinstance(value, dict):
@@ -358,7 +360,7 @@ def _amplitude_spec(value, where):
         for case, v in value.items():
             a = number(v, f"amplitude_pp_m.{case}")
             if a is None:
-                raise MeasurementError(f"{where}: amplitude_pp_m.{case} = {v!r} is not a number")
+                raise MeasurementError(f"{where}amplitude_pp_m.{case} = {v!r} is not a number", key="channels")
             out[str(case)] = a
         return out
     a = number(value, "amplitude_pp_m")
@@ -486,7 +488,7 @@ def _foreign(path: Path, fmt: str, mapping: dict) -> SweepPoints | TimeRecord:
     def missing(role, what):
         listed = ", ".join(sorted(found)) or "none"
         return MeasurementError(f"{path}: no channel {name_of(role)!r} ({role}: {what}) in this {fmt} file "
-                                f"(its channels: {listed}); name it with --channels {role}=NAME")
+                                f"(its channels: {listed}); name it in the channel map: {role}=NAME")
 
     # sweep points: a frequency channel, or frequency response functions (UFF); else a time record
     points = name_of("frequency") in found or any(c.kind == "frf" for cs in found.values() for c in cs)
@@ -521,7 +523,7 @@ def _foreign_points(path, fmt, found, mapping, name_of, missing) -> SweepPoints:
                 a = found[amp][0].values.real
             else:
                 raise missing("amplitude_pp_m", "the peak-to-peak floor displacement of each point, a channel "
-                                                "or a number: --channels amplitude_pp_m=0.025")
+                                                "or a number: amplitude_pp_m=0.025 in the channel map")
             for what, v in (("frequencies", f), ("amplitudes", a)):
                 if v.size != n:
                     raise MeasurementError(f"{path}: {name_of(q)!r} has {n} values, its {what} {v.size}")

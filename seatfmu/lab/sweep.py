@@ -38,16 +38,11 @@ import numpy as np
 from ..fmu import presets
 from ..fmu import worker as fmu_worker
 from .excitation import sine_floor
+from .frequencies import frequency_grid  # noqa: F401  (also its old import path)
 
 DEFAULT_AMPLITUDES_PP = (0.0125, 0.025, 0.0375)  # m peak-to-peak: the thesis's laboratory amplitudes
 DEFAULT_FREQUENCY_GRID = (0.5, 8.0, 0.1)  # Hz: start, stop (inclusive), step
 DEFAULT_VEHICLE_FREQUENCY_HZ = 2.6  # where the thesis reports the transmissibility
-
-
-def frequency_grid(start: float, stop: float, step: float) -> tuple[float, ...]:
-    """start, start + step, ... up to stop inclusive (to 1e-9 of a step), each rounded to 1e-10 Hz."""
-    n = int(np.floor((stop - start) / step + 1e-9)) + 1
-    return tuple(round(start + i * step, 10) for i in range(n))
 
 
 DEFAULT_FREQUENCIES = frequency_grid(*DEFAULT_FREQUENCY_GRID)

@@ -151,20 +151,21 @@ def default_bounds(name: str, base_value: float, fmu=None) -> tuple[float, float
     (else a factor of 10 about the base value), always including the base
     value (a factor of 2 around it), within the model description's min/max
     (``fmu``: another seat FMU's file, whose parameters take the factor of 10)."""
-    from ..fmu.parameters import bounds, unknown_hint, variables
+    from ..fmu.parameters import REAL_TYPES, bounds, unknown_hint, variables
 
     v = variables(fmu).get(name)
     if v is None:
-        raise FitError(f"--free {name}: not a parameter of the FMU; {unknown_hint(name, variables(fmu))}")
-    if v.type != "Real":
-        raise FitError(f"--free {name}: only Real parameters can be fitted, {name} is {v.type}")
+        raise FitError(f"{name}: not a parameter of the FMU; {unknown_hint(name, variables(fmu))}", key=name)
+    if v.type not in REAL_TYPES:
+        raise FitError(f"{name}: only Real parameters can be fitted, {name} is {v.type}", key=name)
     base_value = float(base_value)
     if name in PHYSICAL_RANGES and fmu is None:
         lo, hi = PHYSICAL_RANGES[name]
     elif base_value > 0:
         lo, hi = base_value / RANGE_FACTOR, base_value * RANGE_FACTOR
     else:
-        raise FitError(f"--free {name}: base value {base_value:g} is not positive: give bounds ({name}=lo:hi, lo > 0)")
+        raise FitError(f"{name}: base value {base_value:g} is not positive: give bounds ({name}=lo:hi, lo > 0)",
+                       key=name)
     if base_value > 0:
         lo, hi = min(lo, base_value / 2.0), max(hi, base_value * 2.0)
     mlo, mhi = bounds(name, fmu)
@@ -175,34 +176,21 @@ def default_bounds(name: str, base_value: float, fmu=None) -> tuple[float, float
 
 
 def check_free(base: dict, free: dict, fmu=None) -> dict[str, tuple[float, float]]:
-    """{name: (lo, hi)} of the free parameters, the defaults filled in;
-    FitError naming a name that is not a Real parameter, or bad bounds
-    (``fmu``: another seat FMU's file)."""
-    from ..fmu.parameters import bounds, unknown_hint, variables
+    """{name: (lo, hi)} of the free parameters ({name: (lo, hi) or None},
+    seatfmu.fmu.parameters.check_free; ``fmu``: another seat FMU's file), the
+    defaults filled in; FitError for bounds the fit cannot work in (lo <= 0)."""
+    from ..fmu.parameters import check_free as checked
 
     if not free:
-        raise FitError("--free: no parameter to fit")
-    known = variables(fmu)
+        raise FitError("no parameter to fit")
     out = {}
-    for name, given in free.items():
-        if name not in known:
-            raise FitError(f"--free {name}: not a parameter of the FMU; {unknown_hint(name, known)}")
-        if known[name].type not in ("Real", "Float64"):
-            raise FitError(f"--free {name}: only Real parameters can be fitted, {name} is {known[name].type}")
+    for name, given in checked(free, fmu).items():
         if given is None:
             out[name] = default_bounds(name, base[name], fmu)
             continue
-        lo, hi = (float(v) for v in given)
-        if not (math.isfinite(lo) and math.isfinite(hi)):
-            raise FitError(f"--free {name}={lo:g}:{hi:g}: bounds must be finite")
-        if lo >= hi:
-            raise FitError(f"--free {name}={lo:g}:{hi:g}: need lo < hi")
+        lo, hi = given
         if lo <= 0:
-            raise FitError(f"--free {name}={lo:g}:{hi:g}: need lo > 0 (the fit works in log of the parameter)")
-        mlo, mhi = bounds(name, fmu)
-        if lo < mlo or hi > mhi:
-            raise FitError(f"--free {name}={lo:g}:{hi:g}: outside the model's range [{mlo:g}, {mhi:g}] "
-                           "(modelDescription.xml)")
+            raise FitError(f"{name}={lo:g}:{hi:g}: need lo > 0 (the fit works in log of the parameter)", key=name)
         out[name] = (lo, hi)
     return out
 
@@ -1403,9 +1391,9 @@ def suggest(result: FitResult, n: int, settings: SuggestSettings = SuggestSettin
     Returns {"points": SweepPoints (transmissibility: the fitted model's
     prediction), "stderr": {name: [now, predicted with them]}, ...}."""
     if n <= 0:
-        raise FitError(f"--suggest {n}: give the number of measurements to suggest (1 or more)")
+        raise FitError(f"{n}: give the number of measurements to suggest (1 or more)", key="suggest", value=n)
     if result.jacobian is None or not math.isfinite(result.s2):
-        raise FitError("--suggest: the fit has no statistics (no degrees of freedom left) to improve on")
+        raise FitError("the fit has no statistics (no degrees of freedom left) to improve on", key="suggest")
     cand = candidate_points(settings)
     names = list(result.parameters)
     Jc, predicted = points_jacobian(result, cand, fit_settings, workers, scheduler)

@@ -167,40 +167,17 @@ def parse_constraint(text: str) -> Constraint:
 
 
 def parse_free(text: str, base: dict, fmu=None) -> list[Free]:
-    """``NAME=lo:hi,NAME=lo:hi`` checked against the model description's
-    bounds (``fmu``: another seat FMU's file)."""
-    from ..fmu.parameters import bounds, unknown_hint, variables
+    """``NAME=lo:hi,NAME=lo:hi`` (seatfmu.fmu.parameters.parse_free) checked
+    against the model description's bounds (``fmu``: another seat FMU's
+    file); every free parameter needs its bounds."""
+    from ..fmu.parameters import check_free
+    from ..fmu.parameters import parse_free as parse
 
-    known = variables(fmu)
-    out = []
-    for item in (s.strip() for s in str(text).split(",") if s.strip()):
-        name, sep, rng = item.partition("=")
-        name = name.strip()
-        lo_text, colon, hi_text = rng.partition(":")
-        if not sep or not colon or not name:
-            raise ProblemError(f"--free {item!r}: expected NAME=lo:hi")
-        if name not in known:
-            raise ProblemError(f"--free {name}: not a parameter of the FMU; {unknown_hint(name, known)}")
-        if known[name].type not in ("Real", "Float64"):
-            raise ProblemError(f"--free {name}: only Real parameters can be free, it is {known[name].type}")
-        if name == "driver" or name in (f.name for f in out):
-            raise ProblemError(f"--free {name}: given twice")
-        try:
-            lo, hi = float(lo_text), float(hi_text)
-        except ValueError:
-            raise ProblemError(f"--free {item!r}: bounds must be numbers") from None
-        if not (math.isfinite(lo) and math.isfinite(hi)):
-            raise ProblemError(f"--free {item!r}: bounds must be finite")
-        if not lo < hi:
-            raise ProblemError(f"--free {item!r}: need lo < hi")
-        mn, mx = bounds(name, fmu)
-        if lo < mn or hi > mx:
-            raise ProblemError(f"--free {item!r}: outside the model's [{mn:g}, {mx:g}] for {name} "
-                               "(modelDescription.xml)")
-        out.append(Free(name, lo, hi))
-    if not out:
-        raise ProblemError("--free: give at least one NAME=lo:hi")
-    return out
+    free = check_free(parse(text), fmu)
+    for name, given in free.items():
+        if given is None:
+            raise ProblemError(f"{name!r}: expected NAME=lo:hi", key=name)
+    return [Free(name, lo, hi) for name, (lo, hi) in free.items()]
 
 
 # the FMU output each metric is made from, where not the seat's

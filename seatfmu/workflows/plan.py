@@ -25,7 +25,7 @@ from ..errors import UsageError
 # ROLES, DEFAULT_NAMES and FMUSpec keep their old import paths here
 from ..fmu.mapping import DEFAULT_NAMES, ROLES, MappingError, parse_mapping  # noqa: F401
 from ..fmu.mapping import MappingSpec as FMUSpec
-from ..lab import limits
+from ..lab import frequencies, limits
 from ..lab.limits import Limit
 
 if sys.version_info >= (3, 11):
@@ -191,22 +191,23 @@ def _body(value, base: Path, where: str) -> dict:
 
 
 def frequency_grid(value, where: str) -> list[float]:
-    """A list of frequencies, or ``{start, stop, step}`` (stop included)."""
+    """A list of frequencies, or ``{start, stop, step}`` (stop included), by
+    the one grid rule (seatfmu.lab.frequencies)."""
     if isinstance(value, list):
-        freqs = [_number(v, where, positive=True) for v in value]
-        if not freqs:
+        values = [_number(v, where, positive=True) for v in value]
+        if not values:
             raise PlanError(f"{where}: empty list")
-        return freqs
-    table = _table(value, where)
-    _unknown(table, {"start", "stop", "step"}, where)
-    missing = {"start", "stop", "step"} - set(table)
-    if missing:
-        raise PlanError(f"{where}: missing key {sorted(missing)[0]!r}")
-    start, stop, step = (_number(table[k], f"{where}.{k}", positive=True) for k in ("start", "stop", "step"))
-    if stop < start:
-        raise PlanError(f"{where}: stop {stop:g} is below start {start:g}")
-    n = int(math.floor((stop - start) / step + 1e-9))
-    return [round(start + i * step, 10) for i in range(n + 1)]
+    else:
+        table = _table(value, where)
+        _unknown(table, {"start", "stop", "step"}, where)
+        missing = {"start", "stop", "step"} - set(table)
+        if missing:
+            raise PlanError(f"{where}: missing key {sorted(missing)[0]!r}")
+        start, stop, step = (_number(table[k], f"{where}.{k}", positive=True) for k in ("start", "stop", "step"))
+    try:
+        return frequencies.checked(values) if isinstance(value, list) else frequencies.grid(start, stop, step)
+    except frequencies.GridError as exc:
+        raise PlanError(f"{where}: {exc}", key=where) from None
 
 
 # -- the plan --------------------------------------------------------------------

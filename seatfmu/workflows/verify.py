@@ -5,8 +5,9 @@ loads and limits. ``run_plan`` opens the FMU, checks that its variables can
 play the roles the plan maps (names, type Real, causality, units), runs every
 test for every load in worker processes, evaluates every limit and, with
 ``out``, writes ``results.json``, ``junit.xml`` and ``report.html``.
-``verify_command(args)`` is the command line: exit 0 when every limit holds,
-1 when one fails, 2 when the plan or the FMU cannot be used.
+``seatfmu verify`` (seatfmu.cli.verify, also ``python -m
+seatfmu.workflows.verify``) is the command line: exit 0 when every limit
+holds, 1 when one fails, 2 when the plan or the FMU cannot be used.
 
 Any FMI 2.0 Co-Simulation FMU can be verified: the plan's ``[fmu]`` table is
 a mapping (seatfmu.fmu.mapping) and the tests are the lab's own
@@ -671,25 +672,7 @@ def verdict_table(summary: dict) -> str:
     return "\n".join(lines)
 
 
-# -- command line ------------------------------------------------------------------
-
-def add_arguments(p) -> None:
-    """The arguments of ``seatfmu verify`` (for seatfmu.cli)."""
-    p.add_argument("plan", metavar="PLAN.toml",
-                   help="verification plan: a file, or a shipped plan's name (" + ", ".join(shipped_plans()) + ")")
-    p.add_argument("--fmu", default=None, metavar="PATH",
-                   help="FMU to verify instead of the plan's [fmu] path (default: that path, or this project's "
-                        "FMU when the plan names none)")
-    p.add_argument("--mapping", default=None, metavar="FILE.toml",
-                   help="a mapping file (the keys of the plan's [fmu] table) used instead of the plan's [fmu] "
-                        "table (default: the plan's)")
-    p.add_argument("--out", default=None, metavar="DIR",
-                   help="directory for results.json, junit.xml, report.html (default: verify-<plan name>)")
-    p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
-    p.add_argument("--baseline", default=None, metavar="DIR",
-                   help="a previous --out (its results.json) to compare against: a drift fails (default: none)")
-    p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
-
+# -- a plan with another mapping ---------------------------------------------------
 
 def with_mapping(plan, mapping_file):
     """The plan with a mapping file's table instead of its own [fmu] table
@@ -707,39 +690,6 @@ def with_mapping(plan, mapping_file):
     return replace(plan, fmu=spec, sha256=digest)
 
 
-def verify_command(args) -> int:
-    """Run a plan from parsed arguments; 0 passed, 1 a limit failed, 2 unusable."""
-    from ..results import OutputError, check_out
-
-    out = Path(args.out) if args.out is not None else Path(f"verify-{Path(args.plan).stem}")
-    try:
-        if args.workers is not None and args.workers < 1:
-            raise PlanError(f"--workers {args.workers}: must be at least 1")
-        check_out(out)  # before any computation: an unusable --out loses no work
-        plan = resolve_plan(args.plan)
-        if getattr(args, "mapping", None) is not None:
-            plan = with_mapping(load_plan(plan), args.mapping)
-        summary = run_plan(plan, fmu=args.fmu, out=out, workers=args.workers,
-                           baseline=args.baseline, resume=args.resume, progress=False)
-    except (PlanError, OutputError) as exc:
-        print(f"seatfmu: error: {exc}", file=sys.stderr)
-        return EXIT_UNUSABLE
-    print(verdict_table(summary))
-    for note in summary["fmu"]["notes"]:
-        print(f"note: {note}")
-    print(f"results in {out}/ (results.json, junit.xml, report.html)")
-    return EXIT_PASSED if summary["passed"] else EXIT_FAILED
-
-
-def main(argv=None) -> int:
-    import argparse
-
-    p = argparse.ArgumentParser(prog="seatfmu verify", description="run a verification plan on a seat FMU")
-    add_arguments(p)
-    return verify_command(p.parse_args(argv))
-
-
-
 def assert_plan(plan, **kw) -> dict:
     """Run a plan from a test function (``run_plan``'s arguments); raises
     AssertionError listing every failed limit, returns the results."""
@@ -750,5 +700,7 @@ def assert_plan(plan, **kw) -> dict:
     return summary
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+if __name__ == "__main__":  # python -m seatfmu.workflows.verify (documented): the CLI's verify command
+    from ..cli import main
+
+    sys.exit(main(["verify", *sys.argv[1:]]))

@@ -1,0 +1,7 @@
+"""``python -m seatfmu.cli``: the ``seatfmu`` command."""
+
+import sys
+
+from . import main
+
+sys.exit(main())
