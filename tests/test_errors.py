@@ -50,3 +50,47 @@ def test_the_cli_adds_the_flag_and_it_survives_pickling():
     assert type(again) is SSVError and str(again) == str(error) and (again.file, again.key) == ("seat.ssv", "K1A")
     with pytest.raises(ValueError):  # old `except ValueError` still catches it
         raise again
+
+
+# being rewritten onto results.Checkpoint (issue 22's one writer); its message goes with it
+FLAG_IN_MESSAGE_KNOWN = {("seatfmu/workflows/verify.py", "--resume")}
+
+
+def test_library_errors_name_no_command_line_flag():
+    """Below the CLI an error names its file, key and value; the CLI adds the
+    flag (SeatfmuError.at). Read from the source: every string in a ``raise``."""
+    import ast
+    import re
+    from pathlib import Path
+
+    flag = re.compile(r"(?<![\w-])--[a-z][a-z0-9-]+")
+    root = Path(seatfmu.__file__).parent
+    found = []
+    for path in sorted(root.rglob("*.py")):
+        rel = path.relative_to(root.parent).as_posix()
+        if rel.startswith(("seatfmu/cli/", "seatfmu/pytest_plugin.py")):
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Raise) and isinstance(node.exc, ast.Call):
+                for sub in ast.walk(node.exc):
+                    if isinstance(sub, ast.Constant) and isinstance(sub.value, str):
+                        found += [(rel, f) for f in flag.findall(sub.value) if (rel, f) not in FLAG_IN_MESSAGE_KNOWN]
+    assert not found, found
+    assert flag.findall("raise FitError(f'--free {name}: ...')") == ["--free"] and not flag.findall("a--b, -- x")
+
+
+def test_the_cli_adds_the_flag_to_a_library_message(tmp_path):
+    from seatfmu import results
+    from seatfmu.cli import values
+    from seatfmu.lab.measurements import MeasurementError, channel_map
+
+    (tmp_path / "file").write_text("")
+    with pytest.raises(results.OutputError) as caught:
+        results.check_out(tmp_path / "file")
+    assert str(caught.value) == f"{tmp_path / 'file'}: exists and is not a directory" and caught.value.key == "out"
+    with pytest.raises(UsageError, match=rf"^--out: {tmp_path / 'file'}: exists and is not a directory$"):
+        values.out(type("Args", (), {"out": str(tmp_path / "file")})())
+    with pytest.raises(MeasurementError) as caught:
+        channel_map("sit=Ch2")
+    assert caught.value.key == "channels" and str(caught.value.at(flag="--channels")).startswith(
+        "--channels: 'sit' is not a channel role")

@@ -439,3 +439,34 @@ def test_suggest_options_refused_in_one_line(tmp_path, capsys, flags, message):
     code = cli.main(["fit", str(data), "--free", "K1A", "--out", str(tmp_path / "out"), "--workers", "1", *flags])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and err[0].startswith("seatfmu: error: ") and message in err[0], err
+
+
+@pytest.mark.parametrize("text, words", [
+    ("K1A=3:2", "K1A=3:2: need lo < hi"),
+    ("K1A=1:inf", "K1A=1:inf: bounds must be finite"),
+    ("K1A=-5:2", "K1A=-5:2: outside the model's range"),
+    ("XX=1:2", "XX: not a parameter of the FMU"),
+    ("driver=1:2", "driver: only Real parameters can be free"),
+    ("K1A=1:2,K1A=2:3", "K1A: given twice"),
+    ("K1A=a:b", "'K1A=a:b': expects NAME or NAME=lo:hi"),
+])
+def test_one_free_parser_for_fit_and_optimize(text, words, tmp_path, capsys):
+    """``--free`` is read by one parser (seatfmu.fmu.parameters): the library
+    names the item, not the flag; fit and optimize refuse it alike, the CLI
+    adding the flag."""
+    from seatfmu.fmu.parameters import ParameterError, check_free, parse_free
+    from seatfmu.workflows import optimize
+
+    with pytest.raises(ParameterError) as caught:
+        check_free(parse_free(text))
+    assert str(caught.value).startswith(words) and "--" not in str(caught.value)
+    for fitting in (lambda: F.check_free(BASE, parse_free(text)), lambda: optimize.parse_free(text, BASE)):
+        with pytest.raises(ParameterError, match=re.escape(words)):
+            fitting()
+    from pathlib import Path
+
+    data = Path(__file__).resolve().parents[1] / "examples" / "data" / "isri_lab_points.csv"
+    for argv in (["fit", str(data)], ["optimize"]):
+        assert cli.main([*argv, "--free", text, "--out", str(tmp_path / "o")]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith(f"seatfmu: error: --free: {words}"), err

@@ -232,6 +232,42 @@ def test_command_line_entry(tmp_path):
     assert proc.returncode == 2 and "Traceback" not in proc.stderr and len(proc.stderr.splitlines()) == 1
 
 
+def test_the_module_entry_is_the_cli_command(tmp_path, monkeypatch):
+    """python -m seatfmu.workflows.verify is a shim for `seatfmu verify`: the
+    same help (test_command_line_entry: the same one-line refusal)."""
+    import argparse
+    import os
+
+    from seatfmu.cli import build_parser
+
+    monkeypatch.setenv("COLUMNS", "100")
+    shim = subprocess.run([sys.executable, "-m", "seatfmu.workflows.verify", "--help"], capture_output=True, text=True,
+                          env={**os.environ, "COLUMNS": "100"}, cwd=tmp_path)
+    sub, = (a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    assert shim.returncode == 0 and shim.stdout == sub.choices["verify"].format_help() and "--baseline" in shim.stdout
+
+
+def test_a_plans_grid_and_the_command_lines_follow_one_rule(tmp_path, capsys):
+    """A plan's frequencies_hz and --frequencies go through one rule
+    (seatfmu.lab.frequencies): the same grid, the same refusal in the same words."""
+    from seatfmu.cli import main
+    from seatfmu.lab.frequencies import parse_frequencies
+    from seatfmu.workflows.plan import frequency_grid
+
+    grid = frequency_grid({"start": 0.5, "stop": 8.0, "step": 0.1}, "f")
+    assert grid == parse_frequencies("0.5:8:0.1") and len(grid) == 76  # (8 - 0.5) / 0.1 + 1, stop included
+    assert (grid[0], grid[25], grid[-1]) == (0.5, 3.0, 8.0)
+    assert frequency_grid([1, 2.6], "f") == parse_frequencies("1,2.6") == [1.0, 2.6]
+    for value, text in (({"start": 0.5, "stop": 2000, "step": 1}, "0.5:2000:1"),
+                        ({"start": 2, "stop": 1, "step": 0.1}, "2:1:0.1"), ([0.005], "0.005")):
+        with pytest.raises(PlanError) as plan_error:
+            frequency_grid(value, "f")
+        reason = str(plan_error.value).removeprefix("f: ").partition(": ")[2] or str(plan_error.value)
+        assert main(["sweep", "--frequencies", text, "--out", str(tmp_path / "o")]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith("seatfmu: error: --frequencies") and err.endswith(reason), (err, reason)
+
+
 # -- parameters: SSP file, [fmu] parameters, loads -------------------------------------
 
 def test_parameter_layers(tmp_path):
