@@ -107,8 +107,17 @@ def max_runs(p: argparse.ArgumentParser, default: int, what: str) -> None:
                    help=f"refuse to start more than N {what} (default: {default})")
 
 
-def fmu(p: argparse.ArgumentParser) -> None:
-    """--fmu, --mapping: any seat FMU instead of this project's (read by seatfmu.cli.seat.mapped)."""
+def fmu(p: argparse.ArgumentParser, plan: bool = False) -> None:
+    """--fmu, --mapping: any seat FMU instead of this project's (read by seatfmu.cli.seat.mapped); with
+    ``plan``, instead of a verification plan's own [fmu] path and table."""
+    if plan:
+        p.add_argument("--fmu", default=None, metavar="PATH",
+                       help="FMU to verify instead of the plan's [fmu] path (default: that path, or this project's "
+                            "FMU when the plan names none)")
+        p.add_argument("--mapping", default=None, metavar="FILE.toml",
+                       help="a mapping file (the keys of the plan's [fmu] table) used instead of the plan's [fmu] "
+                            "table (default: the plan's)")
+        return
     p.add_argument("--fmu", default=None, metavar="FILE.fmu",
                    help="run on this FMI 2.0 Co-Simulation seat FMU (or our FMI 3.0 one) instead of this project's "
                         "(default: ours; "

@@ -18,12 +18,7 @@ def add_arguments(p) -> None:
 
     p.add_argument("plan", metavar="PLAN.toml",
                    help="verification plan: a file, or a shipped plan's name (" + ", ".join(shipped_plans()) + ")")
-    p.add_argument("--fmu", default=None, metavar="PATH",
-                   help="FMU to verify instead of the plan's [fmu] path (default: that path, or this project's "
-                        "FMU when the plan names none)")
-    p.add_argument("--mapping", default=None, metavar="FILE.toml",
-                   help="a mapping file (the keys of the plan's [fmu] table) used instead of the plan's [fmu] "
-                        "table (default: the plan's)")
+    options.fmu(p, plan=True)
     options.out(p, "directory for results.json, junit.xml, report.html (default: verify-<plan name>)",
                 required=False)
     options.workers(p)
