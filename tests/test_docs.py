@@ -115,8 +115,8 @@ NOT_CODE = {
         "verify's output (checked against the run of test_the_pages_commands_run)",
     ("README.md", "modelDescription.xml   the FMU interface: names, value references, units, start values, "
                   "bounds, GUID"): "the layout (its paths: test_every_named_file_exists)",
-    ("architecture.md", "parameter set (.ssv) -> FMU (or the linearised model) -> stepping loop -> laboratory test "
-                        "-> metrics -> report"): "a diagram",
+    ("architecture.md", "command            seatfmu/cli/: one module a command, its options checked before any "
+                        "work"): "a diagram",
     ("fit.md", "frequency_hz,amplitude_pp_m,quantity,transmissibility[,phase_deg][,point]"):
         "a file format (tests/test_measurements.py)",
     ("fit.md", "time_s,a_floor,a_seat[,travel_m]"): "a file format (tests/test_measurements.py)",
