@@ -39,34 +39,25 @@ class OutputError(UsageError, ValueError):
     """An output directory that cannot take a result; the message names it."""
 
 
-def check_out(out, flag: str | None = None) -> Path:
+def check_out(out, flag: str = "--out") -> Path:
     """The output directory, made if needed and proven writable (a probe
-    file is created and removed); raises OutputError naming the path (and
-    ``flag``, the command-line option that gave it)."""
-    try:
-        return _check_out(out)
-    except OutputError as exc:
-        raise exc.at(flag=flag) from None
-
-
-def _check_out(out) -> Path:
+    file is created and removed); raises OutputError naming the path."""
     text = "" if out is None else os.fspath(out)
     if not text.strip():
-        raise OutputError("empty path (give a directory)", key="out")
+        raise OutputError(f"{flag}: empty path (give a directory)")
     path = Path(text).expanduser()
     if path.exists() and not path.is_dir():
-        raise OutputError(f"{text}: exists and is not a directory", file=text, key="out")
+        raise OutputError(f"{flag} {text}: exists and is not a directory")
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise OutputError(f"{text}: cannot create the directory ({exc.strerror or exc})", file=text,
-                          key="out") from None
+        raise OutputError(f"{flag} {text}: cannot create the directory ({exc.strerror or exc})") from None
     try:
         fd, probe = tempfile.mkstemp(prefix=".seatfmu-probe-", dir=path)
         os.close(fd)
         os.unlink(probe)
     except OSError as exc:
-        raise OutputError(f"{text}: cannot write there ({exc.strerror or exc})", file=text, key="out") from None
+        raise OutputError(f"{flag} {text}: cannot write there ({exc.strerror or exc})") from None
     return path
 
 
@@ -173,8 +164,8 @@ class Checkpoint:
             except ValueError:
                 header = {}
             if header.get("fingerprint") != self.fingerprint:
-                raise ResumeError(f"{self.path} belongs to a run with other parameters or settings",
-                                  file=str(self.path), key="resume")
+                raise ResumeError(f"{self.path} belongs to a run with other parameters or settings "
+                                  "(start over without resuming)", file=str(self.path), key="resume")
             for line in lines[1:]:
                 try:
                     entry = json.loads(line)

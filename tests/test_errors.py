@@ -80,16 +80,18 @@ def test_library_errors_name_no_command_line_flag():
 
 
 def test_the_cli_adds_the_flag_to_a_library_message(tmp_path):
+    from argparse import Namespace
+
     from seatfmu import results
     from seatfmu.cli import values
     from seatfmu.lab.measurements import MeasurementError, channel_map
 
-    (tmp_path / "file").write_text("")
-    with pytest.raises(results.OutputError) as caught:
-        results.check_out(tmp_path / "file")
-    assert str(caught.value) == f"{tmp_path / 'file'}: exists and is not a directory" and caught.value.key == "out"
-    with pytest.raises(UsageError, match=rf"^--out: {tmp_path / 'file'}: exists and is not a directory$"):
-        values.out(type("Args", (), {"out": str(tmp_path / "file")})())
+    results.Checkpoint(tmp_path, "sweep", {"params": 1}).close()
+    with pytest.raises(results.ResumeError) as caught:
+        results.Checkpoint(tmp_path, "sweep", {"params": 2}, resume=True)
+    assert str(caught.value).startswith(f"{tmp_path / '.resume-sweep.jsonl'} belongs to a run with other")
+    with pytest.raises(UsageError, match=rf"^--resume: {tmp_path / '.resume-sweep.jsonl'} belongs to a run"):
+        values.checkpoint(Namespace(resume=True), tmp_path, "sweep", {"params": 2})
     with pytest.raises(MeasurementError) as caught:
         channel_map("sit=Ch2")
     assert caught.value.key == "channels" and str(caught.value.at(flag="--channels")).startswith(

@@ -119,7 +119,10 @@ def out(args, flag: str = "--out"):
 
     text = getattr(args, "out", None)
     existed = bool(text and str(text).strip()) and os.path.lexists(os.path.expanduser(str(text)))
-    path = results.check_out(text, flag)
+    try:
+        path = results.check_out(text, flag)
+    except results.OutputError as exc:
+        raise UsageError(str(exc)) from None
     if not existed:
         CREATED.append(path)
     return path
@@ -137,7 +140,7 @@ def checkpoint(args, out, command: str, identity, mapping=None):
     try:
         cp = results.Checkpoint(out, command, identity, resume=args.resume)
     except results.ResumeError as exc:
-        raise UsageError(f"--resume: {exc} (run without --resume to start over)") from None
+        raise exc.at(flag="--resume") from None
     if args.resume and not cp.resumed:
         print(f"note: --resume: no interrupted {command} in {out}, starting from the beginning", file=sys.stderr)
     elif cp.resumed:

@@ -35,10 +35,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .frequencies import frequency_grid  # noqa: F401  (also its old import path)
 from ..fmu import presets
 from ..fmu import worker as fmu_worker
 from .excitation import sine_floor
-from .frequencies import frequency_grid  # noqa: F401  (also its old import path)
 
 DEFAULT_AMPLITUDES_PP = (0.0125, 0.025, 0.0375)  # m peak-to-peak: the thesis's laboratory amplitudes
 DEFAULT_FREQUENCY_GRID = (0.5, 8.0, 0.1)  # Hz: start, stop (inclusive), step
