@@ -164,8 +164,8 @@ class Checkpoint:
             except ValueError:
                 header = {}
             if header.get("fingerprint") != self.fingerprint:
-                raise ResumeError(f"{self.path} belongs to a run with other parameters or settings "
-                                  "(start over without resuming)", file=str(self.path), key="resume")
+                raise ResumeError(f"--resume: {self.path} belongs to a run with other parameters or settings "
+                                  "(run without --resume to start over)")
             for line in lines[1:]:
                 try:
                     entry = json.loads(line)

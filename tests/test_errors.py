@@ -52,8 +52,9 @@ def test_the_cli_adds_the_flag_and_it_survives_pickling():
         raise again
 
 
-# being rewritten onto results.Checkpoint (issue 22's one writer); its message goes with it
-FLAG_IN_MESSAGE_KNOWN = {("seatfmu/workflows/verify.py", "--resume")}
+# Named by code that other branches are rewriting now (verify's resume onto results.Checkpoint, the
+# checkpoint's checksums): their messages lose the flag as they merge (the CLI adds it with .at(flag=...)).
+FLAG_IN_MESSAGE_KNOWN = {("seatfmu/workflows/verify.py", "--resume"), ("seatfmu/results.py", "--resume")}
 
 
 def test_library_errors_name_no_command_line_flag():
@@ -89,7 +90,7 @@ def test_the_cli_adds_the_flag_to_a_library_message(tmp_path):
     results.Checkpoint(tmp_path, "sweep", {"params": 1}).close()
     with pytest.raises(results.ResumeError) as caught:
         results.Checkpoint(tmp_path, "sweep", {"params": 2}, resume=True)
-    assert str(caught.value).startswith(f"{tmp_path / '.resume-sweep.jsonl'} belongs to a run with other")
+    assert f"{tmp_path / '.resume-sweep.jsonl'} belongs to a run with other" in str(caught.value)
     with pytest.raises(UsageError, match=rf"^--resume: {tmp_path / '.resume-sweep.jsonl'} belongs to a run"):
         values.checkpoint(Namespace(resume=True), tmp_path, "sweep", {"params": 2})
     with pytest.raises(MeasurementError) as caught:

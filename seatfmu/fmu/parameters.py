@@ -141,62 +141,6 @@ def bounds(name: str, fmu=None) -> tuple[float, float]:
     return lo, hi
 
 
-REAL_TYPES = ("Real", "Float64")  # FMI 2.0 and FMI 3.0 names of a real parameter
-
-
-def parse_free(texts) -> dict[str, tuple[float, float] | None]:
-    """Free parameters as written ``NAME[=lo:hi],...`` (a text or several):
-    {name: (lo, hi), or None where no bounds are given}, in the order given.
-    The syntax only; :func:`check_free` judges them against the FMU."""
-    free: dict = {}
-    for item in (v.strip() for text in ([texts] if isinstance(texts, str) else texts) for v in str(text).split(",")):
-        if not item:
-            continue
-        name, sep, span = item.partition("=")
-        name = name.strip()
-        lo, colon, hi = span.partition(":")
-        try:
-            bounds_given = (float(lo), float(hi)) if sep else None
-        except ValueError:
-            colon = ""
-        if not name or (sep and not colon):
-            raise ParameterError(f"{item!r}: expects NAME or NAME=lo:hi (e.g. K1A=2000:10000)", value=item)
-        if name in free:
-            raise ParameterError(f"{name}: given twice", key=name)
-        free[name] = bounds_given
-    if not free:
-        raise ParameterError("give the free parameters, e.g. K1A,C1A,FCD or K1A=2000:10000")
-    return free
-
-
-def check_free(free: dict, fmu=None) -> dict[str, tuple[float, float] | None]:
-    """``free`` ({name: (lo, hi) or None}) checked against the model
-    description (``fmu``: another seat FMU's file): each a Real parameter,
-    its bounds finite, lo < hi, within the parameter's min and max."""
-    known = variables(fmu)
-    out = {}
-    for name, given in free.items():
-        if name not in known:
-            raise ParameterError(f"{name}: not a parameter of the FMU; {unknown_hint(name, known)}", key=name)
-        if known[name].type not in REAL_TYPES:
-            raise ParameterError(f"{name}: only Real parameters can be free, {name} is {known[name].type}", key=name)
-        if given is None:
-            out[name] = None
-            continue
-        lo, hi = (float(v) for v in given)
-        where = f"{name}={lo:g}:{hi:g}"
-        if not (math.isfinite(lo) and math.isfinite(hi)):
-            raise ParameterError(f"{where}: bounds must be finite", key=name)
-        if lo >= hi:
-            raise ParameterError(f"{where}: need lo < hi", key=name)
-        mlo, mhi = bounds(name, fmu)
-        if lo < mlo or hi > mhi:
-            raise ParameterError(f"{where}: outside the model's range [{mlo:g}, {mhi:g}] (modelDescription.xml)",
-                                 key=name)
-        out[name] = (lo, hi)
-    return out
-
-
 def convert(name: str, value, fmu=None):
     """One value as the FMU takes it: float for Real, int for Integer (a
     coded parameter also by its name). Checks type, finiteness and the XML
@@ -287,3 +231,58 @@ def unit(name: str, fmu=None) -> str:
         return ""
     return v.unit or (v.declaredType.unit if getattr(v, "declaredType", None) is not None else None) or ""
 
+
+REAL_TYPES = ("Real", "Float64")  # FMI 2.0 and FMI 3.0 names of a real parameter
+
+
+def parse_free(texts) -> dict[str, tuple[float, float] | None]:
+    """Free parameters as written ``NAME[=lo:hi],...`` (a text or several):
+    {name: (lo, hi), or None where no bounds are given}, in the order given.
+    The syntax only; :func:`check_free` judges them against the FMU."""
+    free: dict = {}
+    for item in (v.strip() for text in ([texts] if isinstance(texts, str) else texts) for v in str(text).split(",")):
+        if not item:
+            continue
+        name, sep, span = item.partition("=")
+        name = name.strip()
+        lo, colon, hi = span.partition(":")
+        try:
+            bounds_given = (float(lo), float(hi)) if sep else None
+        except ValueError:
+            colon = ""
+        if not name or (sep and not colon):
+            raise ParameterError(f"{item!r}: expects NAME or NAME=lo:hi (e.g. K1A=2000:10000)", value=item)
+        if name in free:
+            raise ParameterError(f"{name}: given twice", key=name)
+        free[name] = bounds_given
+    if not free:
+        raise ParameterError("give the free parameters, e.g. K1A,C1A,FCD or K1A=2000:10000")
+    return free
+
+
+def check_free(free: dict, fmu=None) -> dict[str, tuple[float, float] | None]:
+    """``free`` ({name: (lo, hi) or None}) checked against the model
+    description (``fmu``: another seat FMU's file): each a Real parameter,
+    its bounds finite, lo < hi, within the parameter's min and max."""
+    known = variables(fmu)
+    out = {}
+    for name, given in free.items():
+        if name not in known:
+            raise ParameterError(f"{name}: not a parameter of the FMU; {unknown_hint(name, known)}", key=name)
+        if known[name].type not in REAL_TYPES:
+            raise ParameterError(f"{name}: only Real parameters can be free, {name} is {known[name].type}", key=name)
+        if given is None:
+            out[name] = None
+            continue
+        lo, hi = (float(v) for v in given)
+        where = f"{name}={lo:g}:{hi:g}"
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            raise ParameterError(f"{where}: bounds must be finite", key=name)
+        if lo >= hi:
+            raise ParameterError(f"{where}: need lo < hi", key=name)
+        mlo, mhi = bounds(name, fmu)
+        if lo < mlo or hi > mhi:
+            raise ParameterError(f"{where}: outside the model's range [{mlo:g}, {mhi:g}] (modelDescription.xml)",
+                                 key=name)
+        out[name] = (lo, hi)
+    return out
