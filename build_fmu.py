@@ -19,16 +19,17 @@ by fmpy.build.build_platform_binary or CMake), the parameter presets
 (seatfmu/fmu/presets/*.ssv) in resources/ and the HTML documentation page
 (fmu_src/documentation.html filled in from the XML).
 
-    python build_fmu.py [--out DIR] [--cc CC] [--win64-cc CC]
+    python build_fmu.py [--out DIR] [--cc CC] [--win64-cc CC] [--aarch64-cc CC]
 
 Where x86_64-w64-mingw32-gcc (Debian: mingw-w64) is installed, the FMU also
-carries binaries/win64, cross-compiled.
+carries binaries/win64, cross-compiled; where aarch64-linux-gnu-gcc (Debian:
+gcc-aarch64-linux-gnu) is, the FMI 3.0 FMU carries binaries/aarch64-linux.
 
 The FMI 3.0 FMU comes from the same core: its modelDescription.xml is
 generated from the FMI 2.0 one (fmi3_model_description), its sources are
 <SourceFiles> with fmi3_cosim.c for fmi2_cosim.c (listed in its
 sources/buildDescription.xml), and its binaries go to x86_64-linux and
-x86_64-windows.
+x86_64-windows (and aarch64-linux).
 """
 
 from __future__ import annotations
@@ -59,6 +60,10 @@ API_FILES = {2: "fmi2_cosim.c", 3: "fmi3_cosim.c"}  # the thin FMI API file of e
 # FMI 2.0 and 3.0 names of the binaries' platform folders
 PLATFORM_DIRS = {2: {"linux64": "linux64", "win64": "win64"}, 3: {"linux64": "x86_64-linux", "win64": "x86_64-windows"}}
 MINGW_CC = "x86_64-w64-mingw32-gcc"  # Debian package mingw-w64
+# FMI 3.0 names 64-bit ARM Linux; FMI 2.0 does not (its linux64 holds the
+# x86-64 library), so only the FMI 3.0 FMU carries it (docs/architecture.md).
+AARCH64_PLATFORM = "aarch64-linux"
+AARCH64_CC = "aarch64-linux-gnu-gcc"  # Debian package gcc-aarch64-linux-gnu
 OLDEST_GLIBC = (2, 17)  # what the linux64 binary is built to need at most
 # -ffp-contract=off: no fused multiply-add where the source has a multiply and
 # an add (GCC contracts by default in its GNU dialects and wherever the target
@@ -405,7 +410,7 @@ def compile_library(source_dir: Path, include_dirs: list[Path], output: Path, so
         link = ["-static", "-static-libgcc", "-s", "-Wl,--no-undefined"]
     else:
         link = ["-Wl,-z,defs", "-lm", "-pthread"]  # the handle registry's mutex
-    if platform == "linux64":
+    if platform in ("linux64", AARCH64_PLATFORM):
         link += ["-s"]
     cmd += [f"-I{d}" for d in include_dirs]
     cmd += [str(source_dir / s) for s in sources]
@@ -550,13 +555,15 @@ def add_reference_results(fmu_paths, files: dict[str, str]) -> None:
 
 
 def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bool = False,
-          win64_cc: str | None = None) -> Path:
+          win64_cc: str | None = None, aarch64_cc: str | None = None) -> Path:
     """Build the FMI 2.0 FMU and, beside it, the FMI 3.0 one
     (SeatSuspension-fmi3.fmu) from the same core; return the FMI 2.0 one's
     path. Besides this machine's binary, a Linux or macOS machine
     cross-compiles the Windows one with ``win64_cc`` (default:
     $SEATFMU_MINGW_CC or x86_64-w64-mingw32-gcc on the PATH; "" for none),
-    saying so in one line on stderr when there is none."""
+    saying so in one line on stderr when there is none; the FMI 3.0 one
+    also carries aarch64-linux, cross-compiled with ``aarch64_cc``
+    (aarch64_compiler)."""
     import fmpy
 
     out_dir = Path(out_dir)
@@ -570,11 +577,12 @@ def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bo
     if not win64_cc and fmpy.platform != "win64":
         print(f"build_fmu.py: no {MINGW_CC} (Debian package mingw-w64): "
               f"the FMUs carry binaries for {fmpy.platform} only, no win64", file=sys.stderr)
+    aarch64_cc = aarch64_compiler(aarch64_cc)
     fmu_path = out_dir / f"{MODEL_IDENTIFIER}.fmu"
     built = []
     paths = (fmu_path, out_dir / FMI3_FMU_NAME)
     for version, path in zip((2, 3), paths):
-        built.append(f"{path} ({', '.join(_build_one(md, version, path, cc, win64_cc))})")
+        built.append(f"{path} ({', '.join(_build_one(md, version, path, cc, win64_cc, aarch64_cc))})")
     # the reference results, run on this machine's binary (the same numbers
     # from both FMUs), into both
     add_reference_results(paths, reference_results(fmu_path))
@@ -583,7 +591,7 @@ def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bo
     return fmu_path
 
 
-def _build_one(md, version: int, fmu_path: Path, cc: str | None, win64_cc: str) -> list[str]:
+def _build_one(md, version: int, fmu_path: Path, cc: str | None, win64_cc: str, aarch64_cc: str = "") -> list[str]:
     """Stage, compile and zip the FMI ``version`` FMU; return its platforms."""
     import fmpy
 
@@ -616,7 +624,7 @@ def _build_one(md, version: int, fmu_path: Path, cc: str | None, win64_cc: str) 
             shutil.copy(preset, resources / preset.name)
         platforms: dict[str, str] = {}
         dirs = PLATFORM_DIRS[version]
-        here = dirs.get(fmpy.platform, fmpy.platform)
+        here = fmpy.platform_tuple if version == 3 else dirs.get(fmpy.platform, fmpy.platform)
         library = stage / "binaries" / here / f"{MODEL_IDENTIFIER}{fmpy.sharedLibraryExtension}"
         library.parent.mkdir(parents=True)
         compile_library(sources, [sources], library, sources_list, cc)
@@ -626,7 +634,7 @@ def _build_one(md, version: int, fmu_path: Path, cc: str | None, win64_cc: str) 
             if fmpy.platform == "linux64" and glibc and glibc > OLDEST_GLIBC:
                 print(f"build_fmu.py: warning: {library.name} needs glibc {'.'.join(map(str, glibc))}, "
                       f"newer than the intended {'.'.join(map(str, OLDEST_GLIBC))}", file=sys.stderr)
-            arch = "x86-64" if fmpy.platform == "linux64" else fmpy.platform
+            arch = {"x86_64": "x86-64", "aarch64": "64-bit ARM (aarch64)"}.get(fmpy.architecture, fmpy.platform)
             platforms[here] = (f"{arch} Linux, glibc {'.'.join(map(str, glibc))} or newer"
                                if glibc else f"{arch} Linux")
         if fmpy.platform != "win64" and win64_cc:
@@ -634,6 +642,8 @@ def _build_one(md, version: int, fmu_path: Path, cc: str | None, win64_cc: str) 
             dll.parent.mkdir(parents=True)
             compile_library(sources, [sources], dll, sources_list, win64_cc, platform="win64")
             platforms[dirs["win64"]] = "64-bit Windows; imports only KERNEL32.dll and msvcrt.dll"
+        if version == 3 and aarch64_cc:
+            platforms[AARCH64_PLATFORM] = build_aarch64(sources, stage / "binaries", sources_list, aarch64_cc)
         write_documentation(md, docs / "index.html", platforms, version)
         tmp_fmu = Path(tmp) / fmu_path.name
         with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as zf:
@@ -642,6 +652,39 @@ def _build_one(md, version: int, fmu_path: Path, cc: str | None, win64_cc: str) 
                     zf.write(f, f.relative_to(stage).as_posix())
         shutil.move(str(tmp_fmu), fmu_path)
     return list(platforms)
+
+
+def aarch64_compiler(aarch64_cc: str | None) -> str:
+    """The cross compiler for the FMI 3.0 FMU's aarch64-linux binary:
+    ``aarch64_cc``, else $SEATFMU_AARCH64_CC, else aarch64-linux-gnu-gcc on
+    the PATH; "" for none (told so: silent; not found: one line on stderr).
+    "" on an aarch64 machine, whose own build is that binary."""
+    import fmpy
+
+    if fmpy.platform_tuple == AARCH64_PLATFORM:
+        return ""
+    if aarch64_cc is None:
+        aarch64_cc = os.environ.get("SEATFMU_AARCH64_CC", shutil.which(AARCH64_CC) or "")
+        if not aarch64_cc:
+            print(f"build_fmu.py: no {AARCH64_CC} (Debian package gcc-aarch64-linux-gnu): "
+                  f"the FMI 3.0 FMU carries no {AARCH64_PLATFORM}", file=sys.stderr)
+    return aarch64_cc
+
+
+def build_aarch64(sources: Path, binaries: Path, sources_list: list[str], cc: str) -> str:
+    """Cross-compile binaries/aarch64-linux/SeatSuspension.so; return what it
+    needs (the newest glibc symbol version it binds, measured). The core
+    calls only exact libm functions (sqrt, frexp, ldexp: no pow, whose
+    aarch64 default version is 2.29), all as old as aarch64 glibc (2.17)."""
+    library = binaries / AARCH64_PLATFORM / f"{MODEL_IDENTIFIER}.so"
+    library.parent.mkdir(parents=True)
+    compile_library(sources, [sources], library, sources_list, cc, platform=AARCH64_PLATFORM)
+    glibc = glibc_needed(library)
+    if glibc and glibc > OLDEST_GLIBC:
+        print(f"build_fmu.py: warning: {AARCH64_PLATFORM}/{library.name} needs glibc "
+              f"{'.'.join(map(str, glibc))}, newer than the intended {'.'.join(map(str, OLDEST_GLIBC))}",
+              file=sys.stderr)
+    return f"64-bit ARM (aarch64) Linux, glibc {'.'.join(map(str, glibc))} or newer" if glibc else "aarch64 Linux"
 
 
 def build_native_loop(target: Path) -> None:
@@ -735,9 +778,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--win64-cc", default=None,
                         help=f"mingw-w64 compiler for binaries/win64 (default: $SEATFMU_MINGW_CC or {MINGW_CC}; "
                              "'' for none)")
+    parser.add_argument("--aarch64-cc", default=None,
+                        help=f"cross compiler for the FMI 3.0 FMU's binaries/{AARCH64_PLATFORM} (default: "
+                             f"$SEATFMU_AARCH64_CC or {AARCH64_CC}; '' for none)")
     args = parser.parse_args(argv)
     try:
-        build(args.out, args.cc, win64_cc=args.win64_cc)
+        build(args.out, args.cc, win64_cc=args.win64_cc, aarch64_cc=args.aarch64_cc)
     except BuildError as exc:
         print(f"build_fmu.py: {exc}", file=sys.stderr)
         return 1

@@ -215,7 +215,10 @@ def test_fmu_carries_linux64_and_win64_and_validates(fmu_file):
     assert validate_fmu(str(fmu_file)) == []
 
 
-def test_build_without_mingw_builds_linux64_and_says_so(tmp_path, capsys):
+def test_build_without_mingw_builds_linux64_and_says_so(tmp_path, capsys, monkeypatch):
+    """Without mingw-w64 the FMUs carry only this machine's binary; without
+    the aarch64 cross compiler (none on the PATH) the FMI 3.0 FMU carries no
+    aarch64-linux either: each said in one line naming its Debian package."""
     import importlib.util
 
     root = Path(__file__).resolve().parent.parent
@@ -224,12 +227,21 @@ def test_build_without_mingw_builds_linux64_and_says_so(tmp_path, capsys):
     spec = importlib.util.spec_from_file_location("build_fmu", root / "build_fmu.py")
     build_fmu = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(build_fmu)
+    monkeypatch.delenv("SEATFMU_AARCH64_CC", raising=False)
+    monkeypatch.setattr(build_fmu, "AARCH64_CC", "no-such-aarch64-linux-gnu-gcc")
     fmu = build_fmu.build(tmp_path, win64_cc="", quiet=True)
-    message = capsys.readouterr().err.strip()
-    assert message.count("\n") == 0 and "mingw-w64" in message and "no win64" in message, message
-    with zipfile.ZipFile(fmu) as zf:
-        binaries = sorted(n for n in zf.namelist() if n.startswith("binaries/"))
-    assert binaries == [f"binaries/{fmpy.platform}/SeatSuspension{fmpy.sharedLibraryExtension}"]
+    lines = capsys.readouterr().err.strip().splitlines()
+    mingw = [line for line in lines if "mingw-w64" in line]
+    arm = [line for line in lines if "gcc-aarch64-linux-gnu" in line]
+    assert len(mingw) == 1 and "no win64" in mingw[0], lines
+    native_arm = fmpy.platform_tuple == "aarch64-linux"  # its own build is the aarch64 binary: nothing to say
+    assert len(arm) == (0 if native_arm else 1) and all("no aarch64-linux" in line for line in arm), lines
+    assert len(lines) == len(mingw) + len(arm), lines
+    library = f"SeatSuspension{fmpy.sharedLibraryExtension}"
+    for path, platform in ((fmu, fmpy.platform), (tmp_path / "SeatSuspension-fmi3.fmu", fmpy.platform_tuple)):
+        with zipfile.ZipFile(path) as zf:
+            binaries = sorted(n for n in zf.namelist() if n.startswith("binaries/"))
+        assert binaries == [f"binaries/{platform}/{library}"], path.name
 
 
 # --- rebuilt from sources/, loaded by a C program (Python has libm loaded already, which would hide a

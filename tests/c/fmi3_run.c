@@ -1,9 +1,16 @@
 /* Runs the SeatSuspension FMI 3.0 FMU's shared library (.so or .dll) through
  * the raw FMI 3.0 Co-Simulation API and prints every output after every step
  * with exact bits, so that one case run natively and, cross-compiled, under
- * wine can be compared to the last bit (tests/test_fmi3_platforms.py).
+ * wine or qemu can be compared to the last bit (tests/test_fmi3_platforms.py,
+ * tests/test_fmi3_aarch64.py).
  *
- *   fmi3_run LIBRARY CASE
+ *   fmi3_run LIBRARY CASE [run]
+ *       every step from the start; prints "step k: %a %a ..." per step
+ *   fmi3_run LIBRARY CASE save K STATEFILE
+ *       as run, and after step K writes the serialized FMU state to STATEFILE
+ *   fmi3_run LIBRARY CASE restore K STATEFILE
+ *       initialises, deserializes STATEFILE into the instance, and continues
+ *       from step K + 1 (printing the steps as run would)
  *
  * CASE is the case file of tests/platform/fmu_run.c (written by
  * tests/test_platforms.py::write_case): every double as the 16 hex digits of
@@ -64,10 +71,13 @@ static void check(fmi3Status status, const char *call)
 
 int main(int argc, char **argv)
 {
-    if (argc != 3) {
-        fprintf(stderr, "usage: fmi3_run LIBRARY CASE\n");
+    const char *mode = argc > 3 ? argv[3] : "run";
+    if (argc < 3 || argc > 6 || (strcmp(mode, "run") == 0 ? argc > 4
+                                 : (strcmp(mode, "save") != 0 && strcmp(mode, "restore") != 0) || argc != 6)) {
+        fprintf(stderr, "usage: fmi3_run LIBRARY CASE [run] | save K STATEFILE | restore K STATEFILE\n");
         return 2;
     }
+    const size_t k_state = argc == 6 ? (size_t)strtoul(argv[4], NULL, 10) : 0;
     static char token[128];
     static fmi3ValueReference real_vr[MAX_ITEMS], int_vr[MAX_ITEMS], out_vr[MAX_ITEMS], input_vr;
     static fmi3Float64 real_value[MAX_ITEMS], input[MAX_STEPS], out[MAX_ITEMS];
@@ -103,7 +113,8 @@ int main(int argc, char **argv)
     if (!lib) fail("cannot load the library");
     LOAD(fmi3InstantiateCoSimulation); LOAD(fmi3EnterInitializationMode); LOAD(fmi3ExitInitializationMode);
     LOAD(fmi3SetFloat64); LOAD(fmi3SetInt32); LOAD(fmi3GetFloat64); LOAD(fmi3DoStep); LOAD(fmi3Terminate);
-    LOAD(fmi3FreeInstance);
+    LOAD(fmi3FreeInstance); LOAD(fmi3GetFMUState); LOAD(fmi3SetFMUState); LOAD(fmi3FreeFMUState);
+    LOAD(fmi3SerializedFMUStateSize); LOAD(fmi3SerializeFMUState); LOAD(fmi3DeserializeFMUState);
     fmi3Instance fmu = fmi3InstantiateCoSimulation("platform", token, NULL, fmi3False, fmi3False, fmi3False,
                                                    fmi3False, NULL, 0, NULL, logger, NULL);
     if (!fmu) fail("fmi3InstantiateCoSimulation failed");
@@ -111,7 +122,20 @@ int main(int argc, char **argv)
     check(fmi3SetInt32(fmu, int_vr, n_int, int_value, n_int), "fmi3SetInt32");
     check(fmi3EnterInitializationMode(fmu, fmi3False, 0.0, 0.0, fmi3False, 0.0), "fmi3EnterInitializationMode");
     check(fmi3ExitInitializationMode(fmu), "fmi3ExitInitializationMode");
-    for (size_t k = 0; k < n_steps; k++) {
+    size_t first = 0;
+    if (strcmp(mode, "restore") == 0) {
+        FILE *sf = fopen(argv[5], "rb");
+        if (!sf) fail("cannot open the state file");
+        static fmi3Byte blob[1 << 16];
+        const size_t n = fread(blob, 1, sizeof blob, sf);
+        fclose(sf);
+        fmi3FMUState state = NULL;
+        check(fmi3DeserializeFMUState(fmu, blob, n, &state), "fmi3DeserializeFMUState");
+        check(fmi3SetFMUState(fmu, state), "fmi3SetFMUState");
+        check(fmi3FreeFMUState(fmu, &state), "fmi3FreeFMUState");
+        first = k_state + 1;
+    }
+    for (size_t k = first; k < n_steps; k++) {
         fmi3Boolean event, terminate, early;
         fmi3Float64 last;
         check(fmi3SetFloat64(fmu, &input_vr, 1, &input[k], 1), "fmi3SetFloat64(input)");
@@ -120,6 +144,20 @@ int main(int argc, char **argv)
         printf("step %lu:", (unsigned long)k);
         for (size_t j = 0; j < n_out; j++) printf(" %a", out[j]);
         printf("\n");
+        if (strcmp(mode, "save") == 0 && k == k_state) {
+            fmi3FMUState state = NULL;
+            size_t size = 0;
+            check(fmi3GetFMUState(fmu, &state), "fmi3GetFMUState");
+            check(fmi3SerializedFMUStateSize(fmu, state, &size), "fmi3SerializedFMUStateSize");
+            fmi3Byte *blob = (fmi3Byte *)malloc(size);
+            if (!blob) fail("out of memory");
+            check(fmi3SerializeFMUState(fmu, state, blob, size), "fmi3SerializeFMUState");
+            FILE *sf = fopen(argv[5], "wb");
+            if (!sf || fwrite(blob, 1, size, sf) != size || fclose(sf) != 0) fail("cannot write the state file");
+            printf("state after step %lu: %lu bytes\n", (unsigned long)k, (unsigned long)size);
+            free(blob);
+            check(fmi3FreeFMUState(fmu, &state), "fmi3FreeFMUState");
+        }
     }
     check(fmi3Terminate(fmu), "fmi3Terminate");
     fmi3FreeInstance(fmu);
