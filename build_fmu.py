@@ -395,8 +395,8 @@ def default_cc() -> str:
 def compile_library(source_dir: Path, include_dirs: list[Path], output: Path, sources: list[str],
                     cc: str | None = None, platform: str | None = None) -> None:
     """Compile the shared library for ``platform`` (an FMI platform name;
-    default: this machine's). linux64 strips the symbol table (an importer
-    needs only the dynamic one); the libm functions it calls (sqrt, fmin,
+    default: this machine's). linux64 and aarch64-linux strip the symbol
+    table (an importer needs only the dynamic one); the libm functions it calls (sqrt, fmin,
     fmax, frexp, ldexp: exact, so the same on every CPU) are all as old as
     x86-64 glibc (2.2.5); win64 (mingw-w64) links its
     runtime statically, so the DLL imports only KERNEL32.dll and msvcrt.dll."""
@@ -657,8 +657,8 @@ def _build_one(md, version: int, fmu_path: Path, cc: str | None, win64_cc: str, 
 def aarch64_compiler(aarch64_cc: str | None) -> str:
     """The cross compiler for the FMI 3.0 FMU's aarch64-linux binary:
     ``aarch64_cc``, else $SEATFMU_AARCH64_CC, else aarch64-linux-gnu-gcc on
-    the PATH; "" for none (told so: silent; not found: one line on stderr).
-    "" on an aarch64 machine, whose own build is that binary."""
+    the PATH; "" for none: silently when told "", in one line on stderr when
+    none is found. "" on an aarch64 machine, whose own build is that binary."""
     import fmpy
 
     if fmpy.platform_tuple == AARCH64_PLATFORM:

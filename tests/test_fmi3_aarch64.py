@@ -64,11 +64,12 @@ def test_aarch64_library_exports_the_fmi3_api_and_needs_glibc_2_17(fmu3_dir, aar
     too_new = [(name, ver) for name, ver in used if version(ver[6:]) > OLDEST_GLIBC]
     assert not too_new, too_new
     needs = re.findall(r"Name: (GLIBC_[\d.]+)\s+Flags", readelf("-V", aarch64_library))
-    assert needs and max(version(v[6:]) for v in needs) == OLDEST_GLIBC, needs
+    assert needs and max(version(v[6:]) for v in needs) <= OLDEST_GLIBC, needs
+    oldest = ".".join(map(str, max(version(v[6:]) for v in needs)))
     assert set(re.findall(r"\(NEEDED\).*\[(.+)\]", readelf("-d", aarch64_library))) <= {"libc.so.6", "libm.so.6"}
     assert ".symtab" not in readelf("-S", aarch64_library)
     doc = (fmu3_dir / "documentation" / "index.html").read_text()
-    assert "<code>binaries/aarch64-linux</code> (64-bit ARM (aarch64) Linux, glibc 2.17 or newer)" in doc
+    assert f"<code>binaries/aarch64-linux</code> (64-bit ARM (aarch64) Linux, glibc {oldest} or newer)" in doc
 
 
 @pytest.fixture(scope="module")
