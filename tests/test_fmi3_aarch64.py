@@ -140,10 +140,10 @@ def test_fmi3_fmu_carries_three_platforms_and_validates_and_fmi2_carries_no_arm(
 
     require_tool("x86_64-w64-mingw32-gcc", "mingw-w64")
     fmu3 = seatfmu.fmu_path().parent / "SeatSuspension-fmi3.fmu"
-    platforms = {n.split("/")[1] for n in zipfile.ZipFile(fmu3).namelist() if n.startswith("binaries/")}
+    platforms = {n.split("/")[1] for n in zipfile.ZipFile(fmu3).namelist() if re.match(r"binaries/[^/]+/.", n)}
     assert platforms == {"x86_64-linux", "x86_64-windows", "aarch64-linux"}
     assert validate_fmu(str(fmu3)) == []
     # FMI 2.0's linux64 holds the x86-64 library: no ARM binary, and its page sends ARM users to the FMI 3.0 FMU
     with zipfile.ZipFile(seatfmu.fmu_path()) as zf:
-        assert {n.split("/")[1] for n in zf.namelist() if n.startswith("binaries/")} == {"linux64", "win64"}
+        assert {n.split("/")[1] for n in zf.namelist() if re.match(r"binaries/[^/]+/.", n)} == {"linux64", "win64"}
         assert "aarch64-linux" in zf.read("documentation/index.html").decode()
