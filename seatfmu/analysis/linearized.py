@@ -1149,43 +1149,58 @@ def random_response(
         raise ValueError(f"spring_method must be one of {SPRING_METHODS}, not {spring_method!r}")
     f, edges, df, S, P = _bands(f, psd_floor, band_edges)
     omega = 2 * np.pi * f
-    sn = math.sin(_theta(params))
-    extra = {}
     if method == "bands":
-        A = PSI * np.sqrt(P)
-        # zero-power bands: any amplitude will do for the coefficients (response is 0)
-        Z0 = np.where(A > 0, A, 1e-12) / omega**2
-        res = _solve(params, omega, Z0, spring_method, tol, max_iter)
-        H_seat = res.T_seat
-        H_susp = res.T_suspension
-        H_trav = -res.travel / omega**2
-        extra.update(
-            harmonic=res,
-            iterations=int(res.iterations.max(initial=0)),
-            converged=bool(res.converged.all()),
-            locked=bool(res.locked.all()),
-        )
+        A, Z0, H, extra = _band_transfer(params, omega, P, spring_method, tol, max_iter)
     else:
         A = Z0 = None
-        st = _statistical(params, omega, P, tol, max_iter, relaxation)
-        Q1 = st["Q1"]
-        co = st["coefficients"]
-        T_susp = 1.0 + Q1
-        H_seat = T_susp + (st["QL"] - st["G"] * Q1[:, None])[:, 0]
-        H_susp = T_susp
-        H_trav = -Q1 / omega**2
-        extra.update(
-            K_eq=float(co["K_eq"]),
-            C_sh=float(co["C_sh"]),
-            C_damper=float(co["C_damper"]),
-            C_friction=float(co["C_friction"]),
-            spring_mean_force=float(co["spring_mean_force"]),
-            lock_ratio=st["lock_ratio"],
-            iterations=st["iterations"],
-            converged=st["converged"],
-            locked=st["locked"],
-            residual=st["residual"],
-        )
+        H, extra = _statistical_transfer(params, omega, P, tol, max_iter, relaxation)
+    return _random_result(params, f, edges, df, S, P, H, weighting, method, amplitude=A, Z0=Z0, **extra)
+
+
+def _band_transfer(params, omega, P, spring_method, tol, max_iter):
+    """The band method: each band linearised on the sine of its own rms.
+    (A, Z0, (H_seat, H_suspension, H_travel), what the result reports of it)."""
+    A = PSI * np.sqrt(P)
+    # zero-power bands: any amplitude will do for the coefficients (response is 0)
+    Z0 = np.where(A > 0, A, 1e-12) / omega**2
+    res = _solve(params, omega, Z0, spring_method, tol, max_iter)
+    extra = dict(
+        harmonic=res,
+        iterations=int(res.iterations.max(initial=0)),
+        converged=bool(res.converged.all()),
+        locked=bool(res.locked.all()),
+    )
+    return A, Z0, (res.T_seat, res.T_suspension, -res.travel / omega**2), extra
+
+
+def _statistical_transfer(params, omega, P, tol, max_iter, relaxation):
+    """The Gaussian equivalent linearisation: one set of coefficients for the
+    whole response. ((H_seat, H_suspension, H_travel), what the result reports of it)."""
+    st = _statistical(params, omega, P, tol, max_iter, relaxation)
+    Q1 = st["Q1"]
+    co = st["coefficients"]
+    T_susp = 1.0 + Q1
+    H_seat = T_susp + (st["QL"] - st["G"] * Q1[:, None])[:, 0]
+    extra = dict(
+        K_eq=float(co["K_eq"]),
+        C_sh=float(co["C_sh"]),
+        C_damper=float(co["C_damper"]),
+        C_friction=float(co["C_friction"]),
+        spring_mean_force=float(co["spring_mean_force"]),
+        lock_ratio=st["lock_ratio"],
+        iterations=st["iterations"],
+        converged=st["converged"],
+        locked=st["locked"],
+        residual=st["residual"],
+    )
+    return (H_seat, T_susp, -Q1 / omega**2), extra
+
+
+def _random_result(params, f, edges, df, S, P, H, weighting, method, **extra) -> LinearRandomResponse:
+    """The response PSDs, rms values and SEAT value from the transfer functions
+    ``H`` = (seat, suspension, travel) over the bands (power ``P``)."""
+    H_seat, H_susp, H_trav = H
+    omega = 2 * np.pi * f
     psd_seat = np.abs(H_seat) ** 2 * S
     psd_susp = np.abs(H_susp) ** 2 * S
     psd_trav = np.abs(H_trav) ** 2 * S
@@ -1204,8 +1219,6 @@ def random_response(
         df=df,
         band_edges=edges,
         psd_floor=S,
-        amplitude=A,
-        Z0=Z0,
         H_seat=H_seat,
         H_suspension=H_susp,
         H_travel=H_trav,
@@ -1224,6 +1237,6 @@ def random_response(
         rms_travel_rate=rms_rate,
         sigma_x=rms_trav,
         sigma_v=rms_rate,
-        sigma_vr=rms_rate * sn,
+        sigma_vr=rms_rate * math.sin(_theta(params)),
         **extra,
     )
