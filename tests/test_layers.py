@@ -195,3 +195,21 @@ def test_c_files_call_each_other_without_a_circle(tmp_path):
     # the instance services and the variable table are used by the API files and use none of them
     api = {f for f in edges if f.startswith(("fmi2_", "fmi3_"))}
     assert all(not (edges[f] & api) for f in edges if f not in api), edges
+
+
+def test_cli_commands_are_thin_and_share_their_options():
+    """One module a command, named as it; a command imports the shared option
+    and value modules, never another command (what two need lives once, in
+    seatfmu.cli.options / values / seat), and stays short."""
+    import seatfmu.cli as cli
+
+    shared = {"seatfmu.cli.options", "seatfmu.cli.values", "seatfmu.cli.seat"}
+    edges = graph()
+    names = {c.__name__ for c in cli.COMMANDS}
+    for command in cli.COMMANDS:
+        assert command.__name__ == f"seatfmu.cli.{command.NAME}" and callable(command.run)
+        within = {m for m in edges[command.__name__] if m.startswith("seatfmu.cli")}
+        assert within <= shared, (command.__name__, within - shared)
+        lines = len(Path(command.__file__).read_text().splitlines())
+        assert lines <= 175, f"{command.__name__}: {lines} lines; its logic belongs in the library"
+    assert names == {m for m in modules() if m.startswith("seatfmu.cli.")} - shared - {"seatfmu.cli.__main__"}
