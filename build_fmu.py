@@ -89,10 +89,7 @@ def read_model_description(path: Path = MODEL_DESCRIPTION):
         if v.valueReference in seen:
             raise BuildError(f"value reference {v.valueReference} used by {seen[v.valueReference]} and {v.name}")
         seen[v.valueReference] = v.name
-    inputs = [v for v in md.modelVariables if v.causality == "input"]
-    if len(inputs) != 1 or inputs[0].type != "Real":
-        raise BuildError("the C core has exactly one Real input (a_floor); the model description declares "
-                         f"{[v.name for v in inputs]}")
+    check_inputs(md)
     for v in md.modelVariables:
         if v.type not in ("Real", "Integer", "Boolean"):
             raise BuildError(f"{v.name}: the C core has no {v.type} variables")
@@ -110,6 +107,27 @@ def read_model_description(path: Path = MODEL_DESCRIPTION):
     if listed != outputs:
         raise BuildError(f"ModelStructure/Outputs must list exactly the outputs; differs in {sorted(listed ^ outputs)}")
     return md
+
+
+def check_inputs(md) -> None:
+    """The C core's inputs: a_floor first, then the commands, all Real."""
+    inputs = [v for v in md.modelVariables if v.causality == "input"]
+    if not inputs or inputs[0].name != "a_floor" or any(v.type != "Real" for v in inputs):
+        raise BuildError("the C core's inputs are Real, a_floor first; the model description declares "
+                         f"{[(v.name, v.type) for v in inputs]}")
+    if len(inputs) - 1 > COMMAND_INPUTS:
+        raise BuildError(f"the C core holds {COMMAND_INPUTS} command inputs besides a_floor; the model description "
+                         f"declares {[v.name for v in inputs[1:]]}")
+
+
+# Where an input lives in the instance (fmu_values.c): 0 a_floor, 1 the FMI
+# 3.0 a_floor_rate, 2.. the command inputs in their XML order.
+COMMAND_INPUTS = 2  # Instance.command_in in fmu_instance.h
+
+
+def input_slot(md, v) -> int:
+    names = [u.name for u in md.modelVariables if u.causality == "input"]
+    return 0 if v.name == "a_floor" else 1 + names.index(v.name)
 
 
 TIME_VALUE_REFERENCE = 999  # FMI 3.0's independent variable `time`: a new value reference (0 is a_floor)
@@ -310,7 +328,7 @@ def generate_variable_table(md, path: Path, fmi_version: int = 2) -> None:
             where = f"offsetof(ModelParams, {v.name})"
             mask = masks[v.variability]
         elif v.causality == "input":
-            where, mask = "0", masks["tunable"]  # offset 0: a_floor itself
+            where, mask = str(input_slot(md, v)), masks["tunable"]  # input_slot: which input
         else:
             where, mask = f"offsetof(ModelOutputs, {v.name})", "0"
         codes = integer_codes(v)
@@ -519,7 +537,10 @@ def reference_results(fmu_path: Path) -> dict[str, str]:
     for name, (what, t, a) in reference_inputs().items():
         import numpy as np
 
-        signal = np.array(list(zip(t, a)), dtype=[("time", float), ("a_floor", float)])
+        # the command inputs at their start (0), as an importer without them leaves them
+        signal = np.array([(ti, ai, 0.0, 0.0) for ti, ai in zip(t, a)],
+                          dtype=[("time", float), ("a_floor", float), ("damper_command", float),
+                                 ("actuator_force", float)])
         result = simulate_fmu(str(fmu_path), stop_time=float(t[-1]), output_interval=REFERENCE_STEP, input=signal)
         stem = f"{MODEL_IDENTIFIER}_{name}"
         files[f"{stem}_in.csv"] = _csv(["time", "a_floor"], [t, a])
@@ -578,6 +599,7 @@ def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bo
     # the reference results, run on this machine's binary (the same numbers
     # from both FMUs), into both
     add_reference_results(paths, reference_results(fmu_path))
+    built.append(str(build_controller(out_dir, cc, win64_cc)))
     if not quiet:
         print("built " + "; ".join(built))
     return fmu_path
@@ -642,6 +664,63 @@ def _build_one(md, version: int, fmu_path: Path, cc: str | None, win64_cc: str) 
                     zf.write(f, f.relative_to(stage).as_posix())
         shutil.move(str(tmp_fmu), fmu_path)
     return list(platforms)
+
+
+CONTROLLER_DIR = ROOT / "controller_src"
+CONTROLLER_IDENTIFIER = "SeatController"
+CONTROLLER_FMU_NAME = f"{CONTROLLER_IDENTIFIER}.fmu"
+
+
+def build_controller(out_dir: Path | str = ROOT / "build", cc: str | None = None, win64_cc: str | None = None) -> Path:
+    """Build SeatController.fmu (FMI 2.0 Co-Simulation) from controller_src/:
+    its modelDescription.xml validated against the FMI 2.0 schema, the same
+    generated headers (variables.h, parameters.h with the law codes) and the
+    same compiler flags and platforms as SeatSuspension.fmu."""
+    import fmpy
+    from fmpy.model_description import read_model_description as fmpy_read
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    xml = CONTROLLER_DIR / "modelDescription.xml"
+    try:
+        md = fmpy_read(str(xml), validate=True)
+    except Exception as exc:  # fmpy raises a plain Exception listing schema problems
+        raise BuildError(f"controller_src/modelDescription.xml is not a valid FMI 2.0 model description: {exc}") from exc
+    if md.coSimulation is None or md.coSimulation.modelIdentifier != CONTROLLER_IDENTIFIER:
+        raise BuildError(f"controller_src/modelDescription.xml must describe the Co-Simulation FMU "
+                         f"{CONTROLLER_IDENTIFIER}")
+    for v in md.modelVariables:
+        integer_codes(v)
+    sources_list = c_sources(md)
+    if win64_cc is None:
+        win64_cc = os.environ.get("SEATFMU_MINGW_CC", shutil.which(MINGW_CC) or "")
+    fmu_path = out_dir / CONTROLLER_FMU_NAME
+    with tempfile.TemporaryDirectory() as tmp:
+        stage = Path(tmp) / "fmu"
+        sources = stage / "sources"
+        sources.mkdir(parents=True)
+        shutil.copy(xml, stage / "modelDescription.xml")
+        for f in sources_list:
+            shutil.copy(CONTROLLER_DIR / f, sources / f)
+        for name in FMI2_HEADERS:
+            shutil.copy(fmi2_header_dir() / name, sources / name)
+        generate_header(md, sources / "variables.h")
+        generate_parameters_header(md, sources / "parameters.h")
+        here = PLATFORM_DIRS[2].get(fmpy.platform, fmpy.platform)
+        library = stage / "binaries" / here / f"{CONTROLLER_IDENTIFIER}{fmpy.sharedLibraryExtension}"
+        library.parent.mkdir(parents=True)
+        compile_library(sources, [sources], library, sources_list, cc)
+        if fmpy.platform != "win64" and win64_cc:
+            dll = stage / "binaries" / "win64" / f"{CONTROLLER_IDENTIFIER}.dll"
+            dll.parent.mkdir(parents=True)
+            compile_library(sources, [sources], dll, sources_list, win64_cc, platform="win64")
+        tmp_fmu = Path(tmp) / fmu_path.name
+        with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as zf:
+            for f in sorted(stage.rglob("*")):
+                if f.is_file():
+                    zf.write(f, f.relative_to(stage).as_posix())
+        shutil.move(str(tmp_fmu), fmu_path)
+    return fmu_path
 
 
 def build_native_loop(target: Path) -> None:

@@ -5,8 +5,8 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="SeatSuspension"
-  guid="{678a60ee-2b63-4d9d-aabc-49747febb017}"
-  description="Nonlinear driver seat suspension (spring with elastic bump stops, bleed/blow-off shock absorber on an inclined axis, stick-slip linkage friction, cushion) carrying a rigid, 1-DOF or 2-DOF seated driver or a tree of up to six body masses, excited by the cab-floor vertical acceleration. After Y. Afework, Concordia University, 1991."
+  guid="{3f0c5d2e-8a41-4c6b-9e57-1d2b7a90c4e3}"
+  description="Nonlinear driver seat suspension (spring with elastic bump stops, bleed/blow-off shock absorber on an inclined axis, stick-slip linkage friction, cushion; or a semi-active MR damper, or a force actuator beside the damper, with command inputs) carrying a rigid, 1-DOF or 2-DOF seated driver or a tree of up to six body masses, excited by the cab-floor vertical acceleration. After Y. Afework, Concordia University, 1991."
   author="seatfmu developers"
   version="0.2.0"
   license="MIT"
@@ -52,6 +52,11 @@
     <Unit name="N.s/m"><BaseUnit kg="1" s="-1"/></Unit>
     <Unit name="rad"><BaseUnit rad="1"/></Unit>
     <Unit name="1"><BaseUnit/></Unit>
+    <Unit name="W"><BaseUnit kg="1" m="2" s="-3"/></Unit>
+    <Unit name="J"><BaseUnit kg="1" m="2" s="-2"/></Unit>
+    <Unit name="V"><BaseUnit kg="1" m="2" s="-3" A="-1"/></Unit>
+    <Unit name="1/s"><BaseUnit s="-1"/></Unit>
+    <Unit name="Hz"><BaseUnit s="-1"/></Unit>
   </UnitDefinitions>
 
 
@@ -386,6 +391,123 @@
       description="Horizontal distance between the shock-absorber mounts, MH / tan(theta)">
       <Real unit="m"/>
     </ScalarVariable>
+    <!-- semi-active and active seats (added in 0.3, issue 28) -->
+    <ScalarVariable name="damper_command" valueReference="24" causality="input" variability="continuous"
+      description="Command of the MR damper (damper_model = 2): its normalised coil input, 0 (off) to 1 (full, mr_v_max); held over each communication step; outside 0..1 it saturates, as an amplifier does, and the step is counted in command_saturated">
+      <Real unit="1" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="actuator_force" valueReference="25" causality="input" variability="continuous"
+      description="Force command of the actuator (damper_model = 3), vertical, between the floor and the seat frame ms, positive pushing the seat up; held over each communication step; beyond +-actuator_force_max it saturates and the step is counted in command_saturated">
+      <Real unit="N" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="v_floor" valueReference="26" causality="output" variability="continuous" initial="calculated"
+      description="Cab-floor vertical velocity, the exact integral of a_floor from 0 at the start time (as an integrating sensor reads it: a floor acceleration with a mean drifts it)">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="v_suspension" valueReference="27" causality="output" variability="continuous" initial="calculated"
+      description="Absolute vertical velocity of the suspension (seat-frame) mass ms: v_floor + travel_velocity">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="v_seat" valueReference="28" causality="output" variability="continuous" initial="calculated"
+      description="Absolute vertical velocity of the seat at the driver-seat interface (where a_seat is taken), from v_floor">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="F_actuator" valueReference="29" causality="output" variability="continuous" initial="calculated"
+      description="Actuator force on ms (vertical, positive up; the floor takes its reaction); 0 unless damper_model = 3, and 0 while it would push further into the stop in contact">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="actuator_power" valueReference="30" causality="output" variability="continuous" initial="calculated"
+      description="Mechanical power of the actuator, F_actuator * travel_velocity: positive while it does work on the seat, negative while it absorbs it">
+      <Real unit="W"/>
+    </ScalarVariable>
+    <ScalarVariable name="actuator_energy" valueReference="31" causality="output" variability="continuous" initial="calculated"
+      description="Mechanical energy the actuator has delivered since the start, the integral of the positive part of actuator_power (what a drive without recuperation draws, before its losses)">
+      <Real unit="J"/>
+    </ScalarVariable>
+    <ScalarVariable name="damper_velocity" valueReference="32" causality="output" variability="continuous" initial="calculated"
+      description="Velocity along the shock-absorber axis, Vr = travel_velocity * sin(damper_angle), positive extending">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="F_damper_axial" valueReference="33" causality="output" variability="continuous" initial="calculated"
+      description="Shock-absorber force along its axis (passive or MR damper), positive resisting extension; F_damper is its vertical component">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="command_saturated" valueReference="203" causality="output" variability="discrete" initial="calculated"
+      description="Number of communication steps so far whose command (damper_command with damper_model = 2, actuator_force with damper_model = 3) was outside its range and saturated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="damper_model" valueReference="219" causality="parameter" variability="fixed" initial="exact"
+      description="Shock absorber. Codes: 1 = passive (the bleed/blow-off damper C1A, C1B, Vs), 2 = mr (semi-active magnetorheological damper, modified Bouc-Wen model of Spencer et al. 1997 with the coil's first-order lag, driven by damper_command; replaces the passive damper), 3 = active (force actuator driven by actuator_force, beside the passive damper)">
+      <Integer start="1" min="1" max="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="mr_c0a" valueReference="145" causality="parameter" variability="fixed" initial="exact"
+      description="MR damper (modified Bouc-Wen): viscous damping c0 at zero command (Spencer et al. 1997: 21.0 N s/cm), before mr_force_scale">
+      <Real unit="N.s/m" start="2100" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mr_c0b" valueReference="146" causality="parameter" variability="fixed" initial="exact"
+      description="MR damper: increase of c0 per volt of the filtered coil input (Spencer et al. 1997: 3.50 N s/cm/V), before mr_force_scale">
+      <Real unit="N.s/m" start="350" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mr_k0" valueReference="147" causality="parameter" variability="fixed" initial="exact"
+      description="MR damper: stiffness k0 that controls the stiffness at large velocities (Spencer et al. 1997: 46.9 N/cm), before mr_force_scale">
+      <Real unit="N/m" start="4690" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mr_c1a" valueReference="148" causality="parameter" variability="fixed" initial="exact"
+      description="MR damper: damping c1 for the roll-off at low velocity, at zero command (Spencer et al. 1997: 283 N s/cm), before mr_force_scale">
+      <Real unit="N.s/m" start="28300" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mr_c1b" valueReference="149" causality="parameter" variability="fixed" initial="exact"
+      description="MR damper: increase of c1 per volt (Spencer et al. 1997: 2.95 N s/cm/V), before mr_force_scale">
+      <Real unit="N.s/m" start="295" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mr_k1" valueReference="150" causality="parameter" variability="fixed" initial="exact"
+      description="MR damper: accumulator stiffness k1 (Spencer et al. 1997: 5.00 N/cm; its preload k1 x0 is part of the static equilibrium), before mr_force_scale">
+      <Real unit="N/m" start="500" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mr_alpha_a" valueReference="151" causality="parameter" variability="fixed" initial="exact"
+      description="MR damper: Bouc-Wen gain alpha at zero command (Spencer et al. 1997: 140 N/cm), before mr_force_scale">
+      <Real unit="N/m" start="14000" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mr_alpha_b" valueReference="152" causality="parameter" variability="fixed" initial="exact"
+      description="MR damper: increase of alpha per volt (Spencer et al. 1997: 695 N/cm/V), before mr_force_scale">
+      <Real unit="N/m" start="69500" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mr_gamma" valueReference="153" causality="parameter" variability="fixed" initial="exact"
+      description="MR damper: Bouc-Wen shape parameter gamma (Spencer et al. 1997: 363 cm^-2), in m^-n">
+      <Real unit="1" start="3630000" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mr_beta" valueReference="154" causality="parameter" variability="fixed" initial="exact"
+      description="MR damper: Bouc-Wen shape parameter beta (Spencer et al. 1997: 363 cm^-2), in m^-n">
+      <Real unit="1" start="3630000" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mr_A" valueReference="155" causality="parameter" variability="fixed" initial="exact"
+      description="MR damper: Bouc-Wen parameter A (Spencer et al. 1997: 301)">
+      <Real unit="1" start="301" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mr_n" valueReference="220" causality="parameter" variability="fixed" initial="exact"
+      description="MR damper: Bouc-Wen exponent n (Spencer et al. 1997: 2); an integer, so that |z|^n is exact on every CPU">
+      <Integer start="2" min="1" max="4"/>
+    </ScalarVariable>
+    <ScalarVariable name="mr_eta" valueReference="156" causality="parameter" variability="fixed" initial="exact"
+      description="MR damper: rate of the coil's first-order lag, du/dt = -mr_eta (u - v) (Spencer et al. 1997: 190 s^-1)">
+      <Real unit="1/s" start="190" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mr_v_max" valueReference="157" causality="parameter" variability="fixed" initial="exact"
+      description="MR damper: coil input v at damper_command = 1 (Spencer et al. 1997 tested 0 to 2.25 V)">
+      <Real unit="V" start="2.25" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mr_force_scale" valueReference="158" causality="parameter" variability="fixed" initial="exact"
+      description="MR damper: factor on every force coefficient (c0, c1, k0, k1, alpha), which scales the force and leaves the hysteresis shape: 0.25 brings Spencer's 3000 lbf prototype to a seat damper (at zero command and 0.1 m/s about the passive damper's force, at full command about five times it)">
+      <Real unit="1" start="0.25" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="actuator_force_max" valueReference="159" causality="parameter" variability="fixed" initial="exact"
+      description="Actuator (damper_model = 3): force limit; actuator_force beyond +-actuator_force_max saturates">
+      <Real unit="N" start="1000" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="actuator_bandwidth" valueReference="160" causality="parameter" variability="fixed" initial="exact"
+      description="Actuator: -3 dB bandwidth of its first-order force response to the command; 0 = ideal (the force follows the command at once: direct feedthrough)">
+      <Real unit="Hz" start="20" min="0"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -396,10 +518,13 @@
          suspension force and the lock flag itself depend on a_floor. With a
          contact element (body_tree) a_seat is the massless interface point's
          acceleration, which follows the suspension's through the cushion
-         damping, so it too depends on a_floor while locked. -->
+         damping, so it too depends on a_floor while locked. The actuator's
+         force (damper_model = 3) acts on ms at once when actuator_bandwidth
+         = 0 (the command itself): the same outputs, and the actuator's force
+         and power, depend on the input actuator_force. -->
     <Outputs>
-      <Unknown index="2" dependencies="1" dependenciesKind="dependent"/>
-      <Unknown index="3" dependencies="1" dependenciesKind="dependent"/>
+      <Unknown index="2" dependencies="1 80" dependenciesKind="dependent dependent"/>
+      <Unknown index="3" dependencies="1 80" dependenciesKind="dependent dependent"/>
       <Unknown index="4" dependencies=""/>
       <Unknown index="5" dependencies=""/>
       <Unknown index="6" dependencies=""/>
@@ -409,14 +534,14 @@
       <Unknown index="10" dependencies=""/>
       <Unknown index="11" dependencies=""/>
       <Unknown index="12" dependencies=""/>
-      <Unknown index="13" dependencies="1" dependenciesKind="dependent"/>
+      <Unknown index="13" dependencies="1 80" dependenciesKind="dependent dependent"/>
       <Unknown index="14" dependencies=""/>
-      <Unknown index="15" dependencies="1" dependenciesKind="dependent"/>
+      <Unknown index="15" dependencies="1 80" dependenciesKind="dependent dependent"/>
       <Unknown index="16" dependencies=""/>
       <Unknown index="17" dependencies=""/>
       <Unknown index="18" dependencies=""/>
       <Unknown index="19" dependencies=""/>
-      <Unknown index="20" dependencies="1" dependenciesKind="dependent"/>
+      <Unknown index="20" dependencies="1 80" dependenciesKind="dependent dependent"/>
       <Unknown index="21" dependencies=""/>
       <Unknown index="22" dependencies=""/>
       <Unknown index="23" dependencies=""/>
@@ -425,6 +550,15 @@
       <Unknown index="26" dependencies=""/>
       <Unknown index="27" dependencies=""/>
       <Unknown index="28" dependencies=""/>
+      <Unknown index="81" dependencies=""/>
+      <Unknown index="82" dependencies=""/>
+      <Unknown index="83" dependencies=""/>
+      <Unknown index="84" dependencies="80" dependenciesKind="dependent"/>
+      <Unknown index="85" dependencies="80" dependenciesKind="dependent"/>
+      <Unknown index="86" dependencies=""/>
+      <Unknown index="87" dependencies=""/>
+      <Unknown index="88" dependencies=""/>
+      <Unknown index="89" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="2"/>
@@ -455,6 +589,15 @@
       <Unknown index="27"/>
       <Unknown index="28"/>
       <Unknown index="78"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="83"/>
+      <Unknown index="84"/>
+      <Unknown index="85"/>
+      <Unknown index="86"/>
+      <Unknown index="87"/>
+      <Unknown index="88"/>
+      <Unknown index="89"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

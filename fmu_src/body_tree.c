@@ -175,6 +175,11 @@ double body_tree_seat_acceleration(const BodyTree *t, const double *y, const Tre
                     damping;
 }
 
+double body_tree_seat_relative_velocity(const BodyTree *t, const double *y, const TreeEval *e)
+{
+    return t->contact ? e->xp_rate : y[S_V2];
+}
+
 double body_tree_cushion_deflection(const BodyTree *t, const double *y)
 {
     return t->contact ? y[body_tree_contact_state(t)] : y[S_X2];

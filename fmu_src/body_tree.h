@@ -24,7 +24,7 @@
  *   4 + 2n  with a contact element: the interface point zp - z1 (the cushion
  *           deflection), a first-order state (the point has no mass). */
 enum { S_X1 = 0, S_V1, S_X2, S_V2, S_BODY };
-#define MODEL_MAX_STATES (S_BODY + 2 * TREE_MAX_BODIES + 1)
+#define TREE_MAX_STATES (S_BODY + 2 * TREE_MAX_BODIES + 1)
 
 typedef struct {
     int n;       /* body masses above m0 */
@@ -57,6 +57,8 @@ void body_tree_derivatives(const BodyTree *t, const double *y, const TreeEval *e
 /* The driver-seat interface: m0 without a contact element, the interface
  * point with one (which follows the suspension through Cc). */
 double body_tree_seat_acceleration(const BodyTree *t, const double *y, const TreeEval *e, double a1);
+/* The interface point's velocity relative to the seat frame (z1). */
+double body_tree_seat_relative_velocity(const BodyTree *t, const double *y, const TreeEval *e);
 double body_tree_cushion_deflection(const BodyTree *t, const double *y);
 double body_tree_contact_deflection(const BodyTree *t, const double *y);
 

@@ -12,6 +12,8 @@
 #include "fmu_registry.h"
 #include "fmu_vars.h"
 
+const char *const COMMAND_NAMES[N_COMMANDS] = {"damper_command", "actuator_force"};
+
 /* ---- logging ---------------------------------------------------------- */
 
 void fmu_log(Instance *inst, FmuStatus status, int category, const char *fmt, ...)
@@ -106,10 +108,12 @@ static int sys_after_step(void *ctx, int switched)
 {
     Instance *inst = (Instance *)ctx;
     if (inst->intermediate_adapter) {
-        const double u_out = inst->u_out;
+        const double u_out = inst->u_out, v_floor = inst->v_floor; /* both at the step's start */
         inst->u_out = model_input(&inst->mc, inst->solver.t);
+        inst->v_floor = model_floor_velocity(&inst->mc, v_floor, inst->solver.t);
         inst->state = ST_INTERMEDIATE;
         inst->intermediate_adapter(inst, inst->solver.t);
+        inst->v_floor = v_floor;
         if (inst->state != ST_INTERMEDIATE) return SOLVER_STOPPED; /* a call in the callback failed */
         inst->state = ST_STEP;
         inst->u_out = u_out;
@@ -148,8 +152,12 @@ static void set_initial_state(Instance *inst)
     inst->mc.u = inst->u;
     inst->mc.du = 0.0;
     inst->mc.t_u = inst->t_start;
-    model_initial_modes(&inst->mc.m, inst->solver.y, inst->u, &inst->mc.modes);
+    model_command(&inst->mc.m.p, inst->command_in[CMD_DAMPER], inst->command_in[CMD_FORCE], &inst->mc.cmd);
+    model_initial_state(&inst->mc.m, &inst->mc.cmd, inst->solver.y);
+    model_initial_modes(&inst->mc.m, inst->solver.y, inst->u, &inst->mc.cmd, &inst->mc.modes);
     inst->u_out = inst->u;
+    inst->v_floor = 0.0;
+    inst->command_saturated = 0;
 }
 
 static void set_defaults(Instance *inst)
@@ -160,6 +168,7 @@ static void set_defaults(Instance *inst)
     inst->u = 0.0;
     inst->du = 0.0;
     inst->du_set = 0;
+    for (int i = 0; i < N_COMMANDS; i++) inst->command_in[i] = 0.0;
     inst->t_start = 0.0;
     inst->t_stop = 0.0;
     inst->stop_defined = 0;
@@ -281,6 +290,9 @@ FmuStatus fmu_exit_initialization(Instance *inst)
     char msg[256];
     if (fmu_check_settings(inst, msg, sizeof msg)) return fmu_fail(inst, "%s", msg);
     if (!isfinite(inst->u)) return fmu_fail(inst, "input a_floor = %g is not finite", inst->u);
+    for (int i = 0; i < N_COMMANDS; i++)
+        if (!isfinite(inst->command_in[i]))
+            return fmu_fail(inst, "input %s = %g is not finite", COMMAND_NAMES[i], inst->command_in[i]);
     model_prepare(&inst->mc.m);
     set_initial_state(inst);
     inst->state = ST_STEP;
@@ -311,13 +323,19 @@ FmuStatus fmu_set_input_derivatives(Instance *inst, const char *function, const 
 {
     if (nvr > 0 && (!vr || !order || !value)) return fmu_fail(inst, "%s: NULL array", function);
     for (size_t i = 0; i < nvr; i++) {
-        if (vr[i] != VR_a_floor)
+        if (vr[i] != VR_a_floor && vr[i] != VR_damper_command && vr[i] != VR_actuator_force)
             return fmu_fail(inst, "%s: value reference %u is not a Real input", function, (unsigned)vr[i]);
         if (order[i] < 1) return fmu_fail(inst, "%s: order %d is not a derivative order", function, (int)order[i]);
     }
     FmuStatus status = FMU_OK;
     for (size_t i = 0; i < nvr; i++) {
-        if (order[i] == 1) {
+        if (vr[i] != VR_a_floor) {
+            /* the commands are held over a step, as a sampled controller's are */
+            fmu_log(inst, FMU_WARNING, LOG_logStatusWarning,
+                    "%s: derivative of input %s ignored (the commands are held over each step)", function,
+                    COMMAND_NAMES[vr[i] == VR_damper_command ? CMD_DAMPER : CMD_FORCE]);
+            status = FMU_WARNING;
+        } else if (order[i] == 1) {
             inst->du = value[i];
             inst->du_set = 1;
         } else {
@@ -353,10 +371,18 @@ FmuStatus fmu_do_step(Instance *inst, const char *function, double t_c, double h
     if (inst->du_set && !isfinite(inst->du))
         return fmu_fail(inst, "%s: derivative of input a_floor = %g at t = %g s is not finite", function, inst->du,
                         t);
+    for (int i = 0; i < N_COMMANDS; i++)
+        if (!isfinite(inst->command_in[i]))
+            return fmu_fail(inst, "%s: input %s = %g at t = %g s is not finite", function, COMMAND_NAMES[i],
+                            inst->command_in[i], t);
 
     inst->mc.u = inst->u;
     inst->mc.du = inst->du_set ? inst->du : 0.0;
     inst->mc.t_u = t;
+    const int saturated_before = inst->command_saturated;
+    const double v_floor_before = inst->v_floor;
+    inst->command_saturated +=
+        model_command(&inst->mc.m.p, inst->command_in[CMD_DAMPER], inst->command_in[CMD_FORCE], &inst->mc.cmd);
     inst->impact_started = 0;
     const OdeSystem sys = ode_system(inst);
     const long steps0 = inst->solver.steps, rejected0 = inst->solver.rejected, switches0 = inst->solver.switches;
@@ -373,6 +399,7 @@ FmuStatus fmu_do_step(Instance *inst, const char *function, double t_c, double h
         const double t_stopped = inst->solver.t;
         inst->solver = before;
         inst->mc.modes = modes_before;
+        inst->command_saturated = saturated_before;
         inst->state = ST_STEP_FAILED;
         fmu_log(inst, FMU_DISCARD, LOG_logStatusWarning,
                 "%s from t = %.12g s, step %g s: discarded at t = %.12g s: %s; restore a state saved "
@@ -380,6 +407,7 @@ FmuStatus fmu_do_step(Instance *inst, const char *function, double t_c, double h
                 function, t, h, t_stopped, solver_status_text(status));
         return FMU_DISCARD;
     }
+    inst->v_floor = model_floor_velocity(&inst->mc, v_floor_before, inst->solver.t);
     if (status == SOLVER_RETURNED_EARLY) {
         /* At the start of a stop impact (FMI 3.0 early return): the
          * instance's time is the contact, where the next step starts. */
@@ -394,6 +422,7 @@ FmuStatus fmu_do_step(Instance *inst, const char *function, double t_c, double h
                         inst->solver.t, solver_status_text(status));
     } else {
         inst->solver.t = t_end; /* exactly, whatever rounding the sum of internal steps had */
+        inst->v_floor = model_floor_velocity(&inst->mc, v_floor_before, t_end);
         inst->u_out = model_input(&inst->mc, t_end);
         if (!inst->rate_is_input) inst->du_set = 0; /* FMI 2.0: a derivative is for one step */
     }

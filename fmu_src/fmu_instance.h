@@ -45,6 +45,9 @@ enum {
 #define ST_ANY_BUT_FATAL (ST_INSTANTIATED | ST_INIT | ST_STEP | ST_TERMINATED | ST_ERROR | ST_STEP_FAILED)
 #define ST_READABLE (ST_INIT | ST_STEP | ST_TERMINATED | ST_ERROR | ST_STEP_FAILED)
 
+enum { CMD_DAMPER = 0, CMD_FORCE, N_COMMANDS };
+extern const char *const COMMAND_NAMES[N_COMMANDS];
+
 typedef struct StateBlob StateBlob;
 typedef struct Instance Instance;
 
@@ -73,6 +76,12 @@ struct Instance {
     double du;    /* its time derivative, if set since the last doStep */
     int du_set;
     double u_out; /* input the outputs use: the set value, or after a step its left limit */
+    /* the command inputs as last set (damper_command, actuator_force: the
+     * inputs after a_floor in the model description, build_fmu.py's
+     * input_slot 2 and 3); held over each step */
+    double command_in[N_COMMANDS];
+    double v_floor;        /* floor velocity at solver.t, from 0 at the start */
+    int command_saturated; /* steps whose command saturated */
     double t_start, t_stop;
     int stop_defined;
     double importer_rtol; /* the experiment's tolerance, 0 if none */

@@ -15,12 +15,15 @@
 #define STATE_MAGIC "SEATSUSP"
 /* Version 2 (0.2): every parameter through the variable table, and the
  * body tree's states. */
-#define STATE_VERSION 2u
+/* Version 3 (0.3): the damper models' states, the command inputs, the
+ * floor velocity and the saturation count. */
+#define STATE_VERSION 3u
 #define STATE_HEADER (8 + 4 + 4 + 40)
 #define STATE_SIZE                                                                                             \
     (STATE_HEADER + 4 /* state */ + N_REAL_PARAMETERS * 8 + N_INTEGER_PARAMETERS * 4 /* parameters */ +      \
      2 * 8 + 4 /* start, stop */ + (2 + MODEL_MAX_STATES) * 8 + 3 * 8 /* solver */ + 4 * 4 /* modes */ +     \
-     3 * 8 + 4 /* input */ + 8 /* importer tolerance */ + 8 /* checksum */)
+     N_COMMANDS * 8 + 8 + 8 /* commands, floor velocity, saturations */ + 3 * 8 + 4 /* input */ +             \
+     8 /* importer tolerance */ + 8 /* checksum */)
 
 typedef struct {
     unsigned char *p;
@@ -136,6 +139,10 @@ static void serialize(const Instance *inst, unsigned char *buf)
     put_u64(&c, (uint64_t)inst->solver.steps);
     put_u64(&c, (uint64_t)inst->solver.rejected);
     put_u64(&c, (uint64_t)inst->solver.switches);
+    /* (the modes and the input keep their place counted from the end) */
+    for (int i = 0; i < N_COMMANDS; i++) put_f64(&c, inst->command_in[i]);
+    put_f64(&c, inst->v_floor);
+    put_u64(&c, (uint64_t)inst->command_saturated);
     put_i32(&c, inst->mc.modes.stop);
     put_i32(&c, inst->mc.modes.damper);
     put_i32(&c, inst->mc.modes.friction);
@@ -204,6 +211,10 @@ static int deserialize(Instance *inst, const unsigned char *buf, size_t size, ch
     t.solver.steps = (long)get_u64(&c);
     t.solver.rejected = (long)get_u64(&c);
     t.solver.switches = (long)get_u64(&c);
+    for (int i = 0; i < N_COMMANDS; i++) t.command_in[i] = get_f64(&c);
+    t.v_floor = get_f64(&c);
+    const uint64_t saturated = get_u64(&c);
+    t.command_saturated = saturated > 0x7fffffffu ? -1 : (int)saturated;
     t.mc.modes.stop = get_i32(&c);
     t.mc.modes.damper = get_i32(&c);
     t.mc.modes.friction = get_i32(&c);
@@ -220,7 +231,8 @@ static int deserialize(Instance *inst, const unsigned char *buf, size_t size, ch
     const int valid_state = t.state == ST_INSTANTIATED || t.state == ST_INIT || t.state == ST_STEP ||
                             t.state == ST_TERMINATED || t.state == ST_ERROR;
     int valid = valid_state && abs(t.mc.modes.stop) <= 1 && abs(t.mc.modes.damper) <= 1 &&
-                abs(t.mc.modes.friction) <= 1 && t.mc.modes.stop_impacts >= 0 && (t.du_set == 0 || t.du_set == 1) &&
+                abs(t.mc.modes.friction) <= 1 && t.mc.modes.stop_impacts >= 0 && t.command_saturated >= 0 &&
+                (t.du_set == 0 || t.du_set == 1) &&
                 (t.stop_defined == 0 || t.stop_defined == 1);
     /* The numbers an integration continues from; an error state may hold
      * the non-finite state that caused the error. */
@@ -228,6 +240,7 @@ static int deserialize(Instance *inst, const unsigned char *buf, size_t size, ch
         valid = valid && isfinite(t.solver.t) && t.solver.h >= 0.0 && isfinite(t.solver.h);
         valid = valid && t.solver.steps >= 0 && t.solver.rejected >= 0 && t.solver.switches >= 0;
         for (int i = 0; i < MODEL_MAX_STATES; i++) valid = valid && isfinite(t.solver.y[i]);
+        valid = valid && isfinite(t.v_floor);
     }
     if (!valid) {
         snprintf(msg, msg_len, "FMU state holds values out of range");

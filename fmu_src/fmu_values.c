@@ -9,16 +9,24 @@
 void fmu_outputs(const Instance *inst, ModelOutputs *o)
 {
     ModelModes md = inst->mc.modes;
+    /* The commands as set now: the actuator's force acts at once (direct
+     * feedthrough); inside a step (intermediate update) those of the step. */
+    ModelCommand cmd = inst->mc.cmd;
+    if (inst->state != ST_INTERMEDIATE)
+        model_command(&inst->mc.m.p, inst->command_in[CMD_DAMPER], inst->command_in[CMD_FORCE], &cmd);
     if (inst->state == ST_INIT) { /* parameters may still change: the initial state with them */
         double y0[MODEL_MAX_STATES] = {0};
-        model_initial_modes(&inst->mc.m, y0, inst->u_out, &md);
-        model_outputs(&inst->mc.m, &md, y0, inst->u_out, o);
+        model_initial_state(&inst->mc.m, &cmd, y0);
+        model_initial_modes(&inst->mc.m, y0, inst->u_out, &cmd, &md);
+        model_outputs(&inst->mc.m, &md, y0, inst->u_out, &cmd, 0.0, o);
+        o->command_saturated = 0;
         return;
     }
     /* A locked suspension is checked against the input the importer has set
      * since (it may break away at once). */
-    md.friction = model_friction_mode_for_input(&inst->mc.m, &md, inst->solver.y, inst->u_out);
-    model_outputs(&inst->mc.m, &md, inst->solver.y, inst->u_out, o);
+    md.friction = model_friction_mode_for_input(&inst->mc.m, &md, inst->solver.y, inst->u_out, &cmd);
+    model_outputs(&inst->mc.m, &md, inst->solver.y, inst->u_out, &cmd, inst->v_floor, o);
+    o->command_saturated = inst->command_saturated;
 }
 
 #define BAD_ARRAY(vr, nvr, value) ((nvr) > 0 && (!(vr) || !(value)))
@@ -27,7 +35,8 @@ void fmu_outputs(const Instance *inst, ModelOutputs *o)
 static const void *value_of(Instance *inst, const VarInfo *v, ModelOutputs *out, int *have_out)
 {
     if (v->causality == VC_PARAMETER) return (const char *)&inst->mc.m.p + v->offset;
-    if (v->causality == VC_INPUT) return v->offset == 0 ? &inst->u : &inst->du; /* a_floor, or its rate (FMI 3.0) */
+    if (v->causality == VC_INPUT) /* a_floor, its rate (FMI 3.0), the commands (build_fmu.py's input_slot) */
+        return v->offset == 0 ? &inst->u : (v->offset == 1 ? &inst->du : &inst->command_in[v->offset - 2]);
     if (v->causality == VC_INDEPENDENT) return &inst->solver.t; /* FMI 3.0's time */
     if (!*have_out) {
         fmu_outputs(inst, out);
@@ -81,6 +90,8 @@ FmuStatus fmu_set_values(Instance *inst, const char *function, int type, const u
         if (v->causality == VC_INPUT && v->offset == 0) {
             inst->u = ((const double *)value)[i];
             inst->u_out = inst->u;
+        } else if (v->causality == VC_INPUT && v->offset >= 2) { /* a command, held over the coming step */
+            inst->command_in[v->offset - 2] = ((const double *)value)[i];
         } else if (v->causality == VC_INPUT) { /* FMI 3.0's a_floor_rate: kept until set again */
             inst->du = ((const double *)value)[i];
             inst->du_set = 1;

@@ -12,11 +12,19 @@ void model_prepare(Model *m)
     pm_sincos_quadrant(m->p.theta, &m->sin_theta, &cos_theta);
     m->tan_theta = m->sin_theta / cos_theta;
     body_tree_build(&m->p, &m->tree);
+    m->n_tree = body_tree_state_count(&m->tree);
+    const double hd = m->p.MH / m->tan_theta;
+    m->damper_length = sqrt(hd * hd + m->p.MH * m->p.MH);
+    m->actuator_rate = 6.283185307179586 * m->p.actuator_bandwidth;
 }
 
 int model_state_count(const Model *m)
 {
-    return body_tree_state_count(&m->tree);
+    switch (m->p.damper_model) {
+    case DAMPER_MODEL_MR: return m->n_tree + MR_STATES;
+    case DAMPER_MODEL_ACTIVE: return m->n_tree + ACT_STATES;
+    default: return m->n_tree;
+    }
 }
 
 static int check_positive(const char *name, double v, const char *unit, char *msg, size_t len)
@@ -56,6 +64,17 @@ int model_check_params(const ModelParams *p, char *msg, size_t len)
             return 1;
         }
     }
+    if (p->damper_model == DAMPER_MODEL_MR) {
+        if (check_positive("mr_force_scale", p->mr_force_scale, "", msg, len) ||
+            check_positive("mr_eta", p->mr_eta, "1/s", msg, len))
+            return 1;
+        /* c0 + c1 divides the rate of the internal displacement y */
+        if (!(p->mr_c0a + p->mr_c1a > 0.0)) {
+            snprintf(msg, len, "parameters mr_c0a = %g and mr_c1a = %g N.s/m: their sum must be positive", p->mr_c0a,
+                     p->mr_c1a);
+            return 1;
+        }
+    }
     return body_tree_check(p, msg, len);
 }
 
@@ -81,6 +100,30 @@ double model_input(const ModelContext *c, double t)
     return c->u + c->du * (t - c->t_u);
 }
 
+double model_floor_velocity(const ModelContext *c, double v0, double t)
+{
+    const double dt = t - c->t_u;
+    return v0 + dt * (c->u + 0.5 * c->du * dt);
+}
+
+int model_command(const ModelParams *p, double damper_command, double actuator_force, ModelCommand *cmd)
+{
+    const double fmax = p->actuator_force_max;
+    cmd->damper = damper_command < 0.0 ? 0.0 : (damper_command > 1.0 ? 1.0 : damper_command);
+    cmd->force = actuator_force < -fmax ? -fmax : (actuator_force > fmax ? fmax : actuator_force);
+    switch (p->damper_model) {
+    case DAMPER_MODEL_MR: return cmd->damper != damper_command;
+    case DAMPER_MODEL_ACTIVE: return cmd->force != actuator_force;
+    default: return 0; /* the passive damper takes no command */
+    }
+}
+
+void model_initial_state(const Model *m, const ModelCommand *cmd, double *y)
+{
+    if (m->p.damper_model == DAMPER_MODEL_MR) y[m->n_tree + S_MR_U] = cmd->damper * m->p.mr_v_max;
+    if (m->p.damper_model == DAMPER_MODEL_ACTIVE && m->actuator_rate > 0.0) y[m->n_tree + S_ACT_F] = cmd->force;
+}
+
 static double damper_horizontal_distance(const Model *m)
 {
     return m->p.MH / m->tan_theta;
@@ -99,6 +142,53 @@ static double damper_sine(const Model *m, double x1)
     if (m->p.damper_mount == DAMPER_MOUNT_FIXED_ANGLE) return m->sin_theta;
     const double q = (m->p.MH + x1) * m->tan_theta / m->p.MH;
     return q / sqrt(1.0 + q * q);
+}
+
+/* Extension of the damper along its axis from mid-ride. Variable angle:
+ * L(x1) - L0 with L = sqrt(HD^2 + (MH + x1)^2), written without the
+ * cancellation of the difference. */
+static double damper_axial_displacement(const Model *m, double x1)
+{
+    if (m->p.damper_mount == DAMPER_MOUNT_FIXED_ANGLE) return x1 * m->sin_theta;
+    const double hd = damper_horizontal_distance(m), q = m->p.MH + x1;
+    return x1 * (2.0 * m->p.MH + x1) / (sqrt(hd * hd + q * q) + m->damper_length);
+}
+
+/* The modified Bouc-Wen model of an MR damper (Spencer, Dyke, Sain and
+ * Carlson 1997, their eqs. 10-15) along the damper axis: x the axial
+ * extension, v its rate, the states y (internal displacement), z
+ * (evolutionary variable) and u (the coil's input after its first-order
+ * lag towards command * mr_v_max). Returns the axial force (positive
+ * resisting extension, the static preload k1 x0 left to the equilibrium)
+ * and, if dy is not NULL, the rates of the three states. Every force
+ * coefficient carries mr_force_scale; y's rate is a ratio of them, so the
+ * scale leaves the hysteresis shape alone. */
+static double mr_damper(const Model *m, const double *y, double x, double v, double command, double *dy)
+{
+    const ModelParams *p = &m->p;
+    const double *s = y + m->n_tree;
+    const double u = s[S_MR_U], z = s[S_MR_Z];
+    const double alpha = p->mr_alpha_a + p->mr_alpha_b * u;
+    const double c0 = p->mr_c0a + p->mr_c0b * u, c1 = p->mr_c1a + p->mr_c1b * u;
+    const double ydot = (alpha * z + c0 * v + p->mr_k0 * (x - s[S_MR_Y])) / (c0 + c1);
+    if (dy) {
+        const double rel = v - ydot, az = fabs(z);
+        double zn1 = 1.0; /* |z|^(n-1), an integer power: the same on every CPU */
+        for (int i = 1; i < p->mr_n; i++) zn1 *= az;
+        dy[S_MR_Y] = ydot;
+        dy[S_MR_Z] = -p->mr_gamma * fabs(rel) * z * zn1 - p->mr_beta * rel * zn1 * az + p->mr_A * rel;
+        dy[S_MR_U] = -p->mr_eta * (u - command * p->mr_v_max);
+    }
+    return p->mr_force_scale * (c1 * ydot + p->mr_k1 * x);
+}
+
+/* The actuator's force on ms: the command (or its first-order lag); at a
+ * stop the actuator is at the end of its stroke and cannot push further in. */
+static double actuator_force(const Model *m, const ModelModes *md, const double *y, const ModelCommand *cmd)
+{
+    const double F = m->actuator_rate > 0.0 ? y[m->n_tree + S_ACT_F] : cmd->force;
+    if ((md->stop > 0 && F > 0.0) || (md->stop < 0 && F < 0.0)) return 0.0;
+    return F;
 }
 
 static double spring_force(const ModelParams *p, int stop, double x1)
@@ -121,37 +211,54 @@ static double damper_axial_force(const ModelParams *p, int stage, double vr)
     }
 }
 
-void model_evaluate(const Model *m, const ModelModes *md, const double *y, double a0, ModelEval *e)
+void model_evaluate(const Model *m, const ModelModes *md, const double *y, double a0, const ModelCommand *cmd,
+                    ModelEval *e)
 {
     const ModelParams *p = &m->p;
     const double x1 = y[S_X1], v1 = y[S_V1];
+    const int active = p->damper_model == DAMPER_MODEL_ACTIVE;
 
     const double s = damper_sine(m, x1);
     e->Fk = spring_force(p, md->stop, x1);
-    e->Fd = damper_axial_force(p, md->damper, v1 * s) * s;
+    e->vr = v1 * s;
+    if (p->damper_model == DAMPER_MODEL_MR)
+        e->F_axial = mr_damper(m, y, damper_axial_displacement(m, x1), e->vr, cmd->damper, e->dy + m->n_tree);
+    else
+        e->F_axial = damper_axial_force(p, md->damper, e->vr);
+    e->Fd = e->F_axial * s;
+    e->Fa = active ? actuator_force(m, md, y, cmd) : 0.0;
     body_tree_evaluate(&m->tree, y, &e->body);
     const double Fc = e->body.Fc;
 
+    /* The passive seat's expressions stay as they were, operation for
+     * operation: its results are pinned to the bit. */
     if (md->friction == FRICTION_STICK) {
         /* Locked: ms moves with the floor and friction supplies what it takes. */
         e->a1 = a0;
-        e->Ff = Fc - e->Fk - e->Fd - p->ms * a0;
+        e->Ff = active ? Fc - e->Fk - e->Fd - p->ms * a0 + e->Fa : Fc - e->Fk - e->Fd - p->ms * a0;
     } else {
         e->Ff = md->friction * p->FCD;
-        e->a1 = (-(e->Fk + e->Fd + e->Ff) + Fc) / p->ms;
+        e->a1 = active ? (-(e->Fk + e->Fd + e->Ff) + Fc + e->Fa) / p->ms : (-(e->Fk + e->Fd + e->Ff) + Fc) / p->ms;
     }
     e->Fs = e->Fk + e->Fd + e->Ff;
 
     e->dy[S_X1] = md->friction == FRICTION_STICK ? 0.0 : v1;
     e->dy[S_V1] = md->friction == FRICTION_STICK ? 0.0 : e->a1 - a0;
     body_tree_derivatives(&m->tree, y, &e->body, e->a1, e->dy);
+    if (active) {
+        double *d = e->dy + m->n_tree;
+        d[S_ACT_F] = m->actuator_rate > 0.0 ? m->actuator_rate * (cmd->force - y[m->n_tree + S_ACT_F]) : 0.0;
+        const double power = e->Fa * e->dy[S_X1];
+        d[S_ACT_E] = power > 0.0 ? power : 0.0;
+    }
 }
 
-void model_outputs(const Model *m, const ModelModes *md, const double *y, double a0, ModelOutputs *o)
+void model_outputs(const Model *m, const ModelModes *md, const double *y, double a0, const ModelCommand *cmd,
+                   double v0, ModelOutputs *o)
 {
     const BodyTree *t = &m->tree;
     ModelEval e;
-    model_evaluate(m, md, y, a0, &e);
+    model_evaluate(m, md, y, a0, cmd, &e);
     o->a_seat = body_tree_seat_acceleration(t, y, &e.body, e.a1);
     o->a_suspension = e.a1;
     o->travel = y[S_X1];
@@ -178,14 +285,34 @@ void model_outputs(const Model *m, const ModelModes *md, const double *y, double
     o->stop_impacts = md->stop_impacts;
     o->damper_stage = md->damper != 0;
     o->friction_locked = md->friction == FRICTION_STICK;
+    o->v_floor = v0;
+    o->v_suspension = v0 + y[S_V1];
+    o->v_seat = o->v_suspension + body_tree_seat_relative_velocity(t, y, &e.body);
+    o->F_actuator = e.Fa;
+    o->actuator_power = e.Fa * e.dy[S_X1];
+    o->actuator_energy = m->p.damper_model == DAMPER_MODEL_ACTIVE ? y[m->n_tree + S_ACT_E] : 0.0;
+    o->damper_velocity = e.vr;
+    o->F_damper_axial = e.F_axial;
+    o->command_saturated = 0; /* counted by the instance */
 }
 
-double model_holding_force(const Model *m, const ModelModes *md, const double *y, double a0)
+double model_holding_force(const Model *m, const ModelModes *md, const double *y, double a0,
+                           const ModelCommand *cmd)
 {
-    /* ms z1'' = -(Fk + Fd + Ff) + Fc with z1'' = a0 and x1' = 0, so Fd = 0.
-     * Fc depends on the state only. */
+    /* ms z1'' = -(Fk + Fd + Ff) + Fc [+ Fa] with z1'' = a0 and x1' = 0, so
+     * the passive Fd = 0 (the MR damper's hysteretic force is not). Fc
+     * depends on the state only. */
     double xp_rate;
-    return body_tree_cushion_force(&m->tree, y, &xp_rate) - spring_force(&m->p, md->stop, y[S_X1]) - m->p.ms * a0;
+    const double H =
+        body_tree_cushion_force(&m->tree, y, &xp_rate) - spring_force(&m->p, md->stop, y[S_X1]) - m->p.ms * a0;
+    switch (m->p.damper_model) {
+    case DAMPER_MODEL_MR: {
+        const double x1 = y[S_X1];
+        return H - mr_damper(m, y, damper_axial_displacement(m, x1), 0.0, cmd->damper, NULL) * damper_sine(m, x1);
+    }
+    case DAMPER_MODEL_ACTIVE: return H + actuator_force(m, md, y, cmd);
+    default: return H;
+    }
 }
 
 static int stop_region(const ModelParams *p, double x1)
@@ -195,41 +322,44 @@ static int stop_region(const ModelParams *p, double x1)
 
 static int damper_stage(const Model *m, double x1, double v1)
 {
+    if (m->p.damper_model == DAMPER_MODEL_MR) return 0; /* no bleed/blow-off damper */
     const double vr = v1 * damper_sine(m, x1);
     return vr > m->p.Vs ? 1 : (vr < -m->p.Vs ? -1 : 0);
 }
 
 /* Friction mode of a suspension at zero travel rate: locked if the static
  * friction can hold it, else sliding in the direction of the net force. */
-static int friction_at_rest(const Model *m, const ModelModes *md, const double *y, double a0)
+static int friction_at_rest(const Model *m, const ModelModes *md, const double *y, double a0,
+                            const ModelCommand *cmd)
 {
-    const double H = model_holding_force(m, md, y, a0);
+    const double H = model_holding_force(m, md, y, a0, cmd);
     if (fabs(H) <= m->p.stiction_ratio * m->p.FCD) return FRICTION_STICK;
     return H > 0.0 ? FRICTION_SLIP_POS : FRICTION_SLIP_NEG;
 }
 
-void model_initial_modes(const Model *m, const double *y, double a0, ModelModes *md)
+void model_initial_modes(const Model *m, const double *y, double a0, const ModelCommand *cmd, ModelModes *md)
 {
     md->stop = stop_region(&m->p, y[S_X1]);
     md->damper = damper_stage(m, y[S_X1], y[S_V1]);
     md->stop_impacts = 0;
     if (y[S_V1] == 0.0)
-        md->friction = friction_at_rest(m, md, y, a0);
+        md->friction = friction_at_rest(m, md, y, a0, cmd);
     else
         md->friction = y[S_V1] > 0.0 ? FRICTION_SLIP_POS : FRICTION_SLIP_NEG;
 }
 
-int model_friction_mode_for_input(const Model *m, const ModelModes *md, const double *y, double a0)
+int model_friction_mode_for_input(const Model *m, const ModelModes *md, const double *y, double a0,
+                                  const ModelCommand *cmd)
 {
     if (md->friction != FRICTION_STICK) return md->friction;
-    return friction_at_rest(m, md, y, a0);
+    return friction_at_rest(m, md, y, a0, cmd);
 }
 
 void model_rhs(void *ctx, double t, const double *y, double *dydt)
 {
     const ModelContext *c = (const ModelContext *)ctx;
     ModelEval e;
-    model_evaluate(&c->m, &c->modes, y, model_input(c, t), &e);
+    model_evaluate(&c->m, &c->modes, y, model_input(c, t), &c->cmd, &e);
     const int n = model_state_count(&c->m);
     for (int i = 0; i < n; i++) dydt[i] = e.dy[i];
 }
@@ -248,7 +378,8 @@ void model_guards(void *ctx, double t, const double *y, double *g)
     }
 
     const double vr = v1 * damper_sine(&c->m, x1);
-    switch (md->damper) {
+    switch (p->damper_model == DAMPER_MODEL_MR ? 2 : md->damper) {
+    case 2: g[G_DAMPER_A] = g[G_DAMPER_B] = 1.0; break; /* the MR damper has no stages */
     case 1: g[G_DAMPER_A] = vr - p->Vs; g[G_DAMPER_B] = 1.0; break;
     case -1: g[G_DAMPER_A] = -p->Vs - vr; g[G_DAMPER_B] = 1.0; break;
     default: g[G_DAMPER_A] = p->Vs + vr; g[G_DAMPER_B] = p->Vs - vr; break;
@@ -256,7 +387,7 @@ void model_guards(void *ctx, double t, const double *y, double *g)
 
     switch (md->friction) {
     case FRICTION_STICK: {
-        const double H = model_holding_force(&c->m, md, y, model_input(c, t));
+        const double H = model_holding_force(&c->m, md, y, model_input(c, t), &c->cmd);
         const double FCS = p->stiction_ratio * p->FCD;
         g[G_FRICTION_A] = FCS + H;
         g[G_FRICTION_B] = FCS - H;
@@ -285,6 +416,7 @@ int model_check_modes(const Model *m, const ModelModes *md, const double *y, cha
     c.m = *m;
     c.modes = *md;
     c.u = c.du = c.t_u = 0.0;
+    c.cmd.damper = c.cmd.force = 0.0;
     double g[MODEL_N_GUARDS];
     model_guards(&c, 0.0, y, g);
     if (g[G_STOP_A] < 0.0 || g[G_STOP_B] < 0.0) {
@@ -323,7 +455,7 @@ int model_switch(void *ctx, double t, double *y)
          * has just left the static limit (locked). Either way the rate is zero
          * here up to the location tolerance; make it exact. */
         y[S_V1] = 0.0;
-        const int mode = friction_at_rest(m, md, y, model_input(c, t));
+        const int mode = friction_at_rest(m, md, y, model_input(c, t), &c->cmd);
         if (md->friction == FRICTION_STICK && mode == FRICTION_STICK) {
             /* The located state sits a hair past the limit: break away towards it. */
             md->friction = g[G_FRICTION_A] < 0.0 ? FRICTION_SLIP_NEG : FRICTION_SLIP_POS;

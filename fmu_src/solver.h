@@ -7,7 +7,7 @@
 #pragma GCC visibility push(hidden)
 #endif
 
-#define SOLVER_MAX_N 16 /* >= MODEL_MAX_STATES */
+#define SOLVER_MAX_N 20 /* >= MODEL_MAX_STATES */
 #define SOLVER_MAX_GUARDS 8
 
 /* A hybrid ODE: y' = rhs(t, y) in the current mode; the mode holds while
