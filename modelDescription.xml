@@ -413,7 +413,7 @@
       <Real unit="m/s"/>
     </ScalarVariable>
     <ScalarVariable name="F_actuator" valueReference="29" causality="output" variability="continuous" initial="calculated"
-      description="Actuator force on ms (vertical, positive up; the floor takes its reaction); 0 unless damper_model = 3, and 0 while it would push further into the stop in contact">
+      description="Actuator force on ms (vertical, positive up; the floor takes its reaction); 0 unless damper_model = 3; a force pushing further into the stop in contact fades to 0 over actuator_stop_depth">
       <Real unit="N"/>
     </ScalarVariable>
     <ScalarVariable name="actuator_power" valueReference="30" causality="output" variability="continuous" initial="calculated"
@@ -497,7 +497,7 @@
       <Real unit="V" start="2.25" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="mr_force_scale" valueReference="158" causality="parameter" variability="fixed" initial="exact"
-      description="MR damper: factor on every force coefficient (c0, c1, k0, k1, alpha), which scales the force and leaves the hysteresis shape: 0.25 brings Spencer's 3000 lbf prototype to a seat damper (at zero command and 0.1 m/s about the passive damper's force, at full command about five times it)">
+      description="MR damper: factor on every force coefficient (c0, c1, k0, k1, alpha), which scales the force and leaves the hysteresis shape: 0.25 brings Spencer's prototype (about 1.5 kN at full command) to a seat damper: in a 2.5 Hz, 1 cm sine (0.16 m/s peak) about the passive damper's force at zero command (110 N against 97 N) and 3.7 times it at full command">
       <Real unit="1" start="0.25" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="actuator_force_max" valueReference="159" causality="parameter" variability="fixed" initial="exact"
@@ -507,6 +507,10 @@
     <ScalarVariable name="actuator_bandwidth" valueReference="160" causality="parameter" variability="fixed" initial="exact"
       description="Actuator: -3 dB bandwidth of its first-order force response to the command; 0 = ideal (the force follows the command at once: direct feedthrough)">
       <Real unit="Hz" start="20" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="actuator_stop_depth" valueReference="161" causality="parameter" variability="fixed" initial="exact"
+      description="Actuator: its stroke ends at the stops; a force pushing further into the stop in contact fades linearly to 0 over this depth of stop compression (a continuous force, so that a push against the stop settles instead of chattering at its edge)">
+      <Real unit="m" start="0.002" min="0"/>
     </ScalarVariable>
   </ModelVariables>
 

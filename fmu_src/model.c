@@ -64,6 +64,9 @@ int model_check_params(const ModelParams *p, char *msg, size_t len)
             return 1;
         }
     }
+    if (p->damper_model == DAMPER_MODEL_ACTIVE &&
+        check_positive("actuator_stop_depth", p->actuator_stop_depth, "m", msg, len))
+        return 1;
     if (p->damper_model == DAMPER_MODEL_MR) {
         if (check_positive("mr_force_scale", p->mr_force_scale, "", msg, len) ||
             check_positive("mr_eta", p->mr_eta, "1/s", msg, len))
@@ -182,13 +185,16 @@ static double mr_damper(const Model *m, const double *y, double x, double v, dou
     return p->mr_force_scale * (c1 * ydot + p->mr_k1 * x);
 }
 
-/* The actuator's force on ms: the command (or its first-order lag); at a
- * stop the actuator is at the end of its stroke and cannot push further in. */
+/* The actuator's force on ms: the command (or its first-order lag). Its
+ * stroke ends at the stops: pushing further into the stop in contact, the
+ * force fades linearly to 0 over actuator_stop_depth of stop compression
+ * (continuous in the travel, so a steady push settles on the stop). */
 static double actuator_force(const Model *m, const ModelModes *md, const double *y, const ModelCommand *cmd)
 {
     const double F = m->actuator_rate > 0.0 ? y[m->n_tree + S_ACT_F] : cmd->force;
-    if ((md->stop > 0 && F > 0.0) || (md->stop < 0 && F < 0.0)) return 0.0;
-    return F;
+    if (!((md->stop > 0 && F > 0.0) || (md->stop < 0 && F < 0.0))) return F;
+    const double depth = md->stop * y[S_X1] - m->p.beta; /* stop compression, >= 0 in contact */
+    return depth >= m->p.actuator_stop_depth ? 0.0 : F * (1.0 - depth / m->p.actuator_stop_depth);
 }
 
 static double spring_force(const ModelParams *p, int stop, double x1)
