@@ -27,6 +27,7 @@ _LAZY = {
     "FMIError": (".fmu", "FMIError"),
     "SeatFMU": (".fmu", "SeatFMU"),
     "fmu_path": (".fmu", "fmu_path"),
+    "controller_path": (".fmu", "controller_path"),
     "presets": (".fmu.presets", None),
     "excitation": (".lab.excitation", None),
     "iso2631": (".lab.iso2631", None),

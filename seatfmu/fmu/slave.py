@@ -47,7 +47,7 @@ def fmu_path(rebuild: bool = False, fmi_version: int = 2) -> Path:
         built = BUILD_DIR / name
         # the presets too: the FMU ships them in its resources/
         inputs = [CHECKOUT / "modelDescription.xml", CHECKOUT / "build_fmu.py", *(CHECKOUT / "fmu_src").iterdir(),
-                  *(PACKAGE_DIR / "fmu" / "presets").glob("*.ssv")]
+                  *(CHECKOUT / "controller_src").iterdir(), *(PACKAGE_DIR / "fmu" / "presets").glob("*.ssv")]
         newest = max(p.stat().st_mtime for p in inputs)
         if rebuild or not built.exists() or built.stat().st_mtime < newest:
             _load_build_script().build(out_dir=built.parent, quiet=True)
@@ -56,6 +56,18 @@ def fmu_path(rebuild: bool = False, fmi_version: int = 2) -> Path:
     if packaged.exists():
         return packaged
     raise FileNotFoundError(f"{name} is not installed with seatfmu; reinstall the package (pip install .)")
+
+
+CONTROLLER_NAME = "SeatController.fmu"
+
+
+def controller_path(rebuild: bool = False) -> Path:
+    """Path of SeatController.fmu, the controllers for the semi-active and
+    active seats (built with SeatSuspension.fmu)."""
+    built = fmu_path(rebuild).parent / CONTROLLER_NAME
+    if not built.exists():
+        raise FileNotFoundError(f"{CONTROLLER_NAME} is not installed with seatfmu; reinstall the package (pip install .)")
+    return built
 
 
 _LOG_SINKS: dict[int, list[str]] = {}
