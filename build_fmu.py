@@ -743,7 +743,7 @@ def wheel_binaries(root: Path) -> dict[str, bytes]:
     native loop beside the FMU and the FMU's own binaries (inside its zip,
     where auditwheel does not look)."""
     found = {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.glob("seatfmu/_native_loop.so"))}
-    for fmu in sorted(root.glob(f"seatfmu/{MODEL_IDENTIFIER}*.fmu")):  # the FMI 2.0 and 3.0 ones
+    for fmu in sorted(root.glob("seatfmu/Seat*.fmu")):  # the FMI 2.0 and 3.0 ones and the controller
         with zipfile.ZipFile(fmu) as zf:
             for name in zf.namelist():
                 if name.startswith(("binaries/linux", "binaries/x86_64-linux")) and name.endswith(".so"):

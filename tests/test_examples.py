@@ -15,6 +15,7 @@ EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
     ("driver_models.py", "two_dof"),
     ("class2_random.py", "FDP limit"),
     ("cosim_libcosim.py", "seat acceleration peak"),
+    ("closed_loop.py", "actuator, force skyhook"),
 ])
 def test_example_runs(script, expect, tmp_path):
     proc = subprocess.run([sys.executable, str(EXAMPLES / script), str(tmp_path / "out")], capture_output=True,
