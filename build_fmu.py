@@ -486,6 +486,7 @@ def write_documentation(md, path: Path, platforms: dict[str, str], fmi_version: 
         guid=html.escape(md.guid),
         driver_codes=_codes_text(md, "driver"),
         damper_mount_codes=_codes_text(md, "damper_mount"),
+        damper_model_codes=_codes_text(md, "damper_model"),
         variable_rows=_variable_rows(md) + ("" if fmi_version == 2 else "\n" + "\n".join(
             "<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in row) + "</tr>"
             for row in (("a_floor_rate", "input", "Float64", "m/s3", 0, RATE_VALUE_REFERENCE, RATE_DESCRIPTION),

@@ -126,7 +126,8 @@ NOT_CODE = {
         "error messages as printed (tests/test_measurements.py provokes them)",
     ("model.md", "F_spring = K1A x1                            |x1| <= beta"): "equations",
     ("model.md", "FD = C1A Vr                                    |Vr| <= Vs"): "equations",
-    ("model.md", "ms z1'' = -Fs + F_cushion"): "equations",
+    ("model.md", "ms z1'' = -Fs + F_cushion [+ F_actuator]"): "equations",
+    ("model.md", "FD  = s (c1 y' + k1 x)"): "equations",
     ("README.md", "task         hours  a_w (m/s2)  VDV of the task (m/s1.75)"):
         "seatfmu exposure's tractor day (checked against the run of test_the_pages_commands_run)",
     ("exposure.md", 'title = "Tractor day"'): "a duty file (test_duty_files_on_the_pages_load)",
