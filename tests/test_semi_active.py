@@ -250,3 +250,31 @@ def test_mr_damper_is_the_modified_bouc_wen_model(unzipped, command):
     passive = 710 * 0.032 + 592 * (X * w - 0.032)
     peak = np.abs(ref[400:]).max()
     assert 0.9 * passive < peak < 1.3 * passive if command == 0 else 3.0 * passive < peak < 4.0 * passive
+
+
+@pytest.mark.parametrize("damper_model", [2, 3])
+def test_serialised_state_carries_the_damper_states_commands_and_counts(unzipped, damper_model):
+    """Saved mid-run (damper states, the commands as set, the floor velocity,
+    the saturation count) and restored into a fresh instance, the run goes
+    on bit for bit."""
+    def drive(seat, k):
+        w = 2 * math.pi * 1.7
+        seat.set(a_floor=3.0 * math.cos(w * k * DT), damper_command=1.2 * abs(math.sin(5 * k * DT)),
+                 actuator_force=600.0 * math.sin(3 * k * DT))
+        seat.step()
+        return seat.get("a_seat", "v_seat", "v_floor", "F_damper_axial", "actuator_energy") + [seat.count()]
+
+    reals = {"actuator_force_max": 400.0}
+    first = Seat(unzipped, reals, {"damper_model": damper_model})
+    for k in range(300):
+        drive(first, k)
+    blob, t_saved = first.s.serializeFMUstate(first.s.getFMUstate()), first.t
+    want = [drive(first, k) for k in range(300, 400)]
+    first.close()
+    second = Seat(unzipped, reals, {"damper_model": damper_model})
+    second.s.setFMUstate(second.s.deSerializeFMUstate(blob))
+    second.t = t_saved
+    got = [drive(second, k) for k in range(300, 400)]
+    second.close()
+    assert np.array(got).tobytes() == np.array(want).tobytes()
+    assert want[-1][-1] > 0  # saturations were counted before and after the save
