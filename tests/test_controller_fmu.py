@@ -5,6 +5,7 @@ a bad parameter is refused at initialisation with a message naming it."""
 
 from __future__ import annotations
 
+import ctypes
 import re
 import subprocess
 
@@ -12,7 +13,8 @@ import numpy as np
 import pytest
 from conftest import require_developer_tool
 from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+from fmpy.logging import addLoggerProxy
 
 import seatfmu
 
@@ -30,10 +32,25 @@ def unzipped(controller_file):
     return md, extract(str(controller_file)), {v.name: v.valueReference for v in md.modelVariables}
 
 
+MESSAGES: list[str] = []
+
+
+@fmi2CallbackLoggerTYPE
+def _logger(env, instance, status, category, message):
+    MESSAGES.append(message.decode(errors="replace"))
+
+
+CALLBACKS = fmi2CallbackFunctions()
+CALLBACKS.logger = _logger
+CALLBACKS.allocateMemory = defaultCallbacks.allocateMemory
+CALLBACKS.freeMemory = defaultCallbacks.freeMemory
+addLoggerProxy(ctypes.byref(CALLBACKS))  # fmpy's proxy formats the printf-style message
+
+
 def controller(unzipped, **parameters):
     md, d, vr = unzipped
     c = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier="SeatController", instanceName="c")
-    c.instantiate()
+    c.instantiate(callbacks=CALLBACKS)
     c.setupExperiment(startTime=0.0)
     c.enterInitializationMode()
     for name, value in parameters.items():
@@ -114,10 +131,11 @@ def test_delay_and_sample_time_shift_and_hold_the_command(unzipped):
     np.testing.assert_array_equal(run(sample_time=0.005), -(k // 5) * 5)
 
 
-def test_a_bad_parameter_is_refused_with_its_name(unzipped, capfd):
+def test_a_bad_parameter_is_refused_with_its_name(unzipped):
+    MESSAGES.clear()
     with pytest.raises(Exception):
         controller(unzipped, law=9)
-    assert "parameter law = 9 is not one of" in capfd.readouterr().out
+    assert any("parameter law = 9 is not one of" in m for m in MESSAGES), MESSAGES
     with pytest.raises(Exception):
         controller(unzipped, law=2, c_max=0.0)
-    assert "c_max" in capfd.readouterr().out
+    assert any("c_max" in m for m in MESSAGES), MESSAGES

@@ -8,6 +8,7 @@ Bouc-Wen model with its coil lag."""
 
 from __future__ import annotations
 
+import ctypes
 import math
 
 import numpy as np
@@ -31,9 +32,22 @@ class Seat:
 
     def __init__(self, unzipped, reals=None, ints=None):
         self.md, d, self.vr = unzipped
+        from fmpy.fmi2 import defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+        from fmpy.logging import addLoggerProxy
+
         self.messages = []
+
+        def logger(env, instance, status, category, message):
+            self.messages.append(message.decode(errors="replace"))
+
+        self._logger = fmi2CallbackLoggerTYPE(logger)  # kept alive with the instance
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = self._logger
+        self.callbacks.allocateMemory = defaultCallbacks.allocateMemory
+        self.callbacks.freeMemory = defaultCallbacks.freeMemory
+        addLoggerProxy(ctypes.byref(self.callbacks))  # fmpy's proxy formats the printf-style message
         self.s = FMU2Slave(guid=self.md.guid, unzipDirectory=d, modelIdentifier="SeatSuspension", instanceName="t")
-        self.s.instantiate(loggingOn=False, callbacks=None)
+        self.s.instantiate(loggingOn=False, callbacks=self.callbacks)
         self.s.setupExperiment(startTime=0.0)
         self.s.enterInitializationMode()
         for k, v in (reals or {}).items():
@@ -109,7 +123,7 @@ def test_floor_and_seat_velocities_are_the_integrals_of_the_accelerations(unzipp
     np.testing.assert_array_equal(out["v_suspension"], out["v_floor"] + out["travel_velocity"])
 
 
-def test_commands_saturate_are_counted_and_nan_is_refused(unzipped, capfd):
+def test_commands_saturate_are_counted_and_nan_is_refused(unzipped):
     """An MR command of 1.5 acts as 1 to the bit, and each step with it is
     counted; an actuator force beyond actuator_force_max acts as the limit.
     A NaN command fails the step with a message naming the input."""
@@ -126,8 +140,7 @@ def test_commands_saturate_are_counted_and_nan_is_refused(unzipped, capfd):
         seat.set(**{name: float("nan")})
         with pytest.raises(Exception, match="fmi2DoStep"):
             seat.step()
-        out = capfd.readouterr().out
-        assert f"input {name} = nan at t = 0 s is not finite" in out
+        assert any(f"input {name} = nan at t = 0 s is not finite" in m for m in seat.messages), seat.messages
 
 
 def test_actuator_force_acts_at_once_and_through_its_lag(unzipped):
