@@ -44,12 +44,13 @@ CALLBACKS = fmi2CallbackFunctions()
 CALLBACKS.logger = _logger
 CALLBACKS.allocateMemory = defaultCallbacks.allocateMemory
 CALLBACKS.freeMemory = defaultCallbacks.freeMemory
-addLoggerProxy(ctypes.byref(CALLBACKS))  # fmpy's proxy formats the printf-style message
 
 
 def controller(unzipped, **parameters):
     md, d, vr = unzipped
     c = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier="SeatController", instanceName="c")
+    CALLBACKS.logger = _logger
+    addLoggerProxy(ctypes.byref(CALLBACKS))  # fmpy's proxy formats the printf-style message (one at a time)
     c.instantiate(callbacks=CALLBACKS)
     c.setupExperiment(startTime=0.0)
     c.enterInitializationMode()
