@@ -430,7 +430,7 @@ int model_check_modes(const Model *m, const ModelModes *md, const double *y, cha
                  y[S_X1], m->p.beta);
         return 1;
     }
-    if (g[G_DAMPER_A] < 0.0 || g[G_DAMPER_B] < 0.0) {
+    if (g[G_DAMPER_A] < 0.0 || g[G_DAMPER_B] < 0.0 || (m->p.damper_model == DAMPER_MODEL_MR && md->damper != 0)) {
         snprintf(msg, len, "FMU state: damper stage %d does not agree with the travel rate %g m/s", md->damper, v1);
         return 1;
     }
