@@ -14,6 +14,15 @@ Every command that writes results (``sweep``, ``random``, ``study``,
   renamed into place, and ``manifest.json`` (name, size and SHA-256 of each
   file) written last. A directory whose ``manifest.json`` is missing, or
   whose files do not match it, is not a complete result (:func:`verify`).
+- A directory holds one command's result and nothing else: :func:`check_out`
+  (given the command) and :func:`write` refuse one that holds files seatfmu
+  did not write there or another command's result, and one that another run
+  is writing to (an advisory lock on ``.seatfmu.lock``, removed when the
+  result is written and dropped by the kernel however the run ends), so a run never deletes or overwrites
+  what is not its own.
+- :func:`write_file` is the same promise for a command whose result is one
+  file (``seatfmu fmu --out``, ``seatfmu ssp --out``): the target is absent or
+  a regular file, written beside it under a hidden name and renamed over it.
 - :class:`Checkpoint` keeps the finished points of a long run in a hidden
   ``.resume-<command>.jsonl`` inside ``--out`` so that ``--resume``
   continues an interrupted run; it is removed when the result is written.
@@ -21,9 +30,12 @@ Every command that writes results (``sweep``, ``random``, ``study``,
 
 from __future__ import annotations
 
+import errno
+import fcntl
 import hashlib
 import json
 import os
+import stat
 import shutil
 import tempfile
 from datetime import datetime, timezone
@@ -33,15 +45,23 @@ from .errors import UsageError
 
 MANIFEST = "manifest.json"
 _STAGE_PREFIX = ".partial-"
+LOCK = ".seatfmu.lock"
+# hidden files a run leaves or may leave in its own directory
+_OURS_HIDDEN = (_STAGE_PREFIX, ".resume-", ".seatfmu-probe-", LOCK)
+_locks: dict[str, int] = {}  # directory -> descriptor of its lock file held by this process
 
 
 class OutputError(UsageError, ValueError):
     """An output directory that cannot take a result; the message names it."""
 
 
-def check_out(out, flag: str = "--out") -> Path:
+def check_out(out, flag: str = "--out", command: str | None = None, known: tuple[str, ...] = (),
+              keep: tuple[str, ...] = ()) -> Path:
     """The output directory, made if needed and proven writable (a probe
-    file is created and removed); raises OutputError naming the path."""
+    file is created and removed); raises OutputError naming the path.
+    ``command``: also lock the directory for this run and check that it
+    holds nothing but an earlier result of the same command (see
+    :func:`claim`; ``known`` and ``keep`` as there)."""
     text = "" if out is None else os.fspath(out)
     if not text.strip():
         raise OutputError(f"{flag}: empty path (give a directory)")
@@ -58,6 +78,117 @@ def check_out(out, flag: str = "--out") -> Path:
         os.unlink(probe)
     except OSError as exc:
         raise OutputError(f"{flag} {text}: cannot write there ({exc.strerror or exc})") from None
+    if command is not None:
+        claim(path, command, flag, known, keep)
+    return path
+
+
+def claim(out, command: str, flag: str = "--out", known: tuple[str, ...] = (), keep: tuple[str, ...] = ()) -> None:
+    """Make ``out`` this run's: lock it (another run writing there is
+    refused, not waited for) and refuse it if it holds anything that is not
+    an earlier result of ``command``: a file seatfmu did not write there, or
+    another command's result. ``known``: the names of the command's result
+    files, its own where its manifest stands (a user's file of such a name
+    in a directory without one is refused); ``keep``: files the run itself
+    writes beside its result (a log), always its own.
+    The lock is held until :func:`write` ends or the process does."""
+    out = Path(out)
+    key = os.path.realpath(out)
+    while key not in _locks:
+        fd = os.open(out / LOCK, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as exc:
+            holder = os.pread(fd, 64, 0).decode(errors="replace").strip()
+            os.close(fd)
+            if exc.errno in (errno.EWOULDBLOCK, errno.EACCES):
+                raise OutputError(f"{flag} {out}: another seatfmu run is writing there"
+                                  + (f" (process {holder})" if holder else "") + "; wait for it or choose another directory") from None
+            raise
+        try:
+            current = os.stat(out / LOCK, follow_symlinks=False).st_ino
+        except FileNotFoundError:
+            current = None
+        if current != os.fstat(fd).st_ino:  # the run before us removed it as we opened it: take the new one
+            os.close(fd)
+            continue
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, str(os.getpid()).encode(), 0)
+        _locks[key] = fd
+    try:
+        _check_owned(out, command, flag, known, keep)
+    except OutputError:
+        release(out)
+        raise
+
+
+def release(out) -> None:
+    """Give up this process's lock on ``out`` (if it holds one)."""
+    key = os.path.realpath(out)
+    fd = _locks.pop(key, None)
+    if fd is not None:
+        # removed while still held: a run that opened it meanwhile sees it gone and takes a new one
+        try:
+            os.unlink(os.path.join(key, LOCK))
+        except OSError:
+            pass
+        os.close(fd)
+
+
+def _check_owned(out: Path, command: str, flag: str, known: tuple[str, ...], keep: tuple[str, ...]) -> None:
+    manifest = read_manifest(out)
+    if (out / MANIFEST).exists() and manifest is None:
+        raise OutputError(f"{flag} {out}: {MANIFEST} is unreadable; not a seatfmu result to replace "
+                          "(remove it or choose another directory)")
+    if manifest is not None and manifest.get("command") != command:
+        raise OutputError(f"{flag} {out}: holds a result of `seatfmu {manifest.get('command')}`; "
+                          f"`seatfmu {command}` will not replace it (choose another directory)")
+    listed = set((manifest or {}).get("files", {})) | {MANIFEST, *keep}
+    if manifest is not None:
+        listed |= set(known)  # its own result is there: the names it writes are its own
+    foreign = sorted(entry.name for entry in os.scandir(out)
+                     if entry.name not in listed and not entry.name.startswith(_OURS_HIDDEN))
+    if foreign:
+        shown = ", ".join(foreign[:3]) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
+        raise OutputError(f"{flag} {out}: holds files seatfmu did not write there ({shown}); "
+                          "choose an empty or new directory")
+
+
+def write_file(target, produce, flag: str = "--out") -> Path:
+    """Write a one-file result: ``produce(path)`` writes it at a hidden
+    temporary name beside ``target``, which is then renamed over it, so the
+    target is the whole new file or untouched (the temporary file goes on
+    failure). ``target`` must be absent or a regular file: a directory, a
+    device node, a FIFO or a socket there is refused, naming it."""
+    text = "" if target is None else os.fspath(target)
+    if not text.strip() or text.endswith(("/", os.sep)):
+        raise OutputError(f"{flag} {text!r}: give a file name, not a directory")
+    path = Path(text).expanduser()
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
+        mode = None
+    except OSError as exc:
+        raise OutputError(f"{flag} {text}: {exc.strerror or exc}") from None
+    if mode is not None and stat.S_ISDIR(mode):
+        raise OutputError(f"{flag} {text}: is a directory (give a file name)")
+    if mode is not None and not stat.S_ISREG(mode):
+        raise OutputError(f"{flag} {text}: exists and is not a regular file (a device, FIFO, socket or link); "
+                          "seatfmu writes only over its own kind of file")
+    if not path.parent.is_dir():
+        raise OutputError(f"{flag} {text}: no such directory {path.parent}")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".partial", dir=path.parent)
+        os.close(fd)
+    except OSError as exc:
+        raise OutputError(f"{flag} {text}: cannot write in {path.parent} ({exc.strerror or exc})") from None
+    try:
+        produce(Path(tmp))
+        _sync(Path(tmp))
+        os.replace(tmp, path)
+    finally:
+        if os.path.lexists(tmp):
+            os.unlink(tmp)
     return path
 
 
@@ -98,17 +229,19 @@ def verify(out) -> list[str]:
     return problems
 
 
-def write(out, command: str, writer, known: tuple[str, ...] = ()) -> dict:
+def write(out, command: str, writer, known: tuple[str, ...] = (), keep: tuple[str, ...] = ()) -> dict:
     """Write a result: ``writer(directory)`` writes its files into a staging
     directory and returns ``{key: path}``; they are moved into ``out``
     together with ``manifest.json`` (written last). ``known``: every file
     name the command may write, removed from ``out`` when the new result
     goes in (with those the previous manifest lists), so that no file of an
-    earlier run is left beside the new ones. Returns ``{key: final path}``
+    earlier run is left beside the new ones. ``keep``: files the command
+    writes beside its result during the run (a log), its own but left as
+    they are. The directory must be this command's (:func:`claim`). Returns ``{key: final path}``
     (plus ``"manifest"``). On any failure nothing in ``out`` changes."""
     from . import __version__
 
-    out = check_out(out)
+    out = check_out(out, command=command, known=known, keep=keep)
     stage = Path(tempfile.mkdtemp(prefix=_STAGE_PREFIX, dir=out))
     try:
         staged = {key: Path(p) for key, p in writer(stage).items()}
@@ -138,6 +271,7 @@ def write(out, command: str, writer, known: tuple[str, ...] = ()) -> dict:
         return final
     finally:
         shutil.rmtree(stage, ignore_errors=True)
+        release(out)
 
 
 class ResumeError(UsageError, ValueError):

@@ -98,3 +98,98 @@ def test_every_result_command_writes_a_manifest(tmp_path, capsys):
     names = set(json.loads((out / "manifest.json").read_text())["files"])
     assert names == {p.name for p in out.iterdir()} - {"manifest.json"}
     assert "manifest.json" in capsys.readouterr().out
+
+
+# --- what is not ours: never written over, never deleted, one run at a time ---
+
+def _nodes(tmp_path):
+    """A FIFO, a character device like /dev/null (made here, as root may) and a directory."""
+    import os
+    import stat
+
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    nodes = {"fifo": (fifo, stat.S_ISFIFO)}
+    try:
+        os.mknod(tmp_path / "null", stat.S_IFCHR | 0o600, os.makedev(1, 3))
+        nodes["device"] = (tmp_path / "null", stat.S_ISCHR)
+    except PermissionError:  # not root: the FIFO stands for every node that is not a regular file
+        pass
+    (tmp_path / "dir").mkdir()
+    nodes["directory"] = (tmp_path / "dir", stat.S_ISDIR)
+    return nodes
+
+
+def test_a_one_file_result_never_replaces_a_device_fifo_or_directory(tmp_path):
+    import os
+
+    for kind, (node, is_kind) in _nodes(tmp_path).items():
+        with pytest.raises(results.OutputError, match=str(node)):
+            results.write_file(node, lambda p: p.write_bytes(b"PK zip"))
+        assert is_kind(os.lstat(node).st_mode), kind
+    for bad in ("", str(tmp_path / "newdir") + "/", str(tmp_path / "no" / "such" / "x.fmu")):
+        with pytest.raises(results.OutputError):
+            results.write_file(bad, lambda p: p.write_bytes(b"PK zip"))
+    assert not (tmp_path / "newdir").exists() and not (tmp_path / "no").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["fifo", "dir"] + (["null"] if (tmp_path / "null").exists() else []))
+
+
+def test_a_one_file_result_is_whole_or_the_old_file_stays(tmp_path):
+    target = tmp_path / "x.ssp"
+    target.write_bytes(b"the old package")
+
+    def fails(p):
+        p.write_bytes(b"half a pack")
+        raise OSError(errno.ENOSPC, "No space left on device", str(p))
+
+    with pytest.raises(OSError):
+        results.write_file(target, fails)
+    assert target.read_bytes() == b"the old package" and [p.name for p in tmp_path.iterdir()] == ["x.ssp"]
+    results.write_file(target, lambda p: p.write_bytes(b"the new package"))
+    assert target.read_bytes() == b"the new package" and [p.name for p in tmp_path.iterdir()] == ["x.ssp"]
+
+
+def test_a_result_never_goes_into_a_directory_holding_other_files(tmp_path):
+    (tmp_path / "mine.txt").write_text("the user's notes")
+    with pytest.raises(results.OutputError, match="mine.txt"):
+        results.write(tmp_path, "test", _writer(["a.csv"]))
+    assert [p.name for p in tmp_path.iterdir()] == ["mine.txt"]
+    other = tmp_path / "other"
+    results.write(other, "random", _writer(["summary.json"]))
+    with pytest.raises(results.OutputError, match="seatfmu random"):
+        results.write(other, "sweep", _writer(["summary.json"]))
+    assert results.verify(other) == [] and json.loads((other / "manifest.json").read_text())["command"] == "random"
+    results.write(other, "random", _writer(["summary.json"]))  # its own result it replaces
+
+
+def test_a_second_run_on_the_same_directory_is_refused_while_the_first_writes(tmp_path):
+    import subprocess
+    import sys
+
+    out = tmp_path / "o"
+    out.mkdir()
+    holder = subprocess.Popen([sys.executable, "-c", "import sys, time; from seatfmu import results; "
+                               f"results.check_out({str(out)!r}, command='test'); print('held', flush=True); "
+                               "sys.stdin.read()"], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline() == "held\n"
+        with pytest.raises(results.OutputError, match=f"another seatfmu run is writing there \\(process {holder.pid}\\)"):
+            results.write(out, "test", _writer(["a.csv"]))
+        assert results.read_manifest(out) is None
+    finally:
+        holder.communicate("")
+    results.write(out, "test", _writer(["a.csv"]))  # the first run ended: its lock went with it
+    assert results.verify(out) == [] and sorted(p.name for p in out.iterdir()) == ["a.csv", "manifest.json"]
+
+
+@pytest.mark.parametrize("target", ["fifo", "newdir/", "."])
+def test_ssp_out_is_a_file_it_may_replace(tmp_path, capsys, monkeypatch, target):
+    import os
+
+    monkeypatch.chdir(tmp_path)
+    os.mkfifo("fifo")
+    assert main(["ssp", "--out", target]) == 2
+    err = capsys.readouterr().err.strip().split("\n")
+    assert len(err) == 1 and err[0].startswith("seatfmu: error: --out") and target.rstrip("/") in err[0]
+    assert sorted(os.listdir()) == ["fifo"]
+

@@ -33,6 +33,7 @@ from pathlib import Path
 
 from lxml import etree
 
+from .. import results
 from ..errors import UsageError
 from . import ssv
 from .parameters import model_description, resolve
@@ -109,7 +110,7 @@ def write(path, params: dict, name: str = "parameters", description: str = "", f
     that the package states every parameter) as the parameter set ``name``."""
     from .slave import fmu_path
 
-    path = Path(path)
+    target, path = path, Path(path)  # the target as given: a trailing / means a directory, refused
     fmu = Path(fmu) if fmu is not None else fmu_path()
     if not (stop_time > 0 and step_size > 0 and step_size <= stop_time):
         raise SSPError(f"{path}: need 0 < step_size <= stop_time, not step_size = {step_size}, "
@@ -120,12 +121,14 @@ def write(path, params: dict, name: str = "parameters", description: str = "", f
     with tempfile.TemporaryDirectory() as tmp:
         parameter_file = ssv.write(Path(tmp) / ssv_name, params, name, description, fmu=fmu)
         ssds = {"SystemStructure.ssd": True, LIBCOSIM_SSD: False}
-        partial = path.with_name(path.name + ".partial")
-        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
-            for ssd_name, system_connectors in ssds.items():
-                zf.writestr(ssd_name, system_structure(md, ssv_name, fmu.name, stop_time, step_size, description,
-                                                       system_connectors))
-            zf.write(fmu, f"resources/{fmu.name}")
-            zf.write(parameter_file, f"resources/{ssv_name}")
-        partial.replace(path)
-    return path
+
+        def package(partial):
+            with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
+                for ssd_name, system_connectors in ssds.items():
+                    zf.writestr(ssd_name, system_structure(md, ssv_name, fmu.name, stop_time, step_size, description,
+                                                           system_connectors))
+                zf.write(fmu, f"resources/{fmu.name}")
+                zf.write(parameter_file, f"resources/{ssv_name}")
+
+        # the package whole or the target untouched; never over a directory, device or FIFO
+        return results.write_file(target, package)

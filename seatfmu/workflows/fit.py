@@ -1443,6 +1443,7 @@ def write_suggested(path: Path, suggestion: dict) -> Path:
 # -- outputs ---------------------------------------------------------------------------
 
 FILES = ("fit.json", "fitted.ssv", "fit.png", "fit_points.csv", "suggested.csv")
+LOG = "fit.log"  # failed runs and the workers' logging, beside the result (not in its manifest)
 
 
 def write_fit(result: FitResult, data, out_dir, title: str = "", suggestion: dict | None = None,
@@ -1481,7 +1482,7 @@ def write_fit(result: FitResult, data, out_dir, title: str = "", suggestion: dic
         files["plot"] = plot_fit(result, data, d / "fit.png", title)
         return files
 
-    return results.write(out_dir, "fit", writer, known=FILES)
+    return results.write(out_dir, "fit", writer, known=FILES, keep=(LOG,))
 
 
 _FREQUENCY_TICKS = [0.2, 0.3, 0.5, 0.7, 1, 1.5, 2, 3, 4, 5, 7, 10, 15, 20, 30, 50, 100]
