@@ -281,7 +281,8 @@ class ResumeError(UsageError, ValueError):
 class Checkpoint:
     """Finished points of a run, one JSON line each, after a header line
     holding the run's fingerprint (a hash of everything that decides its
-    results). ``resume=False`` starts afresh; ``resume=True`` keeps the
+    results), each with a checksum that a resume checks (a corrupt or edited
+    line is refused, naming it; only a last line cut short is dropped). ``resume=False`` starts afresh; ``resume=True`` keeps the
     points of an earlier run with the same fingerprint (and refuses one with
     another). Floats survive the JSON round trip exactly, so a resumed run
     writes the same files as an uninterrupted one."""
@@ -292,19 +293,25 @@ class Checkpoint:
         self.done: dict[str, object] = {}
         self.resumed = False
         if resume and self.path.is_file():
-            lines = self.path.read_text().splitlines()
+            lines = self.path.read_bytes().decode("utf-8", errors="replace").splitlines()
             try:
                 header = json.loads(lines[0]) if lines else {}
             except ValueError:
                 header = {}
-            if header.get("fingerprint") != self.fingerprint:
+            if not isinstance(header, dict) or header.get("fingerprint") != self.fingerprint:
                 raise ResumeError(f"--resume: {self.path} belongs to a run with other parameters or settings "
                                   "(run without --resume to start over)")
-            for line in lines[1:]:
+            for number, line in enumerate(lines[1:], start=2):
                 try:
                     entry = json.loads(line)
-                except ValueError:  # the last line, cut short by the interruption
-                    break
+                except ValueError:
+                    if number == len(lines):  # the last line, cut short by the interruption
+                        break
+                    entry = None
+                if not (isinstance(entry, dict) and isinstance(entry.get("key"), str) and "value" in entry
+                        and entry.get("sha256") == self._digest(entry["key"], entry["value"])):
+                    raise ResumeError(f"--resume: {self.path} line {number}: corrupt or edited (its checksum does "
+                                      "not match); run without --resume to start over")
                 self.done[entry["key"]] = entry["value"]
             self.resumed = True
             self._file = open(self.path, "a")
@@ -316,9 +323,13 @@ class Checkpoint:
     def get(self, key: str):
         return self.done.get(key)
 
+    def _digest(self, key: str, value) -> str:
+        """A line's checksum, bound to the run: an edited number or a line from another run is refused."""
+        return hashlib.sha256(json.dumps([self.fingerprint, key, value], sort_keys=True).encode()).hexdigest()
+
     def put(self, key: str, value) -> None:
         self.done[key] = value
-        self._file.write(json.dumps({"key": key, "value": value}) + "\n")
+        self._file.write(json.dumps({"key": key, "value": value, "sha256": self._digest(key, value)}) + "\n")
         self._file.flush()
 
     def close(self) -> None:

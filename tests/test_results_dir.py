@@ -193,3 +193,38 @@ def test_ssp_out_is_a_file_it_may_replace(tmp_path, capsys, monkeypatch, target)
     assert len(err) == 1 and err[0].startswith("seatfmu: error: --out") and target.rstrip("/") in err[0]
     assert sorted(os.listdir()) == ["fifo"]
 
+
+
+def test_a_resume_refuses_an_edited_or_corrupt_checkpoint_line(tmp_path):
+    identity = {"run": 1}
+    cp = results.Checkpoint(tmp_path, "test", identity)
+    for i in range(3):
+        cp.put(f"p{i}", {"value": 0.1 * i})
+    cp.close()
+    good = (tmp_path / ".resume-test.jsonl").read_text()
+    assert results.Checkpoint(tmp_path, "test", identity, resume=True).done["p2"] == {"value": 0.1 * 2}
+
+    lines = good.splitlines()
+    cases = {"an edited number": lines[2].replace("0.1", "0.2"),
+             "a line of another type": "[1, 2]",
+             "NUL bytes": "\0" * 40,
+             "a line without its checksum": json.dumps({"key": "p1", "value": {"value": 0.1}})}
+    for what, bad in cases.items():
+        (tmp_path / ".resume-test.jsonl").write_text("\n".join([lines[0], lines[1], bad, lines[3]]) + "\n")
+        with pytest.raises(results.ResumeError, match="line 3: corrupt or edited"):
+            results.Checkpoint(tmp_path, "test", identity, resume=True)
+    # the interruption's own mark, a last line cut short, is dropped and the rest kept
+    (tmp_path / ".resume-test.jsonl").write_text(good[:-20])
+    assert sorted(results.Checkpoint(tmp_path, "test", identity, resume=True).done) == ["p0", "p1"]
+    # a line copied from a run with other settings does not pass as this run's
+    (tmp_path / "o").mkdir()
+    other = results.Checkpoint(tmp_path / "o", "test", {"run": 2})
+    other.put("p1", {"value": 0.1})
+    other.close()
+    foreign = (tmp_path / "o" / ".resume-test.jsonl").read_text().splitlines()[1]
+    (tmp_path / ".resume-test.jsonl").write_text("\n".join([lines[0], foreign]) + "\n")
+    with pytest.raises(results.ResumeError, match="line 2"):
+        results.Checkpoint(tmp_path, "test", identity, resume=True)
+    (tmp_path / ".resume-test.jsonl").write_text("[]\n")
+    with pytest.raises(results.ResumeError, match="belongs to a run with other"):
+        results.Checkpoint(tmp_path, "test", identity, resume=True)
