@@ -149,15 +149,17 @@ def _workers(value) -> int | None:
     return value
 
 
-def _out(args, flag: str = "--out"):
-    """Check --out before any computation (made, writable); remembers a
+def _out(args, flag: str = "--out", claim: bool = True, keep: tuple[str, ...] = ()):
+    """Check --out before any computation (made, writable, and with ``claim``
+    this command's: locked, holding nothing but its own earlier result;
+    ``keep``: a log the command writes beside its result); remembers a
     directory made here, removed again if the command fails before writing."""
     from . import results
 
     text = getattr(args, "out", None)
     existed = bool(text and str(text).strip()) and os.path.lexists(os.path.expanduser(str(text)))
     try:
-        path = results.check_out(text, flag)
+        path = results.check_out(text, flag, command=args.command if claim else None, keep=keep)
     except results.OutputError as exc:
         raise UsageError(str(exc)) from None
     if not existed:
@@ -693,7 +695,7 @@ def cmd_fit(args) -> int:
         bounds = fitting.check(data, base, free, settings, mapping)
     except fitting.FitError as exc:
         raise UsageError(str(exc)) from None
-    out = _out(args)
+    out = _out(args, keep=(fitting.LOG,))
     kind = "sweep points" if isinstance(data, fitting.SweepPoints) else "a time record"
     print(f"fit: {', '.join(bounds)} to {kind} ({args.data}); {args.starts} Latin hypercube starts "
           f"(seed {args.seed})", file=sys.stderr)
@@ -707,7 +709,7 @@ def cmd_fit(args) -> int:
     cp = _checkpoint(args, out, "fit", identity)
     try:
         result = fitting.fit(data, base, free, settings, workers=args.workers, scheduler=scheduler, checkpoint=cp,
-                             progress=True, log_file=out / "fit.log", mapping=mapping)
+                             progress=True, log_file=out / fitting.LOG, mapping=mapping)
     except fitting.FitError as exc:
         raise RunError(str(exc)) from None
     except (OSError, TimeoutError) as exc:  # e.g. no scheduler at that address
@@ -756,7 +758,7 @@ def cmd_verify(args) -> int:
         raise UsageError(str(exc)) from None
     _workers(args.workers)
     if args.out is not None:
-        _out(args)
+        _out(args, claim=False)  # verify keeps its own result directory (its manifest, its jobs)
     if args.baseline is not None and not Path(args.baseline).is_dir():
         raise UsageError(f"--baseline {args.baseline}: no such directory")
     if args.fmu is not None and not Path(args.fmu).exists():
@@ -1311,6 +1313,9 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+        from . import results
+
+        results.release_all()  # a run that failed before writing leaves no lock behind
         if code is None:
             for path in _CREATED:  # made by this command and left empty: remove it again
                 try:

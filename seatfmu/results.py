@@ -55,6 +55,14 @@ class OutputError(UsageError, ValueError):
     """An output directory that cannot take a result; the message names it."""
 
 
+def _expand(text: str, flag: str) -> Path:
+    """``~`` and ``~user`` expanded; an unknown user is the path's fault, said so."""
+    try:
+        return Path(text).expanduser()
+    except RuntimeError:
+        raise OutputError(f"{flag} {text}: no such user's home directory ({text.split('/')[0]})") from None
+
+
 def check_out(out, flag: str = "--out", command: str | None = None, known: tuple[str, ...] = (),
               keep: tuple[str, ...] = ()) -> Path:
     """The output directory, made if needed and proven writable (a probe
@@ -65,7 +73,7 @@ def check_out(out, flag: str = "--out", command: str | None = None, known: tuple
     text = "" if out is None else os.fspath(out)
     if not text.strip():
         raise OutputError(f"{flag}: empty path (give a directory)")
-    path = Path(text).expanduser()
+    path = _expand(text, flag)
     if path.exists() and not path.is_dir():
         raise OutputError(f"{flag} {text}: exists and is not a directory")
     try:
@@ -135,6 +143,12 @@ def release(out) -> None:
         os.close(fd)
 
 
+def release_all() -> None:
+    """Give up every lock this process holds (a command that ends without writing)."""
+    for key in list(_locks):
+        release(key)
+
+
 def _check_owned(out: Path, command: str, flag: str, known: tuple[str, ...], keep: tuple[str, ...]) -> None:
     manifest = read_manifest(out)
     if (out / MANIFEST).exists() and manifest is None:
@@ -163,7 +177,7 @@ def write_file(target, produce, flag: str = "--out") -> Path:
     text = "" if target is None else os.fspath(target)
     if not text.strip() or text.endswith(("/", os.sep)):
         raise OutputError(f"{flag} {text!r}: give a file name, not a directory")
-    path = Path(text).expanduser()
+    path = _expand(text, flag)
     try:
         mode = os.lstat(path).st_mode
     except FileNotFoundError:

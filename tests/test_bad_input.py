@@ -43,6 +43,8 @@ def _files():
         "psd_inf.csv": "frequency_hz,psd\n1,1\n2,inf\n3,1\n",
         "broken.ssv": "<ssv:ParameterSet this is not xml",
         "a_file": "not a directory\n",
+        "deep.toml": "[plan]\nname = 'deep'\na = " + "[" * 5000 + "]" * 5000 + "\n",
+        "user_dir/notes.txt": "the user's own file\n",
     }
 
 
@@ -171,7 +173,11 @@ CASES = [
       for argv in (SWEEP, STUDY, CROSS) for w in ("0", "-2", "100000", "two")],
     # -- --out, checked before anything runs
     *[(argv + ["--out", out], "--out")
-      for argv in (SWEEP, RANDOM, STUDY, CROSS) for out in ("", "/dev/null", "/proc/self", "a_file", "a_file/sub")],
+      for argv in (SWEEP, RANDOM, STUDY, CROSS)
+      for out in ("", "/dev/null", "/proc/self", "a_file", "a_file/sub", "~nosuchuser/x", "user_dir")],
+    # -- files that are no plan or preset, however they fail
+    (["verify", "deep.toml"], "deep.toml"),
+    (SWEEP + ["--preset", "~nosuchuser/x.ssv"] + OUT, "~nosuchuser"),
     # -- resume of something else
     (SWEEP + ["--resume", "--out", "other_run"], "--resume"),
     # -- verify's generic arguments
@@ -192,6 +198,7 @@ CASES = [
 def workdir(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     for name, text in _files().items():
+        (tmp_path / name).parent.mkdir(exist_ok=True)
         (tmp_path / name).write_text(text)
     # a run of some other sweep, for --resume to refuse
     from seatfmu.results import Checkpoint

@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "seatfmu"
 
 # lowest first; a module may import its own layer and those below
-LAYERS = [("seatfmu.errors", 0), ("seatfmu.locations", 0), ("seatfmu.results", 1), ("seatfmu.fmu", 2),
+LAYERS = [("seatfmu.errors", 0), ("seatfmu.locations", 0), ("seatfmu.textfiles", 0), ("seatfmu.results", 1), ("seatfmu.fmu", 2),
           ("seatfmu.report_html", 5), ("seatfmu.report", 3), ("seatfmu.lab", 4), ("seatfmu.analysis", 5),
           ("seatfmu.workflows", 6), ("seatfmu.pytest_plugin", 7), ("seatfmu.cli", 7)]
 

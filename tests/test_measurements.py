@@ -95,6 +95,15 @@ BAD_FILES = {
     "time dropped sample": (_time(edit={20: ""}), ["line 22", "0.210000", "resample"]),
     "time nan": (_time(edit={20: "0.200000,nan,1"}), ["line 22", "a_floor", "not finite"]),
     "time inf": (_time(edit={20: "0.200000,1,-inf"}), ["line 22", "a_seat", "not finite"]),
+    # finite but no seat test: refused before any run, naming the line (the physical ranges, seatfmu.lab.ranges)
+    "1e308 transmissibility": (_sweep(GOOD[0], "2.6,0.0125,seat,1e308,,at"), ["line 6", "transmissibility", "outside"]),
+    "1e6 Hz": (_sweep(GOOD[0], "1e6,0.0125,seat,0.7,,at"), ["line 6", "frequency_hz", "outside 0.01 to 1000 Hz"]),
+    "1e-6 Hz": (_sweep(GOOD[0], "1e-6,0.0125,seat,0.7,,at"), ["line 6", "frequency_hz", "outside"]),
+    "5 m stroke": (_sweep(GOOD[0], "2.6,5,seat,0.7,,at"), ["line 6", "amplitude_pp_m", "outside 0 to 1 m"]),
+    "time 1e308 floor": (_time(edit={20: "0.200000,1e308,1"}), ["line 22", "a_floor", "beyond"]),
+    "time a week": ("time_s,a_floor,a_seat\n0,1,1\n302400,1,1\n604800,1,1\n", ["time_s spans 604800 s"]),
+    "time at 1 GHz": ("time_s,a_floor,a_seat\n" + "".join(f"{i}e-9,1,1\n" for i in range(20)), ["sampling rate"]),
+    "5 MB field": (_sweep(GOOD[0], "2.6,0.0125,seat,0.7,," + "x" * 5_000_000), ["line 6", "not a CSV row"]),
 }
 
 

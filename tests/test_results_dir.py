@@ -228,3 +228,13 @@ def test_a_resume_refuses_an_edited_or_corrupt_checkpoint_line(tmp_path):
     (tmp_path / ".resume-test.jsonl").write_text("[]\n")
     with pytest.raises(results.ResumeError, match="belongs to a run with other"):
         results.Checkpoint(tmp_path, "test", identity, resume=True)
+
+
+def test_a_sweep_into_a_directory_of_user_files_deletes_nothing(tmp_path, capsys):
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "summary.json").write_text("the user's own summary")  # a name the sweep writes, not its result
+    assert main(SWEEP + ["--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().split("\n")
+    assert err[-1].startswith("seatfmu: error: --out") and "summary.json" in err[-1]
+    assert [p.name for p in out.iterdir()] == ["summary.json"] and (out / "summary.json").read_text() == "the user's own summary"

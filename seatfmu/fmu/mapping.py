@@ -28,16 +28,12 @@ from __future__ import annotations
 
 import hashlib
 import math
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import UsageError
+from ..textfiles import read_toml
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 # Roles of the FMU's variables, with the unit the lab works in.
 ROLES = {"floor_acceleration": "m/s2", "seat_acceleration": "m/s2", "travel": "m",
@@ -134,12 +130,7 @@ def parse_mapping(table: dict, base: Path, where: str = "[fmu]") -> MappingSpec:
 def read_mapping(path) -> MappingSpec:
     """A mapping file (TOML, the keys of a plan's ``[fmu]`` table)."""
     path = Path(path).resolve()
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise MappingError(f"{path}: cannot read the mapping: {exc.strerror}", file=str(path)) from None
-    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise MappingError(f"{path}: not a valid TOML file: {exc}", file=str(path)) from None
+    data = read_toml(path, lambda message: MappingError(message, file=str(path)), "mapping")
     try:
         return parse_mapping(data, path.parent, "mapping")
     except MappingError as exc:

@@ -63,7 +63,10 @@ def load(preset, kind: str | None = None) -> dict:
         return _file(available()[text])
     if text in available():
         raise ValueError(f"{text!r} is not a {kind} preset; choose one of {', '.join(names)} or give an .ssv file")
-    path = Path(text).expanduser()
+    try:
+        path = Path(text).expanduser()
+    except RuntimeError:  # ~user of a user this machine does not have
+        raise ssv.SSVError(f"{text}: no such user's home directory ({text.split('/')[0]})") from None
     if text.lower().endswith(".ssv") or path.is_file():
         if not path.is_file():
             raise ssv.SSVError(f"{path}: no such file")

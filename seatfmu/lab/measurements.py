@@ -30,6 +30,7 @@ import numpy as np
 from scipy import signal
 
 from ..errors import UsageError
+from . import ranges
 
 QUANTITIES = ("seat", "suspension")
 POINTS = ("at", "peak")
@@ -139,9 +140,21 @@ def _rows(path: Path) -> tuple[int, list[str], list[tuple[int, list[str]]]]:
         raise MeasurementError(f"{path}: not a text CSV file ({exc.reason})") from None
     if not lines:
         raise MeasurementError(f"{path}: empty (no header and no data)")
-    rows = [(i, next(csv.reader([line]))) for i, line in lines]
+    try:
+        rows = [(i, next(csv.reader([line]))) for i, line in lines]
+    except csv.Error as exc:  # e.g. a field over the csv module's limit: say where, not only what
+        line = next(i for i, text in lines if _unreadable(text))
+        raise MeasurementError(f"{path}: line {line}, not a CSV row ({exc})") from None
     (header_line, header), data = rows[0], rows[1:]
     return header_line, [h.strip() for h in header], data
+
+
+def _unreadable(text: str) -> bool:
+    try:
+        next(csv.reader([text]))
+        return False
+    except csv.Error:
+        return True
 
 
 def _line(where) -> str:
@@ -228,6 +241,10 @@ def _sweep_points(path, header_line, header, rows) -> SweepPoints:
         bad = np.flatnonzero(values <= 0)
         if bad.size:
             raise MeasurementError(f"{path}: {_line(lines[bad[0]])}, {name} = {values[bad[0]]:g} must be positive")
+        for line, value in zip(lines, values):
+            why = ranges.out_of_range(name, float(value))
+            if why:
+                raise MeasurementError(f"{path}: {_line(line)}, {name} = {value:g} {why}")
     bad = np.flatnonzero(np.abs(phase) > 360)  # NaN (not given) compares False
     if bad.size:
         raise MeasurementError(f"{path}: {_line(lines[bad[0]])}, phase_deg = {phase[bad[0]]:g} "
@@ -251,7 +268,15 @@ def _time_record(path, header_line, header, rows) -> TimeRecord:
     c = _columns(path, header_line, header, rows, TIME_COLUMNS, TIME_OPTIONAL, "a time record")
     lines = [line for line, _ in rows]
     arrays = {h: np.array([_number(v, path, line, h) for line, v in zip(lines, c[h])]) for h in c}
+    for h in ("a_floor", "a_seat", "travel_m"):
+        for line, value in zip(lines, arrays.get(h, ())):
+            why = ranges.out_of_range(h, float(value))
+            if why:
+                raise MeasurementError(f"{path}: {_line(line)}, {h} = {value:g} {why}")
     t = arrays["time_s"]
+    if t[-1] - t[0] > ranges.MAX_DURATION_S:
+        raise MeasurementError(f"{path}: time_s spans {t[-1] - t[0]:g} s, more than {ranges.MAX_DURATION_S:g} s "
+                               "(24 h, the longest record a seat test takes)")
     dt = np.diff(t)
     if np.any(dt <= 0):
         i = int(np.flatnonzero(dt <= 0)[0])
@@ -269,6 +294,9 @@ def _time_record(path, header_line, header, rows) -> TimeRecord:
                                f"after the previous sample, the record's step {step:.9g} s: the FMU runs a fixed "
                                f"step, so resample the record uniformly (relative jitter {jitter.max():.2g}, "
                                f"more than rounding, {allowed:.2g})")
+    if 1.0 / step > ranges.MAX_SAMPLE_RATE_HZ:
+        raise MeasurementError(f"{path}: time_s steps by {step:g} s, a sampling rate above "
+                               f"{ranges.MAX_SAMPLE_RATE_HZ:g} Hz (resample the record)")
     return TimeRecord(str(path), t, arrays["a_floor"], arrays["a_seat"], arrays.get("travel_m"))
 
 

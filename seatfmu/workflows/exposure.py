@@ -28,16 +28,12 @@ and the ``kind = "exposure"`` test of a verification plan.
 from __future__ import annotations
 
 import math
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import UsageError
+from ..textfiles import read_toml
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 K_VERTICAL = 1.0  # ISO 2631-1:1997 7.2.2; 2002/44/EC Annex, Part B: k_z = 1.0 for health
 REFERENCE_HOURS = 8.0
@@ -262,12 +258,7 @@ def _seat(table, base: Path) -> dict:
 def load_duty(path) -> Duty:
     """Read and check a duty file; raises DutyError (one line) on any problem."""
     path = Path(path).resolve()
-    try:
-        data = tomllib.loads(path.read_bytes().decode("utf-8"))
-    except OSError as exc:
-        raise DutyError(f"{path}: cannot read the duty file: {exc.strerror}") from None
-    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise DutyError(f"{path}: not a valid TOML file: {exc}") from None
+    data = read_toml(path, DutyError, "duty file")
     try:
         _unknown(data, _TOP_KEYS, "duty file")
         title = _string(data["title"], "title") if "title" in data else path.stem

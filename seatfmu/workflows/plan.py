@@ -15,11 +15,11 @@ from __future__ import annotations
 
 import hashlib
 import math
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import UsageError
+from ..textfiles import parse_toml
 # ``[fmu]`` is a mapping (seatfmu.fmu.mapping): which FMU, the variable of each
 # role, scale factors (FMU value x scale = SI value) and start values;
 # ROLES, DEFAULT_NAMES and FMUSpec keep their old import paths here
@@ -28,10 +28,6 @@ from ..fmu.mapping import MappingSpec as FMUSpec
 from ..lab import limits
 from ..lab.limits import Limit
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10 has the same parser as the tomli package
-    import tomli as tomllib
 
 
 class PlanError(UsageError, ValueError):
@@ -406,11 +402,8 @@ def load_plan(path) -> Plan:
         raw = path.read_bytes()
     except OSError as exc:
         raise PlanError(f"{path}: cannot read the plan: {exc.strerror}") from None
-    try:
-        text = raw.decode("utf-8")
-        data = tomllib.loads(text)
-    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise PlanError(f"{path}: not a valid TOML file: {exc}") from None
+    data = parse_toml(raw, path, PlanError, "plan")
+    text = raw.decode("utf-8")
     try:
         return _plan(data, path, raw, text)
     except PlanError as exc:
