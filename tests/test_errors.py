@@ -54,7 +54,7 @@ def test_the_cli_adds_the_flag_and_it_survives_pickling():
 
 # Named by code that other branches are rewriting now (verify's resume onto results.Checkpoint, the
 # checkpoint's checksums): their messages lose the flag as they merge (the CLI adds it with .at(flag=...)).
-FLAG_IN_MESSAGE_KNOWN = {("seatfmu/workflows/verify.py", "--resume"), ("seatfmu/results.py", "--resume")}
+FLAG_IN_MESSAGE_KNOWN = {("seatfmu/workflows/verify.py", "--resume")}
 
 
 def test_library_errors_name_no_command_line_flag():

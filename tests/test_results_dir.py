@@ -98,3 +98,143 @@ def test_every_result_command_writes_a_manifest(tmp_path, capsys):
     names = set(json.loads((out / "manifest.json").read_text())["files"])
     assert names == {p.name for p in out.iterdir()} - {"manifest.json"}
     assert "manifest.json" in capsys.readouterr().out
+
+
+# --- what is not ours: never written over, never deleted, one run at a time ---
+
+def _nodes(tmp_path):
+    """A FIFO, a character device like /dev/null (made here, as root may) and a directory."""
+    import os
+    import stat
+
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    nodes = {"fifo": (fifo, stat.S_ISFIFO)}
+    try:
+        os.mknod(tmp_path / "null", stat.S_IFCHR | 0o600, os.makedev(1, 3))
+        nodes["device"] = (tmp_path / "null", stat.S_ISCHR)
+    except PermissionError:  # not root: the FIFO stands for every node that is not a regular file
+        pass
+    (tmp_path / "dir").mkdir()
+    nodes["directory"] = (tmp_path / "dir", stat.S_ISDIR)
+    return nodes
+
+
+def test_a_one_file_result_never_replaces_a_device_fifo_or_directory(tmp_path):
+    import os
+
+    for kind, (node, is_kind) in _nodes(tmp_path).items():
+        with pytest.raises(results.OutputError, match=str(node)):
+            results.write_file(node, lambda p: p.write_bytes(b"PK zip"))
+        assert is_kind(os.lstat(node).st_mode), kind
+    for bad in ("", str(tmp_path / "newdir") + "/", str(tmp_path / "no" / "such" / "x.fmu")):
+        with pytest.raises(results.OutputError):
+            results.write_file(bad, lambda p: p.write_bytes(b"PK zip"))
+    assert not (tmp_path / "newdir").exists() and not (tmp_path / "no").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["fifo", "dir"] + (["null"] if (tmp_path / "null").exists() else []))
+
+
+def test_a_one_file_result_is_whole_or_the_old_file_stays(tmp_path):
+    target = tmp_path / "x.ssp"
+    target.write_bytes(b"the old package")
+
+    def fails(p):
+        p.write_bytes(b"half a pack")
+        raise OSError(errno.ENOSPC, "No space left on device", str(p))
+
+    with pytest.raises(OSError):
+        results.write_file(target, fails)
+    assert target.read_bytes() == b"the old package" and [p.name for p in tmp_path.iterdir()] == ["x.ssp"]
+    results.write_file(target, lambda p: p.write_bytes(b"the new package"))
+    assert target.read_bytes() == b"the new package" and [p.name for p in tmp_path.iterdir()] == ["x.ssp"]
+
+
+def test_a_result_never_goes_into_a_directory_holding_other_files(tmp_path):
+    (tmp_path / "mine.txt").write_text("the user's notes")
+    with pytest.raises(results.OutputError, match="mine.txt"):
+        results.write(tmp_path, "test", _writer(["a.csv"]))
+    assert [p.name for p in tmp_path.iterdir()] == ["mine.txt"]
+    other = tmp_path / "other"
+    results.write(other, "random", _writer(["summary.json"]))
+    with pytest.raises(results.OutputError, match="seatfmu random"):
+        results.write(other, "sweep", _writer(["summary.json"]))
+    assert results.verify(other) == [] and json.loads((other / "manifest.json").read_text())["command"] == "random"
+    results.write(other, "random", _writer(["summary.json"]))  # its own result it replaces
+
+
+def test_a_second_run_on_the_same_directory_is_refused_while_the_first_writes(tmp_path):
+    import subprocess
+    import sys
+
+    out = tmp_path / "o"
+    out.mkdir()
+    holder = subprocess.Popen([sys.executable, "-c", "import sys, time; from seatfmu import results; "
+                               f"results.check_out({str(out)!r}, command='test'); print('held', flush=True); "
+                               "sys.stdin.read()"], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline() == "held\n"
+        with pytest.raises(results.OutputError, match=f"another seatfmu run is writing there \\(process {holder.pid}\\)"):
+            results.write(out, "test", _writer(["a.csv"]))
+        assert results.read_manifest(out) is None
+    finally:
+        holder.communicate("")
+    results.write(out, "test", _writer(["a.csv"]))  # the first run ended: its lock went with it
+    assert results.verify(out) == [] and sorted(p.name for p in out.iterdir()) == ["a.csv", "manifest.json"]
+
+
+@pytest.mark.parametrize("target", ["fifo", "newdir/", "."])
+def test_ssp_out_is_a_file_it_may_replace(tmp_path, capsys, monkeypatch, target):
+    import os
+
+    monkeypatch.chdir(tmp_path)
+    os.mkfifo("fifo")
+    assert main(["ssp", "--out", target]) == 2
+    err = capsys.readouterr().err.strip().split("\n")
+    assert len(err) == 1 and err[0].startswith("seatfmu: error: --out") and target.rstrip("/") in err[0]
+    assert sorted(os.listdir()) == ["fifo"]
+
+
+
+def test_a_resume_refuses_an_edited_or_corrupt_checkpoint_line(tmp_path):
+    identity = {"run": 1}
+    cp = results.Checkpoint(tmp_path, "test", identity)
+    for i in range(3):
+        cp.put(f"p{i}", {"value": 0.1 * i})
+    cp.close()
+    good = (tmp_path / ".resume-test.jsonl").read_text()
+    assert results.Checkpoint(tmp_path, "test", identity, resume=True).done["p2"] == {"value": 0.1 * 2}
+
+    lines = good.splitlines()
+    cases = {"an edited number": lines[2].replace("0.1", "0.2"),
+             "a line of another type": "[1, 2]",
+             "NUL bytes": "\0" * 40,
+             "a line without its checksum": json.dumps({"key": "p1", "value": {"value": 0.1}})}
+    for what, bad in cases.items():
+        (tmp_path / ".resume-test.jsonl").write_text("\n".join([lines[0], lines[1], bad, lines[3]]) + "\n")
+        with pytest.raises(results.ResumeError, match="line 3: corrupt or edited"):
+            results.Checkpoint(tmp_path, "test", identity, resume=True)
+    # the interruption's own mark, a last line cut short, is dropped and the rest kept
+    (tmp_path / ".resume-test.jsonl").write_text(good[:-20])
+    assert sorted(results.Checkpoint(tmp_path, "test", identity, resume=True).done) == ["p0", "p1"]
+    # a line copied from a run with other settings does not pass as this run's
+    (tmp_path / "o").mkdir()
+    other = results.Checkpoint(tmp_path / "o", "test", {"run": 2})
+    other.put("p1", {"value": 0.1})
+    other.close()
+    foreign = (tmp_path / "o" / ".resume-test.jsonl").read_text().splitlines()[1]
+    (tmp_path / ".resume-test.jsonl").write_text("\n".join([lines[0], foreign]) + "\n")
+    with pytest.raises(results.ResumeError, match="line 2"):
+        results.Checkpoint(tmp_path, "test", identity, resume=True)
+    (tmp_path / ".resume-test.jsonl").write_text("[]\n")
+    with pytest.raises(results.ResumeError, match="belongs to a run with other"):
+        results.Checkpoint(tmp_path, "test", identity, resume=True)
+
+
+def test_a_sweep_into_a_directory_of_user_files_deletes_nothing(tmp_path, capsys):
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "summary.json").write_text("the user's own summary")  # a name the sweep writes, not its result
+    assert main(SWEEP + ["--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().split("\n")
+    assert err[-1].startswith("seatfmu: error: --out") and "summary.json" in err[-1]
+    assert [p.name for p in out.iterdir()] == ["summary.json"] and (out / "summary.json").read_text() == "the user's own summary"

@@ -106,6 +106,9 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+        from .. import results
+
+        results.release_all()  # a run that failed before writing leaves no lock behind
         if code is None:
             for path in CREATED:  # made by this command and left empty: remove it again
                 try:

@@ -101,7 +101,7 @@ def run(args) -> int:
         bounds = fitting.check(data, base, free, settings, mapping)
     except UsageError as exc:  # a free parameter's (key: its name), or the data's
         raise exc.at(flag="--free" if exc.key in free else None) from None
-    out = values.out(args)
+    out = values.out(args, keep=(fitting.LOG,))
     kind = "sweep points" if isinstance(data, fitting.SweepPoints) else "a time record"
     print(f"fit: {', '.join(bounds)} to {kind} ({args.data}); {args.starts} Latin hypercube starts "
           f"(seed {args.seed})", file=sys.stderr)
@@ -111,7 +111,7 @@ def run(args) -> int:
     cp = values.checkpoint(args, out, "fit", identity, mapping)
     try:
         result = fitting.fit(data, base, free, settings, workers=args.workers, scheduler=scheduler, checkpoint=cp,
-                             progress=True, log_file=out / "fit.log", mapping=mapping)
+                             progress=True, log_file=out / fitting.LOG, mapping=mapping)
     except fitting.FitError as exc:
         raise RunError(str(exc)) from None
     except (OSError, TimeoutError) as exc:  # e.g. no scheduler at that address

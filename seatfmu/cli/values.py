@@ -112,15 +112,17 @@ def scheduler(address: str | None) -> str | None:
     return address.strip()
 
 
-def out(args, flag: str = "--out"):
-    """Check --out before any computation (made, writable); remembers a
+def out(args, flag: str = "--out", claim: bool = True, keep: tuple[str, ...] = ()):
+    """Check --out before any computation (made, writable, and with ``claim``
+    this command's: locked, holding nothing but its own earlier result;
+    ``keep``: a log the command writes beside its result); remembers a
     directory made here, removed again if the command fails before writing."""
     from .. import results
 
     text = getattr(args, "out", None)
     existed = bool(text and str(text).strip()) and os.path.lexists(os.path.expanduser(str(text)))
     try:
-        path = results.check_out(text, flag)
+        path = results.check_out(text, flag, command=args.command if claim else None, keep=keep)
     except results.OutputError as exc:
         raise UsageError(str(exc)) from None
     if not existed:

@@ -35,7 +35,7 @@ def run(args) -> int:
     values.workers(args.workers)
     if args.out is None:
         args.out = f"verify-{plan.stem}"
-    out = values.out(args)  # before any computation: an unusable --out loses no work
+    out = values.out(args, claim=False)  # before any computation; verify keeps its own result directory
     if args.baseline is not None and not Path(args.baseline).is_dir():
         raise UsageError(f"--baseline {args.baseline}: no such directory")
     if args.fmu is not None and not Path(args.fmu).exists():
