@@ -444,6 +444,86 @@ def bench_optimize(quick, smoke=False):
             "screen_seat_value_error_pct_max": 100 * float(np.max(err))}
 
 
+def _bound(jobs: int, workers: int = 2) -> float:
+    """The efficiency equal jobs allow on ``workers``: jobs / (workers x rounds)."""
+    return jobs / (workers * -(-jobs // workers))
+
+
+def bench_efficiency(smoke=False):
+    """Parallel efficiency on 2 workers (serial time / (2 x time on 2)) of one
+    named job per kind, each 10-20 s serial on this machine, every run on
+    the one executor (seatfmu.lab.executor), the 2 workers' start-up and FMU
+    loading counted (what a user waits for); ``bound``: what the work's
+    division allows (equal jobs: jobs / (2 x rounds)). A local Dask
+    cluster's start-up is measured on its own."""
+    from dask.distributed import Client, LocalCluster
+
+    from seatfmu.workflows import fit as F
+    from seatfmu.workflows import optimize as opt
+    from seatfmu.workflows.study import StudySettings, one_at_a_time, parse_values, run_study
+    from seatfmu.workflows.verify import run_plan
+
+    base = presets.parameters("isri")
+    out = {}
+
+    def measure(name, job, bound, what, **kw):
+        serial, _ = timed(job, 1, **kw)
+        two, _ = timed(job, 2, **kw)
+        out[name] = {"job": what, "serial_s": serial, "two_workers_s": two, "efficiency": serial / (2 * two),
+                     "bound": bound}
+
+    # sweep: 3 amplitudes x 76 frequencies (0.5-8 Hz by 0.1), then the break-away bisection (3 runs a round)
+    freqs = DEFAULT_FREQUENCIES[::10] if smoke else DEFAULT_FREQUENCIES
+    measure("sweep", lambda w: sweep(base, DEFAULT_AMPLITUDES_PP, freqs, workers=w, progress=False), 1.0,
+            f"seatfmu sweep: the default 3 amplitudes x {len(freqs)} frequencies")
+
+    # FMU study: 8 equal cases (4 parameters x0.75, x1.25), 4 frequencies and a 20 s random record each
+    names = ("K1A", "C1A") if smoke else ("K1A", "C1A", "FCD", "Kc")
+    cases = one_at_a_time(base, {n: parse_values("x0.75,x1.25", base[n]) for n in names})
+    settings = StudySettings(method="fmu", frequencies_hz=(1.0, 1.4, 2.0, 2.6), random_duration_s=5 if smoke else 20)
+    measure("study", lambda w: run_study(cases, settings, workers=w, progress=False), _bound(len(cases)),
+            f"seatfmu study --method fmu: {len(cases)} cases")
+
+    # fit: 4 free parameters on the FMU alone (no multistart): each Jacobian a batch of 5 parameter vectors
+    from seatfmu.lab.measurements import SweepPoints
+
+    truth = dict(base, K1A=base["K1A"] * 1.15, C1A=base["C1A"] * 0.85, FCD=base["FCD"] * 1.2)
+    rows = [(f, a, q) for q in ("seat", "suspension") for a in (0.025,)
+            for f in ((1.4, 2.6) if smoke else (1.0, 1.4, 2.0, 2.6, 3.5))]
+    n = len(rows)
+    pts = SweepPoints("bench", np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
+                      tuple(r[2] for r in rows), np.ones(n), np.full(n, np.nan), ("at",) * n)
+    pts = SweepPoints("bench", pts.frequency_hz, pts.amplitude_pp_m, pts.quantity, F.model_points(truth, pts),
+                      pts.phase_deg, pts.point)
+    free = {"K1A": None, "C1A": None, "FCD": None, "C1B": None}
+    fs = F.FitSettings(starts=0, linearized=False, profile=False, curve_points=0,
+                       max_evaluations=2 if smoke else 6)
+    measure("fit", lambda w: F.fit(pts, base, free, fs, workers=w), 5 / 6,
+            f"seatfmu fit --free K1A,C1A,FCD,C1B on the FMU, {n} points (a Jacobian: 5 parameter vectors)")
+
+    # optimize: 2 batches of 8 FMU trials (20 s records), no screen, no robustness check
+    ofree = tuple(opt.Free(k, 0.5 * base[k], 1.5 * base[k]) for k in ("K1A", "C1A", "C1B", "FCD"))
+    problem = opt.Problem(base=base, free=ofree, duration_s=5.0 if smoke else 20.0,
+                          constraints=(opt.parse_constraint("stop_impacts <= 0"),))
+    okw = dict(trials=opt.BATCH if smoke else 2 * opt.BATCH, screen_trials=0, robust_seeds=0, light_heavy=False,
+               curves=False)
+    measure("optimize", lambda w: opt.optimize(problem, workers=w, **okw), _bound(opt.BATCH),
+            f"seatfmu optimize: {okw['trials']} FMU trials in batches of {opt.BATCH}")
+
+    # plan: the EEC class II plan (2 loads of one 120 s random test): 2 equal jobs
+    plan = ROOT / "plans" / "eec-78-764-class2.toml"
+    measure("plan", lambda w: run_plan(plan, workers=w), _bound(2), "seatfmu verify eec-78-764-class2: 2 jobs")
+
+    t0 = time.perf_counter()
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0") as cluster, Client(cluster) as c:
+        started = time.perf_counter() - t0
+        two, _ = timed(run_study, cases, settings, client=c, progress=False)
+    out["dask_local_cluster_start_s"] = started
+    out["study_on_started_dask_cluster"] = {"two_workers_s": two,
+                                            "efficiency": out["study"]["serial_s"] / (2 * two)}
+    return out
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     mode = parser.add_mutually_exclusive_group()

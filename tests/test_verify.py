@@ -302,24 +302,37 @@ frequencies_hz = [1.2, 2.0, 2.6]
 # -- resume ----------------------------------------------------------------------------
 
 def test_resume_continues_and_ends_with_the_same_results(tmp_path, monkeypatch):
+    from seatfmu import results
+
     plan = write(tmp_path, small(5.0))
     out = tmp_path / "out"
     full = verify.run_plan(plan, out=out, workers=2)
-    # an interrupted run: one finished test kept, the others never written
-    manifest = json.loads((out / "manifest.json").read_text())
-    keep = manifest["finished"][0]
-    manifest["finished"] = [keep]
-    (out / "manifest.json").write_text(json.dumps(manifest))
-    for f in (out / "jobs").glob("*.json"):
-        if f.stem != keep:
-            f.unlink()
-    (out / "results.json").unlink()
+    assert not results.verify(out) and (out / "parameters.ssv").is_file()
+    assert not (out / ".resume-verify.jsonl").exists()  # the result is written: no checkpoint left
+    # an interrupted run: Ctrl-C once the first test has finished
+    put = results.Checkpoint.put
+
+    def interrupted(self, key, value):
+        put(self, key, value)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(results.Checkpoint, "put", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        verify.run_plan(plan, out=out, workers=1)
+    monkeypatch.setattr(results.Checkpoint, "put", put)
+    assert not (out / "manifest.json").exists()  # no complete result claimed
+    keep = json.loads((out / ".resume-verify.jsonl").read_text().splitlines()[1])["key"]
+    # another plan cannot resume this run
+    other = write(tmp_path, small(4.0), "other.toml")
+    with pytest.raises(PlanError, match="another plan"):
+        verify.run_plan(other, out=out, resume=True)
 
     ran = []
     real = verify.run_job
     monkeypatch.setattr(verify, "run_job", lambda test, load, *a: ran.append((test.name, load)) or real(test, load, *a))
     resumed = verify.run_plan(plan, out=out, workers=1, resume=True)
     assert resumed["resumed"] == [keep] and len(ran) == len(full["tests"]) - 1
+    assert not results.verify(out) and not (out / ".resume-verify.jsonl").exists()
     # the same results; numbers to rounding (a BLAS dot product may sum in
     # another order in another process: a difference of one ulp was seen)
     after = json.loads((out / "results.json").read_text())
@@ -332,11 +345,6 @@ def test_resume_continues_and_ends_with_the_same_results(tmp_path, monkeypatch):
             {k: v for k, v in b["metrics"].items() if k not in numbers}
         assert [(c["metric"], c["limit"], c["passed"]) for c in a["checks"]] == \
             [(c["metric"], c["limit"], c["passed"]) for c in b["checks"]]
-
-    # another plan in the same directory is refused
-    other = write(tmp_path, small(4.0), "other.toml")
-    with pytest.raises(PlanError, match="another plan"):
-        verify.run_plan(other, out=out, resume=True)
 
 
 # -- shipped plans ------------------------------------------------------------------------

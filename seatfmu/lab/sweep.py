@@ -30,14 +30,13 @@ from __future__ import annotations
 
 import math
 import os
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..fmu import presets
-from ..fmu import worker as fmu_worker
 from .excitation import sine_floor
+from .executor import Executor, worker_fmu
 
 DEFAULT_AMPLITUDES_PP = (0.0125, 0.025, 0.0375)  # m peak-to-peak: the thesis's laboratory amplitudes
 DEFAULT_FREQUENCY_GRID = (0.5, 8.0, 0.1)  # Hz: start, stop (inclusive), step
@@ -154,29 +153,13 @@ def run_frequency(fmu, params: dict, frequency_hz: float, amplitude_pp: float,
     }
 
 
-# -- parallel workers: each process loads the FMU once ------------------------
-
-_worker_fmu = None
+# -- the runs on the executor ---------------------------------------------------
 
 
-def _worker_init(fmu_dir: str, in_worker: bool = True, mapping=None) -> None:
-    global _worker_fmu
-    from ..fmu import SeatFMU
-
-    if in_worker:
-        import signal
-
-        # The parent alone handles Ctrl-C (the terminal sends it to every
-        # process of the group) and stops its workers; a worker told to
-        # terminate just ends (a forked worker inherits the parent's handlers).
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    _worker_fmu = SeatFMU(fmu_dir, instance_name=f"sweep-{os.getpid()}", mapping=mapping)
-
-
-def _worker_run(task: tuple) -> dict:
+def _run_task(task: tuple, fmu_file: str, mapping=None) -> dict:
+    """One run on a worker's FMU, loaded once per worker (seatfmu.lab.executor)."""
     params, frequency_hz, amplitude_pp, settings = task
-    return run_frequency(_worker_fmu, params, frequency_hz, amplitude_pp, settings)
+    return run_frequency(worker_fmu(fmu_file, mapping), params, frequency_hz, amplitude_pp, settings)
 
 
 def _task_key(task: tuple) -> str:
@@ -185,100 +168,24 @@ def _task_key(task: tuple) -> str:
     return f"{amplitude_pp!r}@{frequency_hz!r}"
 
 
-class _Runner:
-    """Runs sweep tasks in this process or in one pool of worker processes
-    kept for the whole sweep (starting workers costs about a second each).
+def _run_all(executor, tasks: list[tuple], checkpoint=None, progress: bool = False) -> list[dict]:
+    """The rows of ``tasks`` in their order; with a ``checkpoint`` every
+    finished run is recorded as it finishes, and a run it holds already is
+    not run again."""
+    from ..report import progress_bar
 
-    The FMU is unpacked once, here, into a temporary directory that every
-    worker loads in place and that is removed when the sweep ends however
-    it ends (a worker process ends without running its own clean-up). If
-    the sweep stops early (an error, Ctrl-C, SIGTERM) the workers are
-    terminated, not waited for. With a ``checkpoint`` every finished run is
-    recorded, and a run it already holds is not run again. An FMU of
-    another exporter (``mapping`` not our own) runs in a worker process even
-    for one worker, unless this process is a worker already."""
-
-    def __init__(self, workers: int, fmu_file: str, checkpoint=None, mapping=None):
-        self.workers, self.fmu_file, self.pool, self.checkpoint = workers, fmu_file, None, checkpoint
-        self.unzip_dir = None
-        self.mapping = mapping
-
-    def __enter__(self):
-        import tempfile
-        import zipfile
-
-        if os.path.isdir(self.fmu_file):
-            fmu_dir = self.fmu_file
-        else:
-            self.unzip_dir = tempfile.mkdtemp(prefix="seatfmu-sweep-")
-            with zipfile.ZipFile(self.fmu_file) as zf:
-                zf.extractall(self.unzip_dir)
-            fmu_dir = self.unzip_dir
-        mapping = None if self.mapping is None else self.mapping.at(fmu_dir)
-        foreign = mapping is not None and not mapping.native
-        try:
-            if self.workers > 1 or (foreign and not fmu_worker.in_worker()):
-                # fork starts a worker in milliseconds, spawn re-imports everything
-                # (about a second, as long as a whole sweep's worth of gain)
-                self.pool = ProcessPoolExecutor(self.workers, mp_context=fmu_worker.context(),
-                                                initializer=_worker_init, initargs=(fmu_dir, True, mapping))
-            else:
-                _worker_init(fmu_dir, in_worker=False, mapping=mapping)
-        except BaseException:
-            self._remove_unzipped()
-            raise
-        return self
-
-    def __exit__(self, exc_type, *exc):
-        global _worker_fmu
-        try:
-            if self.pool is not None:
-                if exc_type is None:
-                    self.pool.shutdown()
-                else:
-                    # ProcessPoolExecutor has no public way to stop running workers
-                    # before Python 3.14 (terminate_workers): end them ourselves.
-                    processes = list((getattr(self.pool, "_processes", None) or {}).values())
-                    self.pool.shutdown(wait=False, cancel_futures=True)
-                    for p in processes:
-                        p.terminate()
-                    for p in processes:
-                        p.join(5)
-            elif _worker_fmu is not None:
-                _worker_fmu.close()
-                _worker_fmu = None
-        finally:
-            self._remove_unzipped()
-
-    def _remove_unzipped(self):
-        if self.unzip_dir is not None:
-            import shutil
-
-            shutil.rmtree(self.unzip_dir, ignore_errors=True)
-            self.unzip_dir = None
-
-    def map(self, tasks: list[tuple], progress: bool = False) -> list[dict]:
-        from ..report import progress_bar
-
-        cp = self.checkpoint
-        rows = [cp.get(_task_key(t)) if cp is not None else None for t in tasks]
-        todo = [i for i, row in enumerate(rows) if row is None]
-        todo_tasks = [tasks[i] for i in todo]
-        from concurrent.futures.process import BrokenProcessPool
-
-        from ..errors import RunError
-
-        results = self.pool.map(_worker_run, todo_tasks, chunksize=1) if self.pool else map(_worker_run, todo_tasks)
-        with progress_bar(len(tasks), "sweep", "run", progress, initial=len(tasks) - len(todo)) as bar:
-            try:
-                for i, row in zip(todo, results):
-                    if cp is not None:
-                        cp.put(_task_key(tasks[i]), row)
-                    rows[i] = row
-                    bar.update()
-            except BrokenProcessPool:  # the finished runs are in the checkpoint
-                raise RunError("a worker process died while running the FMU (did the FMU crash?)") from None
-        return rows
+    cp = checkpoint
+    rows = [cp.get(_task_key(t)) if cp is not None else None for t in tasks]
+    todo = [i for i, row in enumerate(rows) if row is None]
+    with progress_bar(len(tasks), "sweep", "run", progress, initial=len(tasks) - len(todo)) as bar:
+        for k, row in executor.as_completed(_run_task, [tasks[i] for i in todo], executor.fmu_file,
+                                            executor.mapping):
+            i = todo[k]
+            if cp is not None:
+                cp.put(_task_key(tasks[i]), row)
+            rows[i] = row
+            bar.update()
+    return rows
 
 
 # -- the sweep -----------------------------------------------------------------
@@ -342,6 +249,8 @@ def sweep(
     progress: bool = True,
     checkpoint=None,
     mapping=None,
+    scheduler: str | None = None,
+    client=None,
 ) -> SweepResult:
     """Run the laboratory sweep; returns rows and per-amplitude summary.
 
@@ -353,6 +262,8 @@ def sweep(
     run and supplies those an interrupted sweep already finished.
     ``mapping``: any seat FMU (seatfmu.fmu.mapping.FMUMapping; its file
     unless ``fmu_file`` is given); ``params`` then are that FMU's own.
+    ``workers`` worker processes (1: this process, for our FMU), or a Dask
+    ``scheduler`` address or open ``client`` (seatfmu.lab.executor).
     """
     from ..fmu import fmu_path
 
@@ -367,8 +278,9 @@ def sweep(
         raise ValueError("frequencies and amplitudes must be positive")
     tasks = [(params, f, a, settings) for a in amps for f in freqs]
     extra = [(params, vehicle_frequency_hz, a, settings) for a in amps if vehicle_frequency_hz not in freqs]
-    with _Runner(min(workers, len(tasks + extra)), fmu_file, checkpoint, mapping) as runner:
-        rows = runner.map(tasks + extra, progress)
+    with Executor(min(workers, len(tasks + extra)), fmu_file=fmu_file, mapping=mapping, scheduler=scheduler,
+                  client=client) as runner:
+        rows = _run_all(runner, tasks + extra, checkpoint, progress)
         for r in rows[: len(tasks)]:
             r["on_grid"] = True
         for r in rows[len(tasks):]:
@@ -379,7 +291,7 @@ def sweep(
         live = {a: b for a, b in brackets.items() if b is not None and math.isfinite(b[1])}
         while live and any(hi - lo > breakaway_resolution_hz for lo, hi in live.values()):
             mids = {a: 0.5 * (lo + hi) for a, (lo, hi) in live.items() if hi - lo > breakaway_resolution_hz}
-            probe = runner.map([(params, f, a, settings) for a, f in mids.items()])
+            probe = _run_all(runner, [(params, f, a, settings) for a, f in mids.items()], checkpoint)
             for (a, f), r in zip(mids.items(), probe):
                 lo, hi = live[a]
                 live[a] = (f, hi) if r["locked"] else (lo, f)

@@ -31,7 +31,7 @@ Stages (``FitSettings``):
    ``starts`` points of a seeded Latin hypercube over the log bounds; the
    best of these goes on to
 2. the FMU in the time domain (seatfmu.lab.sweep.run_frequency, one run per
-   frequency and amplitude, run on the workers of seatfmu.workflows.cluster);
+   frequency and amplitude, run on the workers of seatfmu.lab.executor);
    its Jacobian by forward differences of ``fd_step`` in ``x`` (central
    ones for the statistics at the optimum), all the perturbed parameter
    sets of one Jacobian run as one batch in parallel.
@@ -309,7 +309,7 @@ def _fmu_task(chunk: list, fmu_file: str, settings, mapping=None) -> list:
     for the fit to handle, not an exception that ends the batch (and whose
     traceback a Dask worker would print)."""
     from ..lab.sweep import run_frequency
-    from .cluster import worker_fmu
+    from ..lab.executor import worker_fmu
 
     fmu = worker_fmu(fmu_file, mapping)
     needs_suspension = "a_suspension" in fmu.provides  # another FMU may have no suspension output
@@ -416,7 +416,7 @@ def model_points(params: dict, points: SweepPoints, method: str = "fmu", pool=No
                  settings: FitSettings = FitSettings(), peak_hz: bool = False):
     """The model's transmissibility at every point (its quantity; ``at``: the
     value at its frequency, ``peak``: the curve's peak near it), by the FMU
-    (``pool``: an open seatfmu.workflows.cluster pool, else this process) or
+    (``pool``: an open seatfmu.lab.executor pool, else this process) or
     the linearisation (``method="linearized"``): to predict unseen points.
     ``peak_hz=True``: ``(values, peak_hz)``, the second the frequency of each
     ``peak`` point's model peak (NaN at an ``at`` point)."""
@@ -428,9 +428,9 @@ def model_points(params: dict, points: SweepPoints, method: str = "fmu", pool=No
     elif method != "fmu":
         raise ValueError(f"method must be fmu or linearized, not {method!r}")
     elif pool is None:
-        from .cluster import cluster
+        from ..lab.executor import Executor
 
-        with cluster(fmu=True, inline=True) as own:
+        with Executor(1, inline=True) as own:
             v = _fmu_values([params], points, own, _sweep_settings(settings), settings.runs_per_task)[0]
     else:
         v = _fmu_values([params], points, pool, _sweep_settings(settings), settings.runs_per_task)[0]
@@ -703,7 +703,7 @@ def _record_h1(record: TimeRecord, settings: FitSettings) -> dict:
 
 def _record_task(params: dict, fmu_file: str, record: TimeRecord, mapping=None):
     """Worker: the FMU's a_seat over the record, or what went wrong (a str)."""
-    from .cluster import worker_fmu
+    from ..lab.executor import worker_fmu
 
     fmu = worker_fmu(fmu_file, mapping)
     t, a = record.time_s, record.a_floor
@@ -1177,7 +1177,7 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
     """Fit the ``free`` parameters ({name: (lo, hi) or None for the default
     bounds}) of the full parameter set ``base`` to ``data`` (SweepPoints or
     a TimeRecord). ``workers`` / ``scheduler``: where the FMU runs
-    (seatfmu.workflows.cluster; ``workers=1``: this process).
+    (seatfmu.lab.executor; ``workers=1``: this process).
     ``checkpoint``: a seatfmu.results.Checkpoint keeping every FMU evaluation.
     ``progress``: a progress line on stderr at least every 5 s. ``log_file``:
     where the workers' logging and every failed evaluation go (never stderr).
@@ -1187,7 +1187,7 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
     from dataclasses import replace
 
     from ..fmu import presets
-    from .cluster import cluster
+    from ..lab.executor import Executor
 
     foreign = mapping is not None and not mapping.native
     base = dict(base) if foreign else {**presets.parameters(), **base}
@@ -1203,8 +1203,8 @@ def fit(data, base: dict, free: dict, settings: FitSettings = FitSettings(), wor
         raise FitError("FitSettings: neither the linearised stage nor the FMU refinement is on")
     if log_file is not None:
         open(log_file, "w").close()  # this fit's log only (the cluster and the failures append)
-    with cluster(fmu=True, workers=workers, scheduler=scheduler, inline=(workers == 1), log_file=log_file,
-                 mapping=mapping) as pool:
+    with Executor(workers, scheduler=scheduler, inline=(workers == 1), log_file=log_file,
+                  mapping=mapping) as pool:
         prog = _FitProgress(progress)
         problem = _Problem(data, base, bounds, settings, pool, checkpoint, prog)
         prog.problem = problem
@@ -1378,11 +1378,11 @@ def points_jacobian(result: FitResult, points: SweepPoints, fit_settings: FitSet
     points ``points`` (their "at" values) in the log of the fit's free
     parameters, forward differences of ``fd_step`` at the fitted values, and
     the model's values there."""
-    from .cluster import cluster
+    from ..lab.executor import Executor
 
     names = list(result.parameters)
     bounds = {k: tuple(result.parameters[k]["bounds"]) for k in names}
-    with cluster(fmu=True, workers=workers, scheduler=scheduler, inline=(workers == 1)) as pool:
+    with Executor(workers, scheduler=scheduler, inline=(workers == 1)) as pool:
         problem = _Problem(points, result.params, bounds, fit_settings, pool, None)
         x = np.zeros(len(names))  # the fitted values are the scale: x = 0 is the fit
         J = problem.jacobian(x, "fmu")

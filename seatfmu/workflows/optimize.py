@@ -33,7 +33,7 @@ NSGA-II gives the Pareto front with the same constraints.
 
 Reproducible whatever the number of workers: candidates are asked in
 batches of ``BATCH`` (fixed, not the worker count), evaluated through
-``Pool.map`` (results in item order) and told in trial order, with a seeded
+``Executor.map`` (results in item order) and told in trial order, with a seeded
 sampler; so the sampler sees the same history on 1 worker or 100.
 
 Screening: a first search runs on the statistical equivalent linearisation
@@ -75,7 +75,7 @@ from ..errors import UsageError
 from ..lab import limits
 from ..lab.limits import Limit
 from ..lab.sweep import DEFAULT_VEHICLE_FREQUENCY_HZ, frequency_grid
-from .cluster import cluster, worker_fmu
+from ..lab.executor import Executor, worker_fmu
 
 OBJECTIVES = ("seat_value", "seat_rms_wk", "vdv_seat")
 RANDOM_METRICS = OBJECTIVES + ("seat_rms", "max_abs_travel_m", "travel_rms_m", "stop_impacts")
@@ -559,8 +559,8 @@ def optimize(problem: Problem, trials: int = 48, screen_trials: int = 200, worke
         screen = search(problem, screen_trials, "linearized", run_screen, problem.seed)
     picks = _screen_picks(screen, problem, BATCH) if screen else []
 
-    with cluster(fmu=True, workers=workers, scheduler=scheduler, client=client, inline=(workers == 1),
-                 mapping=problem.mapping) as pool:
+    with Executor(workers, scheduler=scheduler, client=client, inline=(workers == 1),
+                  mapping=problem.mapping) as pool:
         def cached_map(fn, keyed_items):
             """pool.map over the items the checkpoint does not hold, in item order."""
             out = [checkpoint.get(_key(k)) if checkpoint is not None else None for k, _ in keyed_items]

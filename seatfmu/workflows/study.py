@@ -1,9 +1,9 @@
 """Parametric studies: one-at-a-time variations around a preset, or full
 grids, by either method (the FMU in the time domain or the equivalent
-linearisation), run on dask.distributed.
+linearisation), run on the one executor (seatfmu.lab.executor).
 
-By default a local cluster starts (no set-up); ``scheduler`` connects to an
-existing one instead (seatfmu.workflows.cluster). A failing case is reported in its row (``error``) with its parameters and
+By default worker processes on this machine run the cases (no set-up);
+``scheduler`` connects to a running Dask cluster instead. A failing case is reported in its row (``error``) with its parameters and
 does not stop the study.
 
 Metrics per case:
@@ -24,8 +24,8 @@ import numpy as np
 from ..analysis import linearized
 from ..errors import UsageError
 from ..lab import excitation
+from ..lab.executor import Executor, worker_fmu
 from ..lab.sweep import DEFAULT_FREQUENCIES, DEFAULT_VEHICLE_FREQUENCY_HZ
-from .cluster import cluster, worker_fmu
 
 class StudyError(UsageError, ValueError):
     """A study that cannot run as asked; the message names the setting."""
@@ -181,7 +181,7 @@ def run_case(case: Case, settings: StudySettings, fmu_file: str | None, mapping=
     return row
 
 
-# -- the study on Dask ----------------------------------------------------------
+# -- the study on the executor ----------------------------------------------------------
 
 
 def refused(cases: list[Case], settings: StudySettings, mapping=None) -> dict[int, dict]:
@@ -211,19 +211,17 @@ def _case_key(i: int) -> str:
 def run_study(cases: list[Case], settings: StudySettings = StudySettings(), scheduler: str | None = None,
               workers: int | None = None, progress: bool = True, client=None, checkpoint=None,
               mapping=None) -> list[dict]:
-    """Run every case on a Dask cluster; rows in the order of ``cases``.
+    """Run every case on the executor; rows in the order of ``cases``.
 
     ``client``: an existing dask.distributed Client; else ``scheduler``
-    (address of a running scheduler); else a local cluster of ``workers``
-    single-threaded worker processes (default: all cores). A case the FMU
+    (address of a running scheduler); else ``workers`` worker processes
+    (default: all cores; 1: this process). A case the FMU
     refuses is not run (its row says why). ``checkpoint``: a
     seatfmu.results.Checkpoint that records each finished case and supplies
     those an interrupted study already finished. ``mapping``: another seat
     FMU (seatfmu.fmu.mapping), by the FMU method (our linearisation is our
     model's).
     """
-    from dask.distributed import as_completed
-
     if mapping is not None and not mapping.native and settings.method != "fmu":
         raise StudyError(f"method {settings.method!r}: the equivalent linearisation is this project's model, "
                          f"not {mapping.path}'s: use method 'fmu'")
@@ -238,17 +236,14 @@ def run_study(cases: list[Case], settings: StudySettings = StudySettings(), sche
         return rows
     from ..report import progress_bar
 
-    with cluster(settings.method == "fmu", scheduler, workers, client, mapping=mapping) as pool:
-        futures = [pool.client.submit(run_case, cases[i], settings, pool.fmu_file, pool.mapping, pure=False)
-                   for i in todo]
-        order = {f.key: i for i, f in zip(todo, futures)}
+    with Executor(workers, fmu=settings.method == "fmu", scheduler=scheduler, client=client, mapping=mapping,
+                  inline=workers == 1) as pool:
         with progress_bar(len(cases), "study", "case", progress, initial=len(cases) - len(todo)) as bar:
-            for future in as_completed(futures):
-                i = order[future.key]
-                try:
-                    rows[i] = future.result()
-                except Exception as exc:  # the worker itself died
-                    rows[i] = _row(cases[i], settings, f"worker failed: {exc}")
+            for k, row in pool.as_completed(run_case, [cases[i] for i in todo], settings, pool.fmu_file,
+                                            pool.mapping, return_exceptions=True):
+                i = todo[k]
+                # run_case reports a failing case in its row: an exception here is the worker itself
+                rows[i] = _row(cases[i], settings, f"worker failed: {row}") if isinstance(row, Exception) else row
                 if checkpoint is not None and not rows[i]["error"].startswith("worker failed"):
                     checkpoint.put(_case_key(i), rows[i])  # a lost worker is tried again on --resume
                 bar.update()

@@ -20,18 +20,16 @@ from __future__ import annotations
 import json
 import math
 import os
-import shutil
 import sys
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import EXIT_FAILED, EXIT_UNUSABLE
+from ..errors import EXIT_FAILED, EXIT_UNUSABLE, RunError
 from ..fmu import mapping as fmu_mapping
 from ..fmu.mapping import FMUMapping, MappingError, file_sha256  # noqa: F401  (old import paths)
+from ..lab.executor import Executor
 from ..report import plain
 from .notes import random_notes, sweep_notes
 from .plan import PlanError, load_plan, resolve_plan, shipped_plans
@@ -83,9 +81,9 @@ def inspect_fmu(plan, fmu=None) -> FMUInfo:
                    parameters=params, notes=list(mapping.notes))
 
 
-def load_parameters(plan, info: FMUInfo) -> dict:
-    """Complete parameter set of every load: the FMU's start values, then the
-    [fmu] parameter_file, the [fmu] parameters and the load's own."""
+def common_parameters(plan, info: FMUInfo) -> dict:
+    """The parameters every load starts from: the FMU's start values, then
+    the [fmu] parameter_file and the [fmu] parameters."""
     from ..fmu import parameters
 
     base = fmu_mapping.start_values(info.path)
@@ -102,6 +100,14 @@ def load_parameters(plan, info: FMUInfo) -> dict:
     common = dict(base)
     for where, values in layers:
         common.update(_convert(values, info, where, parameters))
+    return common
+
+
+def load_parameters(plan, info: FMUInfo) -> dict:
+    """Complete parameter set of every load: :func:`common_parameters`, then the load's own."""
+    from ..fmu import parameters
+
+    common = common_parameters(plan, info)
     out = {}
     for load in plan.loads:
         full = {**common, **_convert(load.parameters, info, f"load {load.name!r}", parameters)}
@@ -467,30 +473,26 @@ def regression_checks(result: dict, baseline: dict, rtol: float) -> list[dict]:
 
 # -- the plan --------------------------------------------------------------------
 
-def _write_json(path: Path, data) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(plain(data), indent=1) + "\n")
-    os.replace(tmp, path)  # a finished file or none, even when interrupted
-
-
 def run_plan(plan, fmu=None, out=None, workers: int | None = None, baseline=None, resume: bool = False,
-             progress: bool = False) -> dict:
+             progress: bool = False, scheduler: str | None = None, client=None) -> dict:
     """Run every test of ``plan`` (a Plan or a path) for each of its loads.
 
     ``fmu``: an FMU path instead of the plan's; ``out``: directory for
-    results.json, junit.xml, report.html and the finished tests
-    (jobs/, manifest.json) that ``resume`` continues from; ``baseline``: a
+    results.json, junit.xml, report.html, parameters.ssv and manifest.json
+    (seatfmu.results.write), and the finished tests (a
+    seatfmu.results.Checkpoint) that ``resume`` continues from; ``workers``,
+    ``scheduler``, ``client``: where the tests run (seatfmu.lab.executor); ``baseline``: a
     previous ``out`` to compare against with the plan's [regression] rtol.
     Raises PlanError when the plan or the FMU cannot be used."""
     plan = plan if not isinstance(plan, (str, Path)) else load_plan(plan)
     try:
-        return _run_plan(plan, fmu, out, workers, baseline, resume, progress)
+        return _run_plan(plan, fmu, out, workers, baseline, resume, progress, scheduler, client)
     except PlanError as exc:
         msg = str(exc)
         raise PlanError(msg if msg.startswith(str(plan.path)) else f"{plan.path}: {msg}") from None
 
 
-def _run_plan(plan, fmu, out, workers, baseline, resume, progress) -> dict:
+def _run_plan(plan, fmu, out, workers, baseline, resume, progress, scheduler=None, client=None) -> dict:
     info = inspect_fmu(plan, fmu)
     params = load_parameters(plan, info)
     base = None
@@ -502,13 +504,20 @@ def _run_plan(plan, fmu, out, workers, baseline, resume, progress) -> dict:
             raise PlanError(f"{bpath}: not a readable baseline ({exc})") from None
     jobs = [(f"{ti}-{li}", test, ld, params[ld], info) for ti, test in enumerate(plan.tests)
             for li, ld in enumerate(test.loads)]
-    done = _resumed(plan, info, Path(out), resume) if out is not None else {}
+    checkpoint = _checkpoint(plan, info, Path(out), resume) if out is not None else None
+    done = dict(checkpoint.done) if checkpoint is not None else {}
     todo = [j for j in jobs if j[0] not in done]
     workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
-    for key, result in _execute(todo, workers, progress, isolate=not info.native):
-        done[key] = result
-        if out is not None:
-            _store(Path(out), plan, info, key, result)
+    # each job opens the plan's FMU itself; another exporter's always in a worker process
+    with Executor(workers, fmu=False, mapping=info.mapping, scheduler=scheduler, client=client) as pool:
+        try:
+            for _, answer in pool.as_completed(_worker, todo):
+                key, result = _collect(answer)
+                done[key] = result
+                if checkpoint is not None:
+                    checkpoint.put(key, plain(result))
+        except RunError:  # the FMU cannot be used: the plan's verdict is no verdict
+            raise PlanError("a worker process died while running a test (did the FMU crash?)") from None
     results = [done[j[0]] for j in jobs]
     for r in results:
         r["checks"] = [c for c in r["checks"] if not c["metric"].startswith("baseline ")]
@@ -527,32 +536,9 @@ def _run_plan(plan, fmu, out, workers, baseline, resume, progress) -> dict:
         "resumed": sorted(k for k in done if k not in {j[0] for j in todo}),
     }
     if out is not None:
-        write_outputs(summary, Path(out))
+        write_outputs(summary, Path(out), common_parameters(plan, info))
+        checkpoint.remove()
     return summary
-
-
-def _execute(todo: list, workers: int, progress: bool, isolate: bool = False):
-    """The jobs' results as they finish: in this process (one worker, our
-    FMU), else in worker processes (an FMU of another exporter always)."""
-    from ..fmu import worker as fmu_worker
-
-    if workers == 1 and not (isolate and not fmu_worker.in_worker()):
-        for job in todo:
-            yield _collect(_worker(job))
-        return
-    with ProcessPoolExecutor(workers, mp_context=fmu_worker.context()) as pool:
-        futures = [pool.submit(_worker, job) for job in todo]
-        try:
-            for fut in as_completed(futures):
-                try:
-                    answer = fut.result()
-                except BrokenProcessPool:
-                    raise PlanError("a worker process died while running a test (did the FMU crash?)") from None
-                yield _collect(answer)
-        except BaseException:
-            for f in futures:
-                f.cancel()
-            raise
 
 
 def _collect(answer: tuple) -> tuple:
@@ -566,48 +552,42 @@ def _fingerprint(plan, info) -> dict:
     return {"plan_sha256": plan.sha256, "fmu_sha256": info.sha256}
 
 
-def _resumed(plan, info, out: Path, resume: bool) -> dict:
-    """Finished tests kept from an earlier run of the same plan on the same FMU."""
-    manifest = out / "manifest.json"
-    if not resume:
-        shutil.rmtree(out / "jobs", ignore_errors=True)
-        manifest.unlink(missing_ok=True)
-        return {}
-    if not manifest.exists():
-        return {}
-    data = json.loads(manifest.read_text())
-    if {k: data.get(k) for k in ("plan_sha256", "fmu_sha256")} != _fingerprint(plan, info):
-        raise PlanError(f"{manifest}: --resume: this directory holds a run of another plan or FMU; "
-                        "remove it or run without --resume")
-    done = {}
-    for key in data.get("finished", []):
-        try:
-            done[key] = json.loads((out / "jobs" / f"{key}.json").read_text())
-        except (OSError, ValueError):
-            pass  # run it again
-    return done
+def _checkpoint(plan, info, out: Path, resume: bool):
+    """The finished tests of this run (seatfmu.results.Checkpoint), with those
+    of an earlier run of the same plan on the same FMU when resuming."""
+    from ..results import Checkpoint, ResumeError, check_out
 
-
-def _store(out: Path, plan, info, key: str, result: dict) -> None:
-    (out / "jobs").mkdir(parents=True, exist_ok=True)
-    _write_json(out / "jobs" / f"{key}.json", result)
-    manifest = out / "manifest.json"
-    data = json.loads(manifest.read_text()) if manifest.exists() else {**_fingerprint(plan, info), "finished": []}
-    data["finished"] = sorted(set(data["finished"]) | {key})
-    _write_json(manifest, data)
+    check_out(out)
+    try:
+        return Checkpoint(out, "verify", _fingerprint(plan, info), resume=resume)
+    except ResumeError:
+        raise PlanError(f"{out}: --resume: this directory holds a run of another plan or FMU; "
+                        "remove it or run without --resume") from None
 
 
 # -- outputs ---------------------------------------------------------------------
 
-def write_outputs(summary: dict, out: Path) -> dict:
+VERIFY_FILES = ("results.json", "junit.xml", "report.html", "parameters.ssv")
+
+
+def write_outputs(summary: dict, out: Path, parameters: dict | None = None) -> dict:
+    """results.json, junit.xml, report.html and parameters.ssv (``parameters``:
+    the set every load starts from; default the first load's) in ``out``,
+    written whole or not at all, manifest.json last (seatfmu.results)."""
+    from .. import report, results
     from ..report_html import write_report
 
-    out.mkdir(parents=True, exist_ok=True)
-    files = {"results": out / "results.json", "junit": out / "junit.xml", "report": out / "report.html"}
-    _write_json(files["results"], summary)
-    write_junit(summary, files["junit"])
-    write_report(summary, files["report"])
-    return files
+    if parameters is None:
+        parameters = next(iter(summary["parameters"].values()), {})
+    foreign = None if summary["fmu"].get("native", True) else summary["fmu"]["path"]
+
+    def files(stage):
+        return {"results": report.write_json(stage / "results.json", summary),
+                "junit": write_junit(summary, stage / "junit.xml"),
+                "report": write_report(summary, stage / "report.html"),
+                "parameters": report.write_parameters(stage, parameters, "verify", fmu=foreign)}
+
+    return results.write(out, "verify", files, known=VERIFY_FILES)
 
 
 def write_junit(summary: dict, path: Path) -> Path:
