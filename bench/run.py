@@ -545,6 +545,7 @@ def main(argv=None):
     rtf = bench_real_time(2.0 if smoke else 20.0 if quick else 60.0)
     runaway = bench_runaway()
     optim = bench_optimize(quick, smoke)
+    eff = bench_efficiency(smoke)
     memory = None if args.skip_memory else bench_memory(60.0 if smoke else 3600.0)
 
     results = {
@@ -575,6 +576,10 @@ def main(argv=None):
                     "optimize_trials_per_s_2_workers": optim["trials_per_s_2_workers"],
                     "optimize_screen_speedup": optim["screen_speedup"]})
     results["details"]["optimize"] = optim
+    results["efficiency_2_workers"] = {k: v["efficiency"] for k, v in eff.items() if isinstance(v, dict)
+                                       and "bound" in v}
+    results["dask_local_cluster_start_s"] = eff["dask_local_cluster_start_s"]
+    results["details"]["efficiency"] = eff
     Path(args.out).write_text(json.dumps(results, indent=2) + "\n")
 
     rows = [
@@ -632,6 +637,14 @@ def main(argv=None):
                  f"{1e3 * optim['linearized_s_per_design']:.1f} ms vs {1e3 * optim['fmu_s_per_design']:.0f} ms; "
                  f"SEAT within {optim['screen_seat_value_error_pct_median']:.1f} % (median), "
                  f"{optim['screen_seat_value_error_pct_max']:.1f} % (max)"))
+    for kind in ("sweep", "study", "fit", "optimize", "plan"):
+        e = eff[kind]
+        rows.append((f"efficiency on 2 workers, {kind}", f"{e['efficiency']:.2f}",
+                     f">= {min(0.9, e['bound']):.2f}" + ("" if e["bound"] >= 0.9 else f" (bound {e['bound']:.2f})"),
+                     f"{e['job']}: {e['serial_s']:.1f} s serial, {e['two_workers_s']:.1f} s on 2 (start-up counted)"))
+    rows.append(("local Dask cluster start-up (2 workers)", f"{eff['dask_local_cluster_start_s']:.1f} s", "",
+                 f"then the study on it: {eff['study_on_started_dask_cluster']['two_workers_s']:.1f} s, efficiency "
+                 f"{eff['study_on_started_dask_cluster']['efficiency']:.2f}"))
     rows.append(("runaway doStep, time to the step cap", f"{runaway['seconds'] * 1e3:.0f} ms", "bounded",
                  "fmi2Discard, logged: too many internal steps" if runaway["status"] == 2 else str(runaway)))
     for d, r in rtf.items():

@@ -309,7 +309,8 @@ def test_resume_continues_and_ends_with_the_same_results(tmp_path, monkeypatch):
     full = verify.run_plan(plan, out=out, workers=2)
     assert not results.verify(out) and (out / "parameters.ssv").is_file()
     assert not (out / ".resume-verify.jsonl").exists()  # the result is written: no checkpoint left
-    # an interrupted run: Ctrl-C once the first test has finished
+    # an interrupted run elsewhere: Ctrl-C once the first test has finished
+    part = tmp_path / "part"
     put = results.Checkpoint.put
 
     def interrupted(self, key, value):
@@ -318,24 +319,24 @@ def test_resume_continues_and_ends_with_the_same_results(tmp_path, monkeypatch):
 
     monkeypatch.setattr(results.Checkpoint, "put", interrupted)
     with pytest.raises(KeyboardInterrupt):
-        verify.run_plan(plan, out=out, workers=1)
+        verify.run_plan(plan, out=part, workers=1)
     monkeypatch.setattr(results.Checkpoint, "put", put)
-    assert not (out / "manifest.json").exists()  # no complete result claimed
-    keep = json.loads((out / ".resume-verify.jsonl").read_text().splitlines()[1])["key"]
+    assert not (part / "manifest.json").exists()  # no complete result claimed
+    keep = json.loads((part / ".resume-verify.jsonl").read_text().splitlines()[1])["key"]
     # another plan cannot resume this run
     other = write(tmp_path, small(4.0), "other.toml")
     with pytest.raises(PlanError, match="another plan"):
-        verify.run_plan(other, out=out, resume=True)
+        verify.run_plan(other, out=part, resume=True)
 
     ran = []
     real = verify.run_job
     monkeypatch.setattr(verify, "run_job", lambda test, load, *a: ran.append((test.name, load)) or real(test, load, *a))
-    resumed = verify.run_plan(plan, out=out, workers=1, resume=True)
+    resumed = verify.run_plan(plan, out=part, workers=1, resume=True)
     assert resumed["resumed"] == [keep] and len(ran) == len(full["tests"]) - 1
-    assert not results.verify(out) and not (out / ".resume-verify.jsonl").exists()
+    assert not results.verify(part) and not (part / ".resume-verify.jsonl").exists()
     # the same results; numbers to rounding (a BLAS dot product may sum in
     # another order in another process: a difference of one ulp was seen)
-    after = json.loads((out / "results.json").read_text())
+    after = json.loads((part / "results.json").read_text())
     before = json.loads(json.dumps(plain(full)))
     assert [(t["name"], t["load"]) for t in after["tests"]] == [(t["name"], t["load"]) for t in before["tests"]]
     for a, b in zip(after["tests"], before["tests"]):

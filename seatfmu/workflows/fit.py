@@ -331,7 +331,16 @@ def _fmu_task(chunk: list, fmu_file: str, settings, mapping=None) -> list:
 
 
 def _fmu_runs(pool, items: list, settings, runs_per_task: int, on_done=None) -> list:
-    chunks = [items[i:i + runs_per_task] for i in range(0, len(items), runs_per_task)]
+    """The runs in tasks of at most ``runs_per_task``, and at least four per
+    worker where there are runs enough, of nearly equal size: one parameter
+    set's few runs keep every worker busy (runs differ in cost, a low
+    frequency simulating longer). Each run starts afresh: the split does not
+    change a result."""
+    n = len(items)
+    tasks = min(n, max(-(-n // runs_per_task), 4 * getattr(pool, "workers", 1)))
+    size, extra = divmod(n, tasks) if tasks else (0, 0)
+    bounds = [k * size + min(k, extra) for k in range(tasks + 1)]
+    chunks = [items[a:b] for a, b in zip(bounds, bounds[1:])]
     return [r for part in pool.map(_fmu_task, chunks, pool.fmu_file, settings, pool.mapping, on_done=on_done)
             for r in part]
 
