@@ -444,6 +444,13 @@ def bench_optimize(quick, smoke=False):
             "screen_seat_value_error_pct_max": 100 * float(np.max(err))}
 
 
+def _spin(n: int) -> int:
+    s = 0
+    for i in range(n):
+        s += i
+    return s
+
+
 def _bound(jobs: int, workers: int = 2) -> float:
     """The efficiency equal jobs allow on ``workers``: jobs / (workers x rounds)."""
     return jobs / (workers * -(-jobs // workers))
@@ -463,8 +470,17 @@ def bench_efficiency(smoke=False):
     from seatfmu.workflows.study import StudySettings, one_at_a_time, parse_values, run_study
     from seatfmu.workflows.verify import run_plan
 
+    from concurrent.futures import ProcessPoolExecutor
+
     base = presets.parameters("isri")
     out = {}
+    # the control: two equal pure-CPU loops, what this machine gives 2 processes right now (1.0 on 2 idle cores)
+    n = 2_000_000 if smoke else 20_000_000
+    serial, _ = timed(lambda: [_spin(n), _spin(n)])
+    with ProcessPoolExecutor(2) as pool:
+        two, _ = timed(lambda: list(pool.map(_spin, [n, n])))
+    out["control"] = {"job": "two equal pure-Python CPU loops in 2 processes", "serial_s": serial,
+                      "two_workers_s": two, "efficiency": serial / (2 * two), "bound": 1.0}
 
     def measure(name, job, bound, what, **kw):
         serial, _ = timed(job, 1, **kw)
@@ -472,15 +488,19 @@ def bench_efficiency(smoke=False):
         out[name] = {"job": what, "serial_s": serial, "two_workers_s": two, "efficiency": serial / (2 * two),
                      "bound": bound}
 
-    # sweep: 3 amplitudes x 76 frequencies (0.5-8 Hz by 0.1), then the break-away bisection (3 runs a round)
-    freqs = DEFAULT_FREQUENCIES[::10] if smoke else DEFAULT_FREQUENCIES
-    measure("sweep", lambda w: sweep(base, DEFAULT_AMPLITUDES_PP, freqs, workers=w, progress=False), 1.0,
-            f"seatfmu sweep: the default 3 amplitudes x {len(freqs)} frequencies")
+    # sweep: 3 amplitudes x 376 frequencies (0.5-8 Hz by 0.02), then the break-away bisection (3 runs a round)
+    from seatfmu.lab.sweep import frequency_grid
 
-    # FMU study: 8 equal cases (4 parameters x0.75, x1.25), 4 frequencies and a 20 s random record each
+    freqs = DEFAULT_FREQUENCIES[::10] if smoke else frequency_grid(0.5, 8.0, 0.02)
+    measure("sweep", lambda w: sweep(base, DEFAULT_AMPLITUDES_PP, freqs, workers=w, progress=False), 1.0,
+            f"seatfmu sweep: the default 3 amplitudes x {len(freqs)} frequencies (0.5-8 Hz)")
+
+    # FMU study: 8 cases (4 parameters x0.75, x1.25; the base case left out), each 61 frequencies and a
+    # 600 s random record
     names = ("K1A", "C1A") if smoke else ("K1A", "C1A", "FCD", "Kc")
-    cases = one_at_a_time(base, {n: parse_values("x0.75,x1.25", base[n]) for n in names})
-    settings = StudySettings(method="fmu", frequencies_hz=(1.0, 1.4, 2.0, 2.6), random_duration_s=5 if smoke else 20)
+    cases = one_at_a_time(base, {n: parse_values("x0.75,x1.25", base[n]) for n in names})[1:]
+    settings = StudySettings(method="fmu", frequencies_hz=(1.0, 2.0) if smoke else frequency_grid(0.5, 8.0, 0.125),
+                             random_duration_s=5 if smoke else 600)
     measure("study", lambda w: run_study(cases, settings, workers=w, progress=False), _bound(len(cases)),
             f"seatfmu study --method fmu: {len(cases)} cases")
 
@@ -488,8 +508,8 @@ def bench_efficiency(smoke=False):
     from seatfmu.lab.measurements import SweepPoints
 
     truth = dict(base, K1A=base["K1A"] * 1.15, C1A=base["C1A"] * 0.85, FCD=base["FCD"] * 1.2)
-    rows = [(f, a, q) for q in ("seat", "suspension") for a in (0.025,)
-            for f in ((1.4, 2.6) if smoke else (1.0, 1.4, 2.0, 2.6, 3.5))]
+    rows = [(f, a, q) for q in ("seat", "suspension") for a in ((0.025,) if smoke else (0.0125, 0.025))
+            for f in ((1.4, 2.0, 2.6) if smoke else (1.0, 1.4, 2.0, 2.6, 3.5))]
     n = len(rows)
     pts = SweepPoints("bench", np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
                       tuple(r[2] for r in rows), np.ones(n), np.full(n, np.nan), ("at",) * n)
@@ -497,29 +517,36 @@ def bench_efficiency(smoke=False):
                       pts.phase_deg, pts.point)
     free = {"K1A": None, "C1A": None, "FCD": None, "C1B": None}
     fs = F.FitSettings(starts=0, linearized=False, profile=False, curve_points=0,
-                       max_evaluations=2 if smoke else 6)
+                       max_evaluations=2 if smoke else 15)
     measure("fit", lambda w: F.fit(pts, base, free, fs, workers=w), 5 / 6,
             f"seatfmu fit --free K1A,C1A,FCD,C1B on the FMU, {n} points (a Jacobian: 5 parameter vectors)")
 
-    # optimize: 2 batches of 8 FMU trials (20 s records), no screen, no robustness check
+    # optimize: 4 batches of 8 FMU trials (150 s records), no screen, no robustness check
     ofree = tuple(opt.Free(k, 0.5 * base[k], 1.5 * base[k]) for k in ("K1A", "C1A", "C1B", "FCD"))
-    problem = opt.Problem(base=base, free=ofree, duration_s=5.0 if smoke else 20.0,
+    problem = opt.Problem(base=base, free=ofree, duration_s=5.0 if smoke else 150.0,
                           constraints=(opt.parse_constraint("stop_impacts <= 0"),))
-    okw = dict(trials=opt.BATCH if smoke else 2 * opt.BATCH, screen_trials=0, robust_seeds=0, light_heavy=False,
+    okw = dict(trials=opt.BATCH if smoke else 4 * opt.BATCH, screen_trials=0, robust_seeds=0, light_heavy=False,
                curves=False)
     measure("optimize", lambda w: opt.optimize(problem, workers=w, **okw), _bound(opt.BATCH),
             f"seatfmu optimize: {okw['trials']} FMU trials in batches of {opt.BATCH}")
 
-    # plan: the EEC class II plan (2 loads of one 120 s random test): 2 equal jobs
-    plan = ROOT / "plans" / "eec-78-764-class2.toml"
-    measure("plan", lambda w: run_plan(plan, workers=w), _bound(2), "seatfmu verify eec-78-764-class2: 2 jobs")
+    # plan: the EEC class II plan (2 loads of one random test), its record 40 min long: 2 jobs
+    minutes = 2 if smoke else 40
+    with tempfile.TemporaryDirectory() as tmp:
+        plan = Path(tmp) / "eec-78-764-class2-long.toml"
+        text = (ROOT / "plans" / "eec-78-764-class2.toml").read_text()
+        assert "duration_s = 120\n" in text
+        plan.write_text(text.replace("duration_s = 120\n", f"duration_s = {60 * minutes}\n"))
+        measure("plan", lambda w: run_plan(plan, workers=w), _bound(2),
+                f"seatfmu verify eec-78-764-class2 with a {minutes}-minute record: 2 loads, 2 jobs")
 
     t0 = time.perf_counter()
     with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0") as cluster, Client(cluster) as c:
         started = time.perf_counter() - t0
+        warm, _ = timed(run_study, cases[:2], settings, client=c, progress=False)  # imports, FMU loading
         two, _ = timed(run_study, cases, settings, client=c, progress=False)
     out["dask_local_cluster_start_s"] = started
-    out["study_on_started_dask_cluster"] = {"two_workers_s": two,
+    out["study_on_started_dask_cluster"] = {"warm_up_s": warm, "two_workers_s": two,
                                             "efficiency": out["study"]["serial_s"] / (2 * two)}
     return out
 
@@ -637,14 +664,16 @@ def main(argv=None):
                  f"{1e3 * optim['linearized_s_per_design']:.1f} ms vs {1e3 * optim['fmu_s_per_design']:.0f} ms; "
                  f"SEAT within {optim['screen_seat_value_error_pct_median']:.1f} % (median), "
                  f"{optim['screen_seat_value_error_pct_max']:.1f} % (max)"))
-    for kind in ("sweep", "study", "fit", "optimize", "plan"):
+    for kind in ("control", "sweep", "study", "fit", "optimize", "plan"):
         e = eff[kind]
         rows.append((f"efficiency on 2 workers, {kind}", f"{e['efficiency']:.2f}",
                      f">= {min(0.9, e['bound']):.2f}" + ("" if e["bound"] >= 0.9 else f" (bound {e['bound']:.2f})"),
-                     f"{e['job']}: {e['serial_s']:.1f} s serial, {e['two_workers_s']:.1f} s on 2 (start-up counted)"))
+                     f"{e['job']}: {e['serial_s']:.1f} s serial, {e['two_workers_s']:.1f} s on 2"
+                     + ("" if kind == "control" else " (start-up counted)")))
+    dask = eff["study_on_started_dask_cluster"]
     rows.append(("local Dask cluster start-up (2 workers)", f"{eff['dask_local_cluster_start_s']:.1f} s", "",
-                 f"then the study on it: {eff['study_on_started_dask_cluster']['two_workers_s']:.1f} s, efficiency "
-                 f"{eff['study_on_started_dask_cluster']['efficiency']:.2f}"))
+                 f"then {dask['warm_up_s']:.1f} s for the workers' first 2 cases (imports, FMU loading); the study "
+                 f"on the warm cluster {dask['two_workers_s']:.1f} s, efficiency {dask['efficiency']:.2f}"))
     rows.append(("runaway doStep, time to the step cap", f"{runaway['seconds'] * 1e3:.0f} ms", "bounded",
                  "fmi2Discard, logged: too many internal steps" if runaway["status"] == 2 else str(runaway)))
     for d, r in rtf.items():

@@ -97,3 +97,19 @@ def test_old_import_paths():
     assert cluster.worker_fmu is worker_fmu and cluster.Pool is Executor
     with cluster.cluster(fmu=False, inline=True) as pool:
         assert pool.client is None and pool.map(_slow_first, [2, 3]) == [4, 9]
+
+
+def test_a_sweep_on_a_dask_scheduler_gives_the_rows_of_this_process():
+    """--scheduler ADDRESS: the same runs on a running Dask cluster, the
+    same rows to the bit (each run starts from rest on a warm FMU)."""
+    distributed = pytest.importorskip("dask.distributed")
+    from seatfmu.fmu import presets
+    from seatfmu.lab.sweep import sweep
+
+    p, freqs = presets.parameters("isri"), [1.0, 1.7, 2.6, 4.0]
+    here = sweep(p, [0.025], freqs, vehicle_frequency_hz=2.6, workers=1, progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=":0") as cluster:
+        there = sweep(p, [0.025], freqs, vehicle_frequency_hz=2.6, scheduler=cluster.scheduler_address,
+                      progress=False)
+    assert there.rows == here.rows and there.summary == here.summary

@@ -19,16 +19,17 @@ from ..lab.sweep import DEFAULT_FREQUENCIES, sweep
 
 
 def crosscheck(params: dict | None = None, amplitude_pp: float = 0.025, frequencies_hz=DEFAULT_FREQUENCIES,
-               workers: int | None = None, progress: bool = False) -> list[dict]:
+               workers: int | None = None, progress: bool = False, scheduler: str | None = None) -> list[dict]:
     """One row per frequency, in increasing order: both transmissibilities
-    and their difference (%). The two methods' results are paired by
+    and their difference (%); the FMU's sweep on ``workers`` or a Dask
+    ``scheduler`` (seatfmu.lab.executor). The two methods' results are paired by
     frequency (the sweep returns its rows sorted, whatever order it was given)."""
     params = dict(params or presets.parameters())
     freqs = np.unique(np.asarray(frequencies_hz, dtype=float))
     lin = linearized.harmonic_response(params, freqs, amplitude_pp)
     # the vehicle frequency is not needed here: naming a grid frequency costs no extra run
     fmu = sweep(params, [amplitude_pp], list(freqs), vehicle_frequency_hz=float(freqs[0]), workers=workers,
-                progress=progress)
+                progress=progress, scheduler=scheduler)
     by_frequency = {r["frequency_hz"]: r for r in fmu.rows if r["on_grid"]}
     rows = []
     for i, f in enumerate(freqs):
