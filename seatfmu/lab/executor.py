@@ -49,8 +49,10 @@ def worker_fmu(fmu_file: str, mapping=None):
     from ..fmu import SeatFMU
 
     cache = getattr(_local, "fmus", None)
-    if cache is None:
+    if cache is None or _local.pid != os.getpid():
+        # a forked worker starts with none: closing a copy of the parent's would remove the parent's files
         cache = _local.fmus = OrderedDict()
+        _local.pid = os.getpid()
     key = (str(fmu_file), None if mapping is None else repr(mapping.at(fmu_file)))
     if key not in cache:
         cache[key] = SeatFMU(fmu_file, instance_name=f"worker-{os.getpid()}-{threading.get_ident()}",
