@@ -518,20 +518,25 @@ def bench_efficiency(smoke=False):
     free = {"K1A": None, "C1A": None, "FCD": None, "C1B": None}
     fs = F.FitSettings(starts=0, linearized=False, profile=False, curve_points=0,
                        max_evaluations=2 if smoke else 15)
-    measure("fit", lambda w: F.fit(pts, base, free, fs, workers=w), 5 / 6,
-            f"seatfmu fit --free K1A,C1A,FCD,C1B on the FMU, {n} points (a Jacobian: 5 parameter vectors)")
+    # a Jacobian's 5 parameter vectors would cap 2 workers at 5/6 if each were one task; the fit splits
+    # every batch's runs (vectors x points) into tasks of nearly equal size, so the runs' costs bound it
+    measure("fit", lambda w: F.fit(pts, base, free, fs, workers=w), 1.0,
+            f"seatfmu fit --free K1A,C1A,FCD,C1B on the FMU, {n} points")
 
-    # optimize: 4 batches of 8 FMU trials (150 s records), no screen, no robustness check
+    # optimize: 6 batches of 8 FMU trials (150 s records), no screen, no robustness check
     ofree = tuple(opt.Free(k, 0.5 * base[k], 1.5 * base[k]) for k in ("K1A", "C1A", "C1B", "FCD"))
     problem = opt.Problem(base=base, free=ofree, duration_s=5.0 if smoke else 150.0,
                           constraints=(opt.parse_constraint("stop_impacts <= 0"),))
-    okw = dict(trials=opt.BATCH if smoke else 4 * opt.BATCH, screen_trials=0, robust_seeds=0, light_heavy=False,
+    okw = dict(trials=opt.BATCH if smoke else 6 * opt.BATCH, screen_trials=0, robust_seeds=0, light_heavy=False,
                curves=False)
-    measure("optimize", lambda w: opt.optimize(problem, workers=w, **okw), _bound(opt.BATCH),
+    # the baseline design runs alone before the first batch
+    n_opt = okw["trials"]
+    measure("optimize", lambda w: opt.optimize(problem, workers=w, **okw),
+            (n_opt + 1) / (2 * (n_opt // 2 + 1)),
             f"seatfmu optimize: {okw['trials']} FMU trials in batches of {opt.BATCH}")
 
-    # plan: the EEC class II plan (2 loads of one random test), its record 40 min long: 2 jobs
-    minutes = 2 if smoke else 40
+    # plan: the EEC class II plan (2 loads of one random test), its record 50 min long: 2 jobs
+    minutes = 2 if smoke else 50
     with tempfile.TemporaryDirectory() as tmp:
         plan = Path(tmp) / "eec-78-764-class2-long.toml"
         text = (ROOT / "plans" / "eec-78-764-class2.toml").read_text()
