@@ -456,13 +456,16 @@ def _bound(jobs: int, workers: int = 2) -> float:
     return jobs / (workers * -(-jobs // workers))
 
 
-def bench_efficiency(smoke=False):
+def bench_efficiency(smoke=False, repeats=2):
     """Parallel efficiency on 2 workers (serial time / (2 x time on 2)) of one
     named job per kind, each 10-20 s serial on this machine, every run on
     the one executor (seatfmu.lab.executor), the 2 workers' start-up and FMU
     loading counted (what a user waits for); ``bound``: what the work's
     division allows (equal jobs: jobs / (2 x rounds)). A local Dask
-    cluster's start-up is measured on its own."""
+    cluster's start-up is measured on its own. Each figure: the best of
+    ``repeats`` serial and of ``repeats`` parallel runs, interleaved."""
+    import math
+
     from dask.distributed import Client, LocalCluster
 
     from seatfmu.workflows import fit as F
@@ -476,17 +479,23 @@ def bench_efficiency(smoke=False):
     out = {}
     # the control: two equal pure-CPU loops, what this machine gives 2 processes right now (1.0 on 2 idle cores)
     n = 2_000_000 if smoke else 20_000_000
-    serial, _ = timed(lambda: [_spin(n), _spin(n)])
+    serial = two = math.inf
     with ProcessPoolExecutor(2) as pool:
-        two, _ = timed(lambda: list(pool.map(_spin, [n, n])))
+        for _ in range(repeats):
+            serial = min(serial, timed(lambda: [_spin(n), _spin(n)])[0])
+            two = min(two, timed(lambda: list(pool.map(_spin, [n, n])))[0])
     out["control"] = {"job": "two equal pure-Python CPU loops in 2 processes", "serial_s": serial,
                       "two_workers_s": two, "efficiency": serial / (2 * two), "bound": 1.0}
 
-    def measure(name, job, bound, what, **kw):
-        serial, _ = timed(job, 1, **kw)
-        two, _ = timed(job, 2, **kw)
+    def measure(name, job, bound, what):
+        # serial and parallel interleaved, the best of each: a burst of other load on a shared machine
+        # spoils one run, not the ratio
+        serial = two = math.inf
+        for _ in range(repeats):
+            serial = min(serial, timed(job, 1)[0])
+            two = min(two, timed(job, 2)[0])
         out[name] = {"job": what, "serial_s": serial, "two_workers_s": two, "efficiency": serial / (2 * two),
-                     "bound": bound}
+                     "bound": bound, "repeats": repeats}
 
     # sweep: 3 amplitudes x 376 frequencies (0.5-8 Hz by 0.02), then the break-away bisection (3 runs a round)
     from seatfmu.lab.sweep import frequency_grid
@@ -577,7 +586,7 @@ def main(argv=None):
     rtf = bench_real_time(2.0 if smoke else 20.0 if quick else 60.0)
     runaway = bench_runaway()
     optim = bench_optimize(quick, smoke)
-    eff = bench_efficiency(smoke)
+    eff = bench_efficiency(smoke, repeats=1 if smoke or quick else 2)
     memory = None if args.skip_memory else bench_memory(60.0 if smoke else 3600.0)
 
     results = {
