@@ -683,7 +683,8 @@ def main(argv=None):
         rows.append((f"efficiency on 2 workers, {kind}", f"{e['efficiency']:.2f}",
                      f">= {min(0.9, e['bound']):.2f}" + ("" if e["bound"] >= 0.9 else f" (bound {e['bound']:.2f})"),
                      f"{e['job']}: {e['serial_s']:.1f} s serial, {e['two_workers_s']:.1f} s on 2"
-                     + ("" if kind == "control" else " (start-up counted)")))
+                     + ("" if kind == "control" else
+                        f" (start-up counted); {e['efficiency'] / eff['control']['efficiency']:.2f} of the control's")))
     dask = eff["study_on_started_dask_cluster"]
     rows.append(("local Dask cluster start-up (2 workers)", f"{eff['dask_local_cluster_start_s']:.1f} s", "",
                  f"then {dask['warm_up_s']:.1f} s for the workers' first 2 cases (imports, FMU loading); the study "
