@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 
+from ..errors import UsageError
 from . import options, seat, values
 
 NAME = "crosscheck"
@@ -19,7 +20,7 @@ def add_arguments(p) -> None:
     p.add_argument("--amplitude-pp", type=float, default=0.025, help="peak-to-peak floor displacement (m)")
     p.add_argument("--frequencies", default=":".join(f"{v:g}" for v in DEFAULT_FREQUENCY_GRID),
                    metavar="START:STOP:STEP", help="frequency grid (Hz), inclusive, or a comma-separated list")
-    options.workers(p)
+    options.workers(p, scheduler=True)
     options.max_runs(p, options.DEFAULT_MAX_RUNS, "FMU runs (one per frequency)")
 
 
@@ -31,13 +32,19 @@ def run(args) -> int:
     amplitude = values.number(args.amplitude_pp, "--amplitude-pp", 0.0, values.MAX_AMPLITUDE_PP_M)
     frequencies = values.frequencies(args.frequencies, args.max_runs)
     values.workers(args.workers)
+    scheduler = values.scheduler(args.scheduler)
     work = planned_work([amplitude], frequencies, frequencies[0])
     values.count(work["runs"], args.max_runs, f"crosscheck: {work['runs']} runs")
     out = values.out(args)
     params = seat.params(args)
     seat.fmu_check([params])
     print(f"crosscheck: {work['runs']} FMU runs and their linearisation", file=sys.stderr)
-    rows = crosscheck(params, amplitude, frequencies, workers=args.workers, progress=True)
+    try:
+        rows = crosscheck(params, amplitude, frequencies, workers=args.workers, progress=True, scheduler=scheduler)
+    except (OSError, TimeoutError) as exc:  # e.g. no scheduler at that address
+        if scheduler is None:
+            raise
+        raise UsageError(f"--scheduler {args.scheduler}: {exc}") from None
     summary = summarise(rows)
     # written whole or not at all, as every command's result (seatfmu.results)
     files = results.write(out, "crosscheck", lambda d: write_crosscheck(rows, d, params, amplitude),

@@ -48,7 +48,7 @@ def add_arguments(p) -> None:
     p.add_argument("--vehicle-frequency", type=float, default=DEFAULT_VEHICLE_FREQUENCY_HZ, metavar="HZ",
                    help="frequency of seat_at_vehicle_frequency (Hz)")
     p.add_argument("--robust-seeds", type=int, default=3, help="other seeds the best design is re-run with")
-    options.workers(p, "local cluster workers (default: all cores; 1: in this process)", scheduler=True)
+    options.workers(p, "worker processes (default: all cores; 1: this process)", scheduler=True)
     options.max_runs(p, options.DEFAULT_MAX_RUNS, "FMU trials")
     options.resume(p, "optimisation", "trials")
     options.fmu(p)

@@ -90,7 +90,7 @@ def workers(p: argparse.ArgumentParser, help: str = "worker processes (default: 
     --scheduler ADDRESS (a running Dask scheduler)."""
     if scheduler:
         p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                       help="address of a running Dask scheduler (default: a local cluster)")
+                       help="address of a running Dask scheduler (default: worker processes on this machine)")
     p.add_argument("--workers", type=int, default=None, help=help)
 
 

@@ -9,7 +9,7 @@ from ..errors import UsageError
 from . import options, seat, values
 
 NAME = "study"
-HELP = "parametric study (one at a time or grid) on Dask"
+HELP = "parametric study (one at a time or grid)"
 
 
 def add_arguments(p) -> None:
@@ -29,7 +29,7 @@ def add_arguments(p) -> None:
                    help=f"floor spectrum for the random metrics: {', '.join(spectrum_names())} (case ignored)")
     p.add_argument("--vehicle-frequency", type=float, default=DEFAULT_VEHICLE_FREQUENCY_HZ, metavar="HZ",
                    help="frequency at which to report the transmissibility (Hz)")
-    options.workers(p, "local cluster workers (default: all cores)", scheduler=True)
+    options.workers(p, "worker processes (default: all cores; 1: this process)", scheduler=True)
     options.max_runs(p, options.DEFAULT_MAX_CASES, "cases")
     options.resume(p, "study", "cases")
     options.fmu(p)
