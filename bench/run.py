@@ -578,7 +578,7 @@ def main(argv=None):
     ref = bench_fmu_vs_reference(1.0 if smoke else 10.0 if quick else 60.0)
     harness = bench_harness(quick, smoke)
     scaling = bench_parallel_scaling(quick, smoke)
-    random_cmd = bench_random_command(60.0 if smoke else 3600.0)
+    random_cmd = bench_random_command(10.0, repeats=1) if smoke else bench_random_command(3600.0)
     plans = bench_verify(smoke)
     lin = bench_linearized(harness.pop("result"), harness["sweep_s_1_worker"])
     study = bench_study(quick, smoke)
@@ -587,7 +587,7 @@ def main(argv=None):
     runaway = bench_runaway()
     optim = bench_optimize(quick, smoke)
     eff = bench_efficiency(smoke, repeats=1 if smoke or quick else 2)
-    memory = None if args.skip_memory else bench_memory(60.0 if smoke else 3600.0)
+    memory = None if args.skip_memory else bench_memory(10.0 if smoke else 3600.0)
 
     results = {
         "fmu_vs_reference_speedup": ref["speedup_c"],
