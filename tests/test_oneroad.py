@@ -67,8 +67,11 @@ def test_sweep_of_another_fmu(linear_fmu, tmp_path):
     s = summary["amplitudes"]["0.02"]
     assert s["seat_at_vehicle_frequency"] == pytest.approx(transmissibility(2.6), rel=0.01)
     assert s["peak_seat"] == pytest.approx(transmissibility([1.0, 1.5, 2.0]).max(), rel=0.01)
-    assert "peak_suspension" not in s and "breakaway_frequency_hz" not in s
-    assert any("no suspension acceleration output" in n for n in summary["notes"])
+    # no suspension acceleration output: from the stroke, the mass's own travel (z - z0)
+    assert s["peak_suspension"] == pytest.approx(transmissibility([1.0, 1.5, 2.0]).max(), rel=0.01)
+    assert s["suspension_at_vehicle_frequency"] == pytest.approx(transmissibility(2.6), rel=0.01)
+    assert "breakaway_frequency_hz" not in s
+    assert any("no travel velocity output" in n for n in summary["notes"])
     assert summary["parameters"]["damping"] == C
     assert (out / "manifest.json").is_file() and (out / "parameters.ssv").is_file()
 

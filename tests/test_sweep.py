@@ -6,7 +6,7 @@ import pytest
 
 from conftest import linear_transmissibility
 from seatfmu import presets
-from seatfmu.lab.sweep import SweepSettings, run_frequency, sweep
+from seatfmu.lab.sweep import CONSISTENCY, SweepSettings, run_frequency, suspension_notes, sweep
 
 LINEAR = {"FCD": 0.0, "C1B": 710.0, "damper_mount": "fixed_angle", "beta": 10.0}
 
@@ -75,7 +75,7 @@ def test_breakaway_is_refined_between_locked_and_sliding(seat):
     for row in result.rows:
         if row["locked"]:
             assert row["max_abs_travel_m"] == 0.0
-            assert row["transmissibility_suspension"] == pytest.approx(1.0, abs=1e-3)
+            assert row["transmissibility_suspension"] == 1.0  # 1 - w^2 X / A with X exactly 0
 
 
 def test_parallel_and_serial_sweeps_agree_exactly():
@@ -123,3 +123,73 @@ def test_an_fmu_error_in_a_parallel_sweep_reaches_the_caller():
 
     with pytest.raises(FMIError, match="m0 = 0 kg must be positive"):
         sweep(presets.parameters(overrides={"m0": 0.0}), [0.025], [1.0, 2.0], workers=2, progress=False)
+
+
+class _Foreign:
+    """Our FMU seen as another exporter's (both suspension outputs cross-checked),
+    its travel output multiplied by ``travel_sign``."""
+
+    foreign = True
+
+    def __init__(self, fmu, travel_sign=1.0, provides=None):
+        self.fmu, self.sign = fmu, travel_sign
+        self.provides = fmu.provides if provides is None else frozenset(provides)
+
+    def __getattr__(self, name):
+        return getattr(self.fmu, name)
+
+    def advance(self, *args):
+        out = dict(self.fmu.advance(*args))
+        out["travel"] = self.sign * out["travel"]
+        return out
+
+
+def _complex(row, quantity="suspension"):
+    return row[f"transmissibility_{quantity}"] * np.exp(1j * np.radians(row[f"phase_{quantity}_deg"]))
+
+
+def test_suspension_from_travel_is_the_acceleration_s_where_that_is_smooth(seat):
+    """z1'' = z0'' + x1'' with x1 = z1 - z0: without friction a_suspension has
+    no jumps, and 1 - w^2 X / A equals its own ratio in the same steady run
+    (measured 4e-8 at 1 Hz, 8e-6 at 2.6 Hz, 200 samples a cycle; a run only
+    steady to 1e-3 leaves a transient, whose fundamentals the two relate
+    differently, 2e-4); travel of the other sign (z0 - z1) would give
+    1 + w^2 X / A, 50-100 % away."""
+    p = presets.parameters("isri", "rigid", {"FCD": 0.0})
+    steady = SweepSettings(steady_tol=1e-8, max_time_s=120.0)
+    for f in (1.0, 2.6):
+        row = run_frequency(_Foreign(seat), p, f, 0.0125, steady)
+        assert row["suspension_acceleration_difference"] < 1e-4, f
+        assert suspension_notes([row], "travel") == []
+        flipped = run_frequency(_Foreign(seat, -1.0), p, f, 0.0125)
+        assert flipped["suspension_acceleration_difference"] > CONSISTENCY
+        note = suspension_notes([row, flipped], "travel")
+        assert len(note) == 1 and "disagree at 1 of 2 runs" in note[0] and "positive up" in note[0]
+
+
+def test_suspension_from_travel_is_free_of_the_sampling_of_friction_jumps(seat):
+    """With friction a_suspension jumps by 2 FCD / ms at each travel reversal;
+    its sampled fundamental moved by 0.4 % from 200 to 800 samples a cycle at
+    2.6 Hz, 12.5 mm. The travel's moves by 1.8e-5 (measured), within the
+    steadiness criterion."""
+    p = presets.parameters("isri")
+    coarse = run_frequency(seat, p, 2.6, 0.0125, SweepSettings(samples_per_cycle=200))
+    fine = run_frequency(seat, p, 2.6, 0.0125, SweepSettings(samples_per_cycle=800))
+    assert not coarse["locked"]
+    assert abs(_complex(coarse) / _complex(fine) - 1) < 2e-4
+    acc = _Foreign(seat, provides=seat.provides - {"travel"})
+    acc.foreign = False
+    from_acc = run_frequency(acc, p, 2.6, 0.0125, SweepSettings(samples_per_cycle=200))
+    assert abs(_complex(from_acc) / _complex(fine) - 1) > 2e-3  # the artefact the travel removes
+
+
+def test_an_fmu_without_travel_falls_back_to_its_suspension_acceleration(seat):
+    p = presets.parameters("isri", "rigid", {"FCD": 0.0})
+    view = _Foreign(seat, provides=seat.provides - {"travel"})
+    view.foreign = False
+    row = run_frequency(view, p, 1.0, 0.0125)
+    travel = run_frequency(seat, p, 1.0, 0.0125)
+    assert abs(_complex(row) / _complex(travel) - 1) < 1e-4 and "suspension_acceleration_difference" not in row
+    assert "no travel output" in suspension_notes([row], "a_suspension")[0]
+    none = run_frequency(_Foreign(seat, provides={"a_seat"}), p, 1.0, 0.0125)
+    assert np.isnan(none["transmissibility_suspension"]) and none["settled"]

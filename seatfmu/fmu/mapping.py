@@ -39,7 +39,12 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-# Roles of the FMU's variables, with the unit the lab works in.
+# Roles of the FMU's variables, with the unit the lab works in. ``travel`` is
+# the suspension's deflection: the displacement of the suspension top (the seat
+# frame, whose acceleration is ``suspension_acceleration``) relative to the
+# floor, positive up (extension), as ours (x1 = z1 - z0). The sweep takes the
+# suspension transmissibility from it, 1 - w^2 X / A (seatfmu.lab.sweep), and
+# from the suspension acceleration only for an FMU without one.
 ROLES = {"floor_acceleration": "m/s2", "seat_acceleration": "m/s2", "travel": "m",
          "suspension_acceleration": "m/s2"}
 DEFAULT_NAMES = {"floor_acceleration": "a_floor", "seat_acceleration": "a_seat", "travel": "travel",
@@ -291,7 +296,10 @@ def map_fmu(spec: MappingSpec | None = None, fmu=None, md=None) -> FMUMapping:
             names[role] = None
             if role in spec.scale:
                 raise MappingError(f"{where}: [fmu.scale] {role}: the FMU has no {role} variable {name!r}")
-            notes.append(f"no {role} output ({name!r}): its metrics are not reported")
+            if role == "suspension_acceleration" and names.get("travel"):
+                notes.append(f"no {role} output ({name!r}): the suspension transmissibility is taken from the travel")
+            else:
+                notes.append(f"no {role} output ({name!r}): its metrics are not reported")
             continue
         if v.type not in _REAL:
             raise MappingError(f"{where}: variable {name!r} ({role}) is {v.type}, not Real")

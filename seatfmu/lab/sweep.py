@@ -12,17 +12,34 @@ one cycle to the next over ``steady_cycles`` consecutive cycles. The result
 is measured over the last ``measure_cycles`` cycles. A run that has not
 settled after ``max_time_s`` is reported with ``settled = False``.
 
-Transmissibility is the ratio of fundamental (first-harmonic) amplitudes of
-``a_suspension`` or ``a_seat`` over the floor acceleration the FMU received,
-computed over whole cycles; phases are those of the same complex ratio. The
-received signal's fundamental is that of the samples times
-sinc^2(pi f dt), exactly, for linear interpolation (about 1 - 8e-5 at 200
-samples a cycle): dividing by it leaves the ratio free of the sampling.
+Transmissibility is the ratio of complex fundamental (first-harmonic)
+amplitudes over the floor acceleration the FMU received, computed over whole
+cycles; phases are those of the same complex ratio. The received signal's
+fundamental is that of the samples times sinc^2(pi f dt), exactly, for
+linear interpolation (about 1 - 8e-5 at 200 samples a cycle), and times
+sinc(pi f dt) exp(-j pi f dt) for an FMU that holds each sample over its step
+(no canInterpolateInputs): dividing by it leaves the ratio free of the
+sampling. The seat's is ``a_seat``'s. The
+suspension's is taken from the travel ``x1 = z1 - z0`` (the suspension top
+relative to the floor, positive up): ``z1'' = z0'' + x1''``, so with X and A
+the fundamentals of travel and floor acceleration
+
+    T_suspension = 1 + (j w)^2 X / A = 1 - w^2 X / A.
+
+The travel is smooth where ``a_suspension`` jumps (at each travel reversal,
+friction changes sign), and the samples of a jump alias into the
+fundamental: the acceleration's ratio read about 0.4 % high at 2.6 Hz and
+12.5 mm, 2 % at 5 Hz, at 200 samples a cycle. An FMU with no travel output
+(``mapping``) falls back to its suspension acceleration, and the sweep's
+``notes`` say so.
 
 Any seat FMU can be swept (``mapping``, seatfmu.fmu.mapping): the summary
-leaves out what its outputs cannot give (no suspension output: no
-suspension transmissibility; no travel velocity: no lock-up and no
-break-away frequency) and its ``notes`` say so. An FMU of another exporter
+leaves out what its outputs cannot give (neither travel nor suspension
+acceleration: no suspension transmissibility; no travel velocity: no
+lock-up and no break-away frequency) and its ``notes`` say so. An FMU that
+has both travel and suspension acceleration is checked: where the two
+suspension transmissibilities differ by more than ``CONSISTENCY`` the notes
+say so (a travel of the wrong sign or reference, say). An FMU of another exporter
 always runs in worker processes, even for one run.
 """
 
@@ -89,11 +106,21 @@ def run_frequency(fmu, params: dict, frequency_hz: float, amplitude_pp: float,
     beta = params.get("beta", math.inf) if not foreign else math.inf  # the stop's travel: ours only
     # locked: the travel held exactly still and its rate exactly zero, which needs both outputs
     can_lock = {"travel", "travel_velocity"} <= provides
+    # the suspension's transmissibility from the travel where the FMU has one (module docstring)
+    susp_source = suspension_source(provides)
+    cross_check = foreign and {"travel", "a_suspension"} <= provides
+    w2 = (2.0 * math.pi * frequency_hz) ** 2
     fmu.start(params, float(a_start), 0.0, SWEEP_OUTPUTS)
 
     k = np.arange(n + 1)
     basis = np.exp(-2j * np.pi * k[1:] / n)  # the same at every cycle: whole cycles of n samples
-    interpolation_gain = np.sinc(1.0 / n) ** 2  # np.sinc(x) = sin(pi x)/(pi x); f dt = 1/n
+    mapping = getattr(fmu, "mapping", None)
+    if mapping is not None and not mapping.input_derivatives:
+        # an FMU that holds each sample over its step receives a staircase: its
+        # fundamental is the samples' times sinc(f dt) exp(-j pi f dt), half a step late
+        interpolation_gain = np.sinc(1.0 / n) * np.exp(-1j * np.pi / n)
+    else:
+        interpolation_gain = np.sinc(1.0 / n) ** 2  # np.sinc(x) = sin(pi x)/(pi x); f dt = 1/n
     cycles: list[dict] = []
     history: list[tuple[complex, complex]] = []
     settled = False
@@ -108,8 +135,11 @@ def run_frequency(fmu, params: dict, frequency_hz: float, amplitude_pp: float,
         floor = _fundamental(a[1:], basis) * interpolation_gain
         impacts = int(fmu.get(["stop_impacts"])["stop_impacts"])
         travel = out["travel"]
+        from_acceleration = _fundamental(out["a_suspension"], basis) / floor
         cyc = {
-            "suspension": _fundamental(out["a_suspension"], basis) / floor,
+            "suspension": (1.0 - w2 * _fundamental(travel, basis) / floor if susp_source == "travel"
+                           else from_acceleration if susp_source == "a_suspension" else 0j),
+            "suspension_acceleration": from_acceleration,
             "seat": _fundamental(out["a_seat"], basis) / floor,
             "max_abs_travel": float(np.abs(travel).max()),
             # in a stop at a sample, or an impact between samples
@@ -135,8 +165,12 @@ def run_frequency(fmu, params: dict, frequency_hz: float, amplitude_pp: float,
                 break
     measured = cycles[-settings.measure_cycles:]
     impacts_before = cycles[-settings.measure_cycles - 1]["impacts"] if len(cycles) > settings.measure_cycles else 0
-    t_susp = np.mean([m["suspension"] for m in measured]) if "a_suspension" in provides else complex(math.nan)
+    t_susp = np.mean([m["suspension"] for m in measured]) if susp_source else complex(math.nan)
     t_seat = np.mean([m["seat"] for m in measured])
+    check = {}
+    if cross_check:  # how far the FMU's suspension acceleration lies from its travel's
+        t_acc = np.mean([m["suspension_acceleration"] for m in measured])
+        check["suspension_acceleration_difference"] = float(abs(t_acc - t_susp) / max(abs(t_susp), 1e-12))
     return {
         "amplitude_pp_m": amplitude_pp,
         "frequency_hz": frequency_hz,
@@ -151,7 +185,39 @@ def run_frequency(fmu, params: dict, frequency_hz: float, amplitude_pp: float,
         "settled": settled,
         "cycles": len(cycles),
         "simulated_s": len(cycles) * period,
+        **check,
     }
+
+
+# A foreign FMU's suspension acceleration and travel agree to this (relative,
+# complex) or the sweep's notes say they do not; the acceleration's sampling
+# artefact stays well below it at 100 samples a cycle and more.
+CONSISTENCY = 0.05
+
+
+def suspension_source(provides) -> str | None:
+    """The output the suspension transmissibility is taken from: the travel,
+    else the suspension acceleration, else None (not reported)."""
+    return "travel" if "travel" in provides else "a_suspension" if "a_suspension" in provides else None
+
+
+def suspension_notes(rows: list[dict], source: str | None) -> list[str]:
+    """What a sweep's notes say of its suspension transmissibility: taken from
+    the acceleration (no travel), or a travel that disagrees with the
+    acceleration (``CONSISTENCY``)."""
+    notes = []
+    if source == "a_suspension":
+        notes.append("the FMU has no travel output: the suspension transmissibility is from its suspension "
+                     "acceleration, whose samples alias any jump in it into the fundamental (friction reversing: "
+                     "0.4 % at 2.6 Hz on the ISRI seat at 200 samples a cycle)")
+    far = [r for r in rows if r.get("suspension_acceleration_difference", 0.0) > CONSISTENCY]
+    if far:
+        worst = max(far, key=lambda r: r["suspension_acceleration_difference"])
+        notes.append(f"the FMU's travel and suspension acceleration disagree at {len(far)} of {len(rows)} runs "
+                     f"(suspension transmissibilities {100 * worst['suspension_acceleration_difference']:.0f} % "
+                     f"apart at {worst['frequency_hz']:g} Hz): the travel's is reported; is the travel the "
+                     "suspension top's displacement relative to the floor, positive up?")
+    return notes
 
 
 # -- parallel workers: each process loads the FMU once ------------------------
@@ -412,12 +478,14 @@ def sweep(
             "all_settled": all(r["settled"] for r in grid),
             "unsettled_frequencies_hz": [r["frequency_hz"] for r in grid if not r["settled"]],
         }
-    notes = []
+    source = suspension_source(provides)
+    notes = suspension_notes(rows, source)
     for keys, output, what in (
-            (UNAVAILABLE["a_suspension"], "a_suspension", "no suspension acceleration output"),
+            (UNAVAILABLE["a_suspension"], "a_suspension" if source is None else None,
+             "neither travel nor suspension acceleration output"),
             (UNAVAILABLE["travel"], "travel", "no travel output"),
             (UNAVAILABLE["travel_velocity"], "travel_velocity", "no travel velocity output (lock-up unknown)")):
-        if output not in provides:
+        if output is not None and output not in provides:
             notes.append(f"the FMU has {what}: {', '.join(keys)} not reported")
             for s in summary.values():
                 for k in keys:

@@ -80,6 +80,7 @@ import numpy as np
 
 from ..errors import UsageError
 from ..lab.measurements import SweepPoints, TimeRecord
+from ..lab.sweep import suspension_source
 
 
 class FitError(UsageError, ValueError):
@@ -312,7 +313,7 @@ def _fmu_task(chunk: list, fmu_file: str, settings, mapping=None) -> list:
     from .cluster import worker_fmu
 
     fmu = worker_fmu(fmu_file, mapping)
-    needs_suspension = "a_suspension" in fmu.provides  # another FMU may have no suspension output
+    needs_suspension = suspension_source(fmu.provides) is not None  # another FMU may give none
     out = []
     for params, f, a in chunk:
         try:
@@ -473,9 +474,9 @@ def check(data, base: dict, free: dict, settings: FitSettings = FitSettings(), m
     foreign = mapping is not None and not mapping.native
     bounds = check_free(base, free, mapping.path if foreign else None)
     if foreign and isinstance(data, SweepPoints) and "suspension" in set(data.quantity) \
-            and "a_suspension" not in mapping.provides:
-        raise FitError(f"{data.path}: suspension points, but the FMU {Path(mapping.path).name} has no suspension "
-                       "acceleration output")
+            and suspension_source(mapping.provides) is None:
+        raise FitError(f"{data.path}: suspension points, but the FMU {Path(mapping.path).name} has neither travel "
+                       "nor suspension acceleration output")
     _, kind, _, _ = _residual_labels(data, settings)
     _check_data(data, len(bounds), len(kind))
     return bounds

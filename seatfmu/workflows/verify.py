@@ -245,7 +245,7 @@ def plan_random(fmu, params: dict, s: dict) -> tuple[dict, dict, dict]:
 def run_sweep(test, params: dict, info: FMUInfo) -> tuple[dict, dict, dict]:
     """A plan's sweep or resonance test: the lab's sweep on the mapped FMU
     (in this worker), its ``at`` frequencies off the grid run too."""
-    from ..lab.sweep import sweep
+    from ..lab.sweep import suspension_source, sweep
 
     s = test.settings
     extra = [f for f, _ in test.at if f not in s["frequencies_hz"]]
@@ -261,14 +261,16 @@ def run_sweep(test, params: dict, info: FMUInfo) -> tuple[dict, dict, dict]:
     grid = sorted((r for r in rows if r["on_grid"]), key=lambda r: r["frequency_hz"])
     curves = {"transmissibility": {"frequency_hz": [r["frequency_hz"] for r in grid],
                                    "seat": [r["transmissibility_seat"] for r in grid]}}
-    if info.mapping.has("suspension_acceleration"):
+    has_suspension = suspension_source(info.mapping.provides) is not None  # from its travel or acceleration
+    if has_suspension:
         curves["transmissibility"]["suspension"] = [r["transmissibility_suspension"] for r in grid]
     points = {}
     for f, limits in test.at:
         row = min(rows, key=lambda r: abs(r["frequency_hz"] - f))
         for panel in limits:
-            if panel == "suspension" and not info.mapping.has("suspension_acceleration"):
-                raise PlanError(f"test {test.name!r}: an 'at' suspension limit needs a suspension_acceleration output")
+            if panel == "suspension" and not has_suspension:
+                raise PlanError(f"test {test.name!r}: an 'at' suspension limit needs a travel or "
+                                "suspension_acceleration output")
             points[f"{panel} at {f:g} Hz"] = row[f"transmissibility_{panel}"]
     return metrics, curves, {"at": points}
 
