@@ -2,7 +2,10 @@
 redesign (issue 9): sweep rows, random-test metrics and PSDs, and every
 output of a direct run, pinned in tests/data/regression_before_redesign.json
 (made by tests/data/make_regression_pins.py at commit b6b5888, on a CPU with
-AVX-512).
+AVX-512). The sweep rows were re-made when the suspension transmissibility
+moved to the travel (issue 25; tests/data/repin_sweep_from_travel.py, on an
+AMD EPYC): it moved by up to 0.63 % and 0.88 degrees, the sampling artefact
+of a_suspension's jumps it removes, and the runs by up to two cycles.
 
 The pins were made on another machine, so they hold within a measured
 tolerance, not to the bit: numpy picks its SIMD kernels (np.sin, np.exp,
@@ -16,8 +19,11 @@ the FMU's move from libm to its own elementary functions (portable_math.h),
 an ulp-level perturbation of the kind another CPU's libm makes: it moved
 the direct run's samples by up to 9.4e-9 (a_suspension, sampled next to a
 friction transition), sweeps and random tests by less than numpy's paths
-do. Counts, flags and grids hold exactly. A change of the physics moves
-these quantities by 1e-6 or more. Bit-identity is tested where it holds, on
+do. The re-made sweep pins' tolerances are ten times their deviation
+measured the same way (numpy's X86_V2 and glibc's non-FMA paths together:
+suspension 3.0e-11, its phase 9.5e-10 degrees, seat 5.6e-12), rounded up.
+Counts, flags and grids hold exactly. A change of the physics moves these
+quantities by 1e-6 or more. Bit-identity is tested where it holds, on
 one machine (tests/test_determinism.py) and across CPU paths for the FMU
 alone (tests/test_platforms.py)."""
 
@@ -52,9 +58,9 @@ TOLERANCE = {
     "random.seat_rms": 2e-11, "random.seat_rms_wk": 2e-11, "random.seat_value": 2e-11, "random.stop_impacts": 0.0,
     "random.travel_rms_m": 2e-11, "random.vdv_seat": 2e-11,
     "sweep.amplitude_pp_m": 0.0, "sweep.cycles": 0.0, "sweep.frequency_hz": 0.0, "sweep.max_abs_travel_m": 1e-9,
-    "sweep.phase_seat_deg": 2e-9, "sweep.phase_suspension_deg": 5e-9, "sweep.simulated_s": 0.0,
-    "sweep.stop_impacts_per_cycle": 0.0, "sweep.transmissibility_seat": 5e-11,
-    "sweep.transmissibility_suspension": 1e-10,
+    "sweep.phase_seat_deg": 2e-9, "sweep.phase_suspension_deg": 1e-8, "sweep.simulated_s": 0.0,
+    "sweep.stop_impacts_per_cycle": 0.0, "sweep.transmissibility_seat": 1e-10,
+    "sweep.transmissibility_suspension": 5e-10,
 }
 
 
