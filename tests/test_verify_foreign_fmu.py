@@ -63,7 +63,10 @@ def test_harness_equals_analytic(linear_fmu, tmp_path):
     curve = by_name["isolation"]["curves"]["transmissibility"]
     np.testing.assert_allclose(curve["seat"], transmissibility(curve["frequency_hz"], m, k, c), rtol=0.01)
     assert by_name["isolation"]["metrics"]["seat at 2.6 Hz"] == pytest.approx(transmissibility(2.6, m, k, c), rel=0.01)
-    assert "peak_suspension" not in res_m and "stop_impacts" not in by_name["random EM3"]["metrics"]
+    # no suspension output: from the stroke, the mass's own travel (z - z0), through
+    # 1 - w^2 X / A with the held input's staircase (measured 2.6e-5 from the seat's)
+    assert res_m["peak_suspension"] == pytest.approx(res_m["peak_seat"], rel=1e-4)
+    assert "stop_impacts" not in by_name["random EM3"]["metrics"]
 
     # random: the analytic steady-state response to the same record (one period
     # of a sum of sines, through T(j w) and the hold of each input sample over
