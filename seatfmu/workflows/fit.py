@@ -97,19 +97,16 @@ class FitSettings:
     fmu: bool = True  # stage 2: refine on the FMU
     max_evaluations: int = 40  # residual evaluations per least-squares run on the FMU (Jacobians not counted)
     max_evaluations_linearized: int = 300  # the same, per run on the linearisation
-    # The FMU's steady-state transmissibility of the suspension is not a smooth
-    # function of the parameters: a sweep run takes the fundamental of the
-    # sampled a_suspension, which jumps by 2 FCD / ms where the travel
-    # reverses, and the sampled fundamental jumps each time a reversal crosses
-    # a sample (by up to 1 % in log T at 200 samples a cycle, falling as
-    # 1/samples). 800 samples a cycle bring the jumps to about 0.25 %, and a
-    # step of 5 % in log(p) makes their effect on a derivative small (about
-    # 0.05, derivatives being 0.2-1); the statistics' Jacobian is central
-    # (its truncation error second order in the step). Checked against a
-    # reference Jacobian (3200 samples a cycle, central, 2 %) on the recovery
-    # example: stderr within 2 %, where 200 samples and a forward 1 % step gave
-    # those of C1A and FCD 2.3-2.8 times too small (docs/fit.md, section 5).
-    samples_per_cycle: int = 800  # of every FMU sweep run of the fit (SweepSettings.samples_per_cycle)
+    # The sweep takes the suspension's transmissibility from the travel (smooth),
+    # not from the sampled a_suspension, whose jumps of 2 FCD / ms at each travel
+    # reversal made it jump whenever a reversal crossed a sample (up to 1 % in
+    # log T at 200 samples a cycle: 800 were needed then). A 5 % step in log(p)
+    # keeps what noise is left (the steadiness, steady_tol) small against the
+    # derivatives (0.2-1); the statistics' Jacobian is central (truncation
+    # error second order in the step). Checked against a reference Jacobian
+    # (3200 samples a cycle, central, 2 %) at the recovery example's truth:
+    # stderr within 1.4 % at 200 samples (docs/fit.md, section 5).
+    samples_per_cycle: int = 200  # of every FMU sweep run of the fit (SweepSettings.samples_per_cycle)
     fd_step: float = 0.05  # finite-difference step of the FMU Jacobian, in log(p): 5 %
     profile: bool = True  # profile 95 % intervals (ci95_profile) beside the linear ones: 10-15 FMU evaluations each
     steady_tol: float = 1e-4  # a sweep run's steadiness (SweepSettings.steady_tol): well below fd_step's effect
