@@ -261,8 +261,9 @@ HARD = F.FitSettings(starts=2, curve_points=0, samples_per_cycle=200)
 def _inconsistent_isri_points():
     """The issue's hard case: the ISRI laboratory points at 1.25 and 2.5 cm,
     the peaks given as plain frequency points and 1.6 times too high, which
-    no parameter set fits (the fit drives the bleed damping C1A to its lower
-    bound); it left the bounds before (C1A = 3e-69 N s/m)."""
+    no parameter set fits (the fit ends 10 % rms off, C1A and FCD fully
+    correlated; with the suspension's old sampling artefact it drove C1A to
+    its lower bound); it left the bounds before (C1A = 3e-69 N s/m)."""
     from pathlib import Path
 
     from seatfmu.lab import measurements
@@ -314,7 +315,9 @@ def test_no_evaluation_leaves_the_bounds(monkeypatch, case):
                                       for n, v in s.items())]
     assert not outside, outside[:3]
     if case == "inconsistent data":
-        assert result.params["C1A"] == pytest.approx(10.0, rel=0.05)  # driven to its lower bound
+        # no set fits: 9.9 % rms (measured), along a valley where C1A and FCD trade off
+        assert result.rms_log_residual > 0.05
+        assert any(w.startswith("C1A and FCD are correlated") for w in result.warnings), result.warnings
     else:
         assert any(w.startswith("C1B: not determined") for w in result.warnings), result.warnings
 

@@ -227,6 +227,7 @@ __all__ = [
     "equivalent_coefficients",
     "holding_force",
     "harmonic_response",
+    "harmonic_responses",
     "HarmonicResult",
     "random_response",
     "LinearRandomResponse",
@@ -288,7 +289,7 @@ def spring_equivalent(K1A, K1B_ext, K1B_comp, beta, X, method: str = "energy") -
     fac = _stop_factor(b, method)
     k_ext = K1B_ext + (K1A - K1B_ext) * fac
     k_comp = K1B_comp + (K1A - K1B_comp) * fac
-    return np.where(X <= beta, float(K1A), 0.5 * (k_ext + k_comp))
+    return np.where(X <= beta, np.asarray(K1A, dtype=float), 0.5 * (k_ext + k_comp))
 
 
 def spring_mean_force(K1A, K1B_ext, K1B_comp, beta, X) -> np.ndarray:
@@ -312,10 +313,12 @@ def friction_equivalent(FCD, X, omega) -> np.ndarray:
     X = np.abs(np.asarray(X, dtype=float))
     omega = np.asarray(omega, dtype=float)
     X, omega = np.broadcast_arrays(X, omega)
-    if FCD == 0:
+    FCD = np.asarray(FCD, dtype=float)  # one value, or one per element (a batch of parameter sets)
+    if FCD.ndim == 0 and FCD == 0:
         return np.zeros(X.shape)
     with np.errstate(divide="ignore"):
-        return np.where(X * omega > 0, 4.0 * FCD / (math.pi * np.where(X * omega > 0, omega * X, 1.0)), np.inf)
+        out = np.where(X * omega > 0, 4.0 * FCD / (math.pi * np.where(X * omega > 0, omega * X, 1.0)), np.inf)
+    return np.where(FCD == 0, 0.0, out) if FCD.ndim else out
 
 
 def _theta(params: dict) -> float:
@@ -527,17 +530,29 @@ def _reduced(params: dict, omega: np.ndarray):
     """Per frequency: holding force Fh and dynamic stiffness A0 (per unit Z0),
     the locked response Q_r^L and the coupling G = A_rr^{-1} c, and the system."""
     sy = _system(params)
-    M, F = sy.M, sy.F
-    w = omega[:, None, None]
-    A = -(w**2) * M[None] + 1j * w * np.diag(sy.c)[None] + np.diag(sy.k)[None]  # (nf, n, n)
-    Arr = A[:, 1:, 1:]
-    col = A[:, 1:, 0]  # coupling of x1 into the other rows (= row by symmetry)
-    rhs = (omega**2)[:, None] * F[None, 1:]
-    sol = np.linalg.solve(Arr, np.stack([rhs, col], axis=-1))  # (nf, n-1, 2)
+    Fh, A0, QL, G = _reduced_systems([sy], omega)
+    return Fh[0], A0[0], QL[0], G[0], sy
+
+
+def _reduced_systems(systems: list, omega: np.ndarray):
+    """:func:`_reduced` of several systems of one shape at once (arrays (set,
+    frequency, ...)): one batched solve for every set and frequency."""
+    M = np.stack([sy.M for sy in systems])[:, None]  # (S, 1, n, n)
+    F = np.stack([sy.F for sy in systems])[:, None]  # (S, 1, n)
+    n = M.shape[-1]
+    eye = np.eye(n)
+    K = np.stack([sy.k for sy in systems])[:, None, :, None] * eye  # diag(k), (S, 1, n, n)
+    D = np.stack([sy.c for sy in systems])[:, None, :, None] * eye
+    w = omega[None, :, None, None]
+    A = -(w**2) * M + 1j * w * D + K  # (S, nf, n, n)
+    Arr = A[..., 1:, 1:]
+    col = A[..., 1:, 0]  # coupling of x1 into the other rows (= row by symmetry)
+    rhs = (omega**2)[None, :, None] * F[..., 1:]
+    sol = np.linalg.solve(Arr, np.stack([rhs, col], axis=-1))  # (S, nf, n-1, 2)
     QL, G = sol[..., 0], sol[..., 1]
-    Fh = (omega**2) * F[0] - np.einsum("fi,fi->f", A[:, 0, 1:], QL)
-    A0 = A[:, 0, 0] - np.einsum("fi,fi->f", A[:, 0, 1:], G)
-    return Fh, A0, QL, G, sy
+    Fh = (omega**2)[None, :] * F[..., 0] - np.einsum("sfi,sfi->sf", A[..., 0, 1:], QL)
+    A0 = A[..., 0, 0] - np.einsum("sfi,sfi->sf", A[..., 0, 1:], G)
+    return Fh, A0, QL, G
 
 
 def _transmissibilities(sy: _System, Q1: np.ndarray, Qr: np.ndarray):
@@ -618,44 +633,88 @@ class HarmonicResult:
 
 
 def _solve(params, omega, Z0, spring_method="energy", tol=1e-10, max_iter=200):
+    return _solve_sets([params], omega, Z0, spring_method, tol, max_iter)[0]
+
+
+# the suspension's parameters the fixed point needs, one value per row of a batch
+_ROW_PARAMETERS = ("FCD", "K1A", "K1B_ext", "K1B_comp", "beta", "C1A", "C1B", "Vs")
+
+
+def _structure(params: dict):
+    """What must be alike for parameter sets to be solved in one batch: the
+    linear system's shape (body tree and contact element)."""
+    tree = body_tree(params)
+    return tree.parents, tree.contact_k > 0
+
+
+def _solve_sets(param_sets: list, omega, Z0, spring_method="energy", tol=1e-10, max_iter=200) -> list:
+    """:func:`_solve` for several checked parameter sets at the same
+    frequencies and amplitudes: every set and frequency one row of one
+    vectorised scan and root search (sets of different structure in a batch
+    each). Row by row the same arithmetic as one set alone."""
     omega = np.asarray(omega, dtype=float)
     Z0 = np.broadcast_to(np.asarray(Z0, dtype=float), omega.shape).astype(float)
     if np.any(omega <= 0) or np.any(Z0 <= 0):
         raise ValueError("frequencies and amplitudes must be positive")
     if spring_method not in SPRING_METHODS:
         raise ValueError(f"spring_method must be one of {SPRING_METHODS}, not {spring_method!r}")
-    FCD = float(params["FCD"])
-    if FCD < 0:
-        raise ValueError("FCD must be >= 0")
-    Fh, A0, QL, G, sy = _reduced(params, omega)
-    target = Z0 * np.abs(Fh)
-    Ffr = 4.0 * FCD / math.pi
-    th = _theta(params)
-    s2 = math.sin(th) ** 2
-    p = params
+    for params in param_sets:
+        if float(params["FCD"]) < 0:
+            raise ValueError("FCD must be >= 0")
+    groups: dict = {}
+    for i, params in enumerate(param_sets):
+        groups.setdefault(_structure(params), []).append(i)
+    out = [None] * len(param_sets)
+    for members in groups.values():
+        for i, res in zip(members, _solve_group([param_sets[i] for i in members], omega, Z0, spring_method, tol,
+                                                max_iter)):
+            out[i] = res
+    return out
 
-    def h(X, w, a0):
-        K = spring_equivalent(p["K1A"], p["K1B_ext"], p["K1B_comp"], p["beta"], X, spring_method)
-        Cd = damper_equivalent(p["C1A"], p["C1B"], p["Vs"], w * X * math.sin(th)) * s2
-        return np.abs(X * (a0 + K + 1j * w * Cd) + 1j * Ffr)
 
-    nf = omega.size
+def _solve_group(param_sets: list, omega, Z0, spring_method, tol, max_iter) -> list:
+    systems = [_system(p) for p in param_sets]
+    Fh_s, A0_s, QL_s, G_s = _reduced_systems(systems, omega)
+    S, nf = len(param_sets), omega.size
+    # one row per set and frequency
+    rows_of = lambda a: np.reshape(a, (S * nf,) + np.shape(a)[2:])  # noqa: E731
+    Fh, A0 = rows_of(Fh_s), rows_of(A0_s)
+    W = np.tile(omega, S)
+    Z = np.tile(Z0, S)
+    P = {k: np.repeat([float(p[k]) for p in param_sets], nf) for k in _ROW_PARAMETERS}
+    sn = np.repeat([math.sin(_theta(p)) for p in param_sets], nf)
+    target = Z * np.abs(Fh)
+    Ffr = 4.0 * P["FCD"] / math.pi
+
+    def h(X, sel):
+        """|X (A0 + K_eq + j w C_sh sin^2) + j 4 FCD / pi| of rows ``sel`` (X broadcast against them)."""
+        q = {k: v[sel] for k, v in P.items()}
+        w, s_, a0, ffr = W[sel], sn[sel], A0[sel], Ffr[sel]
+        if X.ndim == 2:
+            q = {k: v[:, None] for k, v in q.items()}
+            w, s_, a0, ffr = w[:, None], s_[:, None], a0[:, None], ffr[:, None]
+        K = spring_equivalent(q["K1A"], q["K1B_ext"], q["K1B_comp"], q["beta"], X, spring_method)
+        Cd = damper_equivalent(q["C1A"], q["C1B"], q["Vs"], w * X * s_) * s_**2
+        return np.abs(X * (a0 + K + 1j * w * Cd) + 1j * ffr)
+
+    n = S * nf
+    everything = np.arange(n)
     # --- scan for brackets
     grid = np.concatenate([[0.0], np.logspace(*_SCAN_DECADES, _N_SCAN)])
-    Xg = Z0[:, None] * grid[None, :]
-    gg = target[:, None] - h(Xg, omega[:, None], A0[:, None])
+    Xg = Z[:, None] * grid[None, :]
+    gg = target[:, None] - h(Xg, everything)
     sg = np.where(gg > 0, 1, -1)  # a zero counts as negative: bracket ends on it
     change = sg[:, :-1] * sg[:, 1:] < 0
     exact = gg == 0
     n_roots = change.sum(axis=1) + exact[:, 1:].sum(axis=1)
-    locked = (FCD > 0) & (gg[:, 0] <= 0)
+    locked = (P["FCD"] > 0) & (gg[:, 0] <= 0)
     bounded = gg[:, -1] < 0
     multiple = np.where(locked, n_roots >= 1, n_roots >= 2)
     # largest root: last sign change
     idx = np.where(change.any(axis=1), change.shape[1] - 1 - np.argmax(change[:, ::-1], axis=1), -1)
     active = (~locked) & bounded & (idx >= 0)
-    X = np.zeros(nf)
-    iters = np.zeros(nf, dtype=int)
+    X = np.zeros(n)
+    iters = np.zeros(n, dtype=int)
     converged = locked.copy()
     rows = np.nonzero(active)[0]
     if rows.size:
@@ -667,16 +726,16 @@ def _solve(params, omega, Z0, spring_method="energy", tol=1e-10, max_iter=200):
         x = 0.5 * (a + b)
         done = np.zeros(rows.size, dtype=bool)
         it = np.zeros(rows.size, dtype=int)
-        w_r, a0_r, t_r = omega[rows], A0[rows], target[rows]
+        t_r = target[rows]
         for _ in range(max_iter):
-            act = ~done
-            if not act.any():
+            act = np.nonzero(~done)[0]
+            if not act.size:
                 break
             aa, bb, fa, fb = a[act], b[act], ga[act], gb[act]
             xn = (aa * fb - bb * fa) / (fb - fa)
             bad = ~((xn > aa) & (xn < bb))
             xn = np.where(bad, 0.5 * (aa + bb), xn)
-            hx = h(xn, w_r[act], a0_r[act])
+            hx = h(xn, rows[act])
             gx = t_r[act] - hx
             it[act] += 1
             x[act] = xn
@@ -693,9 +752,7 @@ def _solve(params, omega, Z0, spring_method="energy", tol=1e-10, max_iter=200):
             nfa[neg & (sd == -1)] *= 0.5
             sd = np.where(pos, 1, -1)
             a[act], b[act], ga[act], gb[act], side[act] = na, nb, nfa, nfb, sd
-            d = done[act]
-            d |= conv
-            done[act] = d
+            done[act] = conv
         X[rows] = x
         iters[rows] = it
         converged[rows] = done
@@ -704,41 +761,50 @@ def _solve(params, omega, Z0, spring_method="energy", tol=1e-10, max_iter=200):
         X[bad] = np.nan
         converged[bad] = False
     # --- response at the solution
-    co = equivalent_coefficients(params, np.nan_to_num(X), omega, spring_method)
+    Xs = np.nan_to_num(X)
+    K_eq = spring_equivalent(P["K1A"], P["K1B_ext"], P["K1B_comp"], P["beta"], Xs, spring_method)
+    C_damper = damper_equivalent(P["C1A"], P["C1B"], P["Vs"], W * Xs * sn) * sn * sn
+    C_friction = friction_equivalent(P["FCD"], Xs, W)
     with np.errstate(invalid="ignore", divide="ignore"):
-        s_dyn = co["K_eq"] + 1j * omega * (co["C_damper"] + np.where(locked, 0.0, co["C_friction"]))
+        s_dyn = K_eq + 1j * W * (C_damper + np.where(locked, 0.0, C_friction))
         Q1 = np.where(locked, 0.0, Fh / (A0 + s_dyn))
     Q1 = np.where(np.isnan(X), np.nan, Q1)
-    Qr = QL - G * Q1[:, None]
-    T_susp, T_seat, T_body0, T_body = _transmissibilities(sy, Q1, Qr)
-    stiction = float(params.get("stiction_ratio", 1.0))
-    return HarmonicResult(
-        frequency_hz=omega / (2 * np.pi),
-        omega=omega,
-        Z0=Z0,
-        T_suspension=T_susp,
-        T_seat=T_seat,
-        T_body=T_body,
-        T_body0=T_body0,
-        T_suspension_abs=np.abs(T_susp),
-        T_seat_abs=np.abs(T_seat),
-        X=X,
-        travel=Q1,
-        cushion_deflection=np.abs(Qr[:, 0]) * Z0,
-        contact_deflection=np.abs(Qr[:, 1]) * Z0 if sy.contact else np.zeros(omega.shape),
-        K_eq=co["K_eq"],
-        C_damper=co["C_damper"],
-        C_friction=co["C_friction"],
-        iterations=iters,
-        converged=converged,
-        locked=locked,
-        full_stick=(FCD > 0) & (target <= stiction * FCD),
-        multiple_solutions=multiple,
-        holding_force=target,
-        breakaway_force=Ffr,
-        spring_method=spring_method,
-        params=dict(params),
-    )
+    out = []
+    for k, (params, sy) in enumerate(zip(param_sets, systems)):
+        r = slice(k * nf, (k + 1) * nf)
+        q1 = Q1[r]
+        Qr = QL_s[k] - G_s[k] * q1[:, None]
+        T_susp, T_seat, T_body0, T_body = _transmissibilities(sy, q1, Qr)
+        stiction = float(params.get("stiction_ratio", 1.0))
+        FCD = float(params["FCD"])
+        out.append(HarmonicResult(
+            frequency_hz=omega / (2 * np.pi),
+            omega=omega,
+            Z0=Z0,
+            T_suspension=T_susp,
+            T_seat=T_seat,
+            T_body=T_body,
+            T_body0=T_body0,
+            T_suspension_abs=np.abs(T_susp),
+            T_seat_abs=np.abs(T_seat),
+            X=X[r],
+            travel=q1,
+            cushion_deflection=np.abs(Qr[:, 0]) * Z0,
+            contact_deflection=np.abs(Qr[:, 1]) * Z0 if sy.contact else np.zeros(omega.shape),
+            K_eq=K_eq[r],
+            C_damper=C_damper[r],
+            C_friction=C_friction[r],
+            iterations=iters[r],
+            converged=converged[r],
+            locked=locked[r],
+            full_stick=(FCD > 0) & (target[r] <= stiction * FCD),
+            multiple_solutions=multiple[r],
+            holding_force=target[r],
+            breakaway_force=4.0 * FCD / math.pi,
+            spring_method=spring_method,
+            params=dict(params),
+        ))
+    return out
 
 
 def harmonic_response(
@@ -775,10 +841,21 @@ def harmonic_response(
     (z1''/z0'') and ``T_seat`` (z2''/z0''), their magnitudes ``*_abs``, travel
     amplitude ``X`` (m), ``iterations``, ``converged``, ``locked`` and more.
     """
-    params = checked_parameters(params)
+    return harmonic_responses([params], frequencies_hz, amplitude_pp, spring_method, tol, max_iter)[0]
+
+
+def harmonic_responses(param_sets, frequencies_hz, amplitude_pp, spring_method: str = "energy", tol: float = 1e-10,
+                       max_iter: int = 200) -> list[HarmonicResult]:
+    """:func:`harmonic_response` of several parameter sets at the same
+    frequencies and amplitudes, one result each, in one vectorised solve
+    (every set and frequency a row; sets of another body structure in a
+    solve of their own): what the fit's stages, the optimiser's screen and
+    the studies ask for many sets at once. Each result is that of
+    :func:`harmonic_response` on its set alone, to the bit."""
+    checked = [checked_parameters(p) for p in param_sets]
     f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
     Z0 = np.broadcast_to(np.asarray(amplitude_pp, dtype=float) / 2.0, f.shape)
-    return _solve(params, 2 * np.pi * f, Z0, spring_method, tol, max_iter)
+    return _solve_sets(checked, 2 * np.pi * f, Z0, spring_method, tol, max_iter)
 
 
 # --------------------------------------------------------------------------

@@ -38,11 +38,20 @@ def model_description(fmu=None):
     """The model description of ``fmu`` (a path), else of this project's FMU:
     the checkout's modelDescription.xml, or the one inside the installed FMU
     (read without building or loading anything)."""
-    if fmu is None:
-        from ..locations import CHECKOUT, FMU_NAME, PACKAGE_DIR, in_checkout
+    return _description(_own_description() if fmu is None else _path_key(fmu))
 
-        fmu = CHECKOUT / "modelDescription.xml" if in_checkout() else PACKAGE_DIR / FMU_NAME
-    return _description(str(Path(fmu)))
+
+@lru_cache(maxsize=64)
+def _path_key(fmu) -> str:  # a str or Path, hashable: no path parsing at every conversion
+    return str(Path(fmu))
+
+
+@lru_cache(maxsize=None)
+def _own_description() -> str:
+    # asked for at every parameter conversion: where it is does not change while the process runs
+    from ..locations import CHECKOUT, FMU_NAME, PACKAGE_DIR, in_checkout
+
+    return str(CHECKOUT / "modelDescription.xml" if in_checkout() else PACKAGE_DIR / FMU_NAME)
 
 
 def close_names(name: str, known) -> list[str]:
