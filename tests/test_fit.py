@@ -278,17 +278,17 @@ def _inconsistent_isri_points():
 def _record_evaluations(monkeypatch, names):
     """Every parameter set the fit evaluates, on the linearisation and on the FMU."""
     seen = []
-    linear, task = F._linear_values, F._fmu_task
+    linear, task = F._linear_values_sets, F._fmu_task
 
-    def linear_values(params, pts):
-        seen.append({n: params[n] for n in names})
-        return linear(params, pts)
+    def linear_values(param_sets, pts):
+        seen.extend({n: params[n] for n in names} for params in param_sets)
+        return linear(param_sets, pts)
 
     def fmu_task(chunk, *args):
         seen.extend({n: p[n] for n in names} for p, _, _ in chunk)
         return task(chunk, *args)
 
-    monkeypatch.setattr(F, "_linear_values", linear_values)
+    monkeypatch.setattr(F, "_linear_values_sets", linear_values)
     monkeypatch.setattr(F, "_fmu_task", fmu_task)
     return seen
 

@@ -260,9 +260,12 @@ def damper_equivalent(C1A: float, C1B: float, Vs: float, V) -> np.ndarray:
     """
     V = np.abs(np.asarray(V, dtype=float))
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(V > Vs, Vs / np.where(V > 0, V, 1.0), 1.0)
-    u = np.arccos(np.clip(ratio, -1.0, 1.0))
-    return C1A + (C1B - C1A) * (2.0 * u - np.sin(2.0 * u)) / math.pi
+        # cos u = Vs / V above Vs, else 1 (0/0 and NaN: fmin takes the 1); the
+        # linearisation's root scan calls this on every grid point, so no
+        # np.where and one transcendental: sin 2u = 2 cos u sqrt(1 - cos^2 u)
+        ratio = np.fmin(Vs / np.maximum(V, Vs), 1.0)
+    u = np.arccos(ratio)
+    return C1A + (C1B - C1A) * (2.0 * u - 2.0 * ratio * np.sqrt(1.0 - ratio * ratio)) / math.pi
 
 
 def _stop_factor(b: np.ndarray, method: str) -> np.ndarray:
@@ -284,8 +287,8 @@ def spring_equivalent(K1A, K1B_ext, K1B_comp, beta, X, method: str = "energy") -
     Both are the mean of the symmetric-stop values for ``K1B_ext`` and ``K1B_comp``.
     """
     X = np.abs(np.asarray(X, dtype=float))
-    with np.errstate(divide="ignore"):
-        b = np.where(X > 0, beta / np.where(X > 0, X, 1.0), np.inf)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        b = np.fmin(beta / X, 1.0)  # 1 inside the stops and at X = 0
     fac = _stop_factor(b, method)
     k_ext = K1B_ext + (K1A - K1B_ext) * fac
     k_comp = K1B_comp + (K1A - K1B_comp) * fac

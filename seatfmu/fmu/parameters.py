@@ -134,10 +134,12 @@ def _choices(table: dict[str, int]) -> str:
 
 def defaults(fmu=None) -> dict:
     """Start value of every parameter (Integer parameters as int)."""
-    out = {}
-    for name, v in variables(fmu).items():
-        out[name] = int(v.start) if v.type in INTEGER_TYPES else float(v.start)
-    return out
+    return dict(_defaults(model_description(fmu)))
+
+
+@lru_cache(maxsize=None)
+def _defaults(md) -> dict:  # md: one cached description object, hashed by identity; callers copy
+    return {name: int(v.start) if v.type in INTEGER_TYPES else float(v.start) for name, v in _parameters(md).items()}
 
 
 def bounds(name: str, fmu=None) -> tuple[float, float]:
@@ -150,14 +152,29 @@ def bounds(name: str, fmu=None) -> tuple[float, float]:
     return lo, hi
 
 
+@lru_cache(maxsize=4096)
+def _spec(name: str, fmu):
+    """(variable, lo, hi) of a parameter, or None: looked up once (convert is
+    called for every parameter of every set the linearisation solves)."""
+    v = variables(fmu).get(name)
+    return None if v is None else (v, *bounds(name, fmu))
+
+
 def convert(name: str, value, fmu=None):
     """One value as the FMU takes it: float for Real, int for Integer (a
     coded parameter also by its name). Checks type, finiteness and the XML
     bounds; raises ParameterError naming the parameter and value."""
-    v = variables(fmu).get(name)
-    if v is None:
+    try:
+        spec = _spec(name, fmu)
+    except TypeError:  # an unhashable fmu argument
+        spec = _spec.__wrapped__(name, fmu)
+    if spec is None:
         raise unknown_parameter(name, fmu)
-    lo, hi = bounds(name, fmu)
+    v, lo, hi = spec
+    if v.type not in INTEGER_TYPES and type(value) is float and math.isfinite(value):
+        if not lo <= value <= hi:  # the common case first: a finite float for a Real
+            raise ParameterError(f"{name} = {value!r} is outside [{lo:g}, {hi:g}] (modelDescription.xml)")
+        return value
     if v.type in INTEGER_TYPES:
         if isinstance(value, str) and "Codes:" in (v.description or ""):
             table = codes(name, fmu)

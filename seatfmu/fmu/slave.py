@@ -330,33 +330,52 @@ class SeatFMU:
         except KeyError:
             raise ValueError(f"unknown FMU variable {name!r}") from None
 
-    def set_parameters(self, params: dict) -> None:
+    def set_parameters(self, params: dict, resolved: bool = False) -> None:
         """Set parameters by name (a coded Integer such as ``driver`` also by
-        its name, e.g. ``"two_dof"``)."""
+        its name, e.g. ``"two_dof"``). ``resolved``: the values are already
+        as :func:`seatfmu.fmu.parameters.resolve` gives them (not converted again)."""
         from fmpy.fmi2 import fmi2Integer, fmi2Real, fmi2ValueReference
 
         from .parameters import convert
 
+        # one fmi2SetReal and one fmi2SetInteger for the whole set (a set of
+        # the linearisation's checks is ~100 values: one call each cost more than the rest)
+        by_kind: dict[str, tuple[list, list]] = {"Real": ([], []), "Integer": ([], [])}
         for name, value in params.items():
-            v = self._variable(name)
-            if v.causality != "parameter":
-                raise ValueError(f"{name} is not a parameter of the FMU")
-            value = convert(name, value, self.path)
-            vr = (fmi2ValueReference * 1)(v.valueReference)
-            kind = self._type(name)
+            v, kind = self._parameter(name)
+            if not resolved:
+                value = convert(name, value, self.path)
             if kind == "Boolean" and self.fmi_version == 2:
                 from fmpy.fmi2 import fmi2Boolean
 
+                vr = (fmi2ValueReference * 1)(v.valueReference)
                 self._check("fmi2SetBoolean",
                             self.dll.fmi2SetBoolean(self.component, vr, 1, (fmi2Boolean * 1)(int(bool(value)))))
-            elif kind == "Real":
-                self._check(self.dll.fmi2SetReal.__name__,
-                            self.dll.fmi2SetReal(self.component, vr, 1, (fmi2Real * 1)(value)))
-            elif kind == "Integer":
-                self._check(self.dll.fmi2SetInteger.__name__,
-                            self.dll.fmi2SetInteger(self.component, vr, 1, (fmi2Integer * 1)(value)))
+            elif kind in by_kind:
+                by_kind[kind][0].append(v.valueReference)
+                by_kind[kind][1].append(value)
             else:
                 raise ValueError(f"parameter {name} of type {v.type} is not supported")
+        for kind, ctype, call in (("Real", fmi2Real, self.dll.fmi2SetReal),
+                                  ("Integer", fmi2Integer, self.dll.fmi2SetInteger)):
+            vrs, values = by_kind[kind]
+            if vrs:
+                n = len(vrs)
+                self._check(call.__name__, call(self.component, (fmi2ValueReference * n)(*vrs), n, (ctype * n)(*values)))
+
+    def _parameter(self, name: str):
+        """(variable, FMI 2.0 type) of a parameter, looked up once."""
+        try:
+            return self._parameters_seen[name]
+        except AttributeError:
+            self._parameters_seen = {}
+        except KeyError:
+            pass
+        v = self._variable(name)
+        if v.causality != "parameter":
+            raise ValueError(f"{name} is not a parameter of the FMU")
+        self._parameters_seen[name] = found = (v, self._type(name))
+        return found
 
     # -- simulation -------------------------------------------------------
 
@@ -367,10 +386,12 @@ class SeatFMU:
         start_time: float = 0.0,
         outputs: tuple[str, ...] = DEFAULT_OUTPUTS,
         tolerance: float | None = None,
+        resolved: bool = False,
     ) -> dict[str, float]:
         """Reset, set parameters and initialise at rest at ``start_time``
         with floor acceleration ``a_floor``; later ``advance`` calls return
-        ``outputs``. Returns the outputs at the start."""
+        ``outputs``. Returns the outputs at the start. ``resolved``: see
+        :meth:`set_parameters`."""
         from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real, fmi2ValueReference
 
         dll, comp = self.dll, self.component
@@ -379,7 +400,7 @@ class SeatFMU:
         self._fresh = False
         self.messages.clear()
         if params:
-            self.set_parameters(params)
+            self.set_parameters(params, resolved)
         name_in, scale_in = self._lab("a_floor")
         self._in_scale = scale_in  # FMU input x scale = SI: the FMU gets SI / scale
         # derivatives only to an FMU that can take them; else it holds each value over its step
@@ -622,7 +643,7 @@ def check_parameters(params: dict) -> dict:
         _checker = SeatFMU(instance_name="parameter-check")
         atexit.register(_checker.close)
     try:
-        _checker.start(full)
+        _checker.start(full, resolved=True)
     except FMIError as exc:
         raise ParameterError(exc.messages[-1].partition(": ")[2] if exc.messages else str(exc)) from None
     return full

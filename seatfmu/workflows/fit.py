@@ -272,27 +272,57 @@ def _from_checkpoint(held, record: bool):
 
 
 def _linear_values(params: dict, pts: SweepPoints) -> _Values:
-    from ..analysis.linearized import harmonic_response
+    return _linear_values_sets([params], pts)[0]
+
+
+def _linear_values_sets(param_sets: list, pts: SweepPoints) -> list:
+    """The linearisation at every point for several parameter sets, in one
+    vectorised solve (linearized.harmonic_responses); each (frequency,
+    amplitude) once, whichever quantities ask for it. A set the
+    linearisation refuses gives a Failure (the others are solved without it)."""
+    from ..analysis.linearized import harmonic_responses
 
     is_peak = np.array([p == "peak" for p in pts.point])
     freqs, amps = [pts.frequency_hz[~is_peak]], [pts.amplitude_pp_m[~is_peak]]
     for j in np.flatnonzero(is_peak):
         freqs.append(pts.frequency_hz[j] * np.exp(_LIN_GRID))
         amps.append(np.full(len(_LIN_GRID), pts.amplitude_pp_m[j]))
+    # the seat and the suspension at one frequency and amplitude are one solve
+    pairs, where = np.unique(np.column_stack([np.concatenate(freqs), np.concatenate(amps)]), axis=0,
+                             return_inverse=True)
+    where = where.ravel()
     try:
-        h = harmonic_response(params, np.concatenate(freqs), np.concatenate(amps))
-    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
-        return Failure(f"the linearisation: {exc}")
-    seat, susp = np.asarray(h.T_seat), np.asarray(h.T_suspension)
+        responses = harmonic_responses(param_sets, pairs[:, 0], pairs[:, 1])
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError):
+        if len(param_sets) == 1:
+            responses = [None]
+        else:  # one set spoils the batch: each on its own, to say which
+            return [v for p in param_sets for v in _linear_values_sets([p], pts)]
+    out = []
+    for params, h in zip(param_sets, responses):
+        if h is None:
+            try:
+                harmonic_responses([params], pairs[:, 0], pairs[:, 1])
+            except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+                out.append(Failure(f"the linearisation: {exc}"))
+                continue
+        seat, susp = np.asarray(h.T_seat)[where], np.asarray(h.T_suspension)[where]
+        out.append(_values_at(pts, is_peak, seat, susp))
+    return out
+
+
+def _values_at(pts: SweepPoints, is_peak, seat, susp) -> _Values:
+    """_Values of the points from the linearisation's seat and suspension
+    transmissibilities at the non-peak points, then each peak's grid."""
     n = pts.n
     mag, phase, peak = np.full(n, np.nan), np.full(n, np.nan), np.full(n, np.nan)
-    k = 0
-    for j in np.flatnonzero(~is_peak):
-        t = seat[k] if pts.quantity[j] == "seat" else susp[k]
-        mag[j], phase[j] = abs(t), np.angle(t)
-        k += 1
+    at = np.flatnonzero(~is_peak)
+    is_seat = np.array([q == "seat" for q in pts.quantity])
+    t = np.where(is_seat[at], seat[:at.size], susp[:at.size])
+    mag[at], phase[at] = np.abs(t), np.angle(t)
+    k = at.size
     for j in np.flatnonzero(is_peak):
-        t = np.abs(seat[k:k + len(_LIN_GRID)] if pts.quantity[j] == "seat" else susp[k:k + len(_LIN_GRID)])
+        t = np.abs(seat[k:k + len(_LIN_GRID)] if is_seat[j] else susp[k:k + len(_LIN_GRID)])
         lf, lt = _curve_peak(np.log(pts.frequency_hz[j]) + _LIN_GRID, np.log(t))
         peak[j], mag[j] = math.exp(lf), math.exp(lt)
         k += len(_LIN_GRID)
@@ -556,7 +586,7 @@ class _Problem:
             if record:
                 new = _record_values(sets, self.data, self.h1, self.pool, self.settings, tick)
             elif method == "linearized":
-                new = [_linear_values(p, self.data) for p in sets]
+                new = _linear_values_sets(sets, self.data)
             else:
                 new = _fmu_values(sets, self.data, self.pool, self.sweep_settings, self.settings.runs_per_task,
                                   tick)
