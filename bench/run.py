@@ -523,7 +523,7 @@ def main(argv=None):
         ("parallel sweep, 2 workers vs 1", f"{scaling['speedup']:.2f}x", "",
          f"{scaling['runs']} runs: {scaling['serial_s']:.1f} s serial, {scaling['two_workers_s']:.1f} s on 2; "
          f"efficiency {100 * scaling['efficiency']:.0f} %"),
-        ("linearised vs time-domain sweep", f"{lin['speedup']:.0f}x", ">= 100x",
+        ("linearised vs time-domain sweep", f"{lin['speedup']:.0f}x", ">= 300x",
          f"{lin['linearized_s'] * 1e3:.1f} ms vs {lin['time_domain_s']:.1f} s; seat within "
          f"{lin['max_seat_difference_sliding_pct']:.2f} % away from lock-up"),
         ("sweep, 2 workers vs 1", f"{harness['sweep_scaling_2_workers']:.2f}x", ">= 1.7x",
@@ -531,7 +531,7 @@ def main(argv=None):
          f"{harness['sweep_frequencies']} frequencies x 3 amplitudes"),
         ("study, 2-worker Dask cluster vs serial", f"{study['scaling']:.2f}x", "",
          f"{study['cases']} FMU cases: {study['serial_s']:.1f} s vs {study['dask_2_workers_s']:.1f} s"),
-        ("fit: linearised vs FMU evaluation", f"{fit['linearized_speedup']:.0f}x", "",
+        ("fit: linearised vs FMU evaluation", f"{fit['linearized_speedup']:.0f}x", ">= 300x",
          f"FMU {fit['fmu_evaluations_per_s_1_worker']:.1f} evaluations/s in this process, "
          f"{fit['fmu_evaluations_per_s_2_workers']:.1f}/s on 2 workers ({fit['points']} points); a fit of 3 "
          f"parameters {fit['fit_s_1_worker']:.1f} s ({fit['fit_fmu_evaluations']} FMU evaluations)"),
@@ -553,7 +553,7 @@ def main(argv=None):
                  f"{optim['trials_per_s_serial']:.2f}/s", "",
                  f"{optim['trials_per_s_2_workers']:.2f}/s on 2 workers ({optim['trials']} trials; same best: "
                  f"{optim['same_best_1_and_2_workers']})"))
-    rows.append(("optimize, linearised screen vs FMU per design", f"{optim['screen_speedup']:.0f}x", "",
+    rows.append(("optimize, linearised screen vs FMU per design", f"{optim['screen_speedup']:.0f}x", ">= 300x",
                  f"{1e3 * optim['linearized_s_per_design']:.1f} ms vs {1e3 * optim['fmu_s_per_design']:.0f} ms; "
                  f"SEAT within {optim['screen_seat_value_error_pct_median']:.1f} % (median), "
                  f"{optim['screen_seat_value_error_pct_max']:.1f} % (max)"))
