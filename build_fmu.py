@@ -19,16 +19,17 @@ by fmpy.build.build_platform_binary or CMake), the parameter presets
 (seatfmu/fmu/presets/*.ssv) in resources/ and the HTML documentation page
 (fmu_src/documentation.html filled in from the XML).
 
-    python build_fmu.py [--out DIR] [--cc CC] [--win64-cc CC]
+    python build_fmu.py [--out DIR] [--cc CC] [--win64-cc CC] [--aarch64-cc CC]
 
 Where x86_64-w64-mingw32-gcc (Debian: mingw-w64) is installed, the FMU also
-carries binaries/win64, cross-compiled.
+carries binaries/win64, cross-compiled; where aarch64-linux-gnu-gcc (Debian:
+gcc-aarch64-linux-gnu) is, the FMI 3.0 FMU carries binaries/aarch64-linux.
 
 The FMI 3.0 FMU comes from the same core: its modelDescription.xml is
 generated from the FMI 2.0 one (fmi3_model_description), its sources are
 <SourceFiles> with fmi3_cosim.c for fmi2_cosim.c (listed in its
 sources/buildDescription.xml), and its binaries go to x86_64-linux and
-x86_64-windows.
+x86_64-windows (and aarch64-linux).
 """
 
 from __future__ import annotations
@@ -59,6 +60,10 @@ API_FILES = {2: "fmi2_cosim.c", 3: "fmi3_cosim.c"}  # the thin FMI API file of e
 # FMI 2.0 and 3.0 names of the binaries' platform folders
 PLATFORM_DIRS = {2: {"linux64": "linux64", "win64": "win64"}, 3: {"linux64": "x86_64-linux", "win64": "x86_64-windows"}}
 MINGW_CC = "x86_64-w64-mingw32-gcc"  # Debian package mingw-w64
+# FMI 3.0 names 64-bit ARM Linux; FMI 2.0 does not (its linux64 holds the
+# x86-64 library), so only the FMI 3.0 FMU carries it (docs/architecture.md).
+AARCH64_PLATFORM = "aarch64-linux"
+AARCH64_CC = "aarch64-linux-gnu-gcc"  # Debian package gcc-aarch64-linux-gnu
 OLDEST_GLIBC = (2, 17)  # what the linux64 binary is built to need at most
 # -ffp-contract=off: no fused multiply-add where the source has a multiply and
 # an add (GCC contracts by default in its GNU dialects and wherever the target
@@ -89,10 +94,7 @@ def read_model_description(path: Path = MODEL_DESCRIPTION):
         if v.valueReference in seen:
             raise BuildError(f"value reference {v.valueReference} used by {seen[v.valueReference]} and {v.name}")
         seen[v.valueReference] = v.name
-    inputs = [v for v in md.modelVariables if v.causality == "input"]
-    if len(inputs) != 1 or inputs[0].type != "Real":
-        raise BuildError("the C core has exactly one Real input (a_floor); the model description declares "
-                         f"{[v.name for v in inputs]}")
+    check_inputs(md)
     for v in md.modelVariables:
         if v.type not in ("Real", "Integer", "Boolean"):
             raise BuildError(f"{v.name}: the C core has no {v.type} variables")
@@ -110,6 +112,27 @@ def read_model_description(path: Path = MODEL_DESCRIPTION):
     if listed != outputs:
         raise BuildError(f"ModelStructure/Outputs must list exactly the outputs; differs in {sorted(listed ^ outputs)}")
     return md
+
+
+def check_inputs(md) -> None:
+    """The C core's inputs: a_floor first, then the commands, all Real."""
+    inputs = [v for v in md.modelVariables if v.causality == "input"]
+    if not inputs or inputs[0].name != "a_floor" or any(v.type != "Real" for v in inputs):
+        raise BuildError("the C core's inputs are Real, a_floor first; the model description declares "
+                         f"{[(v.name, v.type) for v in inputs]}")
+    if len(inputs) - 1 > COMMAND_INPUTS:
+        raise BuildError(f"the C core holds {COMMAND_INPUTS} command inputs besides a_floor; the model description "
+                         f"declares {[v.name for v in inputs[1:]]}")
+
+
+# Where an input lives in the instance (fmu_values.c): 0 a_floor, 1 the FMI
+# 3.0 a_floor_rate, 2.. the command inputs in their XML order.
+COMMAND_INPUTS = 2  # Instance.command_in in fmu_instance.h
+
+
+def input_slot(md, v) -> int:
+    names = [u.name for u in md.modelVariables if u.causality == "input"]
+    return 0 if v.name == "a_floor" else 1 + names.index(v.name)
 
 
 TIME_VALUE_REFERENCE = 999  # FMI 3.0's independent variable `time`: a new value reference (0 is a_floor)
@@ -310,7 +333,7 @@ def generate_variable_table(md, path: Path, fmi_version: int = 2) -> None:
             where = f"offsetof(ModelParams, {v.name})"
             mask = masks[v.variability]
         elif v.causality == "input":
-            where, mask = "0", masks["tunable"]  # offset 0: a_floor itself
+            where, mask = str(input_slot(md, v)), masks["tunable"]  # input_slot: which input
         else:
             where, mask = f"offsetof(ModelOutputs, {v.name})", "0"
         codes = integer_codes(v)
@@ -390,8 +413,8 @@ def default_cc() -> str:
 def compile_library(source_dir: Path, include_dirs: list[Path], output: Path, sources: list[str],
                     cc: str | None = None, platform: str | None = None) -> None:
     """Compile the shared library for ``platform`` (an FMI platform name;
-    default: this machine's). linux64 strips the symbol table (an importer
-    needs only the dynamic one); the libm functions it calls (sqrt, fmin,
+    default: this machine's). linux64 and aarch64-linux strip the symbol
+    table (an importer needs only the dynamic one); the libm functions it calls (sqrt, fmin,
     fmax, frexp, ldexp: exact, so the same on every CPU) are all as old as
     x86-64 glibc (2.2.5); win64 (mingw-w64) links its
     runtime statically, so the DLL imports only KERNEL32.dll and msvcrt.dll."""
@@ -405,7 +428,7 @@ def compile_library(source_dir: Path, include_dirs: list[Path], output: Path, so
         link = ["-static", "-static-libgcc", "-s", "-Wl,--no-undefined"]
     else:
         link = ["-Wl,-z,defs", "-lm", "-pthread"]  # the handle registry's mutex
-    if platform == "linux64":
+    if platform in ("linux64", AARCH64_PLATFORM):
         link += ["-s"]
     cmd += [f"-I{d}" for d in include_dirs]
     cmd += [str(source_dir / s) for s in sources]
@@ -468,6 +491,7 @@ def write_documentation(md, path: Path, platforms: dict[str, str], fmi_version: 
         guid=html.escape(md.guid),
         driver_codes=_codes_text(md, "driver"),
         damper_mount_codes=_codes_text(md, "damper_mount"),
+        damper_model_codes=_codes_text(md, "damper_model"),
         variable_rows=_variable_rows(md) + ("" if fmi_version == 2 else "\n" + "\n".join(
             "<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in row) + "</tr>"
             for row in (("a_floor_rate", "input", "Float64", "m/s3", 0, RATE_VALUE_REFERENCE, RATE_DESCRIPTION),
@@ -519,7 +543,10 @@ def reference_results(fmu_path: Path) -> dict[str, str]:
     for name, (what, t, a) in reference_inputs().items():
         import numpy as np
 
-        signal = np.array(list(zip(t, a)), dtype=[("time", float), ("a_floor", float)])
+        # the command inputs at their start (0), as an importer without them leaves them
+        signal = np.array([(ti, ai, 0.0, 0.0) for ti, ai in zip(t, a)],
+                          dtype=[("time", float), ("a_floor", float), ("damper_command", float),
+                                 ("actuator_force", float)])
         result = simulate_fmu(str(fmu_path), stop_time=float(t[-1]), output_interval=REFERENCE_STEP, input=signal)
         stem = f"{MODEL_IDENTIFIER}_{name}"
         files[f"{stem}_in.csv"] = _csv(["time", "a_floor"], [t, a])
@@ -550,13 +577,15 @@ def add_reference_results(fmu_paths, files: dict[str, str]) -> None:
 
 
 def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bool = False,
-          win64_cc: str | None = None) -> Path:
+          win64_cc: str | None = None, aarch64_cc: str | None = None) -> Path:
     """Build the FMI 2.0 FMU and, beside it, the FMI 3.0 one
     (SeatSuspension-fmi3.fmu) from the same core; return the FMI 2.0 one's
     path. Besides this machine's binary, a Linux or macOS machine
     cross-compiles the Windows one with ``win64_cc`` (default:
     $SEATFMU_MINGW_CC or x86_64-w64-mingw32-gcc on the PATH; "" for none),
-    saying so in one line on stderr when there is none."""
+    saying so in one line on stderr when there is none; the FMI 3.0 one
+    also carries aarch64-linux, cross-compiled with ``aarch64_cc``
+    (aarch64_compiler)."""
     import fmpy
 
     out_dir = Path(out_dir)
@@ -570,20 +599,22 @@ def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bo
     if not win64_cc and fmpy.platform != "win64":
         print(f"build_fmu.py: no {MINGW_CC} (Debian package mingw-w64): "
               f"the FMUs carry binaries for {fmpy.platform} only, no win64", file=sys.stderr)
+    aarch64_cc = aarch64_compiler(aarch64_cc)
     fmu_path = out_dir / f"{MODEL_IDENTIFIER}.fmu"
     built = []
     paths = (fmu_path, out_dir / FMI3_FMU_NAME)
     for version, path in zip((2, 3), paths):
-        built.append(f"{path} ({', '.join(_build_one(md, version, path, cc, win64_cc))})")
+        built.append(f"{path} ({', '.join(_build_one(md, version, path, cc, win64_cc, aarch64_cc))})")
     # the reference results, run on this machine's binary (the same numbers
     # from both FMUs), into both
     add_reference_results(paths, reference_results(fmu_path))
+    built.append(str(build_controller(out_dir, cc, win64_cc)))
     if not quiet:
         print("built " + "; ".join(built))
     return fmu_path
 
 
-def _build_one(md, version: int, fmu_path: Path, cc: str | None, win64_cc: str) -> list[str]:
+def _build_one(md, version: int, fmu_path: Path, cc: str | None, win64_cc: str, aarch64_cc: str = "") -> list[str]:
     """Stage, compile and zip the FMI ``version`` FMU; return its platforms."""
     import fmpy
 
@@ -616,7 +647,7 @@ def _build_one(md, version: int, fmu_path: Path, cc: str | None, win64_cc: str) 
             shutil.copy(preset, resources / preset.name)
         platforms: dict[str, str] = {}
         dirs = PLATFORM_DIRS[version]
-        here = dirs.get(fmpy.platform, fmpy.platform)
+        here = fmpy.platform_tuple if version == 3 else dirs.get(fmpy.platform, fmpy.platform)
         library = stage / "binaries" / here / f"{MODEL_IDENTIFIER}{fmpy.sharedLibraryExtension}"
         library.parent.mkdir(parents=True)
         compile_library(sources, [sources], library, sources_list, cc)
@@ -626,7 +657,7 @@ def _build_one(md, version: int, fmu_path: Path, cc: str | None, win64_cc: str) 
             if fmpy.platform == "linux64" and glibc and glibc > OLDEST_GLIBC:
                 print(f"build_fmu.py: warning: {library.name} needs glibc {'.'.join(map(str, glibc))}, "
                       f"newer than the intended {'.'.join(map(str, OLDEST_GLIBC))}", file=sys.stderr)
-            arch = "x86-64" if fmpy.platform == "linux64" else fmpy.platform
+            arch = {"x86_64": "x86-64", "aarch64": "64-bit ARM (aarch64)"}.get(fmpy.architecture, fmpy.platform)
             platforms[here] = (f"{arch} Linux, glibc {'.'.join(map(str, glibc))} or newer"
                                if glibc else f"{arch} Linux")
         if fmpy.platform != "win64" and win64_cc:
@@ -634,6 +665,8 @@ def _build_one(md, version: int, fmu_path: Path, cc: str | None, win64_cc: str) 
             dll.parent.mkdir(parents=True)
             compile_library(sources, [sources], dll, sources_list, win64_cc, platform="win64")
             platforms[dirs["win64"]] = "64-bit Windows; imports only KERNEL32.dll and msvcrt.dll"
+        if version == 3 and aarch64_cc:
+            platforms[AARCH64_PLATFORM] = build_aarch64(sources, stage / "binaries", sources_list, aarch64_cc)
         write_documentation(md, docs / "index.html", platforms, version)
         tmp_fmu = Path(tmp) / fmu_path.name
         with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as zf:
@@ -642,6 +675,96 @@ def _build_one(md, version: int, fmu_path: Path, cc: str | None, win64_cc: str) 
                     zf.write(f, f.relative_to(stage).as_posix())
         shutil.move(str(tmp_fmu), fmu_path)
     return list(platforms)
+
+
+def aarch64_compiler(aarch64_cc: str | None) -> str:
+    """The cross compiler for the FMI 3.0 FMU's aarch64-linux binary:
+    ``aarch64_cc``, else $SEATFMU_AARCH64_CC, else aarch64-linux-gnu-gcc on
+    the PATH; "" for none: silently when told "", in one line on stderr when
+    none is found. "" on an aarch64 machine, whose own build is that binary."""
+    import fmpy
+
+    if fmpy.platform_tuple == AARCH64_PLATFORM:
+        return ""
+    if aarch64_cc is None:
+        aarch64_cc = os.environ.get("SEATFMU_AARCH64_CC", shutil.which(AARCH64_CC) or "")
+        if not aarch64_cc:
+            print(f"build_fmu.py: no {AARCH64_CC} (Debian package gcc-aarch64-linux-gnu): "
+                  f"the FMI 3.0 FMU carries no {AARCH64_PLATFORM}", file=sys.stderr)
+    return aarch64_cc
+
+
+def build_aarch64(sources: Path, binaries: Path, sources_list: list[str], cc: str) -> str:
+    """Cross-compile binaries/aarch64-linux/SeatSuspension.so; return what it
+    needs (the newest glibc symbol version it binds, measured). The core
+    calls only exact libm functions (sqrt, frexp, ldexp: no pow, whose
+    aarch64 default version is 2.29), all as old as aarch64 glibc (2.17)."""
+    library = binaries / AARCH64_PLATFORM / f"{MODEL_IDENTIFIER}.so"
+    library.parent.mkdir(parents=True)
+    compile_library(sources, [sources], library, sources_list, cc, platform=AARCH64_PLATFORM)
+    glibc = glibc_needed(library)
+    if glibc and glibc > OLDEST_GLIBC:
+        print(f"build_fmu.py: warning: {AARCH64_PLATFORM}/{library.name} needs glibc "
+              f"{'.'.join(map(str, glibc))}, newer than the intended {'.'.join(map(str, OLDEST_GLIBC))}",
+              file=sys.stderr)
+    return f"64-bit ARM (aarch64) Linux, glibc {'.'.join(map(str, glibc))} or newer" if glibc else "aarch64 Linux"
+
+
+CONTROLLER_DIR = ROOT / "controller_src"
+CONTROLLER_IDENTIFIER = "SeatController"
+CONTROLLER_FMU_NAME = f"{CONTROLLER_IDENTIFIER}.fmu"
+
+
+def build_controller(out_dir: Path | str = ROOT / "build", cc: str | None = None, win64_cc: str | None = None) -> Path:
+    """Build SeatController.fmu (FMI 2.0 Co-Simulation) from controller_src/:
+    its modelDescription.xml validated against the FMI 2.0 schema, the same
+    generated headers (variables.h, parameters.h with the law codes) and the
+    same compiler flags and platforms as SeatSuspension.fmu."""
+    import fmpy
+    from fmpy.model_description import read_model_description as fmpy_read
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    xml = CONTROLLER_DIR / "modelDescription.xml"
+    try:
+        md = fmpy_read(str(xml), validate=True)
+    except Exception as exc:  # fmpy raises a plain Exception listing schema problems
+        raise BuildError(f"controller_src/modelDescription.xml is not a valid FMI 2.0 model description: {exc}") from exc
+    if md.coSimulation is None or md.coSimulation.modelIdentifier != CONTROLLER_IDENTIFIER:
+        raise BuildError(f"controller_src/modelDescription.xml must describe the Co-Simulation FMU "
+                         f"{CONTROLLER_IDENTIFIER}")
+    for v in md.modelVariables:
+        integer_codes(v)
+    sources_list = c_sources(md)
+    if win64_cc is None:
+        win64_cc = os.environ.get("SEATFMU_MINGW_CC", shutil.which(MINGW_CC) or "")
+    fmu_path = out_dir / CONTROLLER_FMU_NAME
+    with tempfile.TemporaryDirectory() as tmp:
+        stage = Path(tmp) / "fmu"
+        sources = stage / "sources"
+        sources.mkdir(parents=True)
+        shutil.copy(xml, stage / "modelDescription.xml")
+        for f in sources_list:
+            shutil.copy(CONTROLLER_DIR / f, sources / f)
+        for name in FMI2_HEADERS:
+            shutil.copy(fmi2_header_dir() / name, sources / name)
+        generate_header(md, sources / "variables.h")
+        generate_parameters_header(md, sources / "parameters.h")
+        here = PLATFORM_DIRS[2].get(fmpy.platform, fmpy.platform)
+        library = stage / "binaries" / here / f"{CONTROLLER_IDENTIFIER}{fmpy.sharedLibraryExtension}"
+        library.parent.mkdir(parents=True)
+        compile_library(sources, [sources], library, sources_list, cc)
+        if fmpy.platform != "win64" and win64_cc:
+            dll = stage / "binaries" / "win64" / f"{CONTROLLER_IDENTIFIER}.dll"
+            dll.parent.mkdir(parents=True)
+            compile_library(sources, [sources], dll, sources_list, win64_cc, platform="win64")
+        tmp_fmu = Path(tmp) / fmu_path.name
+        with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as zf:
+            for f in sorted(stage.rglob("*")):
+                if f.is_file():
+                    zf.write(f, f.relative_to(stage).as_posix())
+        shutil.move(str(tmp_fmu), fmu_path)
+    return fmu_path
 
 
 def build_native_loop(target: Path) -> None:
@@ -664,7 +787,7 @@ def wheel_binaries(root: Path) -> dict[str, bytes]:
     native loop beside the FMU and the FMU's own binaries (inside its zip,
     where auditwheel does not look)."""
     found = {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.glob("seatfmu/_native_loop.so"))}
-    for fmu in sorted(root.glob(f"seatfmu/{MODEL_IDENTIFIER}*.fmu")):  # the FMI 2.0 and 3.0 ones
+    for fmu in sorted(root.glob("seatfmu/Seat*.fmu")):  # the FMI 2.0 and 3.0 ones and the controller
         with zipfile.ZipFile(fmu) as zf:
             for name in zf.namelist():
                 if name.startswith(("binaries/linux", "binaries/x86_64-linux")) and name.endswith(".so"):
@@ -735,9 +858,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--win64-cc", default=None,
                         help=f"mingw-w64 compiler for binaries/win64 (default: $SEATFMU_MINGW_CC or {MINGW_CC}; "
                              "'' for none)")
+    parser.add_argument("--aarch64-cc", default=None,
+                        help=f"cross compiler for the FMI 3.0 FMU's binaries/{AARCH64_PLATFORM} (default: "
+                             f"$SEATFMU_AARCH64_CC or {AARCH64_CC}; '' for none)")
     args = parser.parse_args(argv)
     try:
-        build(args.out, args.cc, win64_cc=args.win64_cc)
+        build(args.out, args.cc, win64_cc=args.win64_cc, aarch64_cc=args.aarch64_cc)
     except BuildError as exc:
         print(f"build_fmu.py: {exc}", file=sys.stderr)
         return 1

@@ -5,7 +5,6 @@ run independently on the same input; the weighted floor rms against the
 plan's reference input; junit.xml read by a JUnit consumer (junitparser).
 """
 
-import argparse
 import json
 import math
 import subprocess
@@ -27,11 +26,14 @@ ROOT = Path(__file__).resolve().parents[1]
 PLANS = ROOT / "plans"
 
 
-def args(plan, out, **kw):
-    ns = argparse.Namespace(plan=str(plan), fmu=None, out=str(out), workers=1, baseline=None, resume=False)
-    for k, v in kw.items():
-        setattr(ns, k, v)
-    return ns
+def verify_cli(plan, out, fmu=None, workers=1, baseline=None):
+    """``seatfmu verify PLAN --out OUT ...``: its exit status."""
+    from seatfmu.cli import main
+
+    argv = ["verify", str(plan), "--out", str(out), "--workers", str(workers)]
+    argv += ["--fmu", str(fmu)] if fmu is not None else []
+    argv += ["--baseline", str(baseline)] if baseline is not None else []
+    return main(argv)
 
 
 def write(tmp_path, text, name="plan.toml"):
@@ -89,7 +91,7 @@ def test_pass_and_fail(tmp_path, capsys):
     import junitparser
 
     ok = write(tmp_path, small(5.0), "ok.toml")
-    assert verify.verify_command(args(ok, tmp_path / "ok")) == 0
+    assert verify_cli(ok, tmp_path / "ok") == 0
     res = json.loads((tmp_path / "ok" / "results.json").read_text())
     assert res["passed"] is True and set(res) >= {"passed", "plan", "tests"}
     for t in res["tests"]:
@@ -105,7 +107,7 @@ def test_pass_and_fail(tmp_path, capsys):
     failing_load = max(values, key=values.get)
     bad = write(tmp_path, small(round(between, 4)), "bad.toml")
     capsys.readouterr()
-    assert verify.verify_command(args(bad, tmp_path / "bad")) == 1
+    assert verify_cli(bad, tmp_path / "bad") == 1
     printed = capsys.readouterr().out
     assert "FAIL" in printed and "FAILED (6 of 7 limits hold)" in printed
 
@@ -211,14 +213,14 @@ BAD = [
 @pytest.mark.parametrize("text, expected", BAD, ids=[e for _, e in BAD])
 def test_bad_plan_exit_2(tmp_path, capsys, text, expected):
     plan = write(tmp_path, text)
-    assert verify.verify_command(args(plan, tmp_path / "out")) == 2
+    assert verify_cli(plan, tmp_path / "out") == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1, err
     assert expected in err and str(plan) in err
 
 
 def test_missing_plan_file(tmp_path, capsys):
-    assert verify.verify_command(args(tmp_path / "nope.toml", tmp_path / "out")) == 2
+    assert verify_cli(tmp_path / "nope.toml", tmp_path / "out") == 2
     assert "nope.toml" in capsys.readouterr().err
 
 
@@ -228,6 +230,42 @@ def test_command_line_entry(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "seatfmu.workflows.verify", str(plan), "--out", str(tmp_path / "o")],
                           capture_output=True, text=True)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr and len(proc.stderr.splitlines()) == 1
+
+
+def test_the_module_entry_is_the_cli_command(tmp_path, monkeypatch):
+    """python -m seatfmu.workflows.verify is a shim for `seatfmu verify`: the
+    same help (test_command_line_entry: the same one-line refusal)."""
+    import argparse
+    import os
+
+    from seatfmu.cli import build_parser
+
+    monkeypatch.setenv("COLUMNS", "100")
+    shim = subprocess.run([sys.executable, "-m", "seatfmu.workflows.verify", "--help"], capture_output=True, text=True,
+                          env={**os.environ, "COLUMNS": "100"}, cwd=tmp_path)
+    sub, = (a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    assert shim.returncode == 0 and shim.stdout == sub.choices["verify"].format_help() and "--baseline" in shim.stdout
+
+
+def test_a_plans_grid_and_the_command_lines_follow_one_rule(tmp_path, capsys):
+    """A plan's frequencies_hz and --frequencies go through one rule
+    (seatfmu.lab.frequencies): the same grid, the same refusal in the same words."""
+    from seatfmu.cli import main
+    from seatfmu.lab.frequencies import parse_frequencies
+    from seatfmu.workflows.plan import frequency_grid
+
+    grid = frequency_grid({"start": 0.5, "stop": 8.0, "step": 0.1}, "f")
+    assert grid == parse_frequencies("0.5:8:0.1") and len(grid) == 76  # (8 - 0.5) / 0.1 + 1, stop included
+    assert (grid[0], grid[25], grid[-1]) == (0.5, 3.0, 8.0)
+    assert frequency_grid([1, 2.6], "f") == parse_frequencies("1,2.6") == [1.0, 2.6]
+    for value, text in (({"start": 0.5, "stop": 2000, "step": 1}, "0.5:2000:1"),
+                        ({"start": 2, "stop": 1, "step": 0.1}, "2:1:0.1"), ([0.005], "0.005")):
+        with pytest.raises(PlanError) as plan_error:
+            frequency_grid(value, "f")
+        reason = str(plan_error.value).removeprefix("f: ").partition(": ")[2] or str(plan_error.value)
+        assert main(["sweep", "--frequencies", text, "--out", str(tmp_path / "o")]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith("seatfmu: error: --frequencies") and err.endswith(reason), (err, reason)
 
 
 # -- parameters: SSP file, [fmu] parameters, loads -------------------------------------
@@ -285,15 +323,15 @@ amplitude_pp_m = 0.025
 frequencies_hz = [1.2, 2.0, 2.6]
 """
     same = write(tmp_path, plan.replace("KC", "70000.0"), "a.toml")
-    assert verify.verify_command(args(same, tmp_path / "base")) == 0
+    assert verify_cli(same, tmp_path / "base") == 0
     # the same model against itself: every metric and curve within rtol
-    assert verify.verify_command(args(same, tmp_path / "again", baseline=str(tmp_path / "base"))) == 0
+    assert verify_cli(same, tmp_path / "again", baseline=str(tmp_path / "base")) == 0
     again = json.loads((tmp_path / "again" / "results.json").read_text())
     names = [c["metric"] for c in again["tests"][0]["checks"]]
     assert "baseline peak_seat" in names and "baseline transmissibility seat" in names
     # a softer cushion moves the seat's transmissibility: drift
     soft = write(tmp_path, plan.replace("KC", "35000.0"), "b.toml")
-    assert verify.verify_command(args(soft, tmp_path / "soft", baseline=str(tmp_path / "base"))) == 1
+    assert verify_cli(soft, tmp_path / "soft", baseline=str(tmp_path / "base")) == 1
     res = json.loads((tmp_path / "soft" / "results.json").read_text())
     failed = {c["metric"] for c in res["tests"][0]["checks"] if not c["passed"]}
     assert "baseline transmissibility seat" in failed
