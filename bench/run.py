@@ -263,9 +263,13 @@ def bench_linearized(sweep_result, sweep_s):
     p = sweep_result.params
     t0 = time.perf_counter()
     reps = 20
-    for _ in range(reps):
-        lin = {a: linearized.harmonic_response(p, np.array(freqs), a) for a in DEFAULT_AMPLITUDES_PP}
+    f_all = np.tile(freqs, len(DEFAULT_AMPLITUDES_PP))
+    a_all = np.repeat(DEFAULT_AMPLITUDES_PP, len(freqs))
+    for _ in range(reps):  # every amplitude and frequency in one vectorised solve
+        both = linearized.harmonic_response(p, f_all, a_all)
     t_lin = (time.perf_counter() - t0) / reps
+    lin = {a: linearized.harmonic_response(p, np.array(freqs), a) for a in DEFAULT_AMPLITUDES_PP}
+    assert np.array_equal(np.concatenate([lin[a].T_seat for a in DEFAULT_AMPLITUDES_PP]), both.T_seat)
     worst = 0.0
     for a in DEFAULT_AMPLITUDES_PP:
         f, seat = sweep_result.table(a, "transmissibility_seat")
@@ -325,7 +329,8 @@ def bench_fit(quick, smoke=False):
             problem.values([np.zeros(3)], "fmu")  # worker start-up and FMU loading not counted
             t, _ = timed(problem.values, xs, "fmu")
         out[f"fmu_evaluations_per_s_{label}"] = batch / t
-    t_lin, _ = timed(lambda: [F._linear_values(problem.params(x), pts) for x in xs])
+    sets = [problem.params(x) for x in xs]
+    t_lin, _ = timed(F._linear_values_sets, sets, pts)  # the batch in one vectorised solve, as the fit asks
     out["linearized_evaluations_per_s"] = batch / t_lin
     out["linearized_speedup"] = out["linearized_evaluations_per_s"] / out["fmu_evaluations_per_s_1_worker"]
     t_fit, result = timed(F.fit, pts, base, free, settings, workers=1)
@@ -644,7 +649,7 @@ def main(argv=None):
         ("parallel sweep, 2 workers vs 1", f"{scaling['speedup']:.2f}x", "",
          f"{scaling['runs']} runs: {scaling['serial_s']:.1f} s serial, {scaling['two_workers_s']:.1f} s on 2; "
          f"efficiency {100 * scaling['efficiency']:.0f} %"),
-        ("linearised vs time-domain sweep", f"{lin['speedup']:.0f}x", ">= 100x",
+        ("linearised vs time-domain sweep", f"{lin['speedup']:.0f}x", ">= 300x",
          f"{lin['linearized_s'] * 1e3:.1f} ms vs {lin['time_domain_s']:.1f} s; seat within "
          f"{lin['max_seat_difference_sliding_pct']:.2f} % away from lock-up"),
         ("sweep, 2 workers vs 1", f"{harness['sweep_scaling_2_workers']:.2f}x", ">= 1.7x",
@@ -652,7 +657,7 @@ def main(argv=None):
          f"{harness['sweep_frequencies']} frequencies x 3 amplitudes"),
         ("study, 2-worker Dask cluster vs serial", f"{study['scaling']:.2f}x", "",
          f"{study['cases']} FMU cases: {study['serial_s']:.1f} s vs {study['dask_2_workers_s']:.1f} s"),
-        ("fit: linearised vs FMU evaluation", f"{fit['linearized_speedup']:.0f}x", "",
+        ("fit: linearised vs FMU evaluation", f"{fit['linearized_speedup']:.0f}x", ">= 300x",
          f"FMU {fit['fmu_evaluations_per_s_1_worker']:.1f} evaluations/s in this process, "
          f"{fit['fmu_evaluations_per_s_2_workers']:.1f}/s on 2 workers ({fit['points']} points); a fit of 3 "
          f"parameters {fit['fit_s_1_worker']:.1f} s ({fit['fit_fmu_evaluations']} FMU evaluations)"),
@@ -674,7 +679,7 @@ def main(argv=None):
                  f"{optim['trials_per_s_serial']:.2f}/s", "",
                  f"{optim['trials_per_s_2_workers']:.2f}/s on 2 workers ({optim['trials']} trials; same best: "
                  f"{optim['same_best_1_and_2_workers']})"))
-    rows.append(("optimize, linearised screen vs FMU per design", f"{optim['screen_speedup']:.0f}x", "",
+    rows.append(("optimize, linearised screen vs FMU per design", f"{optim['screen_speedup']:.0f}x", ">= 300x",
                  f"{1e3 * optim['linearized_s_per_design']:.1f} ms vs {1e3 * optim['fmu_s_per_design']:.0f} ms; "
                  f"SEAT within {optim['screen_seat_value_error_pct_median']:.1f} % (median), "
                  f"{optim['screen_seat_value_error_pct_max']:.1f} % (max)"))
