@@ -123,7 +123,7 @@ RATE_DESCRIPTION = ("Slope of a_floor over the coming communication step, from t
                     "input derivatives): a_floor(t) = a_floor + a_floor_rate (t - t_step); 0 holds a_floor over "
                     "the step. Kept until set again")
 FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
-# What the FMI 3.0 build implements and tests (tests/test_fmi3*.py); the
+# What the FMI 3.0 build implements and tests (tests/fmu/test_fmi3*.py); the
 # rest of <CoSimulation> is carried over from the FMI 2.0 description.
 FMI3_COSIMULATION = {
     "canHandleVariableCommunicationStepSize": "true",
@@ -423,7 +423,7 @@ def glibc_needed(library: Path) -> tuple[int, ...] | None:
     """The newest GLIBC_x.y symbol version a Linux library requires, None if
     it names none: the version names the dynamic linker checks are the
     NUL-terminated "GLIBC_x.y" strings of its dynamic string table (read
-    here without binutils; tests/test_platforms.py checks it against
+    here without binutils; tests/c/test_platforms.py checks it against
     objdump -T)."""
     found = [tuple(int(g) for g in m.groups() if g is not None) for m in _GLIBC_VERSION.finditer(library.read_bytes())]
     return max(found) if found else None

@@ -13,6 +13,10 @@ import pytest
 
 import seatfmu
 
+# The test tree mirrors the package (tests/fmu, tests/lab, ...); files find
+# the checkout and this folder through these, wherever they sit.
+TESTS = Path(__file__).resolve().parent
+ROOT = TESTS.parent
 
 # CI (.ci/run) installs every optional tool and sets this, so that a missing
 # tool fails the run instead of skipping the tests that need it.
@@ -20,7 +24,7 @@ REQUIRE_TOOLS = os.environ.get("SEATFMU_REQUIRE_TOOLS") == "1"
 # The developers keep tools that are no Debian package (the FMU Compliance
 # Checker, the Reference FMUs' fmusim) in shared/tools beside the checkout;
 # a user's clone has no such folder.
-DEVELOPER_SHARED = Path(__file__).resolve().parents[2] / "shared"
+DEVELOPER_SHARED = ROOT.parent / "shared"
 
 
 def pytest_configure(config):
@@ -86,8 +90,8 @@ def require_developer_tool(name: str, what: str) -> Path:
 def built_distributions(tmp_path_factory):
     """``python -m build`` on a copy of the checkout as a clone has it (no
     venv, builds or caches): the sdist, then the wheel from the sdist alone.
-    Made once a session: tests/test_wheel.py and the CI recipe of
-    tests/test_docs.py install the same wheel. Returns dist, sdist, wheel."""
+    Made once a session: tests/system/test_wheel.py and the CI recipe of
+    tests/system/test_docs.py install the same wheel. Returns dist, sdist, wheel."""
     import importlib.util
     import subprocess
     import sys

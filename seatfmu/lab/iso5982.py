@@ -12,7 +12,7 @@ and tolerance bands are not reproduced here:
     A = 13.16, 4.24, 3.62;  B = 149.65, 38.0, 9.83;
     C = 28.21, 10.69, 3.67, 3.78;  D = 324, 121, 30.25, 12.96.
 
-Checks of the transcription (tests/test_body_models.py): |H| = 1.00 at
+Checks of the transcription (tests/analysis/test_body_models.py): |H| = 1.00 at
 0.5 Hz, 1.47 at 4 Hz and at 5 Hz, peak 1.50 at 4.48 Hz, 0.50 at 20 Hz
 (ISO's Table 3 is said to list 1.45 at 4 Hz and 1.47 at 5 Hz).
 

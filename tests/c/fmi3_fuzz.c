@@ -2,7 +2,7 @@
  * SeatSuspension FMU's shared library, checked against a model of the FMI
  * 3.0 state machine (restricted to the states this FMU can be in: no event
  * mode, no clocks, no configuration mode), and meant to run under
- * AddressSanitizer/UBSan and valgrind (tests/test_fmi3_fuzz.py builds both).
+ * AddressSanitizer/UBSan and valgrind (tests/c/test_fmi3_fuzz.py builds both).
  *
  *   fmi3_fuzz LIBRARY TOKEN SEQUENCES CALLS [SEED]
  *
@@ -39,7 +39,7 @@
 #if !defined(VR_A_FLOOR) || !defined(VR_A_SEAT) || !defined(VR_TRAVEL) || !defined(VR_STOP_IMPACTS) ||         \
     !defined(VR_FRICTION_LOCKED) || !defined(VR_M0) || !defined(VR_DRIVER) || !defined(VR_MAX_INTERNAL_STEPS) || \
     !defined(VR_TIME)
-#error "compile with -DVR_<name>=<value reference> for every variable used (tests/test_fmi3_fuzz.py does)"
+#error "compile with -DVR_<name>=<value reference> for every variable used (tests/c/test_fmi3_fuzz.py does)"
 #endif
 
 enum { S_INST, S_INIT, S_STEP, S_FAILED, S_TERM, S_ERR, N_STATES };

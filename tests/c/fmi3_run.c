@@ -1,12 +1,12 @@
 /* Runs the SeatSuspension FMI 3.0 FMU's shared library (.so or .dll) through
  * the raw FMI 3.0 Co-Simulation API and prints every output after every step
  * with exact bits, so that one case run natively and, cross-compiled, under
- * wine can be compared to the last bit (tests/test_fmi3_platforms.py).
+ * wine can be compared to the last bit (tests/c/test_fmi3_platforms.py).
  *
  *   fmi3_run LIBRARY CASE
  *
- * CASE is the case file of tests/platform/fmu_run.c (written by
- * tests/test_platforms.py::write_case): every double as the 16 hex digits of
+ * CASE is the case file of tests/c/platform/fmu_run.c (written by
+ * tests/c/test_platforms.py::write_case): every double as the 16 hex digits of
  * its IEEE-754 bits; "guid" is the instantiation token. The input is held
  * over each step. Exit code 0 only if every FMI call returned fmi3OK. */
 #define __USE_MINGW_ANSI_STDIO 1 /* C99 printf (%a) on Windows, not msvcrt's */

@@ -3,7 +3,7 @@
     python tests/data/pin_deviation.py [OUT.json]
 
 Prints (and writes) the largest deviation of each pinned quantity from
-tests/data/regression_before_redesign.json, measured as tests/test_regression.py
+tests/data/regression_before_redesign.json, measured as tests/system/test_regression.py
 compares: relative to the pinned value (for a curve, not below 1e-3 of its
 peak), absolute in degrees for phases. Run it under the floating-point paths
 of other CPUs (NPY_DISABLE_CPU_FEATURES, GLIBC_TUNABLES=glibc.cpu.hwcaps=...)

@@ -18,8 +18,8 @@ the direct run's samples by up to 9.4e-9 (a_suspension, sampled next to a
 friction transition), sweeps and random tests by less than numpy's paths
 do. Counts, flags and grids hold exactly. A change of the physics moves
 these quantities by 1e-6 or more. Bit-identity is tested where it holds, on
-one machine (tests/test_determinism.py) and across CPU paths for the FMU
-alone (tests/test_platforms.py)."""
+one machine (tests/system/test_determinism.py) and across CPU paths for the FMU
+alone (tests/c/test_platforms.py)."""
 
 import functools
 import json
@@ -32,8 +32,9 @@ import seatfmu
 from seatfmu import presets
 from seatfmu.fmu import SeatFMU
 from seatfmu.lab.random_test import floor_input
+from conftest import TESTS
 
-PINS = json.loads((Path(__file__).parent / "data" / "regression_before_redesign.json").read_text())
+PINS = json.loads((TESTS / "data" / "regression_before_redesign.json").read_text())
 CASES = sorted(PINS["sweep"])
 ABSOLUTE = {"phase_suspension_deg", "phase_seat_deg"}  # degrees; they pass through zero
 

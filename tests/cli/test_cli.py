@@ -8,6 +8,7 @@ import sys
 import pytest
 
 from seatfmu.cli import main
+from conftest import ROOT
 
 SWEEP_COLUMNS = {"amplitude_pp_m", "frequency_hz", "transmissibility_suspension", "transmissibility_seat",
                  "phase_seat_deg", "max_abs_travel_m", "stop_contact", "locked"}
@@ -464,7 +465,7 @@ def test_params_lists_every_parameter_with_unit_value_bounds_and_description(cap
 def test_an_unknown_parameter_gets_the_closest_names_in_one_line(argv, needle, capsys, monkeypatch):
     from pathlib import Path
 
-    monkeypatch.chdir(Path(__file__).resolve().parents[1])
+    monkeypatch.chdir(ROOT)
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert needle in err and "seatfmu params lists every parameter" in err, err

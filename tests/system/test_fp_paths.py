@@ -9,8 +9,9 @@ from pathlib import Path
 import pytest
 
 import fp_paths
+from conftest import TESTS
 
-HERE = Path(__file__).parent
+HERE = TESTS
 
 
 def problems_under(**env):

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from conftest import fundamental_amplitude, sine_input
-from test_body_tree_analysis import body_parameters
+from seated_bodies import body_parameters
 from seatfmu import presets, reference
 from seatfmu.lab.excitation import gaussian_noise
 
@@ -88,7 +88,7 @@ def test_stiction_and_asymmetric_stops_agree_with_reference(seat):
 
 # --------------------------------------------------------------------------
 # the body tree (driver = 4): a 3-mass chain, and the same with the contact
-# element in series with the cushion (tests/test_body_tree_analysis.py)
+# element in series with the cushion (tests/analysis/test_body_tree_analysis.py)
 # --------------------------------------------------------------------------
 TREE_OUTPUTS = OUTPUTS + ("a_body0", "a_body1", "a_body2", "a_body3", "body3_deflection", "cushion_deflection",
                           "contact_deflection")

@@ -23,9 +23,9 @@ from fmpy import read_model_description
 
 import seatfmu
 
-from conftest import require_tool
+from conftest import TESTS, require_tool
 
-C_DIR = Path(__file__).resolve().parent / "c"
+C_DIR = TESTS / "c"
 WARN = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
 SANITIZE = ["-fsanitize=address,undefined,float-cast-overflow", "-fno-sanitize-recover=all",
             "-fno-omit-frame-pointer", "-g", "-O1"]

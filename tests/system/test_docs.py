@@ -4,8 +4,8 @@ import re
 from pathlib import Path
 
 import pytest
+from conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 # Top-level folders whose files the pages name; a path under build/ or a
 # results directory is made by a command, not shipped.
@@ -91,18 +91,18 @@ NOT_RUN = {
                                                "(test_ci_recipe installs a copy of this checkout)",
     ("README.md", '.venv/bin/pip install ".[test]"'): "the same, with the test dependencies",
     ("README.md", ".venv/bin/python -m pytest -q"): "runs this test suite itself",
-    ("README.md", "python build_fmu.py"): "builds the FMU every test runs (tests/test_fmu_build.py builds it again)",
-    ("README.md", "seatfmu fmu --rebuild"): "rebuilds the checkout's FMU (tests/test_fmu_build.py)",
-    ("README.md", "python bench/run.py"): "the benchmarks, minutes (tests/test_bench_smoke.py runs --smoke)",
+    ("README.md", "python build_fmu.py"): "builds the FMU every test runs (tests/c/test_fmu_build.py builds it again)",
+    ("README.md", "seatfmu fmu --rebuild"): "rebuilds the checkout's FMU (tests/c/test_fmu_build.py)",
+    ("README.md", "python bench/run.py"): "the benchmarks, minutes (tests/system/test_bench_smoke.py runs --smoke)",
     ("fit.md", "python examples/fit_recovery_coverage.py OUT 20 2 100"): "20 fits, about 10 minutes on 2 cores "
-                                                                        "(tests/test_examples.py runs the script)",
+                                                                        "(tests/system/test_examples.py runs the script)",
     ("fit.md", "python examples/fit_suggest_design.py OUT 20 2 0"): "40 fits, about 17 minutes on 2 cores; its "
-        "pilot and suggestion alone take a minute, more than the suite can give (tests/test_fit.py tests --suggest)",
+        "pilot and suggestion alone take a minute, more than the suite can give (tests/workflows/test_fit.py tests --suggest)",
     ("README.md", "python -c \"from seatfmu import presets; print(presets.parameters('sifra', 'two_dof'))\""):
-        "prints a preset (presets.parameters, tests/test_presets.py)",
+        "prints a preset (presets.parameters, tests/fmu/test_presets.py)",
     ("verification.md", "pytest --junitxml"): "an option named in the text, not a command",
     ("verification.md", "seatfmu optimize --constraint"): "an option named in the text, not a command",
-    ("README.md", "python -m build"): "builds the sdist and the wheel, a minute (tests/test_wheel.py)",
+    ("README.md", "python -m build"): "builds the sdist and the wheel, a minute (tests/system/test_wheel.py)",
     ("README.md", "seatfmu fit examples/data/isri_lab_points.csv --free K1A,C1A,FCD,Kc --out results/fit-isri"):
         "fit.md's first command with the preset and driver it defaults to, which runs",
 }
@@ -118,12 +118,12 @@ NOT_CODE = {
     ("architecture.md", "parameter set (.ssv) -> FMU (or the linearised model) -> stepping loop -> laboratory test "
                         "-> metrics -> report"): "a diagram",
     ("fit.md", "frequency_hz,amplitude_pp_m,quantity,transmissibility[,phase_deg][,point]"):
-        "a file format (tests/test_measurements.py)",
-    ("fit.md", "time_s,a_floor,a_seat[,travel_m]"): "a file format (tests/test_measurements.py)",
+        "a file format (tests/lab/test_measurements.py)",
+    ("fit.md", "time_s,a_floor,a_seat[,travel_m]"): "a file format (tests/lab/test_measurements.py)",
     ("fit.md", "frequency_hz,amplitude_pp_m,quantity,transmissibility,point"):
         "the start of a data file (test_data_excerpts_are_in_their_files)",
     ("fit.md", "seatfmu: error: points.csv: line 14, frequency_hz = -1.4 must be positive"):
-        "error messages as printed (tests/test_measurements.py provokes them)",
+        "error messages as printed (tests/lab/test_measurements.py provokes them)",
     ("model.md", "F_spring = K1A x1                            |x1| <= beta"): "equations",
     ("model.md", "FD = C1A Vr                                    |Vr| <= Vs"): "equations",
     ("model.md", "ms z1'' = -Fs + F_cushion"): "equations",

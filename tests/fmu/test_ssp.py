@@ -18,6 +18,7 @@ import seatfmu
 from seatfmu import cli, presets
 from seatfmu.fmu import ssp, ssv
 from seatfmu.fmu.parameters import model_description
+from conftest import ROOT
 
 SCHEMAS = Path(pyssp_standard.__file__).parent / "resources"
 DT, DURATION, FREQUENCY_HZ, AMPLITUDE = 1e-3, 3.0, 1.5, 3.0
@@ -164,7 +165,7 @@ def test_fmpy_ssp_runs_the_package(package):
 
 # --- the OSP example: the seat on a floor-signal FMU in libcosim ----------------------------------------------
 
-OSP_EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "osp"
+OSP_EXAMPLE = ROOT / "examples" / "osp"
 
 
 def osp_initial_values():

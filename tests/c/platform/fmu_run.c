@@ -11,7 +11,7 @@
  *       initialises, deserializes STATEFILE into the instance, and continues
  *       from step K + 1 (printing the steps as run would)
  *
- * CASE is a text file written by tests/test_platforms.py, every double as the
+ * CASE is a text file written by tests/c/test_platforms.py, every double as the
  * 16 hex digits of its IEEE-754 bits (so that no decimal conversion of any C
  * library can change a value):
  *   guid GUID

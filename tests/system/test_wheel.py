@@ -24,8 +24,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
+
 VERSION = "0.2.0"
 
 pytestmark = pytest.mark.skipif(not (sys.platform == "linux" and platform.machine() == "x86_64"),

@@ -8,6 +8,7 @@ import json
 import pytest
 
 from seatfmu.workflows.notes import CYCLES_AT_LOWEST, random_notes
+from conftest import ROOT
 
 PLAN = '''title = "notes"
 [fmu]
@@ -97,7 +98,7 @@ def test_the_issues_hidden_pass_now_speaks(plan, tmp_path):
 
     from seatfmu.workflows.verify import run_plan
 
-    root = Path(__file__).resolve().parents[1]
+    root = ROOT
     summary = run_plan(root / "plans" / plan, workers=2)
     heavy = next(r for r in summary["tests"] if r["load"] == "driver 98 kg")
     assert heavy["passed"] and heavy["metrics"]["stop_impacts"] > 0

@@ -22,8 +22,8 @@ from seatfmu.lab.random_test import floor_input
 from seatfmu.report import plain
 from seatfmu.workflows import verify
 from seatfmu.workflows.plan import PlanError, load_plan, parse_limit
+from conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 PLANS = ROOT / "plans"
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 import fmpy
 import pytest
 
-from conftest import require_tool
+from conftest import ROOT, TESTS, require_tool
 
 OLDEST_GLIBC = (2, 17)
 
@@ -78,7 +78,7 @@ def test_linux64_is_stripped_and_exports_only_fmi2(fmu_dir, fmu_file):
 
 # --- win64: the DLL, run under wine against the Linux library ------------------------------------------------
 
-PROGRAM = Path(__file__).parent / "platform" / "fmu_run.c"
+PROGRAM = TESTS / "c" / "platform" / "fmu_run.c"
 C_FLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic"]
 
 
@@ -218,7 +218,7 @@ def test_fmu_carries_linux64_and_win64_and_validates(fmu_file):
 def test_build_without_mingw_builds_linux64_and_says_so(tmp_path, capsys):
     import importlib.util
 
-    root = Path(__file__).resolve().parent.parent
+    root = ROOT
     if not (root / "build_fmu.py").exists():
         pytest.skip("not a source checkout")
     spec = importlib.util.spec_from_file_location("build_fmu", root / "build_fmu.py")
@@ -347,7 +347,7 @@ def test_portable_math_is_as_accurate_as_it_says(fmu_dir, tmp_path):
     more bits) over 2e6 points each, and their edge cases."""
     gcc = require_tool("gcc", "gcc")
     exe = tmp_path / "portable_math"
-    source = Path(__file__).parent / "platform" / "portable_math.c"
+    source = TESTS / "c" / "platform" / "portable_math.c"
     subprocess.run([gcc, *C_FLAGS, "-ffp-contract=off", f"-I{fmu_dir / 'sources'}", str(source), "-o", str(exe),
                     "-lm"], check=True)
     run = subprocess.run([str(exe)], capture_output=True, text=True, timeout=120)

@@ -19,8 +19,9 @@ from seatfmu.lab import iso2631
 from seatfmu.lab.random_test import floor_input
 from seatfmu.workflows import verify
 from seatfmu.workflows.plan import PlanError, load_plan
+from conftest import TESTS
 
-DATA = Path(__file__).resolve().parent / "data" / "verify"
+DATA = TESTS / "data" / "verify"
 G = 9.80665
 
 

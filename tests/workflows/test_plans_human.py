@@ -7,8 +7,9 @@ from pathlib import Path
 import pytest
 
 from seatfmu.workflows.plan import PlanError, load_plan
+from conftest import ROOT
 
-PLANS = Path(__file__).resolve().parents[1] / "plans"
+PLANS = ROOT / "plans"
 
 
 @pytest.mark.parametrize("cls", ["class1", "class2"])

@@ -72,6 +72,7 @@ from hypothesis.stateful import (
 import seatfmu
 from seatfmu import presets
 from seatfmu.fmu import parameters
+from conftest import TESTS
 
 OK, WARNING, DISCARD, ERROR, FATAL, PENDING = range(6)
 STATUS_NAMES = ["ok", "warning", "discard", "error", "fatal", "pending"]
@@ -101,7 +102,7 @@ def strict(reason: str) -> bool:
 # co-simulation table restricted to the states this FMU can be in ("fmi"),
 # and where the FMU accepts fewer, its choice and the reason ("fmu", "why").
 # The same file drives tests/c/fmi_driver's states scenario.
-STATE_TABLE_FILE = Path(__file__).resolve().parent / "fmi2_states.json"
+STATE_TABLE_FILE = TESTS / "fmi2_states.json"
 _TABLE = json.loads(STATE_TABLE_FILE.read_text())
 assert _TABLE["states"] == [INST, INIT, STEP, FAILED, TERM, ERR], _TABLE["states"]
 _INSTANCE_FUNCTIONS = {name: e for name, e in _TABLE["functions"].items() if e["fmi"] is not None}

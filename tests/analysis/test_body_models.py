@@ -14,6 +14,7 @@ from seatfmu.analysis import body
 from seatfmu.analysis.reference import body_tree
 from seatfmu.fmu import SeatFMU, parameters, presets
 from seatfmu.lab import iso5982
+from conftest import ROOT
 
 MODELS = ("rigid", "one_dof", "two_dof", "four_dof", "four_dof_55kg", "four_dof_98kg")
 
@@ -240,7 +241,7 @@ def test_example_runs_quick(tmp_path):
     import sys
     from pathlib import Path
 
-    script = Path(__file__).resolve().parent.parent / "examples" / "body_models.py"
+    script = ROOT / "examples" / "body_models.py"
     proc = subprocess.run([sys.executable, str(script), str(tmp_path / "out"), "--quick"], capture_output=True,
                           text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]

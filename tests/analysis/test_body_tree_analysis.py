@@ -22,26 +22,9 @@ from seatfmu import presets
 from seatfmu import reference as ref
 from seatfmu.fmu import check_parameters as check
 from seatfmu.fmu.parameters import ParameterError
+from seated_bodies import BODIES, body_parameters
 
-# Illustrative seated bodies (not a published model): m0 the buttocks and
-# thighs on the cushion, then pelvis, torso and head in a chain; the branching
-# tree hangs the third mass (say the viscera) from the pelvis instead.
-CHAIN = {
-    "driver": "body_tree", "m0": 12.0, "body_count": 3,
-    "body_mass_1": 20.0, "body_parent_1": 0, "body_k_1": 40000.0, "body_c_1": 800.0,
-    "body_mass_2": 15.0, "body_parent_2": 1, "body_k_2": 30000.0, "body_c_2": 400.0,
-    "body_mass_3": 6.0, "body_parent_3": 2, "body_k_3": 25000.0, "body_c_3": 150.0,
-}
-BODIES = {
-    "chain": CHAIN,
-    "branch": {**CHAIN, "body_parent_3": 1},
-    "contact": {**CHAIN, "contact_k": 90000.0, "contact_c": 900.0},  # buttock tissue under m0
-}
 LINEAR = {"FCD": 0.0, "beta": 10.0, "C1A": 710.0, "C1B": 710.0, "damper_mount": "fixed_angle"}
-
-
-def body_parameters(name, seat="isri", **over):
-    return presets.parameters(seat, "rigid", {**BODIES[name], **over})
 
 
 def linear_parameters(name, **over):
@@ -119,7 +102,7 @@ def sine_amplitude(t, y, f):
 
 def hold_gain(f, dt):
     """|fundamental| of the oracle's first-order-hold input over the sine's
-    (see tests/test_reference.py::hold_gain)."""
+    (see tests/analysis/test_reference.py::hold_gain)."""
     x = 2 * math.pi * f * dt
     i1 = (1 - np.exp(-1j * x)) / (1j * x)
     i2 = (1j / x) * ((1j * x + 1) * np.exp(-1j * x) - 1)
@@ -200,7 +183,7 @@ def test_reference_transmissibility_matches_frequency_response(name):
         H = frequency_response(p, f)[0]
         # measured: bodies and seat within 1e-6, the suspension within 6e-6
         # at 5 Hz (the input's first-order-hold images alias onto the
-        # fundamental, most on the frame, see tests/test_reference.py)
+        # fundamental, most on the frame, see tests/analysis/test_reference.py)
         checks = [("a_suspension", 0), ("a_seat", seat_node(p)), ("a_body0", 1),
                   ("a_body1", 2), ("a_body2", 3), ("a_body3", 4)]
         for key, node in checks:

@@ -1,5 +1,5 @@
 """The plans that come with seatfmu, run by name: resolve_plan and
-``seatfmu verify NAME`` (from an installed wheel: tests/test_wheel.py)."""
+``seatfmu verify NAME`` (from an installed wheel: tests/system/test_wheel.py)."""
 
 from pathlib import Path
 
@@ -7,8 +7,9 @@ import pytest
 
 from seatfmu.cli import main
 from seatfmu.workflows.plan import PlanError, load_plan, resolve_plan, shipped_plans
+from conftest import ROOT
 
-PLANS = Path(__file__).resolve().parents[1] / "plans"
+PLANS = ROOT / "plans"
 
 
 def test_shipped_plans_are_the_checkouts_plans_folder():

@@ -1,7 +1,7 @@
 """The FMI 3.0 FMU's binaries: x86_64-linux and x86_64-windows (mingw-w64)
 export exactly the FMI 3.0 API, the DLL imports only system DLLs, and run
 under wine it gives the Linux library's outputs to the last bit (as the FMI
-2.0 FMU's, tests/test_platforms.py, whose case files tests/c/fmi3_run.c
+2.0 FMU's, tests/c/test_platforms.py, whose case files tests/c/fmi3_run.c
 reads), which are those of the FMI 2.0 FMU."""
 
 from __future__ import annotations
@@ -17,10 +17,10 @@ import pytest
 
 import seatfmu
 
-from conftest import require_tool
+from conftest import TESTS, require_tool
 from test_platforms import CASES, C_FLAGS, write_case
 
-RUNNER = Path(__file__).resolve().parent / "c" / "fmi3_run.c"
+RUNNER = TESTS / "c" / "fmi3_run.c"
 
 
 @pytest.fixture(scope="module")

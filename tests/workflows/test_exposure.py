@@ -7,6 +7,7 @@ import math
 import pytest
 
 from seatfmu.workflows import exposure as ex
+from conftest import ROOT
 
 
 def test_a8_and_vdv_against_a_hand_calculation():
@@ -188,7 +189,7 @@ def test_a_record_the_random_test_refuses_is_one_line(tmp_path, capsys):
 
     from seatfmu.cli import main
 
-    record = Path(__file__).resolve().parents[1] / "examples" / "data" / "time_record_example.csv"
+    record = ROOT / "examples" / "data" / "time_record_example.csv"
     duty = _duty(tmp_path, f'[[task]]\nname = "measured"\nhours = 2\nfloor_csv = "{record}"\n')
     assert main(["exposure", str(duty), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err.strip()
@@ -201,7 +202,7 @@ def test_the_shipped_tractor_day():
     class I, 2 h idle, on the ISRI seat with the 98 kg person as four_dof."""
     from pathlib import Path
 
-    duty = ex.load_duty(Path(__file__).resolve().parents[1] / "examples" / "duty_cycle_tractor.toml")
+    duty = ex.load_duty(ROOT / "examples" / "duty_cycle_tractor.toml")
     assert [(t.name, t.hours, t.spectrum, t.idle) for t in duty.tasks] == [
         ("field work", 4.0, "class2", False), ("road", 2.0, "class1", False), ("idle", 2.0, None, True)]
     params = ex.seat_parameters(duty.seat)

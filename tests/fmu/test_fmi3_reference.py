@@ -22,7 +22,6 @@ import seatfmu
 
 from conftest import require_developer_file, require_developer_tool, require_libraries
 
-ROOT = Path(__file__).resolve().parents[1]
 LS_REF = "extra/org.fmi-standard.fmi-ls-ref"
 FMUS = {"fmi2": "SeatSuspension.fmu", "fmi3": "SeatSuspension-fmi3.fmu"}
 

@@ -18,8 +18,9 @@ import pytest
 from seatfmu.cli import main
 from seatfmu.fmu import SeatFMU, map_fmu, own_mapping, read_mapping
 from seatfmu.workflows import verify
+from conftest import TESTS
 
-DATA = Path(__file__).resolve().parent / "data" / "verify"
+DATA = TESTS / "data" / "verify"
 MAPPING = DATA / "linear_seat_mapping.toml"
 M, K, C = 60.0, 6000.0, 300.0  # the FMU's mass and stiffness, the mapping's damping
 

@@ -35,19 +35,19 @@ import zipfile
 from pathlib import Path
 
 import pytest
-from conftest import require_tool
+from conftest import TESTS, require_tool
 
 import seatfmu
 
 pytestmark = pytest.mark.skipif(sys.platform != "linux", reason="the C driver uses dlopen, gcc and ELF tools")
 
-C_DIR = Path(__file__).resolve().parent / "c"
+C_DIR = TESTS / "c"
 MODEL_IDENTIFIER = "SeatSuspension"
 
 # FMI 2.0 standard, sections 2.1 (common) and 4.2 (co-simulation): the 34
 # functions a co-simulation FMU exports, and nothing else; the state table
 # lists each once.
-FMI2_CS_FUNCTIONS = set(json.loads((Path(__file__).resolve().parent / "fmi2_states.json").read_text())["functions"])
+FMI2_CS_FUNCTIONS = set(json.loads((TESTS / "fmi2_states.json").read_text())["functions"])
 assert len(FMI2_CS_FUNCTIONS) == 34
 
 # Weak references the C runtime's startup files put into every shared

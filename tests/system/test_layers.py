@@ -12,9 +12,8 @@ from pathlib import Path
 
 import pytest
 
-from conftest import require_tool
+from conftest import ROOT, require_tool
 
-ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "seatfmu"
 
 # lowest first; a module may import its own layer and those below

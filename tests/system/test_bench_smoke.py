@@ -5,8 +5,9 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from conftest import ROOT
 
-BENCH = Path(__file__).resolve().parent.parent / "bench" / "run.py"
+BENCH = ROOT / "bench" / "run.py"
 
 
 def test_benchmark_smoke_run(tmp_path):

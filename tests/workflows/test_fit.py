@@ -13,6 +13,7 @@ from seatfmu import cli
 from seatfmu.fmu import presets
 from seatfmu.lab.measurements import SweepPoints
 from seatfmu.workflows import fit as F
+from conftest import ROOT
 
 BASE = presets.parameters("isri", "rigid")
 FAST = F.FitSettings(starts=2, curve_points=0)
@@ -267,7 +268,7 @@ def _inconsistent_isri_points():
 
     from seatfmu.lab import measurements
 
-    pts = measurements.load(Path(__file__).parent.parent / "examples" / "data" / "isri_lab_points.csv")
+    pts = measurements.load(ROOT / "examples" / "data" / "isri_lab_points.csv")
     pts = pts.select(pts.amplitude_pp_m < 0.03)
     peak = np.array([p == "peak" for p in pts.point])
     return SweepPoints(pts.path, pts.frequency_hz, pts.amplitude_pp_m, pts.quantity,
