@@ -30,6 +30,7 @@ import numpy as np
 from scipy import signal
 
 from ..errors import UsageError
+from . import ranges
 
 QUANTITIES = ("seat", "suspension")
 POINTS = ("at", "peak")
@@ -139,9 +140,21 @@ def _rows(path: Path) -> tuple[int, list[str], list[tuple[int, list[str]]]]:
         raise MeasurementError(f"{path}: not a text CSV file ({exc.reason})") from None
     if not lines:
         raise MeasurementError(f"{path}: empty (no header and no data)")
-    rows = [(i, next(csv.reader([line]))) for i, line in lines]
+    try:
+        rows = [(i, next(csv.reader([line]))) for i, line in lines]
+    except csv.Error as exc:  # e.g. a field over the csv module's limit: say where, not only what
+        line = next(i for i, text in lines if _unreadable(text))
+        raise MeasurementError(f"{path}: line {line}, not a CSV row ({exc})") from None
     (header_line, header), data = rows[0], rows[1:]
     return header_line, [h.strip() for h in header], data
+
+
+def _unreadable(text: str) -> bool:
+    try:
+        next(csv.reader([text]))
+        return False
+    except csv.Error:
+        return True
 
 
 def _line(where) -> str:
@@ -170,8 +183,8 @@ def load(path, channels: dict | None = None) -> SweepPoints | TimeRecord:
     if fmt != "CSV":
         return _foreign(path, fmt, channels or {})
     if channels:
-        raise MeasurementError(f"{path}: a CSV file's columns are named by its header: --channels is for "
-                               f"{', '.join(sorted(set(FORMATS.values()) - {'CSV'}))} files")
+        raise MeasurementError(f"{path}: a CSV file's columns are named by its header: a channel map is for "
+                               f"{', '.join(sorted(set(FORMATS.values()) - {'CSV'}))} files", key="channels")
     header_line, header, rows = _rows(path)
     sweep_only = set(SWEEP_COLUMNS + SWEEP_OPTIONAL)
     time_only = set(TIME_COLUMNS + TIME_OPTIONAL)
@@ -228,6 +241,10 @@ def _sweep_points(path, header_line, header, rows) -> SweepPoints:
         bad = np.flatnonzero(values <= 0)
         if bad.size:
             raise MeasurementError(f"{path}: {_line(lines[bad[0]])}, {name} = {values[bad[0]]:g} must be positive")
+        for line, value in zip(lines, values):
+            why = ranges.out_of_range(name, float(value))
+            if why:
+                raise MeasurementError(f"{path}: {_line(line)}, {name} = {value:g} {why}")
     bad = np.flatnonzero(np.abs(phase) > 360)  # NaN (not given) compares False
     if bad.size:
         raise MeasurementError(f"{path}: {_line(lines[bad[0]])}, phase_deg = {phase[bad[0]]:g} "
@@ -251,7 +268,15 @@ def _time_record(path, header_line, header, rows) -> TimeRecord:
     c = _columns(path, header_line, header, rows, TIME_COLUMNS, TIME_OPTIONAL, "a time record")
     lines = [line for line, _ in rows]
     arrays = {h: np.array([_number(v, path, line, h) for line, v in zip(lines, c[h])]) for h in c}
+    for h in ("a_floor", "a_seat", "travel_m"):
+        for line, value in zip(lines, arrays.get(h, ())):
+            why = ranges.out_of_range(h, float(value))
+            if why:
+                raise MeasurementError(f"{path}: {_line(line)}, {h} = {value:g} {why}")
     t = arrays["time_s"]
+    if t[-1] - t[0] > ranges.MAX_DURATION_S:
+        raise MeasurementError(f"{path}: time_s spans {t[-1] - t[0]:g} s, more than {ranges.MAX_DURATION_S:g} s "
+                               "(24 h, the longest record a seat test takes)")
     dt = np.diff(t)
     if np.any(dt <= 0):
         i = int(np.flatnonzero(dt <= 0)[0])
@@ -269,6 +294,9 @@ def _time_record(path, header_line, header, rows) -> TimeRecord:
                                f"after the previous sample, the record's step {step:.9g} s: the FMU runs a fixed "
                                f"step, so resample the record uniformly (relative jitter {jitter.max():.2g}, "
                                f"more than rounding, {allowed:.2g})")
+    if 1.0 / step > ranges.MAX_SAMPLE_RATE_HZ:
+        raise MeasurementError(f"{path}: time_s steps by {step:g} s, a sampling rate above "
+                               f"{ranges.MAX_SAMPLE_RATE_HZ:g} Hz (resample the record)")
     return TimeRecord(str(path), t, arrays["a_floor"], arrays["a_seat"], arrays.get("travel_m"))
 
 
@@ -317,26 +345,27 @@ def channel_map(spec: str) -> dict:
             with open(spec, "rb") as f:
                 raw = tomllib.load(f)
         except OSError as exc:
-            raise MeasurementError(f"--channels {spec}: cannot read ({exc.strerror or exc})") from None
+            raise MeasurementError(f"{spec}: cannot read ({exc.strerror or exc})", file=spec, key="channels") from None
         except tomllib.TOMLDecodeError as exc:
-            raise MeasurementError(f"--channels {spec}: not a TOML file ({exc})") from None
-        where = spec
+            raise MeasurementError(f"{spec}: not a TOML file ({exc})", file=spec, key="channels") from None
+        where = f"{spec}: "
     else:
-        raw, where = {}, "--channels"
+        raw, where = {}, ""
         for item in (v.strip() for v in spec.split(",") if v.strip()):
             role, sep, name = item.partition("=")
             if not sep or not name.strip():
-                raise MeasurementError(f"--channels {item!r}: expects ROLE=NAME (e.g. seat=Ch2,floor=Ch1) or a "
-                                       "mapping file (.toml)")
+                raise MeasurementError(f"{item!r}: expects ROLE=NAME (e.g. seat=Ch2,floor=Ch1) or a "
+                                       "mapping file (.toml)", key="channels", value=item)
             raw[role.strip()] = name.strip()
     out = {}
     for role, name in raw.items():
         if role not in ROLES:
-            raise MeasurementError(f"{where}: {role!r} is not a channel role (roles: {', '.join(ROLES)})")
+            raise MeasurementError(f"{where}{role!r} is not a channel role (roles: {', '.join(ROLES)})",
+                                   key="channels", value=role)
         if role == "amplitude_pp_m":
             out[role] = _amplitude_spec(name, where)
         elif not isinstance(name, str):
-            raise MeasurementError(f"{where}: {role} = {name!r}: a channel name (a string)")
+            raise MeasurementError(f"{where}{role} = {name!r}: a channel name (a string)", key="channels")
         else:
             out[role] = name
     return out
@@ -350,7 +379,8 @@ def _amplitude_spec(value, where):
         except (TypeError, ValueError):
             return None
         if not (np.isfinite(a) and a > 0):
-            raise MeasurementError(f"{where}: {key} = {v!r} must be a positive number (m peak-to-peak)")
+            raise MeasurementError(f"{where}{key} = {v!r} must be a positive number (m peak-to-peak)",
+                                   key="channels")
         return a
 
     if isinstance(value, dict):
@@ -358,7 +388,7 @@ def _amplitude_spec(value, where):
         for case, v in value.items():
             a = number(v, f"amplitude_pp_m.{case}")
             if a is None:
-                raise MeasurementError(f"{where}: amplitude_pp_m.{case} = {v!r} is not a number")
+                raise MeasurementError(f"{where}amplitude_pp_m.{case} = {v!r} is not a number", key="channels")
             out[str(case)] = a
         return out
     a = number(value, "amplitude_pp_m")
@@ -486,7 +516,7 @@ def _foreign(path: Path, fmt: str, mapping: dict) -> SweepPoints | TimeRecord:
     def missing(role, what):
         listed = ", ".join(sorted(found)) or "none"
         return MeasurementError(f"{path}: no channel {name_of(role)!r} ({role}: {what}) in this {fmt} file "
-                                f"(its channels: {listed}); name it with --channels {role}=NAME")
+                                f"(its channels: {listed}); name it in the channel map: {role}=NAME")
 
     # sweep points: a frequency channel, or frequency response functions (UFF); else a time record
     points = name_of("frequency") in found or any(c.kind == "frf" for cs in found.values() for c in cs)
@@ -521,7 +551,7 @@ def _foreign_points(path, fmt, found, mapping, name_of, missing) -> SweepPoints:
                 a = found[amp][0].values.real
             else:
                 raise missing("amplitude_pp_m", "the peak-to-peak floor displacement of each point, a channel "
-                                                "or a number: --channels amplitude_pp_m=0.025")
+                                                "or a number: amplitude_pp_m=0.025 in the channel map")
             for what, v in (("frequencies", f), ("amplitudes", a)):
                 if v.size != n:
                     raise MeasurementError(f"{path}: {name_of(q)!r} has {n} values, its {what} {v.size}")

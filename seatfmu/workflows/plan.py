@@ -15,23 +15,19 @@ from __future__ import annotations
 
 import hashlib
 import math
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import UsageError
+from ..textfiles import parse_toml
 # ``[fmu]`` is a mapping (seatfmu.fmu.mapping): which FMU, the variable of each
 # role, scale factors (FMU value x scale = SI value) and start values;
 # ROLES, DEFAULT_NAMES and FMUSpec keep their old import paths here
 from ..fmu.mapping import DEFAULT_NAMES, ROLES, MappingError, parse_mapping  # noqa: F401
 from ..fmu.mapping import MappingSpec as FMUSpec
-from ..lab import limits
+from ..lab import frequencies, limits
 from ..lab.limits import Limit
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10 has the same parser as the tomli package
-    import tomli as tomllib
 
 
 class PlanError(UsageError, ValueError):
@@ -191,22 +187,23 @@ def _body(value, base: Path, where: str) -> dict:
 
 
 def frequency_grid(value, where: str) -> list[float]:
-    """A list of frequencies, or ``{start, stop, step}`` (stop included)."""
+    """A list of frequencies, or ``{start, stop, step}`` (stop included), by
+    the one grid rule (seatfmu.lab.frequencies)."""
     if isinstance(value, list):
-        freqs = [_number(v, where, positive=True) for v in value]
-        if not freqs:
+        values = [_number(v, where, positive=True) for v in value]
+        if not values:
             raise PlanError(f"{where}: empty list")
-        return freqs
-    table = _table(value, where)
-    _unknown(table, {"start", "stop", "step"}, where)
-    missing = {"start", "stop", "step"} - set(table)
-    if missing:
-        raise PlanError(f"{where}: missing key {sorted(missing)[0]!r}")
-    start, stop, step = (_number(table[k], f"{where}.{k}", positive=True) for k in ("start", "stop", "step"))
-    if stop < start:
-        raise PlanError(f"{where}: stop {stop:g} is below start {start:g}")
-    n = int(math.floor((stop - start) / step + 1e-9))
-    return [round(start + i * step, 10) for i in range(n + 1)]
+    else:
+        table = _table(value, where)
+        _unknown(table, {"start", "stop", "step"}, where)
+        missing = {"start", "stop", "step"} - set(table)
+        if missing:
+            raise PlanError(f"{where}: missing key {sorted(missing)[0]!r}")
+        start, stop, step = (_number(table[k], f"{where}.{k}", positive=True) for k in ("start", "stop", "step"))
+    try:
+        return frequencies.checked(values) if isinstance(value, list) else frequencies.grid(start, stop, step)
+    except frequencies.GridError as exc:
+        raise PlanError(f"{where}: {exc}", key=where) from None
 
 
 # -- the plan --------------------------------------------------------------------
@@ -406,11 +403,8 @@ def load_plan(path) -> Plan:
         raw = path.read_bytes()
     except OSError as exc:
         raise PlanError(f"{path}: cannot read the plan: {exc.strerror}") from None
-    try:
-        text = raw.decode("utf-8")
-        data = tomllib.loads(text)
-    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise PlanError(f"{path}: not a valid TOML file: {exc}") from None
+    data = parse_toml(raw, path, PlanError, "plan")
+    text = raw.decode("utf-8")
     try:
         return _plan(data, path, raw, text)
     except PlanError as exc:

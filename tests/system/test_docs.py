@@ -115,8 +115,8 @@ NOT_CODE = {
         "verify's output (checked against the run of test_the_pages_commands_run)",
     ("README.md", "modelDescription.xml   the FMU interface: names, value references, units, start values, "
                   "bounds, GUID"): "the layout (its paths: test_every_named_file_exists)",
-    ("architecture.md", "parameter set (.ssv) -> FMU (or the linearised model) -> stepping loop -> laboratory test "
-                        "-> metrics -> report"): "a diagram",
+    ("architecture.md", "command            seatfmu/cli/: one module a command, its options checked before any "
+                        "work"): "a diagram",
     ("fit.md", "frequency_hz,amplitude_pp_m,quantity,transmissibility[,phase_deg][,point]"):
         "a file format (tests/lab/test_measurements.py)",
     ("fit.md", "time_s,a_floor,a_seat[,travel_m]"): "a file format (tests/lab/test_measurements.py)",
@@ -126,7 +126,8 @@ NOT_CODE = {
         "error messages as printed (tests/lab/test_measurements.py provokes them)",
     ("model.md", "F_spring = K1A x1                            |x1| <= beta"): "equations",
     ("model.md", "FD = C1A Vr                                    |Vr| <= Vs"): "equations",
-    ("model.md", "ms z1'' = -Fs + F_cushion"): "equations",
+    ("model.md", "ms z1'' = -Fs + F_cushion [+ F_actuator]"): "equations",
+    ("model.md", "FD  = s (c1 y' + k1 x)"): "equations",
     ("README.md", "task         hours  a_w (m/s2)  VDV of the task (m/s1.75)"):
         "seatfmu exposure's tractor day (checked against the run of test_the_pages_commands_run)",
     ("exposure.md", 'title = "Tractor day"'): "a duty file (test_duty_files_on_the_pages_load)",

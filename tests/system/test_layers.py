@@ -17,7 +17,7 @@ from conftest import ROOT, require_tool
 PACKAGE = ROOT / "seatfmu"
 
 # lowest first; a module may import its own layer and those below
-LAYERS = [("seatfmu.errors", 0), ("seatfmu.locations", 0), ("seatfmu.results", 1), ("seatfmu.fmu", 2),
+LAYERS = [("seatfmu.errors", 0), ("seatfmu.locations", 0), ("seatfmu.textfiles", 0), ("seatfmu.results", 1), ("seatfmu.fmu", 2),
           ("seatfmu.report_html", 5), ("seatfmu.report", 3), ("seatfmu.lab", 4), ("seatfmu.analysis", 5),
           ("seatfmu.workflows", 6), ("seatfmu.pytest_plugin", 7), ("seatfmu.cli", 7)]
 
@@ -33,12 +33,31 @@ def modules() -> dict[str, Path]:
             for p in sorted(PACKAGE.rglob("*.py"))}
 
 
+def _is_main_block(node) -> bool:
+    """``if __name__ == "__main__":``: a module run as a program (``python -m``), never imported."""
+    test = node.test if isinstance(node, ast.If) else None
+    return (isinstance(test, ast.Compare) and isinstance(test.left, ast.Name) and test.left.id == "__name__"
+            and len(test.comparators) == 1 and isinstance(test.comparators[0], ast.Constant)
+            and test.comparators[0].value == "__main__")
+
+
+def walk(tree):
+    """ast.walk, without the ``if __name__ == "__main__":`` blocks: what runs
+    when a module is imported (a library module's program entry, such as
+    ``python -m seatfmu.workflows.verify`` calling the CLI, is no import)."""
+    todo = [tree]
+    while todo:
+        node = todo.pop()
+        yield node
+        todo += [child for child in ast.iter_child_nodes(node) if not _is_main_block(child)]
+
+
 def imports(module: str, path: Path, known: dict) -> list[tuple[str, str | None]]:
     """(imported module, imported name or None) for every import anywhere in
     the file, function-level imports included."""
     package = module.split(".") if path.name == "__init__.py" else module.split(".")[:-1]
     found = []
-    for node in ast.walk(ast.parse(path.read_text())):
+    for node in walk(ast.parse(path.read_text())):
         if isinstance(node, ast.ImportFrom):
             base = package[:len(package) - node.level + 1] if node.level else []
             target = ".".join(base + ([node.module] if node.module else [])) if node.level else node.module
@@ -91,6 +110,10 @@ def cycles(edges: dict[str, set[str]]) -> list[list[str]]:
 
 def test_the_checks_see_a_circle_and_an_upward_import():
     assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    program = ast.parse("import seatfmu.a\ndef f():\n    import seatfmu.b\nif __name__ == '__main__':\n"
+                        "    import seatfmu.c\n")
+    found = sorted(a.name for n in walk(program) if isinstance(n, ast.Import) for a in n.names)
+    assert found == ["seatfmu.a", "seatfmu.b"]
     edges = graph()
     assert "seatfmu.fmu" in edges["seatfmu.lab.sweep"] and "seatfmu.lab.excitation" in edges["seatfmu.lab.sweep"]
     assert layer("seatfmu.cli") > layer("seatfmu.workflows.verify") > layer("seatfmu.lab.sweep") > \
@@ -171,3 +194,21 @@ def test_c_files_call_each_other_without_a_circle(tmp_path):
     # the instance services and the variable table are used by the API files and use none of them
     api = {f for f in edges if f.startswith(("fmi2_", "fmi3_"))}
     assert all(not (edges[f] & api) for f in edges if f not in api), edges
+
+
+def test_cli_commands_are_thin_and_share_their_options():
+    """One module a command, named as it; a command imports the shared option
+    and value modules, never another command (what two need lives once, in
+    seatfmu.cli.options / values / seat), and stays short."""
+    import seatfmu.cli as cli
+
+    shared = {"seatfmu.cli.options", "seatfmu.cli.values", "seatfmu.cli.seat"}
+    edges = graph()
+    names = {c.__name__ for c in cli.COMMANDS}
+    for command in cli.COMMANDS:
+        assert command.__name__ == f"seatfmu.cli.{command.NAME}" and callable(command.run)
+        within = {m for m in edges[command.__name__] if m.startswith("seatfmu.cli")}
+        assert within <= shared, (command.__name__, within - shared)
+        lines = len(Path(command.__file__).read_text().splitlines())
+        assert lines <= 175, f"{command.__name__}: {lines} lines; its logic belongs in the library"
+    assert names == {m for m in modules() if m.startswith("seatfmu.cli.")} - shared - {"seatfmu.cli.__main__"}
