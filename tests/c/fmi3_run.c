@@ -1,8 +1,8 @@
 /* Runs the SeatSuspension FMI 3.0 FMU's shared library (.so or .dll) through
  * the raw FMI 3.0 Co-Simulation API and prints every output after every step
  * with exact bits, so that one case run natively and, cross-compiled, under
- * wine or qemu can be compared to the last bit (tests/test_fmi3_platforms.py,
- * tests/test_fmi3_aarch64.py).
+ * wine or qemu can be compared to the last bit (tests/c/test_fmi3_platforms.py,
+ * tests/c/test_fmi3_aarch64.py).
  *
  *   fmi3_run LIBRARY CASE [run]
  *       every step from the start; prints "step k: %a %a ..." per step
@@ -12,8 +12,8 @@
  *       initialises, deserializes STATEFILE into the instance, and continues
  *       from step K + 1 (printing the steps as run would)
  *
- * CASE is the case file of tests/platform/fmu_run.c (written by
- * tests/test_platforms.py::write_case): every double as the 16 hex digits of
+ * CASE is the case file of tests/c/platform/fmu_run.c (written by
+ * tests/c/test_platforms.py::write_case): every double as the 16 hex digits of
  * its IEEE-754 bits; "guid" is the instantiation token. The input is held
  * over each step. Exit code 0 only if every FMI call returned fmi3OK. */
 #define __USE_MINGW_ANSI_STDIO 1 /* C99 printf (%a) on Windows, not msvcrt's */

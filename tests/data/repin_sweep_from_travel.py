@@ -1,7 +1,7 @@
 """Re-make the sweep pins of tests/data/regression_before_redesign.json after
 the suspension transmissibility moved to the travel (issue 25): every sweep
 row's pinned quantities from today's code, the random and direct pins left as
-they are. Prints how far each quantity moved (as tests/test_regression.py
+they are. Prints how far each quantity moved (as tests/system/test_regression.py
 measures). Kept as the record of how the sweep pins were re-made.
 
     python tests/data/repin_sweep_from_travel.py
@@ -14,7 +14,8 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
+sys.path.insert(0, str(HERE.parent))  # conftest, which test_regression imports
+sys.path.insert(0, str(HERE.parent / "system"))
 
 from test_regression import CASES, PINS, deviation, sweep_rows  # noqa: E402
 
