@@ -676,6 +676,10 @@ def _solve_sets(param_sets: list, omega, Z0, spring_method="energy", tol=1e-10, 
 
 
 def _solve_group(param_sets: list, omega, Z0, spring_method, tol, max_iter) -> list:
+    """Every parameter set's harmonic balance at every frequency in one
+    vectorised pass: the largest root of |X (A0 + K_eq + j w C_eq) + j 4 FCD/pi|
+    = Z |Fh| per row (a scan for brackets, then Illinois steps), and the
+    response at it."""
     systems = [_system(p) for p in param_sets]
     Fh_s, A0_s, QL_s, G_s = _reduced_systems(systems, omega)
     S, nf = len(param_sets), omega.size
@@ -700,9 +704,31 @@ def _solve_group(param_sets: list, omega, Z0, spring_method, tol, max_iter) -> l
         Cd = damper_equivalent(q["C1A"], q["C1B"], q["Vs"], w * X * s_) * s_**2
         return np.abs(X * (a0 + K + 1j * w * Cd) + 1j * ffr)
 
-    n = S * nf
+    X, iters, converged, locked, multiple = _largest_roots(h, target, Z, P["FCD"] > 0, tol, max_iter)
+    # --- response at the solution
+    Xs = np.nan_to_num(X)
+    K_eq = spring_equivalent(P["K1A"], P["K1B_ext"], P["K1B_comp"], P["beta"], Xs, spring_method)
+    C_damper = damper_equivalent(P["C1A"], P["C1B"], P["Vs"], W * Xs * sn) * sn * sn
+    C_friction = friction_equivalent(P["FCD"], Xs, W)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s_dyn = K_eq + 1j * W * (C_damper + np.where(locked, 0.0, C_friction))
+        Q1 = np.where(locked, 0.0, Fh / (A0 + s_dyn))
+    Q1 = np.where(np.isnan(X), np.nan, Q1)
+    solution = dict(X=X, iterations=iters, converged=converged, locked=locked, multiple_solutions=multiple,
+                    holding_force=target, K_eq=K_eq, C_damper=C_damper, C_friction=C_friction)
+    return [_set_result(params, sy, QL_s[k], G_s[k], Q1[k * nf:(k + 1) * nf], omega, Z0, spring_method,
+                        {name: v[k * nf:(k + 1) * nf] for name, v in solution.items()})
+            for k, (params, sy) in enumerate(zip(param_sets, systems))]
+
+
+def _largest_roots(h, target, Z, has_friction, tol, max_iter):
+    """Per row, the largest X with h(X) = target: a logarithmic scan for the
+    last sign change of target - h, then Illinois (regula falsi) steps in that
+    bracket. Rows whose friction holds at rest (h(0) >= target) are locked
+    (X = 0); rows without a bracket get NaN. Returns X, iterations,
+    converged, locked and whether more than one root was seen."""
+    n = target.size
     everything = np.arange(n)
-    # --- scan for brackets
     grid = np.concatenate([[0.0], np.logspace(*_SCAN_DECADES, _N_SCAN)])
     Xg = Z[:, None] * grid[None, :]
     gg = target[:, None] - h(Xg, everything)
@@ -710,7 +736,7 @@ def _solve_group(param_sets: list, omega, Z0, spring_method, tol, max_iter) -> l
     change = sg[:, :-1] * sg[:, 1:] < 0
     exact = gg == 0
     n_roots = change.sum(axis=1) + exact[:, 1:].sum(axis=1)
-    locked = (P["FCD"] > 0) & (gg[:, 0] <= 0)
+    locked = has_friction & (gg[:, 0] <= 0)
     bounded = gg[:, -1] < 0
     multiple = np.where(locked, n_roots >= 1, n_roots >= 2)
     # largest root: last sign change
@@ -721,93 +747,85 @@ def _solve_group(param_sets: list, omega, Z0, spring_method, tol, max_iter) -> l
     converged = locked.copy()
     rows = np.nonzero(active)[0]
     if rows.size:
-        a = Xg[rows, idx[rows]]
-        b = Xg[rows, idx[rows] + 1]
-        ga = gg[rows, idx[rows]]
-        gb = gg[rows, idx[rows] + 1]
-        side = np.zeros(rows.size, dtype=int)
-        x = 0.5 * (a + b)
-        done = np.zeros(rows.size, dtype=bool)
-        it = np.zeros(rows.size, dtype=int)
-        t_r = target[rows]
-        for _ in range(max_iter):
-            act = np.nonzero(~done)[0]
-            if not act.size:
-                break
-            aa, bb, fa, fb = a[act], b[act], ga[act], gb[act]
-            xn = (aa * fb - bb * fa) / (fb - fa)
-            bad = ~((xn > aa) & (xn < bb))
-            xn = np.where(bad, 0.5 * (aa + bb), xn)
-            hx = h(xn, rows[act])
-            gx = t_r[act] - hx
-            it[act] += 1
-            x[act] = xn
-            conv = np.abs(gx) <= tol * hx
-            conv |= (bb - aa) <= 1e-15 * bb  # bracket at round-off
-            # Illinois update: keep a bracket [a, b] with g(a) > 0 > g(b)
-            pos = gx > 0
-            sd = side[act]
-            na, nb, nfa, nfb = aa.copy(), bb.copy(), fa.copy(), fb.copy()
-            na[pos], nfa[pos] = xn[pos], gx[pos]
-            nfb[pos & (sd == 1)] *= 0.5
-            neg = ~pos
-            nb[neg], nfb[neg] = xn[neg], gx[neg]
-            nfa[neg & (sd == -1)] *= 0.5
-            sd = np.where(pos, 1, -1)
-            a[act], b[act], ga[act], gb[act], side[act] = na, nb, nfa, nfb, sd
-            done[act] = conv
-        X[rows] = x
-        iters[rows] = it
-        converged[rows] = done
+        X[rows], iters[rows], converged[rows] = _illinois(
+            h, rows, Xg[rows, idx[rows]], Xg[rows, idx[rows] + 1], gg[rows, idx[rows]], gg[rows, idx[rows] + 1],
+            target[rows], tol, max_iter)
     if (~locked & ~active).any():  # no bracket: response unbounded, report
         bad = ~locked & ~active
         X[bad] = np.nan
         converged[bad] = False
-    # --- response at the solution
-    Xs = np.nan_to_num(X)
-    K_eq = spring_equivalent(P["K1A"], P["K1B_ext"], P["K1B_comp"], P["beta"], Xs, spring_method)
-    C_damper = damper_equivalent(P["C1A"], P["C1B"], P["Vs"], W * Xs * sn) * sn * sn
-    C_friction = friction_equivalent(P["FCD"], Xs, W)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        s_dyn = K_eq + 1j * W * (C_damper + np.where(locked, 0.0, C_friction))
-        Q1 = np.where(locked, 0.0, Fh / (A0 + s_dyn))
-    Q1 = np.where(np.isnan(X), np.nan, Q1)
-    out = []
-    for k, (params, sy) in enumerate(zip(param_sets, systems)):
-        r = slice(k * nf, (k + 1) * nf)
-        q1 = Q1[r]
-        Qr = QL_s[k] - G_s[k] * q1[:, None]
-        T_susp, T_seat, T_body0, T_body = _transmissibilities(sy, q1, Qr)
-        stiction = float(params.get("stiction_ratio", 1.0))
-        FCD = float(params["FCD"])
-        out.append(HarmonicResult(
-            frequency_hz=omega / (2 * np.pi),
-            omega=omega,
-            Z0=Z0,
-            T_suspension=T_susp,
-            T_seat=T_seat,
-            T_body=T_body,
-            T_body0=T_body0,
-            T_suspension_abs=np.abs(T_susp),
-            T_seat_abs=np.abs(T_seat),
-            X=X[r],
-            travel=q1,
-            cushion_deflection=np.abs(Qr[:, 0]) * Z0,
-            contact_deflection=np.abs(Qr[:, 1]) * Z0 if sy.contact else np.zeros(omega.shape),
-            K_eq=K_eq[r],
-            C_damper=C_damper[r],
-            C_friction=C_friction[r],
-            iterations=iters[r],
-            converged=converged[r],
-            locked=locked[r],
-            full_stick=(FCD > 0) & (target[r] <= stiction * FCD),
-            multiple_solutions=multiple[r],
-            holding_force=target[r],
-            breakaway_force=4.0 * FCD / math.pi,
-            spring_method=spring_method,
-            params=dict(params),
-        ))
-    return out
+    return X, iters, converged, locked, multiple
+
+
+def _illinois(h, rows, a, b, ga, gb, t_r, tol, max_iter):
+    """Illinois steps on the brackets [a, b] (g(a) > 0 > g(b), g = target - h)
+    of ``rows``, all rows at once, each stopping when converged."""
+    side = np.zeros(rows.size, dtype=int)
+    x = 0.5 * (a + b)
+    done = np.zeros(rows.size, dtype=bool)
+    it = np.zeros(rows.size, dtype=int)
+    for _ in range(max_iter):
+        act = np.nonzero(~done)[0]
+        if not act.size:
+            break
+        aa, bb, fa, fb = a[act], b[act], ga[act], gb[act]
+        xn = (aa * fb - bb * fa) / (fb - fa)
+        bad = ~((xn > aa) & (xn < bb))
+        xn = np.where(bad, 0.5 * (aa + bb), xn)
+        hx = h(xn, rows[act])
+        gx = t_r[act] - hx
+        it[act] += 1
+        x[act] = xn
+        conv = np.abs(gx) <= tol * hx
+        conv |= (bb - aa) <= 1e-15 * bb  # bracket at round-off
+        # Illinois update: keep a bracket [a, b] with g(a) > 0 > g(b)
+        pos = gx > 0
+        sd = side[act]
+        na, nb, nfa, nfb = aa.copy(), bb.copy(), fa.copy(), fb.copy()
+        na[pos], nfa[pos] = xn[pos], gx[pos]
+        nfb[pos & (sd == 1)] *= 0.5
+        neg = ~pos
+        nb[neg], nfb[neg] = xn[neg], gx[neg]
+        nfa[neg & (sd == -1)] *= 0.5
+        sd = np.where(pos, 1, -1)
+        a[act], b[act], ga[act], gb[act], side[act] = na, nb, nfa, nfb, sd
+        done[act] = conv
+    return x, it, done
+
+
+def _set_result(params, sy, QL, G, q1, omega, Z0, spring_method, s) -> "HarmonicResult":
+    """One parameter set's HarmonicResult from its rows of the solution ``s``."""
+    Qr = QL - G * q1[:, None]
+    T_susp, T_seat, T_body0, T_body = _transmissibilities(sy, q1, Qr)
+    stiction = float(params.get("stiction_ratio", 1.0))
+    FCD = float(params["FCD"])
+    return HarmonicResult(
+        frequency_hz=omega / (2 * np.pi),
+        omega=omega,
+        Z0=Z0,
+        T_suspension=T_susp,
+        T_seat=T_seat,
+        T_body=T_body,
+        T_body0=T_body0,
+        T_suspension_abs=np.abs(T_susp),
+        T_seat_abs=np.abs(T_seat),
+        X=s["X"],
+        travel=q1,
+        cushion_deflection=np.abs(Qr[:, 0]) * Z0,
+        contact_deflection=np.abs(Qr[:, 1]) * Z0 if sy.contact else np.zeros(omega.shape),
+        K_eq=s["K_eq"],
+        C_damper=s["C_damper"],
+        C_friction=s["C_friction"],
+        iterations=s["iterations"],
+        converged=s["converged"],
+        locked=s["locked"],
+        full_stick=(FCD > 0) & (s["holding_force"] <= stiction * FCD),
+        multiple_solutions=s["multiple_solutions"],
+        holding_force=s["holding_force"],
+        breakaway_force=4.0 * FCD / math.pi,
+        spring_method=spring_method,
+        params=dict(params),
+    )
 
 
 def harmonic_response(
