@@ -180,3 +180,15 @@ def linear_node_response(masses, links, w):
         else:
             b[j] += z  # floor displacement Z0 = 1
     return np.linalg.solve(A, b)
+
+
+def option_value_sets():
+    """Options whose values are a fixed set defined elsewhere than argparse's choices (checked by the command,
+    case-insensitively or beside a file form): dest -> the set, from where it is defined."""
+    from seatfmu.fmu import presets
+    from seatfmu.lab.excitation import spectrum_names
+    from seatfmu.workflows import optimize
+
+    return {"spectrum": list(spectrum_names()), "preset": list(presets.seats()), "driver": list(presets.drivers()),
+            "objective": list(optimize.OBJECTIVES), "pareto": list(optimize.METRICS),
+            "constraint": list(optimize.METRICS)}

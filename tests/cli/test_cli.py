@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from seatfmu.cli import main
-from conftest import ROOT
+from conftest import ROOT, option_value_sets
 
 SWEEP_COLUMNS = {"amplitude_pp_m", "frequency_hz", "transmissibility_suspension", "transmissibility_seat",
                  "phase_seat_deg", "max_abs_travel_m", "stop_contact", "locked"}
@@ -388,24 +388,12 @@ def _subparsers():
     return sub.choices
 
 
-def _value_sets():
-    """Options whose values are a fixed set defined elsewhere than argparse's choices (checked by the command,
-    case-insensitively or beside a file form): dest -> the set, from where it is defined."""
-    from seatfmu.fmu import presets
-    from seatfmu.lab.excitation import spectrum_names
-    from seatfmu.workflows import optimize
-
-    return {"spectrum": list(spectrum_names()), "preset": list(presets.seats()), "driver": list(presets.drivers()),
-            "objective": list(optimize.OBJECTIVES), "pareto": list(optimize.METRICS),
-            "constraint": list(optimize.METRICS)}
-
-
 def test_help_states_every_default_and_every_choice():
     """Every option a user may leave out says what happens then (its default), and every option that takes one
     of a fixed set of values lists them all: the help is where a user learns them."""
     import argparse
 
-    value_sets = _value_sets()
+    value_sets = option_value_sets()
     missing = []
     for command, p in _subparsers().items():
         formatter = p._get_formatter()

@@ -275,9 +275,9 @@ SYNOPSES = [b for b in ALL_BLOCKS if classify(b) == "synopsis"]
 def test_synopsis_flags_are_the_commands(block):
     """Every flag a synopsis shows exists, and every value it offers an option (``--method sines|gaussian``) the
     option takes; the README's command list shows every command with every option."""
-    from test_cli import _value_sets
+    from conftest import option_value_sets
 
-    value_sets = _value_sets()
+    value_sets = option_value_sets()
     text = block.text.replace("\\\n", " ")
     # one synopsis per "seatfmu NAME" (the README's list holds them all)
     parts = _re.split(r"(?m)^(?=(?:\.venv/bin/)?seatfmu (?:\w|--))|(?=\bpython -m seatfmu\.workflows\.verify\b)", text)
