@@ -668,13 +668,18 @@ def _build_one(md, version: int, fmu_path: Path, cc: str | None, win64_cc: str, 
         if version == 3 and aarch64_cc:
             platforms[AARCH64_PLATFORM] = build_aarch64(sources, stage / "binaries", sources_list, aarch64_cc)
         write_documentation(md, docs / "index.html", platforms, version)
-        tmp_fmu = Path(tmp) / fmu_path.name
-        with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as zf:
-            for f in sorted(stage.rglob("*")):
-                if f.is_file():
-                    zf.write(f, f.relative_to(stage).as_posix())
-        shutil.move(str(tmp_fmu), fmu_path)
+        zip_fmu(stage, Path(tmp) / fmu_path.name, fmu_path)
     return list(platforms)
+
+
+def zip_fmu(stage: Path, tmp_fmu: Path, fmu_path: Path) -> None:
+    """Zip the staged FMU tree (its files in sorted order) at ``tmp_fmu``, then
+    move it over ``fmu_path`` in one step: the target is the old FMU or the whole new one."""
+    with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as zf:
+        for f in sorted(stage.rglob("*")):
+            if f.is_file():
+                zf.write(f, f.relative_to(stage).as_posix())
+    shutil.move(str(tmp_fmu), fmu_path)
 
 
 def aarch64_compiler(aarch64_cc: str | None) -> str:
@@ -758,12 +763,7 @@ def build_controller(out_dir: Path | str = ROOT / "build", cc: str | None = None
             dll = stage / "binaries" / "win64" / f"{CONTROLLER_IDENTIFIER}.dll"
             dll.parent.mkdir(parents=True)
             compile_library(sources, [sources], dll, sources_list, win64_cc, platform="win64")
-        tmp_fmu = Path(tmp) / fmu_path.name
-        with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as zf:
-            for f in sorted(stage.rglob("*")):
-                if f.is_file():
-                    zf.write(f, f.relative_to(stage).as_posix())
-        shutil.move(str(tmp_fmu), fmu_path)
+        zip_fmu(stage, Path(tmp) / fmu_path.name, fmu_path)
     return fmu_path
 
 
