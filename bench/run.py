@@ -444,6 +444,118 @@ def bench_optimize(quick, smoke=False):
             "screen_seat_value_error_pct_max": 100 * float(np.max(err))}
 
 
+def _spin(n: int) -> int:
+    s = 0
+    for i in range(n):
+        s += i
+    return s
+
+
+def _bound(jobs: int, workers: int = 2) -> float:
+    """The efficiency equal jobs allow on ``workers``: jobs / (workers x rounds)."""
+    return jobs / (workers * -(-jobs // workers))
+
+
+def bench_efficiency(smoke=False):
+    """Parallel efficiency on 2 workers (serial time / (2 x time on 2)) of one
+    named job per kind, each 10-20 s serial on this machine, every run on
+    the one executor (seatfmu.lab.executor), the 2 workers' start-up and FMU
+    loading counted (what a user waits for); ``bound``: what the work's
+    division allows (equal jobs: jobs / (2 x rounds)). A local Dask
+    cluster's start-up is measured on its own."""
+    from dask.distributed import Client, LocalCluster
+
+    from seatfmu.workflows import fit as F
+    from seatfmu.workflows import optimize as opt
+    from seatfmu.workflows.study import StudySettings, one_at_a_time, parse_values, run_study
+    from seatfmu.workflows.verify import run_plan
+
+    from concurrent.futures import ProcessPoolExecutor
+
+    base = presets.parameters("isri")
+    out = {}
+    # the control: two equal pure-CPU loops, what this machine gives 2 processes right now (1.0 on 2 idle cores)
+    n = 2_000_000 if smoke else 20_000_000
+    serial, _ = timed(lambda: [_spin(n), _spin(n)])
+    with ProcessPoolExecutor(2) as pool:
+        two, _ = timed(lambda: list(pool.map(_spin, [n, n])))
+    out["control"] = {"job": "two equal pure-Python CPU loops in 2 processes", "serial_s": serial,
+                      "two_workers_s": two, "efficiency": serial / (2 * two), "bound": 1.0}
+
+    def measure(name, job, bound, what, **kw):
+        serial, _ = timed(job, 1, **kw)
+        two, _ = timed(job, 2, **kw)
+        out[name] = {"job": what, "serial_s": serial, "two_workers_s": two, "efficiency": serial / (2 * two),
+                     "bound": bound}
+
+    # sweep: 3 amplitudes x 376 frequencies (0.5-8 Hz by 0.02), then the break-away bisection (3 runs a round)
+    from seatfmu.lab.sweep import frequency_grid
+
+    freqs = DEFAULT_FREQUENCIES[::10] if smoke else frequency_grid(0.5, 8.0, 0.02)
+    measure("sweep", lambda w: sweep(base, DEFAULT_AMPLITUDES_PP, freqs, workers=w, progress=False), 1.0,
+            f"seatfmu sweep: the default 3 amplitudes x {len(freqs)} frequencies (0.5-8 Hz)")
+
+    # FMU study: 8 cases (4 parameters x0.75, x1.25; the base case left out), each 61 frequencies and a
+    # 600 s random record
+    names = ("K1A", "C1A") if smoke else ("K1A", "C1A", "FCD", "Kc")
+    cases = one_at_a_time(base, {n: parse_values("x0.75,x1.25", base[n]) for n in names})[1:]
+    settings = StudySettings(method="fmu", frequencies_hz=(1.0, 2.0) if smoke else frequency_grid(0.5, 8.0, 0.125),
+                             random_duration_s=5 if smoke else 600)
+    measure("study", lambda w: run_study(cases, settings, workers=w, progress=False), _bound(len(cases)),
+            f"seatfmu study --method fmu: {len(cases)} cases")
+
+    # fit: 4 free parameters on the FMU alone (no multistart): each Jacobian a batch of 5 parameter vectors
+    from seatfmu.lab.measurements import SweepPoints
+
+    truth = dict(base, K1A=base["K1A"] * 1.15, C1A=base["C1A"] * 0.85, FCD=base["FCD"] * 1.2)
+    rows = [(f, a, q) for q in ("seat", "suspension") for a in ((0.025,) if smoke else (0.0125, 0.025))
+            for f in ((1.4, 2.0, 2.6) if smoke else (1.0, 1.4, 2.0, 2.6, 3.5))]
+    n = len(rows)
+    pts = SweepPoints("bench", np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
+                      tuple(r[2] for r in rows), np.ones(n), np.full(n, np.nan), ("at",) * n)
+    pts = SweepPoints("bench", pts.frequency_hz, pts.amplitude_pp_m, pts.quantity, F.model_points(truth, pts),
+                      pts.phase_deg, pts.point)
+    free = {"K1A": None, "C1A": None, "FCD": None, "C1B": None}
+    fs = F.FitSettings(starts=0, linearized=False, profile=False, curve_points=0,
+                       max_evaluations=2 if smoke else 15)
+    # a Jacobian's 5 parameter vectors would cap 2 workers at 5/6 if each were one task; the fit splits
+    # every batch's runs (vectors x points) into tasks of nearly equal size, so the runs' costs bound it
+    measure("fit", lambda w: F.fit(pts, base, free, fs, workers=w), 1.0,
+            f"seatfmu fit --free K1A,C1A,FCD,C1B on the FMU, {n} points")
+
+    # optimize: 6 batches of 8 FMU trials (150 s records), no screen, no robustness check
+    ofree = tuple(opt.Free(k, 0.5 * base[k], 1.5 * base[k]) for k in ("K1A", "C1A", "C1B", "FCD"))
+    problem = opt.Problem(base=base, free=ofree, duration_s=5.0 if smoke else 150.0,
+                          constraints=(opt.parse_constraint("stop_impacts <= 0"),))
+    okw = dict(trials=opt.BATCH if smoke else 6 * opt.BATCH, screen_trials=0, robust_seeds=0, light_heavy=False,
+               curves=False)
+    # the baseline design runs alone before the first batch
+    n_opt = okw["trials"]
+    measure("optimize", lambda w: opt.optimize(problem, workers=w, **okw),
+            (n_opt + 1) / (2 * (n_opt // 2 + 1)),
+            f"seatfmu optimize: {okw['trials']} FMU trials in batches of {opt.BATCH}")
+
+    # plan: the EEC class II plan (2 loads of one random test), its record 50 min long: 2 jobs
+    minutes = 2 if smoke else 50
+    with tempfile.TemporaryDirectory() as tmp:
+        plan = Path(tmp) / "eec-78-764-class2-long.toml"
+        text = (ROOT / "plans" / "eec-78-764-class2.toml").read_text()
+        assert "duration_s = 120\n" in text
+        plan.write_text(text.replace("duration_s = 120\n", f"duration_s = {60 * minutes}\n"))
+        measure("plan", lambda w: run_plan(plan, workers=w), _bound(2),
+                f"seatfmu verify eec-78-764-class2 with a {minutes}-minute record: 2 loads, 2 jobs")
+
+    t0 = time.perf_counter()
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0") as cluster, Client(cluster) as c:
+        started = time.perf_counter() - t0
+        warm, _ = timed(run_study, cases[:2], settings, client=c, progress=False)  # imports, FMU loading
+        two, _ = timed(run_study, cases, settings, client=c, progress=False)
+    out["dask_local_cluster_start_s"] = started
+    out["study_on_started_dask_cluster"] = {"warm_up_s": warm, "two_workers_s": two,
+                                            "efficiency": out["study"]["serial_s"] / (2 * two)}
+    return out
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     mode = parser.add_mutually_exclusive_group()
@@ -465,6 +577,7 @@ def main(argv=None):
     rtf = bench_real_time(2.0 if smoke else 20.0 if quick else 60.0)
     runaway = bench_runaway()
     optim = bench_optimize(quick, smoke)
+    eff = bench_efficiency(smoke)
     memory = None if args.skip_memory else bench_memory(60.0 if smoke else 3600.0)
 
     results = {
@@ -495,6 +608,10 @@ def main(argv=None):
                     "optimize_trials_per_s_2_workers": optim["trials_per_s_2_workers"],
                     "optimize_screen_speedup": optim["screen_speedup"]})
     results["details"]["optimize"] = optim
+    results["efficiency_2_workers"] = {k: v["efficiency"] for k, v in eff.items() if isinstance(v, dict)
+                                       and "bound" in v}
+    results["dask_local_cluster_start_s"] = eff["dask_local_cluster_start_s"]
+    results["details"]["efficiency"] = eff
     Path(args.out).write_text(json.dumps(results, indent=2) + "\n")
 
     rows = [
@@ -552,6 +669,16 @@ def main(argv=None):
                  f"{1e3 * optim['linearized_s_per_design']:.1f} ms vs {1e3 * optim['fmu_s_per_design']:.0f} ms; "
                  f"SEAT within {optim['screen_seat_value_error_pct_median']:.1f} % (median), "
                  f"{optim['screen_seat_value_error_pct_max']:.1f} % (max)"))
+    for kind in ("control", "sweep", "study", "fit", "optimize", "plan"):
+        e = eff[kind]
+        rows.append((f"efficiency on 2 workers, {kind}", f"{e['efficiency']:.2f}",
+                     f">= {min(0.9, e['bound']):.2f}" + ("" if e["bound"] >= 0.9 else f" (bound {e['bound']:.2f})"),
+                     f"{e['job']}: {e['serial_s']:.1f} s serial, {e['two_workers_s']:.1f} s on 2"
+                     + ("" if kind == "control" else " (start-up counted)")))
+    dask = eff["study_on_started_dask_cluster"]
+    rows.append(("local Dask cluster start-up (2 workers)", f"{eff['dask_local_cluster_start_s']:.1f} s", "",
+                 f"then {dask['warm_up_s']:.1f} s for the workers' first 2 cases (imports, FMU loading); the study "
+                 f"on the warm cluster {dask['two_workers_s']:.1f} s, efficiency {dask['efficiency']:.2f}"))
     rows.append(("runaway doStep, time to the step cap", f"{runaway['seconds'] * 1e3:.0f} ms", "bounded",
                  "fmi2Discard, logged: too many internal steps" if runaway["status"] == 2 else str(runaway)))
     for d, r in rtf.items():
