@@ -80,6 +80,7 @@ import numpy as np
 
 from ..errors import UsageError
 from ..lab.measurements import SweepPoints, TimeRecord
+from ..lab.sweep import suspension_source
 
 
 class FitError(UsageError, ValueError):
@@ -96,19 +97,16 @@ class FitSettings:
     fmu: bool = True  # stage 2: refine on the FMU
     max_evaluations: int = 40  # residual evaluations per least-squares run on the FMU (Jacobians not counted)
     max_evaluations_linearized: int = 300  # the same, per run on the linearisation
-    # The FMU's steady-state transmissibility of the suspension is not a smooth
-    # function of the parameters: a sweep run takes the fundamental of the
-    # sampled a_suspension, which jumps by 2 FCD / ms where the travel
-    # reverses, and the sampled fundamental jumps each time a reversal crosses
-    # a sample (by up to 1 % in log T at 200 samples a cycle, falling as
-    # 1/samples). 800 samples a cycle bring the jumps to about 0.25 %, and a
-    # step of 5 % in log(p) makes their effect on a derivative small (about
-    # 0.05, derivatives being 0.2-1); the statistics' Jacobian is central
-    # (its truncation error second order in the step). Checked against a
-    # reference Jacobian (3200 samples a cycle, central, 2 %) on the recovery
-    # example: stderr within 2 %, where 200 samples and a forward 1 % step gave
-    # those of C1A and FCD 2.3-2.8 times too small (docs/fit.md, section 5).
-    samples_per_cycle: int = 800  # of every FMU sweep run of the fit (SweepSettings.samples_per_cycle)
+    # The sweep takes the suspension's transmissibility from the travel (smooth),
+    # not from the sampled a_suspension, whose jumps of 2 FCD / ms at each travel
+    # reversal made it jump whenever a reversal crossed a sample (up to 1 % in
+    # log T at 200 samples a cycle: 800 were needed then). A 5 % step in log(p)
+    # keeps what noise is left (the steadiness, steady_tol) small against the
+    # derivatives (0.2-1); the statistics' Jacobian is central (truncation
+    # error second order in the step). Checked against a reference Jacobian
+    # (3200 samples a cycle, central, 2 %) at the recovery example's truth:
+    # stderr within 1.4 % at 200 samples (docs/fit.md, section 5).
+    samples_per_cycle: int = 200  # of every FMU sweep run of the fit (SweepSettings.samples_per_cycle)
     fd_step: float = 0.05  # finite-difference step of the FMU Jacobian, in log(p): 5 %
     profile: bool = True  # profile 95 % intervals (ci95_profile) beside the linear ones: 10-15 FMU evaluations each
     steady_tol: float = 1e-4  # a sweep run's steadiness (SweepSettings.steady_tol): well below fd_step's effect
@@ -262,27 +260,57 @@ def _from_checkpoint(held, record: bool):
 
 
 def _linear_values(params: dict, pts: SweepPoints) -> _Values:
-    from ..analysis.linearized import harmonic_response
+    return _linear_values_sets([params], pts)[0]
+
+
+def _linear_values_sets(param_sets: list, pts: SweepPoints) -> list:
+    """The linearisation at every point for several parameter sets, in one
+    vectorised solve (linearized.harmonic_responses); each (frequency,
+    amplitude) once, whichever quantities ask for it. A set the
+    linearisation refuses gives a Failure (the others are solved without it)."""
+    from ..analysis.linearized import harmonic_responses
 
     is_peak = np.array([p == "peak" for p in pts.point])
     freqs, amps = [pts.frequency_hz[~is_peak]], [pts.amplitude_pp_m[~is_peak]]
     for j in np.flatnonzero(is_peak):
         freqs.append(pts.frequency_hz[j] * np.exp(_LIN_GRID))
         amps.append(np.full(len(_LIN_GRID), pts.amplitude_pp_m[j]))
+    # the seat and the suspension at one frequency and amplitude are one solve
+    pairs, where = np.unique(np.column_stack([np.concatenate(freqs), np.concatenate(amps)]), axis=0,
+                             return_inverse=True)
+    where = where.ravel()
     try:
-        h = harmonic_response(params, np.concatenate(freqs), np.concatenate(amps))
-    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
-        return Failure(f"the linearisation: {exc}")
-    seat, susp = np.asarray(h.T_seat), np.asarray(h.T_suspension)
+        responses = harmonic_responses(param_sets, pairs[:, 0], pairs[:, 1])
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError):
+        if len(param_sets) == 1:
+            responses = [None]
+        else:  # one set spoils the batch: each on its own, to say which
+            return [v for p in param_sets for v in _linear_values_sets([p], pts)]
+    out = []
+    for params, h in zip(param_sets, responses):
+        if h is None:
+            try:
+                harmonic_responses([params], pairs[:, 0], pairs[:, 1])
+            except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+                out.append(Failure(f"the linearisation: {exc}"))
+                continue
+        seat, susp = np.asarray(h.T_seat)[where], np.asarray(h.T_suspension)[where]
+        out.append(_values_at(pts, is_peak, seat, susp))
+    return out
+
+
+def _values_at(pts: SweepPoints, is_peak, seat, susp) -> _Values:
+    """_Values of the points from the linearisation's seat and suspension
+    transmissibilities at the non-peak points, then each peak's grid."""
     n = pts.n
     mag, phase, peak = np.full(n, np.nan), np.full(n, np.nan), np.full(n, np.nan)
-    k = 0
-    for j in np.flatnonzero(~is_peak):
-        t = seat[k] if pts.quantity[j] == "seat" else susp[k]
-        mag[j], phase[j] = abs(t), np.angle(t)
-        k += 1
+    at = np.flatnonzero(~is_peak)
+    is_seat = np.array([q == "seat" for q in pts.quantity])
+    t = np.where(is_seat[at], seat[:at.size], susp[:at.size])
+    mag[at], phase[at] = np.abs(t), np.angle(t)
+    k = at.size
     for j in np.flatnonzero(is_peak):
-        t = np.abs(seat[k:k + len(_LIN_GRID)] if pts.quantity[j] == "seat" else susp[k:k + len(_LIN_GRID)])
+        t = np.abs(seat[k:k + len(_LIN_GRID)] if is_seat[j] else susp[k:k + len(_LIN_GRID)])
         lf, lt = _curve_peak(np.log(pts.frequency_hz[j]) + _LIN_GRID, np.log(t))
         peak[j], mag[j] = math.exp(lf), math.exp(lt)
         k += len(_LIN_GRID)
@@ -300,7 +328,7 @@ def _fmu_task(chunk: list, fmu_file: str, settings, mapping=None) -> list:
     from ..lab.executor import worker_fmu
 
     fmu = worker_fmu(fmu_file, mapping)
-    needs_suspension = "a_suspension" in fmu.provides  # another FMU may have no suspension output
+    needs_suspension = suspension_source(fmu.provides) is not None  # another FMU may give none
     out = []
     for params, f, a in chunk:
         try:
@@ -470,9 +498,9 @@ def check(data, base: dict, free: dict, settings: FitSettings = FitSettings(), m
     foreign = mapping is not None and not mapping.native
     bounds = check_free(base, free, mapping.path if foreign else None)
     if foreign and isinstance(data, SweepPoints) and "suspension" in set(data.quantity) \
-            and "a_suspension" not in mapping.provides:
-        raise FitError(f"{data.path}: suspension points, but the FMU {Path(mapping.path).name} has no suspension "
-                       "acceleration output")
+            and suspension_source(mapping.provides) is None:
+        raise FitError(f"{data.path}: suspension points, but the FMU {Path(mapping.path).name} has neither travel "
+                       "nor suspension acceleration output")
     _, kind, _, _ = _residual_labels(data, settings)
     _check_data(data, len(bounds), len(kind))
     return bounds
@@ -555,7 +583,7 @@ class _Problem:
             if record:
                 new = _record_values(sets, self.data, self.h1, self.pool, self.settings, tick)
             elif method == "linearized":
-                new = [_linear_values(p, self.data) for p in sets]
+                new = _linear_values_sets(sets, self.data)
             else:
                 new = _fmu_values(sets, self.data, self.pool, self.sweep_settings, self.settings.runs_per_task,
                                   tick)
