@@ -1,7 +1,7 @@
 """The option groups several commands share, each declared once: the
 parameter set (``--preset``, ``--driver``, ``--parameters``, ``--set``),
 ``--out``, ``--workers`` and ``--scheduler``, ``--resume``, ``--max-runs``,
-``--fmu``/``--mapping``; and the parser that turns argparse's usage block
+``--fmu``/``--mapping``, ``--controller``; and the parser that turns argparse's usage block
 into one ``seatfmu: error:`` line."""
 
 from __future__ import annotations
@@ -125,3 +125,12 @@ def fmu(p: argparse.ArgumentParser, plan: bool = False) -> None:
     p.add_argument("--mapping", default=None, metavar="FILE.toml",
                    help="which variable of the FMU plays which role, unit scales, parameters: the keys of a "
                         "verification plan's [fmu] table (default: our variable names)")
+
+
+def controller(p: argparse.ArgumentParser) -> None:
+    """--controller [FILE.fmu]: a controller FMU in the loop with the seat (read by seatfmu.cli.seat.controller),
+    its parameters by --set controller.NAME=VALUE."""
+    p.add_argument("--controller", nargs="?", const="", default=None, metavar="FILE.fmu",
+                   help="run the seat in closed loop with a controller FMU (default FILE: the shipped "
+                        "SeatController.fmu), connected by name, its parameters set by --set controller.NAME=VALUE "
+                        "(e.g. controller.law=skyhook); the seat's damper_model must be 2 (mr) or 3 (active)")

@@ -31,6 +31,7 @@ def add_arguments(p) -> None:
     p.add_argument("--max-duration", type=float, default=options.DEFAULT_MAX_DURATION_S, metavar="S",
                    help=f"refuse a longer record (default: {options.DEFAULT_MAX_DURATION_S:g} s; 8 bytes a sample)")
     options.fmu(p)
+    options.controller(p)
 
 
 def run(args) -> int:
@@ -54,6 +55,7 @@ def run(args) -> int:
         raise UsageError(f"--seed {args.seed}: must be a non-negative integer")
     out = values.out(args)
     params, mapping, foreign = seat.run_params(args)
+    controller = seat.controller(args, params)
     try:  # the input record first: a bad file or spectrum is found before the FMU runs
         record = floor_record(spectrum, length, 1000.0, args.seed, args.floor_csv, args.method, args.phi_max)
     except (OSError, ValueError) as exc:
@@ -67,10 +69,10 @@ def run(args) -> int:
     try:
         result = random_test(params, spectrum=spectrum, duration=length, seed=args.seed,
                              floor_csv=args.floor_csv, method=args.method, phi_max=args.phi_max, progress=True,
-                             mapping=mapping)
+                             mapping=mapping, controller=controller)
     except (OSError, ValueError) as exc:
         raise RunError(str(exc)) from None
-    title = seat.title(args, params, mapping, foreign)
+    title = seat.title(args, params, mapping, foreign, controller)
     files = write_random(result, out, title=title)
     print(f"Random test, {title}, input {result.input_label}")
     print("\n".join(summary_lines(result)))

@@ -62,6 +62,49 @@ def parse_overrides(pairs: list[str]) -> dict:
     return out
 
 
+def seat_sets(args) -> list[str]:
+    """The --set pairs for the seat: all but the controller's (``controller.NAME``) where the command
+    takes --controller (seatfmu.cli.options.controller)."""
+    from ..fmu.closed_loop import PREFIX
+
+    if not hasattr(args, "controller"):
+        return list(args.set)
+    return [p for p in args.set if not p.strip().startswith(PREFIX)]
+
+
+def controller(args, params: dict):
+    """The controller of ``--controller [FILE] [--set controller.NAME=VALUE ...]``, checked against
+    its own model description and connected by name to our seat with the run's damper_model, before
+    any run: a seatfmu.fmu.closed_loop.Controller, or None without --controller."""
+    from ..fmu import parameters
+    from ..fmu.closed_loop import PREFIX, ControllerError, connections
+    from ..fmu.closed_loop import controller as make
+
+    pairs = [p.strip() for p in getattr(args, "set", []) if p.strip().startswith(PREFIX)]
+    if getattr(args, "controller", None) is None:
+        if pairs:
+            raise UsageError(f"--set {pairs[0].partition('=')[0]}: a controller parameter needs --controller")
+        return None
+    if getattr(args, "fmu", None) is not None or getattr(args, "mapping", None) is not None:
+        raise UsageError("--controller: runs in the loop with this project's seat FMU, not with --fmu/--mapping")
+    found = {}
+    for pair in pairs:
+        name, sep, text = pair.partition("=")
+        if not sep or not text.strip() or name == PREFIX:
+            raise UsageError(f"--set expects NAME=VALUE, not {pair!r}")
+        found[name[len(PREFIX):].strip()] = text.strip()
+    try:
+        spec = make(args.controller or None, found)
+        seat_vars = {v.name: v for v in parameters.model_description().modelVariables}
+        ctrl_vars = {v.name: v for v in parameters.model_description(spec.path).modelVariables}
+        connections(seat_vars, ctrl_vars, Path(spec.path).name, int(params.get("damper_model", 1)))
+    except ControllerError as exc:
+        if exc.key and exc.key.startswith(PREFIX):
+            raise UsageError(f"--set {exc.message}") from None
+        raise exc.at(flag="--controller") from None
+    return spec
+
+
 def params(args) -> dict:
     """The run's parameter set: the FMU's start values, the seat preset,
     the driver preset, each ``--parameters`` file, then ``--set``."""
@@ -82,7 +125,7 @@ def params(args) -> dict:
         found.update(load("--driver", args.driver or "rigid", "driver"))
     for path in args.parameters:
         found.update(load("--parameters", path))
-    found.update(parse_overrides(args.set))
+    found.update(parse_overrides(seat_sets(args)))
     try:
         return resolve(found)
     except ParameterError as exc:
@@ -156,12 +199,22 @@ def fmu_title(mapping) -> str:
     return Path(mapping.path).name
 
 
-def title(args, params: dict, mapping=None, foreign: bool = False) -> str:
+def title(args, params: dict, mapping=None, foreign: bool = False, controller=None) -> str:
     """E.g. "SIFRA seat, two_dof driver" ("parameters.ssv, two_dof driver" for
-    a preset file); another FMU's file name for a run on it."""
-    from ..fmu.parameters import code_name
+    a preset file; ", mr damper, SeatController.fmu skyhook" in closed loop);
+    another FMU's file name for a run on it."""
+    from ..fmu.parameters import ParameterError, code_name, defaults
 
     if foreign:
         return fmu_title(mapping)
     seat = f"{args.preset.upper()} seat" if args.preset in presets.available() else Path(args.preset).name
-    return f"{seat}, {code_name('driver', params['driver'])} driver"
+    text = f"{seat}, {code_name('driver', params['driver'])} driver"
+    if controller is not None:
+        law = {**defaults(controller.path), **controller.params}.get("law")
+        try:
+            law = None if law is None else code_name("law", law, controller.path)
+        except ParameterError:  # another controller's law, not coded
+            law = None
+        text += (f", {code_name('damper_model', params['damper_model'])} damper, {Path(controller.path).name}"
+                 + (f" {law}" if law else ""))
+    return text

@@ -24,6 +24,7 @@ def add_arguments(p) -> None:
     options.max_runs(p, options.DEFAULT_MAX_RUNS, "runs (one per amplitude and frequency)")
     options.resume(p, "sweep", "runs")
     options.fmu(p)
+    options.controller(p)
 
 
 def run(args) -> int:
@@ -38,14 +39,17 @@ def run(args) -> int:
                                               f"{len(frequencies)} frequencies)")
     out = values.out(args)
     params, mapping, foreign = seat.run_params(args)
+    controller = seat.controller(args, params)
     print(f"sweep: {work['runs']} runs ({len(amplitudes)} amplitudes x {len(frequencies)} frequencies"
           f"{', + the vehicle frequency' if work['extra'] else ''}) and at most {work['refinement']} break-away "
           f"refinement runs, each at most {work['max_steps_per_run']} FMU steps", file=sys.stderr)
     identity = {"params": params, "amplitudes": amplitudes, "frequencies": frequencies,
-                "vehicle_frequency": vehicle, "settings": SweepSettings().__dict__}
+                "vehicle_frequency": vehicle, "settings": SweepSettings().__dict__,
+                **({"controller": controller.describe()} if controller is not None else {})}
     cp = values.checkpoint(args, out, "sweep", identity, mapping)
-    result = sweep(params, amplitudes, frequencies, vehicle, workers=args.workers, checkpoint=cp, mapping=mapping)
-    title = seat.title(args, params, mapping, foreign)
+    result = sweep(params, amplitudes, frequencies, vehicle, workers=args.workers, checkpoint=cp, mapping=mapping,
+                   controller=controller)
+    title = seat.title(args, params, mapping, foreign, controller)
     files = write_sweep(result, out, title=title)
     cp.remove()
     print(f"Sine sweep, {title} "

@@ -176,7 +176,8 @@ def convert(name: str, value, fmu=None):
             raise ParameterError(f"{name} = {value!r} is outside [{lo:g}, {hi:g}] (modelDescription.xml)")
         return value
     if v.type in INTEGER_TYPES:
-        if isinstance(value, str) and "Codes:" in (v.description or ""):
+        if isinstance(value, str) and "Codes:" in (v.description or "") and not value.strip().isdigit():
+            # (a code by its name; its number, e.g. from --set damper_model=3, is checked below)
             table = codes(name, fmu)
             if value not in table:
                 raise ParameterError(f"{name} must be one of {_choices(table)}, not {value!r}")

@@ -43,9 +43,11 @@ _local = threading.local()
 _CACHED_FMUS = 8  # FMUs kept loaded per worker thread (a study of one FMU needs one)
 
 
-def worker_fmu(fmu_file: str, mapping=None):
+def worker_fmu(fmu_file: str, mapping=None, controller=None):
     """One SeatFMU per worker thread, FMU file and mapping, loaded on first
-    use and kept warm (``mapping``: another seat FMU's, seatfmu.fmu.mapping)."""
+    use and kept warm (``mapping``: another seat FMU's, seatfmu.fmu.mapping;
+    ``controller``: a seatfmu.fmu.closed_loop.Controller, the seat then a
+    ClosedLoopFMU with it in the loop)."""
     from ..fmu import SeatFMU
 
     cache = getattr(_local, "fmus", None)
@@ -53,10 +55,16 @@ def worker_fmu(fmu_file: str, mapping=None):
         # a forked worker starts with none: closing a copy of the parent's would remove the parent's files
         cache = _local.fmus = OrderedDict()
         _local.pid = os.getpid()
-    key = (str(fmu_file), None if mapping is None else repr(mapping.at(fmu_file)))
+    key = (str(fmu_file), None if mapping is None else repr(mapping.at(fmu_file)),
+           None if controller is None else repr(controller))
     if key not in cache:
-        cache[key] = SeatFMU(fmu_file, instance_name=f"worker-{os.getpid()}-{threading.get_ident()}",
-                             mapping=None if mapping is None else mapping.at(fmu_file))
+        name = f"worker-{os.getpid()}-{threading.get_ident()}"
+        if controller is not None:
+            from ..fmu.closed_loop import ClosedLoopFMU
+
+            cache[key] = ClosedLoopFMU(fmu_file, controller, instance_name=name)
+        else:
+            cache[key] = SeatFMU(fmu_file, instance_name=name, mapping=None if mapping is None else mapping.at(fmu_file))
         while len(cache) > _CACHED_FMUS:
             cache.popitem(last=False)[1].close()
     cache.move_to_end(key)

@@ -40,6 +40,7 @@ class RandomResult:
     notes: list = field(default_factory=list)  # the metrics the FMU's outputs could not give
     settle_s: float = 0.0  # the start left out of every metric
     fmu: str | None = None  # the FMU of another exporter it ran on (None: ours)
+    controller: dict | None = None  # the controller in the loop (seatfmu.fmu.closed_loop.Controller.describe)
 
 
 # Bounds of a floor record that a random test can assess: ISO 2631-1's Wk
@@ -491,7 +492,7 @@ def default_settle_s(record_s: float) -> float:
 def random_test(params: dict | None = None, spectrum="class2", duration: float = 120.0, fs: float = 1000.0,
                 seed: int = 0, floor_csv=None, method: str = "sines", phi_max: float | None = None,
                 settle_s: float | None = None, fmu=None, chunk_s: float = 60.0, excerpt_s: float = 10.0,
-                progress: bool = False, mapping=None, input_scale: float = 1.0) -> RandomResult:
+                progress: bool = False, mapping=None, input_scale: float = 1.0, controller=None) -> RandomResult:
     """Synthesise (or read) the floor input, run the FMU chunk by chunk and
     assess the seat as it goes (memory does not grow with the record beyond
     the input itself).
@@ -500,7 +501,10 @@ def random_test(params: dict | None = None, spectrum="class2", duration: float =
     open SeatFMU to run on, else one is opened on ``mapping`` (any seat FMU,
     seatfmu.fmu.mapping; ``params`` then are that FMU's own), else on ours.
     ``input_scale``: every floor sample multiplied by it (a laboratory's
-    input set to a reference level).
+    input set to a reference level). ``controller``: a
+    seatfmu.fmu.closed_loop.Controller run in the loop with our seat (the
+    metrics then add the steps whose command saturated and, for the
+    actuator, its mean power).
     """
     from ..fmu import SeatFMU
     from ..fmu import worker as fmu_worker
@@ -511,7 +515,14 @@ def random_test(params: dict | None = None, spectrum="class2", duration: float =
         return fmu_worker.run_isolated(random_test, params, spectrum, duration, fs, seed, floor_csv, method,
                                        phi_max, settle_s, None, chunk_s, excerpt_s, False, mapping, input_scale)
     own = fmu is None
+    if fmu is None and controller is not None:
+        from ..fmu.closed_loop import ClosedLoopFMU
+
+        if mapping is not None and not mapping.native:
+            raise ValueError("a controller runs in the loop with this project's seat FMU only")
+        fmu = ClosedLoopFMU(controller_spec=controller, instance_name="random")
     fmu = fmu or SeatFMU(instance_name="random", mapping=mapping)
+    controller = getattr(fmu, "controller_spec", None)
     foreign = getattr(fmu, "foreign", False)
     provides = getattr(fmu, "provides", frozenset(RANDOM_OUTPUTS) | {"stop_impacts"})
     params = dict(params or ({} if foreign else presets.parameters()))
@@ -534,6 +545,10 @@ def random_test(params: dict | None = None, spectrum="class2", duration: float =
     chunk = max(int(round(chunk_s * fs)), 1)
     edges = sorted({0, n_steps, *range(k0 - 1, n_steps, chunk)})
     locked = kept = 0
+    # in closed loop: the command's saturations and the actuator's energy, read where the settling ends and at the end
+    counters = [] if controller is None else \
+        ["command_saturated"] + (["actuator_energy"] if int(params.get("damper_model", 1)) == 3 else [])
+    at_settled = at_end = None
     try:
         a0 = record.values(0, 0) * input_scale if input_scale != 1.0 else record.values(0, 0)
         fmu.start(params, float(a0[0]), 0.0, RANDOM_OUTPUTS)
@@ -545,7 +560,11 @@ def random_test(params: dict | None = None, spectrum="class2", duration: float =
                 slope = np.diff(a) / np.diff(t) if floor_csv is not None else np.diff(a) * fs
                 out = fmu.advance(t, a[:-1], slope)
                 settling = j < k0
-                assessor.add(a[1:], out, fmu.get(["stop_impacts"])["stop_impacts"], settling)
+                ends = fmu.get(["stop_impacts", *counters])
+                assessor.add(a[1:], out, ends["stop_impacts"], settling)
+                if settling or at_settled is None:
+                    at_settled = ends if settling else dict.fromkeys(ends, 0.0)
+                at_end = ends
                 if not settling:
                     # locked: the suspension moves with the floor (its acceleration is the floor's, to rounding)
                     floor = a[1:]
@@ -559,6 +578,14 @@ def random_test(params: dict | None = None, spectrum="class2", duration: float =
             fmu.close()
     metrics, psd, bands = assessor.result()
     metrics["friction_locked_fraction"] = locked / kept if kept else 0.0
+    if counters:
+        metrics["command_saturated_steps"] = int(at_end["command_saturated"] - at_settled["command_saturated"])
+    if "actuator_energy" in counters:
+        # the positive part of the actuator's power over the kept steps (what a drive without recuperation
+        # draws, before its losses), integrated by the FMU
+        steps_s = float(record.times(n_steps, n_steps)[0] - record.times(k0 - 1, k0 - 1)[0])
+        metrics["actuator_energy_j"] = float(at_end["actuator_energy"] - at_settled["actuator_energy"])
+        metrics["actuator_mean_power_w"] = metrics["actuator_energy_j"] / steps_s
     if not math.isfinite(metrics["beta_m"]):  # another FMU's model has no stops of ours
         metrics.pop("beta_m")
     notes = []
@@ -578,7 +605,8 @@ def random_test(params: dict | None = None, spectrum="class2", duration: float =
         target = target * input_scale ** 2
     return RandomResult(metrics=metrics, psd=psd, bands=bands, excerpt=dict(worst.result()),
                         fs=fs, input_label=record.label, params=params, target_psd=target, notes=notes,
-                        settle_s=settle_s, fmu=str(fmu.path) if foreign else None)
+                        settle_s=settle_s, fmu=str(fmu.path) if foreign else None,
+                        controller=None if controller is None else controller.describe())
 
 
 def _first_at_or_after(record: FloorRecord, time_s: float) -> int:
@@ -596,6 +624,7 @@ SUMMARY_KEYS = [
     ("seat_value", "SEAT"), ("vdv_seat", "seat VDV (m/s1.75)"), ("mtvv_seat", "seat MTVV (m/s2)"),
     ("crest_factor_seat", "seat crest factor"), ("max_abs_travel_m", "max |travel| (m)"),
     ("stop_impacts", "stop impacts"), ("fdp_exposure_hours", "ISO 2631 (1985) FDP exposure (h)"),
+    ("command_saturated_steps", "steps with a saturated command"), ("actuator_mean_power_w", "actuator mean power (W)"),
 ]
 
 
@@ -632,7 +661,9 @@ def write_random(result: RandomResult, out_dir, title: str = "") -> dict:
             "summary": report.write_json(out / "summary.json", {**result.metrics, "input": result.input_label,
                                                                 "sample_rate_hz": result.fs,
                                                                 "parameters": result.params,
-                                                                **({"notes": result.notes} if result.notes else {})}),
+                                                                **({"notes": result.notes} if result.notes else {}),
+                                                                **({"controller": result.controller}
+                                                                   if result.controller else {})}),
             "psd": report.write_columns_csv(out / "psd.csv", {
                 "frequency_hz": f, "floor_psd": result.psd["floor"], "seat_psd": result.psd["seat"],
                 "suspension_psd": result.psd["suspension"], "travel_psd_m2_per_hz": result.psd["travel"]}),

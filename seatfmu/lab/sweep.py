@@ -45,6 +45,7 @@ always runs in worker processes, even for one run.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 from dataclasses import dataclass, field
@@ -217,10 +218,11 @@ def suspension_notes(rows: list[dict], source: str | None) -> list[str]:
 # -- the runs on the executor ---------------------------------------------------
 
 
-def _run_task(task: tuple, fmu_file: str, mapping=None) -> dict:
-    """One run on a worker's FMU, loaded once per worker (seatfmu.lab.executor)."""
+def _run_task(task: tuple, fmu_file: str, mapping=None, controller=None) -> dict:
+    """One run on a worker's FMU, loaded once per worker (seatfmu.lab.executor);
+    in closed loop with ``controller`` (seatfmu.fmu.closed_loop.Controller)."""
     params, frequency_hz, amplitude_pp, settings = task
-    return run_frequency(worker_fmu(fmu_file, mapping), params, frequency_hz, amplitude_pp, settings)
+    return run_frequency(worker_fmu(fmu_file, mapping, controller), params, frequency_hz, amplitude_pp, settings)
 
 
 def _task_key(task: tuple) -> str:
@@ -229,7 +231,7 @@ def _task_key(task: tuple) -> str:
     return f"{amplitude_pp!r}@{frequency_hz!r}"
 
 
-def _run_all(executor, tasks: list[tuple], checkpoint=None, progress: bool = False) -> list[dict]:
+def _run_all(executor, tasks: list[tuple], checkpoint=None, progress: bool = False, controller=None) -> list[dict]:
     """The rows of ``tasks`` in their order; with a ``checkpoint`` every
     finished run is recorded as it finishes, and a run it holds already is
     not run again."""
@@ -240,7 +242,7 @@ def _run_all(executor, tasks: list[tuple], checkpoint=None, progress: bool = Fal
     todo = [i for i, row in enumerate(rows) if row is None]
     with progress_bar(len(tasks), "sweep", "run", progress, initial=len(tasks) - len(todo)) as bar:
         for k, row in executor.as_completed(_run_task, [tasks[i] for i in todo], executor.fmu_file,
-                                            executor.mapping):
+                                            executor.mapping, controller):
             i = todo[k]
             if cp is not None:
                 cp.put(_task_key(tasks[i]), row)
@@ -279,6 +281,7 @@ class SweepResult:
     settings: SweepSettings = field(default_factory=SweepSettings)
     notes: list = field(default_factory=list)  # what the FMU's outputs could not give
     fmu: str | None = None  # the FMU of another exporter it ran on (None: ours)
+    controller: dict | None = None  # the controller in the loop (seatfmu.fmu.closed_loop.Controller.describe)
 
     def table(self, amplitude_pp: float, column: str) -> tuple[np.ndarray, np.ndarray]:
         """(frequencies, values) of one column for one amplitude, grid only."""
@@ -312,6 +315,7 @@ def sweep(
     mapping=None,
     scheduler: str | None = None,
     client=None,
+    controller=None,
 ) -> SweepResult:
     """Run the laboratory sweep; returns rows and per-amplitude summary.
 
@@ -325,8 +329,17 @@ def sweep(
     unless ``fmu_file`` is given); ``params`` then are that FMU's own.
     ``workers`` worker processes (1: this process, for our FMU), or a Dask
     ``scheduler`` address or open ``client`` (seatfmu.lab.executor).
+    ``controller``: a seatfmu.fmu.closed_loop.Controller in the loop with our
+    seat in every run (one unpacked copy of its FMU for every worker).
     """
     from ..fmu import fmu_path
+    from ..fmu.closed_loop import unpacked
+
+    if controller is not None and mapping is not None and not mapping.native:
+        raise ValueError("a controller runs in the loop with this project's seat FMU only")
+    stack = contextlib.ExitStack()
+    local = None if controller is None else \
+        stack.enter_context(unpacked(controller)) if scheduler is None and client is None else controller
 
     foreign = mapping is not None and not mapping.native
     params = dict(params or ({} if foreign else presets.parameters()))
@@ -339,9 +352,9 @@ def sweep(
         raise ValueError("frequencies and amplitudes must be positive")
     tasks = [(params, f, a, settings) for a in amps for f in freqs]
     extra = [(params, vehicle_frequency_hz, a, settings) for a in amps if vehicle_frequency_hz not in freqs]
-    with Executor(min(workers, len(tasks + extra)), fmu_file=fmu_file, mapping=mapping, scheduler=scheduler,
-                  client=client) as runner:
-        rows = _run_all(runner, tasks + extra, checkpoint, progress)
+    with stack, Executor(min(workers, len(tasks + extra)), fmu_file=fmu_file, mapping=mapping, scheduler=scheduler,
+                         client=client) as runner:
+        rows = _run_all(runner, tasks + extra, checkpoint, progress, local)
         for r in rows[: len(tasks)]:
             r["on_grid"] = True
         for r in rows[len(tasks):]:
@@ -352,7 +365,7 @@ def sweep(
         live = {a: b for a, b in brackets.items() if b is not None and math.isfinite(b[1])}
         while live and any(hi - lo > breakaway_resolution_hz for lo, hi in live.values()):
             mids = {a: 0.5 * (lo + hi) for a, (lo, hi) in live.items() if hi - lo > breakaway_resolution_hz}
-            probe = _run_all(runner, [(params, f, a, settings) for a, f in mids.items()], checkpoint)
+            probe = _run_all(runner, [(params, f, a, settings) for a, f in mids.items()], checkpoint, False, local)
             for (a, f), r in zip(mids.items(), probe):
                 lo, hi = live[a]
                 live[a] = (f, hi) if r["locked"] else (lo, f)
@@ -399,7 +412,8 @@ def sweep(
                     s.pop(k, None)
     return SweepResult(rows=sorted(rows, key=lambda r: (r["amplitude_pp_m"], r["frequency_hz"])),
                        summary=summary, params=params, settings=settings, notes=notes,
-                       fmu=mapping.path if foreign else None)
+                       fmu=mapping.path if foreign else None,
+                       controller=None if controller is None else controller.describe())
 
 
 # the summary keys each lab output is needed for
@@ -446,6 +460,7 @@ def write_sweep(result: SweepResult, out_dir, title: str = "") -> dict:
                 "parameters": result.params,
                 "settings": result.settings.__dict__,
                 **({"notes": result.notes} if result.notes else {}),
+                **({"controller": result.controller} if result.controller else {}),
             }),
             "plot": report.plot_transmissibility(result, out / "transmissibility.png", title=title),
             "parameters": report.write_parameters(out, result.params, "sweep", fmu=result.fmu),

@@ -1,0 +1,245 @@
+"""The seat in closed loop with a controller FMU (issue 28), inside the harness.
+
+``ClosedLoopFMU`` is a SeatFMU that steps a second FMU, the controller
+(default SeatController.fmu), beside the seat: every sweep, random test or
+plan that runs an open SeatFMU runs it unchanged. Each communication step
+is a Jacobi step, as libcosim's and fmpy.ssp's masters (and
+examples/closed_loop.py) make it:
+
+    controller outputs at t -> seat inputs; seat outputs at t -> controller inputs;
+    seat floor input (and its slope); seat fmi2DoStep(t, h); controller fmi2DoStep(t, h)
+
+The variables are connected by name: every controller input must be a seat
+output of that name (SeatController's v_seat, travel_velocity, v_floor),
+and every controller output that names a seat input (damper_command,
+actuator_force) drives it; the command the seat's damper_model takes must be
+among them. The steps run on the Python loop (the native loop steps one
+FMU), with the same calls, in the same order, as the example's master.
+
+A step the seat discards is not retried in halves in closed loop: the
+controller cannot restore its state (SeatController.fmu has no
+fmi2GetFMUstate), so the step is an FMIError.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import shutil
+import tempfile
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+
+from ..errors import UsageError
+from .slave import DEFAULT_OUTPUTS, SeatFMU, controller_path
+
+PREFIX = "controller."  # a controller parameter's name on the command line and in a plan: controller.law
+# the command each damper model takes (damper_model 1, passive, takes none)
+COMMAND = {2: "damper_command", 3: "actuator_force"}
+
+
+class ControllerError(UsageError, ValueError):
+    """A controller FMU that cannot be connected to the seat, or a parameter it lacks."""
+
+
+@dataclass(frozen=True)
+class Controller:
+    """A controller FMU and its parameters (by the controller's own names,
+    values as it takes them): what a run, a worker or a checkpoint needs."""
+
+    path: str
+    params: dict = field(default_factory=dict)
+
+    def describe(self) -> dict:
+        """What a result's summary.json says of the controller."""
+        return {"fmu": Path(self.path).name, "parameters": dict(self.params)}
+
+
+def controller(path=None, params: dict | None = None) -> Controller:
+    """A :class:`Controller` of the FMU at ``path`` (default: the shipped
+    SeatController.fmu) with ``params`` converted and checked against its
+    model description (ControllerError naming the parameter)."""
+    from .parameters import ParameterError, convert, unknown_hint, variables
+
+    path = str(controller_path() if path is None else path)
+    if not Path(path).exists():
+        raise ControllerError(f"controller FMU {path}: no such file", file=path)
+    try:
+        known = variables(path)
+    except Exception as exc:  # not an FMU, or a broken model description
+        raise ControllerError(f"controller FMU {path}: cannot read its model description ({exc})", file=path) from None
+    out = {}
+    for name, value in (params or {}).items():
+        if name not in known:
+            raise ControllerError(f"{PREFIX}{name}: unknown parameter of {Path(path).name}; "
+                                  f"{unknown_hint(name, known, listing=None)}", key=PREFIX + name)
+        try:
+            out[name] = convert(name, value, path)
+        except ParameterError as exc:
+            raise ControllerError(f"{PREFIX}{exc}", key=PREFIX + name) from None
+    return Controller(path, out)
+
+
+def split_parameters(params: dict) -> tuple[dict, dict]:
+    """(seat's, controller's) of a parameter set whose controller parameters
+    carry the ``controller.`` prefix (the prefix removed)."""
+    seat = {k: v for k, v in params.items() if not k.startswith(PREFIX)}
+    ctrl = {k[len(PREFIX):]: v for k, v in params.items() if k.startswith(PREFIX)}
+    return seat, ctrl
+
+
+def connections(seat_variables: dict, controller_variables: dict, name: str,
+                damper_model: int | None = None) -> tuple[list[str], list[str]]:
+    """(sensors, commands): the controller's inputs, each a seat output of
+    that name, and its outputs that drive a seat input of that name. A
+    controller input no seat output feeds, or a missing command for
+    ``damper_model``, is a ControllerError."""
+    def real(v, causality):
+        return v.causality == causality and v.type in ("Real", "Float64")
+
+    sensors = [n for n, v in controller_variables.items() if v.causality == "input"]
+    for n in sensors:
+        seat = seat_variables.get(n)
+        if seat is None or not real(seat, "output") or not real(controller_variables[n], "input"):
+            raise ControllerError(f"controller FMU {name}: its input {n} is no Real output of the seat "
+                                  "(controller inputs connect to the seat outputs of the same name)", key=n)
+    commands = [n for n, v in controller_variables.items() if real(v, "output")
+                and n in seat_variables and real(seat_variables[n], "input")]
+    if damper_model is not None:
+        if damper_model not in COMMAND:
+            raise ControllerError(f"a controller needs a semi-active or active seat: damper_model = {damper_model} "
+                                  "(passive) takes no command; set damper_model = 2 (mr) or 3 (active)",
+                                  key="damper_model")
+        if COMMAND[damper_model] not in commands:
+            raise ControllerError(f"controller FMU {name}: has no Real output {COMMAND[damper_model]}, the command "
+                                  f"the seat's damper_model = {damper_model} takes", key=COMMAND[damper_model])
+    return sensors, commands
+
+
+@contextlib.contextmanager
+def unpacked(spec: Controller):
+    """``spec`` on one unpacked copy of its FMU for the block (workers load
+    it in place; a forked worker could not remove a copy of its own)."""
+    if Path(spec.path).is_dir():
+        yield spec
+        return
+    where = tempfile.mkdtemp(prefix="seatfmu-controller-")
+    try:
+        with zipfile.ZipFile(spec.path) as zf:
+            zf.extractall(where)
+        yield Controller(where, dict(spec.params))
+    finally:
+        shutil.rmtree(where, ignore_errors=True)
+
+
+class ClosedLoopFMU(SeatFMU):
+    """The seat FMU (``path``, default ours) with a controller in the loop;
+    see the module. ``controller_spec.params`` are set at every ``start``."""
+
+    def __init__(self, path=None, controller_spec: Controller | None = None, instance_name: str = "seat",
+                 logging_on: bool = False):
+        spec = controller_spec or controller()
+        super().__init__(path, instance_name=instance_name, logging_on=logging_on, native=False)
+        try:
+            # any FMI 2.0 Co-Simulation FMU loads as a SeatFMU: used here as the plain instance it is
+            self.controller_fmu = SeatFMU(spec.path, instance_name=f"{instance_name}-controller",
+                                          logging_on=logging_on, native=False)
+        except BaseException:
+            self.close()
+            raise
+        if self.controller_fmu.fmi_version != 2:
+            self.close()
+            raise ControllerError(f"controller FMU {Path(spec.path).name}: FMI 2.0 Co-Simulation only")
+        self.controller_spec = spec
+        self.sensors, self.commands = connections(self.variables, self.controller_fmu.variables,
+                                                  Path(spec.path).name)
+
+    def close(self) -> None:
+        ctrl = getattr(self, "controller_fmu", None)
+        if ctrl is not None:
+            ctrl.close()
+        super().close()
+
+    def start(self, params: dict | None = None, a_floor: float = 0.0, start_time: float = 0.0,
+              outputs: tuple[str, ...] = DEFAULT_OUTPUTS, tolerance: float | None = None,
+              resolved: bool = False) -> dict[str, float]:
+        from fmpy.fmi2 import fmi2Real, fmi2ValueReference
+
+        from .parameters import defaults
+
+        model = (params or {}).get("damper_model", defaults().get("damper_model", 1))
+        connections(self.variables, self.controller_fmu.variables, Path(self.controller_spec.path).name,
+                    int(model))
+        initial = super().start(params, a_floor, start_time, outputs, tolerance, resolved)
+        c = self.controller_fmu
+        dll, comp = c.dll, c.component
+        if not c._fresh:
+            c._check("fmi2Reset", dll.fmi2Reset(comp))
+        c._fresh = False
+        c.messages.clear()
+        c.set_parameters(self.controller_spec.params, resolved=True)
+        c._check("fmi2SetupExperiment", dll.fmi2SetupExperiment(comp, False, 0.0, start_time, False, 0.0))
+        c._check("fmi2EnterInitializationMode", dll.fmi2EnterInitializationMode(comp))
+        c._check("fmi2ExitInitializationMode", dll.fmi2ExitInitializationMode(comp))
+
+        def refs(fmu, names):
+            return (fmi2ValueReference * len(names))(*[fmu.variables[n].valueReference for n in names])
+
+        self._sensor_seat, self._sensor_ctrl = refs(self, self.sensors), refs(c, self.sensors)
+        self._command_ctrl, self._command_seat = refs(c, self.commands), refs(self, self.commands)
+        self._sensor_buf, self._command_buf = (fmi2Real * len(self.sensors))(), (fmi2Real * len(self.commands))()
+        return initial
+
+    def _run_segment(self, t, a, slope, k0: int, k1: int, stores):
+        """SeatFMU._run_segment with the controller: the Jacobi step of the module."""
+        comp, cdll, ccomp = self.component, self.controller_fmu.dll, self.controller_fmu.component
+        vr_in, value_in, value_der, order = self._vr_in, self._value_in, self._value_der, self._order
+        set_real, set_der, do_step = self.dll.fmi2SetReal, self.dll.fmi2SetRealInputDerivatives, self.dll.fmi2DoStep
+        get_real = self.dll.fmi2GetReal
+        c_get, c_set, c_step = cdll.fmi2GetReal, cdll.fmi2SetReal, cdll.fmi2DoStep
+        s_seat, s_ctrl, sbuf, ns = self._sensor_seat, self._sensor_ctrl, self._sensor_buf, len(self.sensors)
+        c_ctrl, c_seat, cbuf, nc = self._command_ctrl, self._command_seat, self._command_buf, len(self.commands)
+        groups = [(getter, vrs, len(names), buf, store)
+                  for (names, getter, vrs, buf), store in zip(self._groups, stores)]
+        for k in range(k0, k1):
+            # every input from the outputs at t[k], then both FMUs step from t[k]
+            status = get_real(comp, s_seat, ns, sbuf)
+            if status > 1:
+                return status, k, "fmi2GetReal"
+            status = c_get(ccomp, c_ctrl, nc, cbuf)
+            if status > 1:
+                return status, k, "fmi2GetReal (controller)"
+            status = c_set(ccomp, s_ctrl, ns, sbuf)
+            if status > 1:
+                return status, k, "fmi2SetReal (controller)"
+            status = set_real(comp, c_seat, nc, cbuf)
+            if status > 1:
+                return status, k, "fmi2SetReal (command)"
+            value_in[0] = a[k]
+            status = set_real(comp, vr_in, 1, value_in)
+            if status > 1:
+                return status, k, "fmi2SetReal"
+            if slope is not None:
+                value_der[0] = slope[k]
+                status = set_der(comp, vr_in, 1, order, value_der)
+                if status > 1:
+                    return status, k, "fmi2SetRealInputDerivatives"
+            status = do_step(comp, t[k], t[k + 1] - t[k], 1)
+            if status > 1:
+                # (not "fmi2DoStep": advance would retry it in halves, which the controller cannot follow)
+                return status, k, "fmi2DoStep (closed loop: a discarded step is not retried)"
+            status = c_step(ccomp, t[k], t[k + 1] - t[k], 1)
+            if status > 1:
+                return status, k, "fmi2DoStep (controller)"
+            for getter, vrs, n, buf, store in groups:
+                status = getter(comp, vrs, n, buf)
+                if status > 1:
+                    return status, k, getter.__name__
+                store[k] = buf
+        return None
+
+    def _check(self, function: str, status: int) -> None:
+        if status > 1 and "(controller)" in function:  # the controller's messages, not the seat's
+            self.controller_fmu._check(function, status)
+        super()._check(function, status)
