@@ -46,12 +46,12 @@ SEAT = {"damper_model": 3, "actuator_bandwidth": 0.0, "actuator_force_max": 1e6,
 ISRI = {"ms": 15.0, "m0": 56.2, "K1A": 4900.0, "Kc": 70000.0, "Cc": 150.0}
 
 
-def skyhook_transmissibility(w, delay_modelled=True):
-    """Z2 / Z0 of the linear seat with the skyhook force on ms."""
+def skyhook_transmissibility(w, delay_modelled=True, h=H):
+    """Z2 / Z0 of the linear seat with the skyhook force on ms (communication step ``h``)."""
     p, s = ISRI, 1j * w
     suspension = p["K1A"] + s * SEAT["C1A"] * math.sin(SEAT["theta"]) ** 2
     cushion = p["Kc"] + s * p["Cc"]
-    D = np.exp(-1j * w * 1.5 * H) * np.sinc(w * H / 2 / np.pi) if delay_modelled else 1.0
+    D = np.exp(-1j * w * 1.5 * h) * np.sinc(w * h / 2 / np.pi) if delay_modelled else 1.0
     # rows: ms, m0; unknowns Z1, Z2; right-hand side per unit Z0
     A = np.array([[p["ms"] * s * s + suspension + cushion, -cushion + C_SKY * s * D],
                   [-cushion, p["m0"] * s * s + cushion]])

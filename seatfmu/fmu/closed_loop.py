@@ -77,7 +77,8 @@ def controller(path=None, params: dict | None = None) -> Controller:
         try:
             out[name] = convert(name, value, path)
         except ParameterError as exc:
-            raise ControllerError(f"{PREFIX}{exc}", key=PREFIX + name) from None
+            raise ControllerError(f"{PREFIX}{exc}".replace("(modelDescription.xml)", f"({Path(path).name})"),
+                                  key=PREFIX + name) from None
     return Controller(path, out)
 
 
