@@ -35,14 +35,15 @@ H = 2.0 ** -10
     ({"damper_model": 2}, {"law": 1, "sample_time": 0.004}),             # MR, on-off, sampled
     ({"damper_model": 3}, {"law": 5, "c_sky": 1500.0, "delay": 0.04}),   # actuator, 40 ms late
 ])
-def test_the_harness_steps_as_the_example_master_bit_for_bit(seat, law):
+@pytest.mark.parametrize("native", [None, False])  # the native loop where it builds, and the Python loop
+def test_the_harness_steps_as_the_example_master_bit_for_bit(seat, law, native):
     n = 2500
     t = np.arange(n + 1) * H
     a = 1.5 * np.sin(np.outer(t, 2 * np.pi * np.array([1.3, 2.1, 4.7]))).sum(axis=1)  # from 0: the same start
     slope = np.diff(a) / H
     outputs = ("a_seat", "travel", "actuator_power")
     reference = closed_loop(a[:-1], H, seat, law, outputs=outputs, slope=slope)
-    with ClosedLoopFMU(controller_spec=controller(None, law)) as fmu:
+    with ClosedLoopFMU(controller_spec=controller(None, law), native=native) as fmu:
         for _ in range(2):  # and again after fmi2Reset of both FMUs
             fmu.start(seat, 0.0, 0.0, outputs)
             out = fmu.advance(t, a[:-1], slope)

@@ -71,3 +71,29 @@ def test_fit_isri_lab_short_form(tmp_path, capsys):
     for split in tmp_path.iterdir():
         if split.is_dir():
             assert (split / "fitted.ssv").exists() and (split / "fit.json").exists()
+
+
+def test_semi_active_table_short_records(tmp_path, capsys):
+    """The table of what the semi-active and active seats buy, on 6 s records
+    (the script's default is 120 s; too short to judge the dampers by, which
+    the README's table does): every row, the passive reference first in each
+    group, the power of the actuator alone, the delay passed to the controller."""
+    sys.path.insert(0, str(EXAMPLES))
+    try:
+        import semi_active_table
+    finally:
+        sys.path.remove(str(EXAMPLES))
+    semi_active_table.main(tmp_path, "6")
+    text = (tmp_path / "semi_active_table.md").read_text()
+    rows = text.strip().splitlines()[2:]
+    assert len(rows) == 2 * 2 * 7 and text in capsys.readouterr().out
+    table = [dict(zip([k for k, _, _ in semi_active_table.COLUMNS], (c.strip() for c in r.strip("|").split("|"))))
+             for r in rows]
+    for row in table:
+        assert (row["actuator_mean_power_w"] != "") == row["damper"].startswith("actuator")
+        if row["actuator_mean_power_w"]:
+            assert float(row["actuator_mean_power_w"]) > 0
+    groups = [table[i:i + 7] for i in range(0, len(table), 7)]
+    for group in groups:
+        assert group[0]["damper"] == "passive"
+        assert group[1]["delay_ms"] == "0" and group[2]["delay_ms"] == "40" and group[1]["seat_value"] != group[2]["seat_value"]

@@ -13,8 +13,9 @@ The variables are connected by name: every controller input must be a seat
 output of that name (SeatController's v_seat, travel_velocity, v_floor),
 and every controller output that names a seat input (damper_command,
 actuator_force) drives it; the command the seat's damper_model takes must be
-among them. The steps run on the Python loop (the native loop steps one
-FMU), with the same calls, in the same order, as the example's master.
+among them. The steps run on the native loop (seat_closed_loop in
+native_loop.c) where it builds, else on the Python loop: the same calls,
+in the same order, as the example's master, so the same results.
 
 A step the seat discards is not retried in halves in closed loop: the
 controller cannot restore its state (SeatController.fmu has no
@@ -24,6 +25,7 @@ fmi2GetFMUstate), so the step is an FMIError.
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import shutil
 import tempfile
 import zipfile
@@ -37,6 +39,10 @@ from .slave import DEFAULT_OUTPUTS, SeatFMU, controller_path
 PREFIX = "controller."  # a controller parameter's name on the command line and in a plan: controller.law
 # the command each damper model takes (damper_model 1, passive, takes none)
 COMMAND = {2: "damper_command", 3: "actuator_force"}
+
+
+# a seat step that failed: not named "fmi2DoStep", which SeatFMU.advance would retry in halves
+_NOT_RETRIED = "fmi2DoStep (closed loop: a discarded step is not retried)"
 
 
 class ControllerError(UsageError, ValueError):
@@ -139,9 +145,13 @@ class ClosedLoopFMU(SeatFMU):
     see the module. ``controller_spec.params`` are set at every ``start``."""
 
     def __init__(self, path=None, controller_spec: Controller | None = None, instance_name: str = "seat",
-                 logging_on: bool = False):
+                 logging_on: bool = False, native: bool | None = None):
+        from . import native as _native
+
         spec = controller_spec or controller()
-        super().__init__(path, instance_name=instance_name, logging_on=logging_on, native=False)
+        super().__init__(path, instance_name=instance_name, logging_on=logging_on, native=native)
+        # the seat's own loop is replaced by the closed one (None: the Python loop)
+        self._closed_loop = _native.closed_loop_library() if self._native_loop is not None else None
         try:
             # any FMI 2.0 Co-Simulation FMU loads as a SeatFMU: used here as the plain instance it is
             self.controller_fmu = SeatFMU(spec.path, instance_name=f"{instance_name}-controller",
@@ -190,10 +200,36 @@ class ClosedLoopFMU(SeatFMU):
         self._sensor_seat, self._sensor_ctrl = refs(self, self.sensors), refs(c, self.sensors)
         self._command_ctrl, self._command_seat = refs(c, self.commands), refs(self, self.commands)
         self._sensor_buf, self._command_buf = (fmi2Real * len(self.sensors))(), (fmi2Real * len(self.commands))()
+        if self._closed_loop is not None:
+            from .native import Controller as Native, address
+
+            self._native_controller = Native(
+                comp, address(dll, "fmi2GetReal"), address(dll, "fmi2SetReal"), address(dll, "fmi2DoStep"),
+                *(ctypes.addressof(x) for x in (self._sensor_seat, self._sensor_ctrl)), len(self.sensors),
+                *(ctypes.addressof(x) for x in (self._command_ctrl, self._command_seat)), len(self.commands),
+                ctypes.addressof(self._sensor_buf), ctypes.addressof(self._command_buf))
         return initial
+
+    def _segment_native(self, t, a, slope, k0: int, k1: int, stores):
+        """SeatFMU._segment_native on seat_closed_loop, the same calls as :meth:`_run_segment`."""
+        from . import native
+
+        kinds = {"fmi2GetReal": "Real", "fmi2GetInteger": "Integer", "fmi2GetBoolean": "Boolean"}
+        vrs = {kinds[getter.__name__]: list(refs) for _, getter, refs, _ in self._groups}
+        out, status, k, call = native.step(self._closed_loop, self.dll, self.component, self._vr_in[0],
+                                           t[k0:k1 + 1], a[k0:k1], None if slope is None else slope[k0:k1], vrs,
+                                           self._native_controller)
+        done = k if status > 1 else k1 - k0
+        for (names, getter, _, _), store in zip(self._groups, stores):
+            store[k0:k0 + done] = out[kinds[getter.__name__]][:done].astype(float)
+        if status > 1 and call == "fmi2DoStep":
+            call = _NOT_RETRIED
+        return (status, k0 + k, call) if status > 1 else None
 
     def _run_segment(self, t, a, slope, k0: int, k1: int, stores):
         """SeatFMU._run_segment with the controller: the Jacobi step of the module."""
+        if self._closed_loop is not None:
+            return self._segment_native(t, a, slope, k0, k1, stores)
         comp, cdll, ccomp = self.component, self.controller_fmu.dll, self.controller_fmu.component
         vr_in, value_in, value_der, order = self._vr_in, self._value_in, self._value_der, self._order
         set_real, set_der, do_step = self.dll.fmi2SetReal, self.dll.fmi2SetRealInputDerivatives, self.dll.fmi2DoStep
@@ -207,7 +243,7 @@ class ClosedLoopFMU(SeatFMU):
             # every input from the outputs at t[k], then both FMUs step from t[k]
             status = get_real(comp, s_seat, ns, sbuf)
             if status > 1:
-                return status, k, "fmi2GetReal"
+                return status, k, "fmi2GetReal (sensors)"
             status = c_get(ccomp, c_ctrl, nc, cbuf)
             if status > 1:
                 return status, k, "fmi2GetReal (controller)"
@@ -216,7 +252,7 @@ class ClosedLoopFMU(SeatFMU):
                 return status, k, "fmi2SetReal (controller)"
             status = set_real(comp, c_seat, nc, cbuf)
             if status > 1:
-                return status, k, "fmi2SetReal (command)"
+                return status, k, "fmi2SetReal (commands)"
             value_in[0] = a[k]
             status = set_real(comp, vr_in, 1, value_in)
             if status > 1:
@@ -229,7 +265,7 @@ class ClosedLoopFMU(SeatFMU):
             status = do_step(comp, t[k], t[k + 1] - t[k], 1)
             if status > 1:
                 # (not "fmi2DoStep": advance would retry it in halves, which the controller cannot follow)
-                return status, k, "fmi2DoStep (closed loop: a discarded step is not retried)"
+                return status, k, _NOT_RETRIED
             status = c_step(ccomp, t[k], t[k + 1] - t[k], 1)
             if status > 1:
                 return status, k, "fmi2DoStep (controller)"

@@ -23,7 +23,20 @@ LIBRARY_NAME = "_native_loop" + (".dll" if sys.platform == "win32" else ".dylib"
 CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-fPIC", "-fvisibility=hidden", "-shared"]
 
 CALLS = {1: "fmi2SetReal", 2: "fmi2SetRealInputDerivatives", 3: "fmi2DoStep", 4: "fmi2GetReal",
-         5: "fmi2GetInteger", 6: "fmi2GetBoolean"}
+         5: "fmi2GetInteger", 6: "fmi2GetBoolean",
+         # the closed loop's (seat_closed_loop)
+         7: "fmi2GetReal (sensors)", 8: "fmi2GetReal (controller)", 9: "fmi2SetReal (controller)",
+         10: "fmi2SetReal (commands)", 11: "fmi2DoStep (controller)"}
+
+
+class Controller(ctypes.Structure):
+    """native_loop.c's Controller: a controller FMU in the loop (seatfmu.fmu.closed_loop)."""
+
+    _fields_ = [("component", ctypes.c_void_p), ("get_real", ctypes.c_void_p), ("set_real", ctypes.c_void_p),
+                ("do_step", ctypes.c_void_p), ("vr_sensor_seat", ctypes.c_void_p),
+                ("vr_sensor_controller", ctypes.c_void_p), ("n_sensor", ctypes.c_size_t),
+                ("vr_command_controller", ctypes.c_void_p), ("vr_command_seat", ctypes.c_void_p),
+                ("n_command", ctypes.c_size_t), ("sensor", ctypes.c_void_p), ("command", ctypes.c_void_p)]
 
 
 def compile_library(output: Path, cc: str | None = None) -> Path:
@@ -67,25 +80,34 @@ def _load():
         lib = ctypes.CDLL(str(path))
     except OSError:
         return None
-    fn = lib.seat_native_loop
-    fn.restype = ctypes.c_int
     P = ctypes.c_void_p
-    fn.argtypes = [P, P, P, P, P, P, P, ctypes.c_uint, P, P, P, ctypes.c_size_t,
-                   P, ctypes.c_size_t, P, P, ctypes.c_size_t, P, P, ctypes.c_size_t, P,
-                   ctypes.POINTER(ctypes.c_size_t), ctypes.POINTER(ctypes.c_int)]
-    return fn
+    args = [P, P, P, P, P, P, P, ctypes.c_uint, P, P, P, ctypes.c_size_t,
+            P, ctypes.c_size_t, P, P, ctypes.c_size_t, P, P, ctypes.c_size_t, P]
+    tail = [ctypes.POINTER(ctypes.c_size_t), ctypes.POINTER(ctypes.c_int)]
+    fn, closed = lib.seat_native_loop, lib.seat_closed_loop
+    fn.restype = closed.restype = ctypes.c_int
+    fn.argtypes = args + tail
+    closed.argtypes = args + [ctypes.POINTER(Controller)] + tail
+    return fn, closed
 
 
 def library():
     """The loop function, or None where the native loop is not available."""
-    return _load()
+    loaded = _load()
+    return None if loaded is None else loaded[0]
 
 
-def _address(dll, name: str) -> int:
+def closed_loop_library():
+    """The loop function with a controller in the loop (seat_closed_loop), or None."""
+    loaded = _load()
+    return None if loaded is None else loaded[1]
+
+
+def address(dll, name: str) -> int:
     return ctypes.cast(getattr(dll, name), ctypes.c_void_p).value
 
 
-def step(loop, dll, component, vr_in: int, t, a, slope, vrs: dict[str, list[int]]):
+def step(loop, dll, component, vr_in: int, t, a, slope, vrs: dict[str, list[int]], controller=None):
     """Run ``len(t) - 1`` steps with ``loop`` (from :func:`library`) on the
     FMU instance ``component`` of the loaded library ``dll``.
 
@@ -93,7 +115,8 @@ def step(loop, dll, component, vr_in: int, t, a, slope, vrs: dict[str, list[int]
     after each step. Returns ``(outputs, status, failed_step, failed_call)``:
     outputs maps each type to an array (steps x variables) whose rows up to
     the failed step are filled; failed_call names the FMI function that
-    stopped the loop, or is None.
+    stopped the loop, or is None. ``controller``: a :class:`Controller`, for
+    ``loop`` from :func:`closed_loop_library`.
     """
     import numpy as np
 
@@ -106,12 +129,13 @@ def step(loop, dll, component, vr_in: int, t, a, slope, vrs: dict[str, list[int]
     refs = {kind: np.ascontiguousarray(vrs.get(kind, ()), dtype=np.uintc) for kind in out}
     ptr = lambda x: None if x is None else x.ctypes.data  # noqa: E731
     failed_step, failed_call = ctypes.c_size_t(0), ctypes.c_int(0)
-    status = loop(component, _address(dll, "fmi2SetReal"), _address(dll, "fmi2SetRealInputDerivatives"),
-                  _address(dll, "fmi2DoStep"), _address(dll, "fmi2GetReal"), _address(dll, "fmi2GetInteger"),
-                  _address(dll, "fmi2GetBoolean"), vr_in, ptr(t), ptr(a), ptr(s), n,
+    status = loop(component, address(dll, "fmi2SetReal"), address(dll, "fmi2SetRealInputDerivatives"),
+                  address(dll, "fmi2DoStep"), address(dll, "fmi2GetReal"), address(dll, "fmi2GetInteger"),
+                  address(dll, "fmi2GetBoolean"), vr_in, ptr(t), ptr(a), ptr(s), n,
                   ptr(refs["Real"]), len(refs["Real"]), ptr(out["Real"]),
                   ptr(refs["Integer"]), len(refs["Integer"]), ptr(out["Integer"]),
                   ptr(refs["Boolean"]), len(refs["Boolean"]), ptr(out["Boolean"]),
+                  *(() if controller is None else (ctypes.byref(controller),)),
                   ctypes.byref(failed_step), ctypes.byref(failed_call))
     call = CALLS.get(failed_call.value) if status > 1 else None
     return out, status, int(failed_step.value), call

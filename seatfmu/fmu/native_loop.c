@@ -20,8 +20,26 @@ typedef int (*DoStepFn)(void *, double, double, int);
 typedef int (*GetRealFn)(void *, const unsigned int *, size_t, double *);
 typedef int (*GetIntegerFn)(void *, const unsigned int *, size_t, int *);
 
-/* Which call stopped the loop (reported through *failed_call). */
-enum { CALL_SET_REAL = 1, CALL_SET_DERIVATIVE, CALL_DO_STEP, CALL_GET_REAL, CALL_GET_INTEGER, CALL_GET_BOOLEAN };
+/* Which call stopped the loop (reported through *failed_call); 7 on: the closed loop's. */
+enum { CALL_SET_REAL = 1, CALL_SET_DERIVATIVE, CALL_DO_STEP, CALL_GET_REAL, CALL_GET_INTEGER, CALL_GET_BOOLEAN,
+       CALL_GET_SENSORS, CALL_CONTROLLER_GET_REAL, CALL_CONTROLLER_SET_REAL, CALL_SET_COMMANDS,
+       CALL_CONTROLLER_DO_STEP };
+
+/* A controller FMU in the loop (seatfmu.fmu.closed_loop), stepped as a Jacobi
+ * master does: before the seat's step from t[k], the seat's sensor outputs at
+ * t[k] go to the controller's inputs and the controller's outputs at t[k] to
+ * the seat's command inputs; after the seat's fmi2DoStep, the controller's. */
+typedef struct {
+    void *component;
+    GetRealFn get_real;
+    SetRealFn set_real;
+    DoStepFn do_step;
+    const unsigned int *vr_sensor_seat, *vr_sensor_controller;
+    size_t n_sensor;
+    const unsigned int *vr_command_controller, *vr_command_seat;
+    size_t n_command;
+    double *sensor, *command; /* n_sensor and n_command values of work space */
+} Controller;
 
 #if defined(_WIN32)
 #define EXPORT __declspec(dllexport)
@@ -35,19 +53,34 @@ enum { CALL_SET_REAL = 1, CALL_SET_DERIVATIVE, CALL_DO_STEP, CALL_GET_REAL, CALL
  * out_int (n_steps x n_int) and out_bool (n_steps x n_bool). Returns the
  * worst status seen (0 ok, 1 warning, or the status that stopped the loop);
  * on a stop, *failed_step is the step index and *failed_call the CALL_*. */
-EXPORT int seat_native_loop(void *component, SetRealFn set_real, SetRealInputDerivativesFn set_derivative,
-                            DoStepFn do_step, GetRealFn get_real, GetIntegerFn get_integer,
-                            GetIntegerFn get_boolean, unsigned int vr_in, const double *t, const double *a,
-                            const double *slope, size_t n_steps, const unsigned int *vr_real, size_t n_real,
-                            double *out_real, const unsigned int *vr_int, size_t n_int, int *out_int,
-                            const unsigned int *vr_bool, size_t n_bool, int *out_bool, size_t *failed_step,
-                            int *failed_call)
+/* one call of the closed loop: a status worse than fmi2Warning stops the step as ``which`` */
+#define CALL(expr, which)                                                                                   \
+    if (!call) {                                                                                            \
+        if ((status = (expr)) > 1) call = (which);                                                          \
+        else if (status > worst) worst = status;                                                            \
+    }
+
+static int loop(void *component, SetRealFn set_real, SetRealInputDerivativesFn set_derivative,
+                DoStepFn do_step, GetRealFn get_real, GetIntegerFn get_integer,
+                GetIntegerFn get_boolean, unsigned int vr_in, const double *t, const double *a,
+                const double *slope, size_t n_steps, const unsigned int *vr_real, size_t n_real,
+                double *out_real, const unsigned int *vr_int, size_t n_int, int *out_int,
+                const unsigned int *vr_bool, size_t n_bool, int *out_bool, const Controller *c,
+                size_t *failed_step, int *failed_call)
 {
     const int order = 1;
     int worst = 0;
     for (size_t k = 0; k < n_steps; k++) {
-        int call = 0, status;
-        if ((status = set_real(component, &vr_in, 1, &a[k])) > 1) call = CALL_SET_REAL;
+        int call = 0, status = 0;
+        if (c) {
+            CALL(get_real(component, c->vr_sensor_seat, c->n_sensor, c->sensor), CALL_GET_SENSORS)
+            CALL(c->get_real(c->component, c->vr_command_controller, c->n_command, c->command),
+                 CALL_CONTROLLER_GET_REAL)
+            CALL(c->set_real(c->component, c->vr_sensor_controller, c->n_sensor, c->sensor), CALL_CONTROLLER_SET_REAL)
+            CALL(set_real(component, c->vr_command_seat, c->n_command, c->command), CALL_SET_COMMANDS)
+        }
+        if (call) {
+        } else if ((status = set_real(component, &vr_in, 1, &a[k])) > 1) call = CALL_SET_REAL;
         else if (status > worst) worst = status;
         if (!call && slope) {
             if ((status = set_derivative(component, &vr_in, 1, &order, &slope[k])) > 1) call = CALL_SET_DERIVATIVE;
@@ -58,6 +91,7 @@ EXPORT int seat_native_loop(void *component, SetRealFn set_real, SetRealInputDer
             if ((status = do_step(component, t[k], t[k + 1] - t[k], 1)) > 1) call = CALL_DO_STEP;
             else if (status > worst) worst = status;
         }
+        if (c) CALL(c->do_step(c->component, t[k], t[k + 1] - t[k], 1), CALL_CONTROLLER_DO_STEP)
         if (!call && n_real) {
             if ((status = get_real(component, vr_real, n_real, out_real + k * n_real)) > 1) call = CALL_GET_REAL;
             else if (status > worst) worst = status;
@@ -78,4 +112,31 @@ EXPORT int seat_native_loop(void *component, SetRealFn set_real, SetRealInputDer
         }
     }
     return worst;
+}
+
+EXPORT int seat_native_loop(void *component, SetRealFn set_real, SetRealInputDerivativesFn set_derivative,
+                            DoStepFn do_step, GetRealFn get_real, GetIntegerFn get_integer,
+                            GetIntegerFn get_boolean, unsigned int vr_in, const double *t, const double *a,
+                            const double *slope, size_t n_steps, const unsigned int *vr_real, size_t n_real,
+                            double *out_real, const unsigned int *vr_int, size_t n_int, int *out_int,
+                            const unsigned int *vr_bool, size_t n_bool, int *out_bool, size_t *failed_step,
+                            int *failed_call)
+{
+    return loop(component, set_real, set_derivative, do_step, get_real, get_integer, get_boolean, vr_in, t, a,
+                slope, n_steps, vr_real, n_real, out_real, vr_int, n_int, out_int, vr_bool, n_bool, out_bool, NULL,
+                failed_step, failed_call);
+}
+
+/* seat_native_loop with the controller ``c`` in the loop (see Controller). */
+EXPORT int seat_closed_loop(void *component, SetRealFn set_real, SetRealInputDerivativesFn set_derivative,
+                            DoStepFn do_step, GetRealFn get_real, GetIntegerFn get_integer,
+                            GetIntegerFn get_boolean, unsigned int vr_in, const double *t, const double *a,
+                            const double *slope, size_t n_steps, const unsigned int *vr_real, size_t n_real,
+                            double *out_real, const unsigned int *vr_int, size_t n_int, int *out_int,
+                            const unsigned int *vr_bool, size_t n_bool, int *out_bool, const Controller *c,
+                            size_t *failed_step, int *failed_call)
+{
+    return loop(component, set_real, set_derivative, do_step, get_real, get_integer, get_boolean, vr_in, t, a,
+                slope, n_steps, vr_real, n_real, out_real, vr_int, n_int, out_int, vr_bool, n_bool, out_bool, c,
+                failed_step, failed_call);
 }

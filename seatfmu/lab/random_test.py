@@ -624,14 +624,16 @@ SUMMARY_KEYS = [
     ("seat_value", "SEAT"), ("vdv_seat", "seat VDV (m/s1.75)"), ("mtvv_seat", "seat MTVV (m/s2)"),
     ("crest_factor_seat", "seat crest factor"), ("max_abs_travel_m", "max |travel| (m)"),
     ("stop_impacts", "stop impacts"), ("fdp_exposure_hours", "ISO 2631 (1985) FDP exposure (h)"),
-    ("command_saturated_steps", "steps with a saturated command"), ("actuator_mean_power_w", "actuator mean power (W)"),
 ]
+# the closed loop's, printed where a controller ran (not in SUMMARY_KEYS, which every random test has)
+CLOSED_LOOP_KEYS = [("command_saturated_steps", "steps with a saturated command"),
+                    ("actuator_mean_power_w", "actuator mean power (W)")]
 
 
 def summary_lines(result: RandomResult) -> list[str]:
-    width = max(len(label) for _, label in SUMMARY_KEYS)
+    width = max(len(label) for _, label in SUMMARY_KEYS + CLOSED_LOOP_KEYS)
     lines = []
-    for key, label in SUMMARY_KEYS:
+    for key, label in SUMMARY_KEYS + CLOSED_LOOP_KEYS:
         if key not in result.metrics:  # not from this FMU's outputs (result.notes says so)
             continue
         v = result.metrics[key]
