@@ -359,6 +359,40 @@ def bench_real_time(duration):
     return rows
 
 
+def bench_closed_loop(duration, repeats=3):
+    """The seat with SeatController.fmu in the loop (two FMUs, 1 ms steps,
+    seatfmu.fmu.closed_loop) against the passive seat alone, both through the
+    harness on the same class II record (best of ``repeats``, side by side);
+    also against the same damper model without the controller, which
+    separates the loop's own cost from the damper model's."""
+    from seatfmu.fmu.closed_loop import ClosedLoopFMU, controller
+
+    t, a, slope = class2_input(duration)
+    cases = {"actuator": ("active", "force_skyhook"), "mr": ("mr", "skyhook")}
+    best = {}
+
+    def run(fmu, params, key):
+        seconds, _ = timed(fmu.simulate, t, a, slope, params=params)
+        best[key] = min(best.get(key, seconds), seconds)
+
+    passive = presets.parameters("isri")
+    with seatfmu.SeatFMU() as alone:
+        for name, (model, law) in cases.items():
+            damped = presets.parameters("isri", "rigid", {"damper_model": model})
+            with ClosedLoopFMU(controller_spec=controller(None, {"law": law})) as loop:
+                for _ in range(repeats):  # interleaved: the busy machine's load falls on all alike
+                    run(alone, passive, "passive")
+                    run(alone, damped, f"{name}_alone")
+                    run(loop, damped, f"{name}_closed_loop")
+    n = len(a)
+    out = {"duration_s": duration, "us_per_step": {k: 1e6 * v / n for k, v in best.items()},
+           "native_loop_available": native.closed_loop_library() is not None}
+    for name in cases:
+        out[f"{name}_vs_passive"] = best[f"{name}_closed_loop"] / best["passive"]
+        out[f"{name}_vs_open_loop"] = best[f"{name}_closed_loop"] / best[f"{name}_alone"]
+    return out
+
+
 def bench_runaway():
     """How long a doStep that hits the internal-step cap (default 100000)
     takes: a 1e6 m/s2 input step at rtol 1e-13 over a 1000 s step."""
@@ -581,6 +615,7 @@ def main(argv=None):
     fit = bench_fit(quick, smoke)
     rtf = bench_real_time(2.0 if smoke else 20.0 if quick else 60.0)
     runaway = bench_runaway()
+    closed = bench_closed_loop(2.0 if smoke else 20.0 if quick else 60.0)
     optim = bench_optimize(quick, smoke)
     eff = bench_efficiency(smoke)
     memory = None if args.skip_memory else bench_memory(60.0 if smoke else 3600.0)
@@ -602,9 +637,10 @@ def main(argv=None):
         "peak_rss_mb_4h": (memory["runs"]["sines_14400s"]["peak_rss_mb"]
                            if memory and memory["duration_s"] == 3600.0 else None),
         "memory_growth_mb_per_hour": memory["growth_mb_per_hour"] if memory else None,
+        "closed_loop_vs_passive": closed["actuator_vs_passive"],
         "details": {"fmu_vs_reference": ref, "harness": harness, "parallel_scaling": scaling,
                     "random_command": random_cmd, "verify": plans, "linearized": lin, "study": study, "fit": fit,
-                    "real_time_factor": rtf, "memory_1h": memory, "runaway": runaway},
+                    "real_time_factor": rtf, "memory_1h": memory, "runaway": runaway, "closed_loop": closed},
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version(),
                     "processor": platform.processor()},
         "quick": quick, "smoke": smoke,
@@ -684,6 +720,14 @@ def main(argv=None):
     rows.append(("local Dask cluster start-up (2 workers)", f"{eff['dask_local_cluster_start_s']:.1f} s", "",
                  f"then {dask['warm_up_s']:.1f} s for the workers' first 2 cases (imports, FMU loading); the study "
                  f"on the warm cluster {dask['two_workers_s']:.1f} s, efficiency {dask['efficiency']:.2f}"))
+    us = closed["us_per_step"]
+    rows.append(("closed loop (seat + SeatController, 1 ms) vs passive seat alone", f"{closed['actuator_vs_passive']:.2f}x",
+                 "<= 1.5x", f"actuator, force skyhook: {us['actuator_closed_loop']:.2f} vs {us['passive']:.2f} us per "
+                 f"step ({closed['actuator_vs_open_loop']:.2f}x the actuator without the controller); native closed "
+                 f"loop {'on' if closed['native_loop_available'] else 'NOT BUILT'}"))
+    rows.append(("closed loop, MR damper, vs passive seat alone", f"{closed['mr_vs_passive']:.2f}x", "",
+                 f"MR, continuous skyhook: {us['mr_closed_loop']:.2f} us per step, {closed['mr_vs_open_loop']:.2f}x "
+                 f"the MR damper without the controller (its Bouc-Wen states cost the rest)"))
     rows.append(("runaway doStep, time to the step cap", f"{runaway['seconds'] * 1e3:.0f} ms", "bounded",
                  "fmi2Discard, logged: too many internal steps" if runaway["status"] == 2 else str(runaway)))
     for d, r in rtf.items():

@@ -16,7 +16,7 @@ def test_benchmark_smoke_run(tmp_path):
     assert proc.returncode == 0, proc.stderr[-2000:]
     results = json.loads(out.read_text())
     for key in ("fmu_vs_reference_speedup", "harness_vs_bare_ctypes", "linearized_vs_time_domain_speedup",
-                "sweep_scaling_2_workers"):
+                "sweep_scaling_2_workers", "closed_loop_vs_passive"):
         assert results[key] > 0, key
     assert "peak_rss_mb_1h" in results and results["details"]["memory_1h"]["peak_rss_mb"] > 0
     assert "real-time factor" in proc.stdout

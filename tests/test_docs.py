@@ -102,6 +102,8 @@ NOT_RUN = {
         "prints a preset (presets.parameters, tests/test_presets.py)",
     ("verification.md", "pytest --junitxml"): "an option named in the text, not a command",
     ("verification.md", "seatfmu optimize --constraint"): "an option named in the text, not a command",
+    ("README.md", "python examples/semi_active_table.py OUT"): "28 random tests of 120 s, half a minute on 2 cores "
+                                                                 "(tests/test_examples.py runs it on 6 s records)",
     ("README.md", "python -m build"): "builds the sdist and the wheel, a minute (tests/test_wheel.py)",
     ("README.md", "seatfmu fit examples/data/isri_lab_points.csv --free K1A,C1A,FCD,Kc --out results/fit-isri"):
         "fit.md's first command with the preset and driver it defaults to, which runs",
