@@ -23,6 +23,15 @@ fmpy.ssp, OMSimulator, ...): a zip holding
 
 The names in the parameter set are the FMU's variable names: the binding
 has no prefix (SSP 1.0, ParameterBinding), so they apply to the component.
+
+With a ``controller`` (seatfmu.fmu.closed_loop.Controller) the system holds a
+second component, ``controller`` (its FMU in ``resources/``, its parameters
+in ``resources/controller.ssv``), connected to the seat by name as the
+harness connects them: every controller input from the seat output of that
+name, every seat command input from the controller output of that name. Both
+SSDs carry these connections (libcosim takes connections between
+components); the floor input stays the system's (SystemStructure.ssd) or an
+override of ``seat.a_floor`` (libcosim.ssd), as without a controller.
 """
 
 from __future__ import annotations
@@ -42,6 +51,7 @@ SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = ssv.SSC
 OSP = "http://opensimulationplatform.com/SSP/OSPAnnotations"  # libcosim's SSP annotations
 COMPONENT = "seat"
+CONTROLLER = "controller"
 SYSTEM = "SeatSystem"
 INPUT = "a_floor"
 _TYPES = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean"}
@@ -61,10 +71,24 @@ def _connector(parent, name: str, kind: str, type_name: str):
 LIBCOSIM_SSD = "libcosim.ssd"
 
 
+def _component(elements, name: str, md, fmu_name: str, ssv_name: str) -> None:
+    component = etree.SubElement(elements, f"{{{SSD}}}Component", name=name,
+                                 type="application/x-fmu-sharedlibrary", source=f"resources/{fmu_name}")
+    connectors = etree.SubElement(component, f"{{{SSD}}}Connectors")
+    for v in md.modelVariables:
+        if v.causality in _KINDS:
+            _connector(connectors, v.name, v.causality, _TYPES[v.type])
+    bindings = etree.SubElement(component, f"{{{SSD}}}ParameterBindings")
+    etree.SubElement(bindings, f"{{{SSD}}}ParameterBinding", type="application/x-ssp-parameter-set",
+                     source=f"resources/{ssv_name}")
+
+
 def system_structure(md, ssv_name: str, fmu_name: str, stop_time: float, step_size: float,
-                     description: str = "", system_connectors: bool = True) -> bytes:
+                     description: str = "", system_connectors: bool = True, controller=None) -> bytes:
     """The text of an SSD for the FMU's model description ``md``; with
-    ``system_connectors`` the system exposes the input and the outputs."""
+    ``system_connectors`` the system exposes the input and the outputs;
+    ``controller``: (its model description, FMU file name, parameter file
+    name, sensors, commands), a second component connected to the seat."""
     root = etree.Element(f"{{{SSD}}}SystemStructureDescription", nsmap={"ssd": SSD, "ssc": SSC, "osp": OSP})
     root.set("version", "1.0")
     root.set("name", md.modelName)
@@ -80,21 +104,26 @@ def system_structure(md, ssv_name: str, fmu_name: str, stop_time: float, step_si
         for v in outputs:
             _connector(exposed, v.name, "output", _TYPES[v.type])
     elements = etree.SubElement(system, f"{{{SSD}}}Elements")
-    component = etree.SubElement(elements, f"{{{SSD}}}Component", name=COMPONENT,
-                                 type="application/x-fmu-sharedlibrary", source=f"resources/{fmu_name}")
-    connectors = etree.SubElement(component, f"{{{SSD}}}Connectors")
-    for v in variables:
-        _connector(connectors, v.name, v.causality, _TYPES[v.type])
-    bindings = etree.SubElement(component, f"{{{SSD}}}ParameterBindings")
-    etree.SubElement(bindings, f"{{{SSD}}}ParameterBinding", type="application/x-ssp-parameter-set",
-                     source=f"resources/{ssv_name}")
-    if system_connectors:  # no startElement/endElement: the system's own connector
+    _component(elements, COMPONENT, md, fmu_name, ssv_name)
+    if controller is not None:
+        c_md, c_fmu, c_ssv, _, _ = controller
+        _component(elements, CONTROLLER, c_md, c_fmu, c_ssv)
+    if system_connectors or controller is not None:
         connections = etree.SubElement(system, f"{{{SSD}}}Connections")
+    if system_connectors:  # no startElement/endElement: the system's own connector
         etree.SubElement(connections, f"{{{SSD}}}Connection", startConnector=INPUT, endElement=COMPONENT,
                          endConnector=INPUT)
         for v in outputs:
             etree.SubElement(connections, f"{{{SSD}}}Connection", startElement=COMPONENT, startConnector=v.name,
                              endConnector=v.name)
+    if controller is not None:  # by name, as the harness connects them (seatfmu.fmu.closed_loop)
+        _, _, _, sensors, commands = controller
+        for name in sensors:
+            etree.SubElement(connections, f"{{{SSD}}}Connection", startElement=COMPONENT, startConnector=name,
+                             endElement=CONTROLLER, endConnector=name)
+        for name in commands:
+            etree.SubElement(connections, f"{{{SSD}}}Connection", startElement=CONTROLLER, startConnector=name,
+                             endElement=COMPONENT, endConnector=name)
     experiment = etree.SubElement(root, f"{{{SSD}}}DefaultExperiment", startTime="0.0", stopTime=repr(stop_time))
     annotation = etree.SubElement(etree.SubElement(experiment, f"{{{SSD}}}Annotations"), f"{{{SSC}}}Annotation",
                                   type="com.opensimulationplatform")
@@ -104,10 +133,12 @@ def system_structure(md, ssv_name: str, fmu_name: str, stop_time: float, step_si
 
 
 def write(path, params: dict, name: str = "parameters", description: str = "", fmu=None,
-          stop_time: float = 10.0, step_size: float = 1e-3) -> Path:
+          stop_time: float = 10.0, step_size: float = 1e-3, controller=None) -> Path:
     """Write an SSP 1.0 package of the FMU (``fmu``: its path, default the
     package's) with ``params`` (completed with the FMU's start values, so
-    that the package states every parameter) as the parameter set ``name``."""
+    that the package states every parameter) as the parameter set ``name``;
+    with ``controller`` (a seatfmu.fmu.closed_loop.Controller) the controller
+    FMU beside it, connected (see the module)."""
     from .slave import fmu_path
 
     target, path = path, Path(path)  # the target as given: a trailing / means a directory, refused
@@ -121,14 +152,33 @@ def write(path, params: dict, name: str = "parameters", description: str = "", f
     with tempfile.TemporaryDirectory() as tmp:
         parameter_file = ssv.write(Path(tmp) / ssv_name, params, name, description, fmu=fmu)
         ssds = {"SystemStructure.ssd": True, LIBCOSIM_SSD: False}
+        second = None
+        if controller is not None:
+            from .closed_loop import connections
+
+            c_fmu = Path(controller.path)
+            c_md = model_description(c_fmu)
+            c_ssv = f"{CONTROLLER}.ssv"
+            if c_fmu.name == fmu.name or c_ssv == ssv_name:
+                raise SSPError(f"{path}: the controller FMU {c_fmu.name} and the seat's files share a name")
+            sensors, commands = connections({v.name: v for v in md.modelVariables},
+                                            {v.name: v for v in c_md.modelVariables}, c_fmu.name,
+                                            int(params["damper_model"]))
+            # every parameter, as the seat's file states every one of the seat's
+            c_file = ssv.write(Path(tmp) / c_ssv, resolve(controller.params, c_fmu), CONTROLLER,
+                               f"{c_fmu.name} in the loop", fmu=c_fmu)
+            second = (c_md, c_fmu.name, c_ssv, sensors, commands)
 
         def package(partial):
             with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
                 for ssd_name, system_connectors in ssds.items():
                     zf.writestr(ssd_name, system_structure(md, ssv_name, fmu.name, stop_time, step_size, description,
-                                                           system_connectors))
+                                                           system_connectors, second))
                 zf.write(fmu, f"resources/{fmu.name}")
                 zf.write(parameter_file, f"resources/{ssv_name}")
+                if second is not None:
+                    zf.write(controller.path, f"resources/{second[1]}")
+                    zf.write(c_file, f"resources/{c_ssv}")
 
         # the package whole or the target untouched; never over a directory, device or FIFO
         return results.write_file(target, package)
