@@ -43,6 +43,8 @@ RANDOM_METRICS = (
     # added by the harness: the corrected seat value of the EEC directive (with
     # reference_weighted_input), and the input check's largest PSD deviation
     "seat_rms_wk_corrected", "input_psd_deviation",
+    # with a controller in the loop (the test's `controller`): its saturated commands and the actuator's power
+    "command_saturated_steps", "actuator_mean_power_w",
 )
 SWEEP_METRICS = (
     "peak_seat", "peak_seat_frequency_hz", "peak_suspension", "peak_suspension_frequency_hz",
@@ -60,6 +62,8 @@ METRICS = {"random": RANDOM_METRICS, "sweep": SWEEP_METRICS, "resonance": RESONA
 _TOP_KEYS = {"title", "description", "fmu", "load", "test", "regression"}
 _LOAD_KEYS = {"name", "description", "parameters", "body"}
 _COMMON_TEST_KEYS = {"name", "kind", "description", "loads", "limits"}
+# the kinds a controller can run in the loop of (the test's `controller` table)
+_CONTROLLED_KINDS = ("random", "sweep", "resonance")
 _TEST_KEYS = {
     "random": {"spectrum", "floor_csv", "duration_s", "seed", "fs_hz", "method", "phi_max", "settle_s",
                "input_tolerance", "input_band_hz", "input_resolution_hz", "reference_weighted_input", "weighting",
@@ -99,6 +103,7 @@ class Test:
     settings: dict  # the kind's own keys, defaults filled in
     at: tuple = ()  # ((frequency_hz, {"seat": Limit, "suspension": Limit}), ...)
     description: str = ""
+    controller: object = None  # a seatfmu.fmu.closed_loop.Controller in the loop (the test's `controller` table)
 
 
 @dataclass(frozen=True)
@@ -347,7 +352,8 @@ def _test(t: dict, index: int, loads: tuple, base: Path, where: str) -> Test:
     kind = t.get("kind")
     if kind not in _TEST_KEYS:
         raise PlanError(f"{where}.kind: {kind!r} is not one of {', '.join(_TEST_KEYS)}")
-    _unknown(t, _COMMON_TEST_KEYS | _TEST_KEYS[kind], where)
+    _unknown(t, _COMMON_TEST_KEYS | _TEST_KEYS[kind] | ({"controller"} if kind in _CONTROLLED_KINDS else set()),
+             where)
     settings = _random_settings(t, base, where) if kind == "random" else _exposure_settings(t, base, where) \
         if kind == "exposure" else _sweep_settings(t, where, kind)
     names = [ld.name for ld in loads]
@@ -368,8 +374,25 @@ def _test(t: dict, index: int, loads: tuple, base: Path, where: str) -> Test:
     if "seat_rms_wk_corrected" in limits and settings.get("reference_weighted_input") is None:
         raise PlanError(f"{where}.limits.seat_rms_wk_corrected: needs 'reference_weighted_input'")
     at = _at(t["at"], f"{where}.at") if "at" in t else ()
+    ctrl = _controller(t["controller"], base, f"{where}.controller") if "controller" in t else None
+    if ctrl is None and {"command_saturated_steps", "actuator_mean_power_w"} & set(limits):
+        raise PlanError(f"{where}.limits: command_saturated_steps and actuator_mean_power_w need a 'controller'")
     return Test(name=name, kind=kind, loads=tuple(names), limits=limits, settings=settings, at=at,
-                description=str(t.get("description", "")))
+                description=str(t.get("description", "")), controller=ctrl)
+
+
+def _controller(value, base: Path, where: str):
+    """A test's ``controller`` table: ``fmu`` (a path from the plan's folder;
+    default the shipped SeatController.fmu) and the controller's parameters by
+    its own names (``law = "skyhook"``, ``c_sky = 1500``, ...)."""
+    from ..fmu.closed_loop import ControllerError, controller
+
+    table = dict(_table(value, where))
+    path = _file(table.pop("fmu"), base, f"{where}.fmu") if "fmu" in table else None
+    try:
+        return controller(path, table)
+    except ControllerError as exc:
+        raise PlanError(f"{where}: {exc.message}") from None
 
 
 def shipped_plans() -> dict[str, Path]:

@@ -29,6 +29,7 @@ import numpy as np
 
 from ..errors import EXIT_FAILED, EXIT_UNUSABLE, RunError
 from ..fmu import mapping as fmu_mapping
+from ..fmu.closed_loop import ControllerError
 from ..fmu.mapping import FMUMapping, MappingError, file_sha256  # noqa: F401  (old import paths)
 from ..lab.executor import Executor
 from ..report import plain
@@ -137,11 +138,26 @@ def _convert(values: dict, info: FMUInfo, where: str, parameters) -> dict:
     return out
 
 
-def open_fmu(info: FMUInfo):
-    """The plan's FMU, open under the lab's names (seatfmu.fmu.SeatFMU on its mapping)."""
+def open_fmu(info: FMUInfo, test=None):
+    """The plan's FMU, open under the lab's names (seatfmu.fmu.SeatFMU on its
+    mapping); with ``test``'s controller, in closed loop with it."""
     from ..fmu import SeatFMU
 
+    controller = _controller(test, info)
+    if controller is not None:
+        from ..fmu.closed_loop import ClosedLoopFMU
+
+        return ClosedLoopFMU(info.path, controller, instance_name=f"verify-{os.getpid()}")
     return SeatFMU(instance_name=f"verify-{os.getpid()}", mapping=info.mapping)
+
+
+def _controller(test, info: FMUInfo):
+    """``test``'s controller (None: none), on our seat FMU only."""
+    controller = getattr(test, "controller", None)
+    if controller is not None and info.mapping is not None and not info.mapping.native:
+        raise PlanError(f"test {test.name!r}.controller: a controller runs in the loop with this project's seat "
+                        f"FMU, not with {Path(info.path).name}")
+    return controller
 
 
 # -- the tests -------------------------------------------------------------------
@@ -257,7 +273,7 @@ def run_sweep(test, params: dict, info: FMUInfo) -> tuple[dict, dict, dict]:
     s = test.settings
     extra = [f for f, _ in test.at if f not in s["frequencies_hz"]]
     common = dict(vehicle_frequency_hz=s["vehicle_frequency_hz"], workers=1, fmu_file=info.path, progress=False,
-                  mapping=info.mapping)
+                  mapping=info.mapping, controller=_controller(test, info))
     result = sweep(params, [s["amplitude_pp_m"]], s["frequencies_hz"], **common)
     rows = list(result.rows)
     if extra:
@@ -303,7 +319,7 @@ def run_repeated_random(test, params: dict, info: FMUInfo):
 
     s = test.settings
     runs = []
-    with open_fmu(info) as fmu:
+    with open_fmu(info, test) as fmu:
         for k in range(s["repeats"]):
             m, c, extra = plan_random(fmu, params, {**s, "seed": s["seed"] + k})
             extra.pop("notes")
@@ -432,6 +448,8 @@ def _worker(job: tuple) -> tuple:
         return key, run_job(test, load_name, params, info), None
     except PlanError as exc:
         return key, None, str(exc)
+    except ControllerError as exc:  # e.g. the load's damper_model takes no command
+        return key, None, f"test {test.name!r}, load {load_name!r}: controller: {exc.message}"
     except Exception as exc:  # an FMU failing during a run: the FMU cannot be used
         return key, None, f"test {test.name!r}, load {load_name!r}: {type(exc).__name__}: {str(exc).splitlines()[0]}"
 

@@ -1,0 +1,95 @@
+"""A verification plan's test with a controller in the loop (issue 28): the
+test's ``controller`` table runs SeatController.fmu (or another controller
+FMU) with the seat, as ``seatfmu random|sweep --controller`` does, so the
+plan's metrics are those runs' metrics; a plan can limit the actuator's mean
+power and the saturated commands; a controller that cannot run is one line."""
+
+import pytest
+
+from seatfmu import presets
+from seatfmu.cli import main
+from seatfmu.fmu.closed_loop import controller
+from seatfmu.lab.random_test import random_test
+from seatfmu.lab.sweep import sweep
+from seatfmu.workflows import verify
+
+PLAN = """
+title = "semi-active and active seats"
+
+[[load]]
+name = "MR damper"
+parameters = { damper_model = 2 }
+
+[[load]]
+name = "actuator"
+parameters = { damper_model = 3 }
+
+[[test]]
+name = "class II, skyhook"
+kind = "random"
+spectrum = "class2"
+duration_s = 10
+loads = ["MR damper"]
+controller = { law = "skyhook", delay = 0.04 }
+limits = { seat_value = "<= 5", command_saturated_steps = "<= 0" }
+
+[[test]]
+name = "class II, force skyhook"
+kind = "random"
+spectrum = "class2"
+duration_s = 10
+loads = ["actuator"]
+controller = { law = "force_skyhook", c_sky = 1200 }
+limits = { actuator_mean_power_w = "<= 0.5" }
+
+[[test]]
+name = "damping, force skyhook"
+kind = "resonance"
+amplitude_pp_m = 0.02
+frequencies_hz = { start = 1.0, stop = 2.0, step = 0.5 }
+loads = ["actuator"]
+controller = { law = "force_skyhook" }
+"""
+
+
+def test_a_plans_controller_runs_in_the_loop(tmp_path):
+    plan = tmp_path / "plan.toml"
+    plan.write_text(PLAN)
+    result = verify.run_plan(plan, workers=1)
+    by_name = {t["name"]: t for t in result["tests"]}
+    mr, active, damping = (by_name[n] for n in ("class II, skyhook", "class II, force skyhook",
+                                                "damping, force skyhook"))
+    # the plan's metrics are the closed-loop runs' own
+    for test, model, law in ((mr, 2, {"law": "skyhook", "delay": 0.04}),
+                             (active, 3, {"law": "force_skyhook", "c_sky": 1200})):
+        direct = random_test(presets.parameters("isri", "rigid", {"damper_model": model}), "class2", duration=10.0,
+                             controller=controller(None, law))
+        for key in ("seat_value", "vdv_seat", "travel_rms_m", "command_saturated_steps"):
+            assert test["metrics"][key] == pytest.approx(direct.metrics[key], rel=1e-12), key
+    assert active["metrics"]["actuator_mean_power_w"] > 0.5  # so the power limit fails, as judged
+    assert [c["passed"] for c in active["checks"]] == [False]
+    assert all(c["passed"] for c in mr["checks"])
+    swept = sweep(presets.parameters("isri", "rigid", {"damper_model": 3}), [0.02], [1.0, 1.5, 2.0], workers=1,
+                  progress=False, controller=controller(None, {"law": "force_skyhook"}))
+    summary = next(iter(swept.summary.values()))
+    assert damping["metrics"]["peak_seat"] == pytest.approx(summary["peak_seat"], rel=1e-12)
+    passive = sweep(presets.parameters("isri"), [0.02], [1.0, 1.5, 2.0], workers=1, progress=False)
+    assert abs(damping["metrics"]["peak_seat"] - next(iter(passive.summary.values()))["peak_seat"]) > 0.05
+
+
+@pytest.mark.parametrize("edit, expected", [
+    (lambda t: t.replace('{ law = "skyhook", delay = 0.04 }', '{ law = "skyhook", c_skyy = 1 }'),
+     "controller: controller.c_skyy: unknown parameter of SeatController.fmu"),
+    (lambda t: t.replace('{ law = "skyhook", delay = 0.04 }', '{ fmu = "missing.fmu" }'), "file not found"),
+    (lambda t: t.replace('controller = { law = "force_skyhook", c_sky = 1200 }\n', ""),
+     "actuator_mean_power_w need a 'controller'"),
+    (lambda t: t.replace("parameters = { damper_model = 2 }", "parameters = { m0 = 56.2 }"),
+     "damper_model = 1 (passive) takes no command"),
+])
+def test_a_plans_controller_that_cannot_run_is_one_line(edit, expected, tmp_path, capsys):
+    plan = tmp_path / "plan.toml"
+    plan.write_text(edit(PLAN))
+    code = main(["verify", str(plan), "--out", str(tmp_path / "out"), "--workers", "1"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and err.startswith("seatfmu: error: "), (code, err)
+    assert len(err.splitlines()) == 1 and expected in err, err
