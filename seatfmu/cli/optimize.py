@@ -52,6 +52,7 @@ def add_arguments(p) -> None:
     options.max_runs(p, options.DEFAULT_MAX_RUNS, "FMU trials")
     options.resume(p, "optimisation", "trials")
     options.fmu(p)
+    options.controller(p)
 
 
 def problem(args):
@@ -79,8 +80,9 @@ def problem(args):
     values.scheduler(args.scheduler)
     values.workers(args.workers)
     base, mapping, foreign = seat.run_params(args)
+    controller = seat.controller(args, base)
     try:
-        free = opt.parse_free(args.free, base, mapping.path if foreign else None)
+        free = opt.parse_free(args.free, base, mapping.path if foreign else None, controller)
     except UsageError as exc:
         raise exc.at(flag="--free") from None
     try:
@@ -93,15 +95,22 @@ def problem(args):
 
         loads = [(ld.name, tuple(sorted(ld.parameters.items()))) for ld in load_plan(args.plan).loads]
     out = values.out(args)
-    corners = [{**base, **{f.name: getattr(f, side) for f in free}} for side in ("lo", "hi")]
+    corners = [{**base, **{f.name: getattr(f, side) for f in free if not f.name.startswith("controller.")}}
+               for side in ("lo", "hi")]
     if not foreign:
         seat.fmu_check([base] + [{**base, **dict(o)} for _, o in loads] + corners,
                        ["parameters"] + [f"--plan load {n!r}" for n, _ in loads] +
                        ["--free: every lower bound", "--free: every upper bound"])
+    if controller is not None:  # the baseline of a free controller parameter: its value in the loop
+        from ..fmu.closed_loop import PREFIX
+        from ..fmu.parameters import resolve
+
+        given = resolve(controller.params, controller.path)
+        base = {**base, **{f.name: given[f.name[len(PREFIX):]] for f in free if f.name.startswith(PREFIX)}}
     found = opt.Problem(base=base, free=tuple(free), objective=args.objective, constraints=tuple(constraints),
                         spectra=tuple(spectra), loads=tuple(loads), combine=args.combine, duration_s=duration,
                         seed=args.seed, amplitude_pp=amplitude, frequencies_hz=tuple(frequencies),
-                        vehicle_frequency_hz=vehicle, pareto=args.pareto, mapping=mapping)
+                        vehicle_frequency_hz=vehicle, pareto=args.pareto, mapping=mapping, controller=controller)
     try:
         opt.check_outputs(found)
     except opt.ProblemError as exc:
@@ -118,7 +127,7 @@ def run(args) -> int:
 
     prob, foreign, out = problem(args)
     mapping = prob.mapping
-    print(f"optimize: {0 if foreign else args.screen_trials} linearised screen trials, then {args.trials} FMU "
+    print(f"optimize: {0 if foreign or prob.controller else args.screen_trials} linearised screen trials, then {args.trials} FMU "
           f"trials ({len(prob.loads)} loads x {len(prob.spectra)} spectra, {prob.duration_s:g} s records) and the "
           "robustness check", file=sys.stderr)
     identity = {k: v for k, v in asdict(prob).items() if k != "mapping" or v is not None}
@@ -140,7 +149,7 @@ def run(args) -> int:
         raise RunError(str(exc)) from None
     files = opt.write_optimize(res, out)
     cp.remove()
-    return report(args, res, opt.summary(res), files, seat.title(args, prob.base, mapping, foreign))
+    return report(args, res, opt.summary(res), files, seat.title(args, prob.base, mapping, foreign, prob.controller))
 
 
 def report(args, res, s: dict, files: dict, title: str) -> int:

@@ -78,7 +78,9 @@ from ..lab.sweep import DEFAULT_VEHICLE_FREQUENCY_HZ, frequency_grid
 from ..lab.executor import Executor, worker_fmu
 
 OBJECTIVES = ("seat_value", "seat_rms_wk", "vdv_seat")
-RANDOM_METRICS = OBJECTIVES + ("seat_rms", "max_abs_travel_m", "travel_rms_m", "stop_impacts")
+RANDOM_METRICS = OBJECTIVES + ("seat_rms", "max_abs_travel_m", "travel_rms_m", "stop_impacts",
+                               # with a controller in the loop (Problem.controller)
+                               "actuator_mean_power_w", "command_saturated_steps")
 SINE_METRICS = ("peak_seat", "seat_at_vehicle_frequency")
 METRICS = RANDOM_METRICS + SINE_METRICS
 COMBINE = ("worst", "mean")
@@ -138,6 +140,8 @@ class Problem:
     vehicle_frequency_hz: float = DEFAULT_VEHICLE_FREQUENCY_HZ
     pareto: str | None = None        # second metric of a Pareto front (minimised)
     mapping: object = None           # another seat FMU (seatfmu.fmu.mapping.FMUMapping), None: ours
+    controller: object = None        # a controller in the loop (seatfmu.fmu.closed_loop.Controller); its
+    #                                  free parameters are controller.NAME in ``free`` and in a design
 
     @property
     def foreign(self) -> bool:
@@ -166,14 +170,31 @@ def parse_constraint(text: str) -> Constraint:
     return Constraint(metric, limit)
 
 
-def parse_free(text: str, base: dict, fmu=None) -> list[Free]:
+def parse_free(text: str, base: dict, fmu=None, controller=None) -> list[Free]:
     """``NAME=lo:hi,NAME=lo:hi`` (seatfmu.fmu.parameters.parse_free) checked
     against the model description's bounds (``fmu``: another seat FMU's
-    file); every free parameter needs its bounds."""
+    file); every free parameter needs its bounds. With a ``controller``
+    (seatfmu.fmu.closed_loop.Controller), ``controller.NAME`` is one of its
+    parameters, checked against its model description."""
+    from ..fmu.closed_loop import PREFIX, split_parameters
     from ..fmu.parameters import check_free
     from ..fmu.parameters import parse_free as parse
 
-    free = check_free(parse(text), fmu)
+    seat, ctrl = split_parameters(parse(text))
+    if ctrl and controller is None:
+        raise ProblemError(f"{PREFIX}{next(iter(ctrl))}: a controller parameter needs --controller",
+                           key=PREFIX + next(iter(ctrl)))
+    free = check_free(seat, fmu)
+    if ctrl:
+        try:
+            found = check_free(ctrl, controller.path)
+        except UsageError as exc:  # named as the command line names it, the controller's own file
+            name = Path(controller.path).name
+            text = str(exc).replace("(modelDescription.xml)", f"({name})").replace(
+                "did you mean ", f"did you mean {PREFIX}").replace(" (seatfmu params lists every parameter)", "")
+            raise ProblemError(f"{PREFIX}{text}".replace("not a parameter of the FMU", f"not a parameter of {name}")) \
+                from None
+        free.update({PREFIX + k: v for k, v in found.items()})
     for name, given in free.items():
         if given is None:
             raise ProblemError(f"{name!r}: expected NAME=lo:hi", key=name)
@@ -219,6 +240,19 @@ def light_heavy_loads(base: dict) -> list[tuple[str, tuple]]:
 
 def _needs_sine(metrics) -> bool:
     return any(m in SINE_METRICS for m in metrics)
+
+
+def _fmu(fmu_file: str, problem: Problem, params: dict):
+    """(the worker's FMU, the seat's parameters) of a design: with a controller,
+    the closed loop with the design's controller parameters (``controller.NAME``)."""
+    from ..fmu.closed_loop import Controller, split_parameters
+
+    seat, ctrl = split_parameters(params)
+    if problem.controller is None:
+        return worker_fmu(fmu_file, problem.mapping), seat
+    fmu = worker_fmu(fmu_file, None, problem.controller)  # one closed loop per worker; its parameters per run
+    fmu.controller_spec = Controller(problem.controller.path, {**problem.controller.params, **ctrl})
+    return fmu, seat
 
 
 def _random_fmu(fmu, p: dict, spectrum: str, problem: Problem, seed: int) -> dict:
@@ -317,7 +351,9 @@ def evaluate(params: dict, problem: Problem, method: str, fmu_file: str | None =
     sine = _needs_sine(problem.metrics())
     rows = []
     try:
-        fmu = worker_fmu(fmu_file, problem.mapping) if method == "fmu" else None
+        fmu = None
+        if method == "fmu":
+            fmu, params = _fmu(fmu_file, problem, params)
         for label, overrides in loads:
             p = {**params, **dict(overrides)}
             sine_m = (_sine_fmu(fmu, p, problem) if fmu else _sine_linear(p, problem)) if sine else {}
@@ -337,7 +373,7 @@ def _evaluate_trial(item: tuple, problem: Problem, fmu_file: str | None) -> dict
     method, x = item
     p = problem.design(x)
     out = evaluate(p, problem, method, fmu_file)
-    if method == "fmu" and not problem.foreign:  # our linearisation describes our model only
+    if method == "fmu" and not problem.foreign and problem.controller is None:  # our model, no controller
         lin = evaluate(p, problem, "linearized")
         out["linearized"] = lin.get("combined")
     return out
@@ -528,6 +564,10 @@ def optimize(problem: Problem, trials: int = 48, screen_trials: int = 200, worke
         result_warnings.append(f"no linearised screen: the equivalent linearisation is this project's model, not "
                                f"{Path(problem.mapping.path).name}'s; every trial ran on the FMU")
         screen_trials = 0
+    if screen_trials > 0 and problem.controller is not None:
+        result_warnings.append("no linearised screen: the equivalent linearisation has no controller in its loop; "
+                               "every trial ran on the FMU")
+        screen_trials = 0
     if screen_trials > 0:
         def run_screen(items, numbers):
             counts["screen"] += len(items)
@@ -632,7 +672,7 @@ def _curve_job(item: tuple, problem: Problem, fmu_file: str) -> dict:
     from ..lab.sweep import run_frequency
 
     params, freqs = item
-    fmu = worker_fmu(fmu_file, problem.mapping)
+    fmu, params = _fmu(fmu_file, problem, params)
     p = {**params, **dict(problem.loads[0][1])}
     t = [run_frequency(fmu, p, f, problem.amplitude_pp)["transmissibility_seat"] for f in freqs]
     r = random_test(p, problem.spectra[0], duration=problem.duration_s, seed=problem.seed, fmu=fmu)
@@ -795,13 +835,15 @@ def write_optimize(res: OptimizeResult, out_dir) -> dict:
     robustness.csv and the plots, written whole or not at all (seatfmu.results)."""
     from .. import report, results
     from ..fmu import ssv
+    from ..fmu.closed_loop import split_parameters
 
     p = res.problem
 
     def files(out):
         written = {"optimum": report.write_json(out / "optimum.json", summary(res))}
         status = "optimum" if res.feasible else "least-violating design (no design met every constraint)"
-        written["best"] = ssv.write(out / "best.ssv", p.design(res.best.x), name="best",
+        # the seat's parameters (a controller's best ones are in optimum.json, controller.NAME)
+        written["best"] = ssv.write(out / "best.ssv", split_parameters(p.design(res.best.x))[0], name="best",
                                     fmu=p.mapping.path if p.foreign else None,
                                     description=f"seatfmu optimize: {status} for {p.objective} "
                                                 f"({', '.join(c.text() for c in p.constraints) or 'no constraints'})")
