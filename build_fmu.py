@@ -609,6 +609,7 @@ def build(out_dir: Path | str = ROOT / "build", cc: str | None = None, quiet: bo
     # from both FMUs), into both
     add_reference_results(paths, reference_results(fmu_path))
     built.append(str(build_controller(out_dir, cc, win64_cc)))
+    built.append(str(build_floor(out_dir, cc, win64_cc)))
     if not quiet:
         print("built " + "; ".join(built))
     return fmu_path
@@ -715,47 +716,65 @@ CONTROLLER_IDENTIFIER = "SeatController"
 CONTROLLER_FMU_NAME = f"{CONTROLLER_IDENTIFIER}.fmu"
 
 
+FLOOR_DIR = ROOT / "floor_src"
+FLOOR_IDENTIFIER = "SeatFloor"
+FLOOR_FMU_NAME = f"{FLOOR_IDENTIFIER}.fmu"
+
+
 def build_controller(out_dir: Path | str = ROOT / "build", cc: str | None = None, win64_cc: str | None = None) -> Path:
     """Build SeatController.fmu (FMI 2.0 Co-Simulation) from controller_src/:
     its modelDescription.xml validated against the FMI 2.0 schema, the same
     generated headers (variables.h, parameters.h with the law codes) and the
     same compiler flags and platforms as SeatSuspension.fmu."""
+    return build_small_fmu(CONTROLLER_DIR, CONTROLLER_IDENTIFIER, out_dir, cc, win64_cc)
+
+
+def build_floor(out_dir: Path | str = ROOT / "build", cc: str | None = None, win64_cc: str | None = None) -> Path:
+    """Build SeatFloor.fmu (the floor signal of an SSP package) from floor_src/, as build_controller builds."""
+    return build_small_fmu(FLOOR_DIR, FLOOR_IDENTIFIER, out_dir, cc, win64_cc)
+
+
+def build_small_fmu(source_dir: Path, identifier: str, out_dir: Path | str = ROOT / "build", cc: str | None = None,
+                    win64_cc: str | None = None) -> Path:
+    """Build ``identifier``.fmu (FMI 2.0 Co-Simulation, one C file or a few)
+    from ``source_dir``: its modelDescription.xml validated, variables.h and
+    parameters.h generated from it, this machine's binary and the win64 one."""
     import fmpy
     from fmpy.model_description import read_model_description as fmpy_read
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    xml = CONTROLLER_DIR / "modelDescription.xml"
+    xml = source_dir / "modelDescription.xml"
+    where = f"{source_dir.name}/modelDescription.xml"
     try:
         md = fmpy_read(str(xml), validate=True)
     except Exception as exc:  # fmpy raises a plain Exception listing schema problems
-        raise BuildError(f"controller_src/modelDescription.xml is not a valid FMI 2.0 model description: {exc}") from exc
-    if md.coSimulation is None or md.coSimulation.modelIdentifier != CONTROLLER_IDENTIFIER:
-        raise BuildError(f"controller_src/modelDescription.xml must describe the Co-Simulation FMU "
-                         f"{CONTROLLER_IDENTIFIER}")
+        raise BuildError(f"{where} is not a valid FMI 2.0 model description: {exc}") from exc
+    if md.coSimulation is None or md.coSimulation.modelIdentifier != identifier:
+        raise BuildError(f"{where} must describe the Co-Simulation FMU {identifier}")
     for v in md.modelVariables:
         integer_codes(v)
     sources_list = c_sources(md)
     if win64_cc is None:
         win64_cc = os.environ.get("SEATFMU_MINGW_CC", shutil.which(MINGW_CC) or "")
-    fmu_path = out_dir / CONTROLLER_FMU_NAME
+    fmu_path = out_dir / f"{identifier}.fmu"
     with tempfile.TemporaryDirectory() as tmp:
         stage = Path(tmp) / "fmu"
         sources = stage / "sources"
         sources.mkdir(parents=True)
         shutil.copy(xml, stage / "modelDescription.xml")
         for f in sources_list:
-            shutil.copy(CONTROLLER_DIR / f, sources / f)
+            shutil.copy(source_dir / f, sources / f)
         for name in FMI2_HEADERS:
             shutil.copy(fmi2_header_dir() / name, sources / name)
         generate_header(md, sources / "variables.h")
         generate_parameters_header(md, sources / "parameters.h")
         here = PLATFORM_DIRS[2].get(fmpy.platform, fmpy.platform)
-        library = stage / "binaries" / here / f"{CONTROLLER_IDENTIFIER}{fmpy.sharedLibraryExtension}"
+        library = stage / "binaries" / here / f"{identifier}{fmpy.sharedLibraryExtension}"
         library.parent.mkdir(parents=True)
         compile_library(sources, [sources], library, sources_list, cc)
         if fmpy.platform != "win64" and win64_cc:
-            dll = stage / "binaries" / "win64" / f"{CONTROLLER_IDENTIFIER}.dll"
+            dll = stage / "binaries" / "win64" / f"{identifier}.dll"
             dll.parent.mkdir(parents=True)
             compile_library(sources, [sources], dll, sources_list, win64_cc, platform="win64")
         tmp_fmu = Path(tmp) / fmu_path.name

@@ -28,6 +28,7 @@ _LAZY = {
     "SeatFMU": (".fmu", "SeatFMU"),
     "fmu_path": (".fmu", "fmu_path"),
     "controller_path": (".fmu", "controller_path"),
+    "floor_path": (".fmu", "floor_path"),
     "presets": (".fmu.presets", None),
     "excitation": (".lab.excitation", None),
     "iso2631": (".lab.iso2631", None),

@@ -2,7 +2,9 @@
 seat and SeatController.fmu as two components connected by name, each with
 its parameter set bound; run by libcosim and by fmpy.ssp, each stepping its
 own Jacobi master, they give the harness's closed loop on the same held
-floor input to 1e-8 of the range."""
+floor input to 1e-8 of the range. With --floor the input is a third
+component, SeatFloor.fmu, so that both masters feed the seat the same input
+with nothing of their own."""
 
 import math
 import zipfile
@@ -25,21 +27,33 @@ LAW = {"law": 5, "c_sky": 1200.0, "delay": 0.005}  # the actuator's force skyhoo
 OUTPUTS = ("a_seat", "travel", "actuator_power")
 
 
+SINES = ((3.0, 1.5), (1.5, 4.2))  # (m/s2, Hz)
+
+
 def floor(t):
     """A floor of two sines, 0 at t = 0 (the seat starts at rest with a_floor = 0)."""
-    return 3.0 * math.sin(2 * math.pi * 1.5 * t) + 1.5 * math.sin(2 * math.pi * 4.2 * t)
+    return sum(a * math.sin(2 * math.pi * f * t) for a, f in SINES)
 
 
-@pytest.fixture(scope="module")
-def package(tmp_path_factory, fmu_file):
-    out = tmp_path_factory.mktemp("ssp") / "closed_loop.ssp"
+def _package(where, *extra):
+    out = where / "closed_loop.ssp"
     assert cli.main(["ssp", "--set", "damper_model=active", "--controller", "--set", "controller.law=force_skyhook",
                      "--set", "controller.c_sky=1200", "--set", "controller.delay=0.005", "--out", str(out),
-                     "--stop-time", str(DURATION)]) == 0
+                     "--stop-time", str(DURATION), *extra]) == 0
     unpacked = out.parent / "unpacked"
     with zipfile.ZipFile(out) as zf:
         zf.extractall(unpacked)
     return out, unpacked
+
+
+@pytest.fixture(scope="module")
+def package(tmp_path_factory, fmu_file):
+    return _package(tmp_path_factory.mktemp("ssp"))
+
+
+@pytest.fixture(scope="module")
+def floor_package(tmp_path_factory, fmu_file):
+    return _package(tmp_path_factory.mktemp("ssp_floor"), "--floor", ",".join(f"{a:g}:{f:g}" for a, f in SINES))
 
 
 def harness(a):
@@ -80,13 +94,14 @@ def test_package_holds_both_components_connected_by_name(package):
     assert {k: bound[k] for k in LAW} == LAW
 
 
-def test_libcosim_runs_the_closed_loop(package):
+def run_libcosim(unpacked, drive: bool):
+    """libcosim on libcosim.ssd: the seat's outputs after each of N steps; ``drive``: a_floor by the override
+    manipulator, the floor sine held over each step (else the package's floor FMU drives it)."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
 
-    _, unpacked = package
     log_output_level(CosimLogLevel.WARNING)
     execution = CosimExecution.from_ssp_file(str(unpacked / ssp.LIBCOSIM_SSD))
     index = execution.slave_index_from_instance_name(ssp.COMPONENT)
@@ -98,20 +113,24 @@ def test_libcosim_runs_the_closed_loop(package):
     a = np.array([floor(k * DT) for k in range(N)])
     rows = []
     for value in a:
-        manipulator.slave_real_values(index, [refs[ssp.INPUT]], [float(value)])
+        if drive:
+            manipulator.slave_real_values(index, [refs[ssp.INPUT]], [float(value)])
         assert execution.step()
         rows.append(observer.last_real_values(index, [refs[n] for n in OUTPUTS]))
     assert execution.status().error_code == 0
-    assert_same("libcosim", dict(zip(OUTPUTS, np.array(rows).T)), a)
+    return dict(zip(OUTPUTS, np.array(rows).T)), a
 
 
-def test_fmpy_ssp_runs_the_closed_loop(package):
+def test_libcosim_runs_the_closed_loop(package):
+    got, a = run_libcosim(package[1], drive=True)
+    assert_same("libcosim", got, a)
+
+
+def bound_parameters(out):
     """fmpy.ssp applies only a parameter set passed to it, by hierarchical
-    names: the package's two bound sets, named for their components."""
-    from fmpy.ssp.simulation import simulate_ssp
+    names: the package's bound sets, named for their components."""
     from fmpy.ssp.ssd import read_ssd, read_ssv
 
-    out, _ = package
     merged = None
     for element in read_ssd(str(out)).system.elements:
         binding, = element.parameterBindings
@@ -122,9 +141,38 @@ def test_fmpy_ssp_runs_the_closed_loop(package):
             merged = parameter_set
         else:
             merged.parameters += parameter_set.parameters
-    result = simulate_ssp(str(out), stop_time=DURATION - DT / 2, step_size=DT, parameter_set=merged,
+    return merged
+
+
+def test_fmpy_ssp_runs_the_closed_loop(package):
+    from fmpy.ssp.simulation import simulate_ssp
+
+    out, _ = package
+    result = simulate_ssp(str(out), stop_time=DURATION - DT / 2, step_size=DT, parameter_set=bound_parameters(out),
                           input={ssp.INPUT: floor})
     assert len(result) == N
     # the system input reaches the seat one step late (test_ssp.py): a_floor = 0 over the first step
     a = np.array([0.0] + [floor(t) for t in result["time"][:-1]])
     assert_same("fmpy.ssp", {n: result[n] for n in OUTPUTS}, a)
+
+
+def test_the_floor_fmu_feeds_every_master_the_same_input(floor_package):
+    """SeatFloor.fmu in the package drives seat.a_floor: libcosim with no
+    manipulator and fmpy.ssp with no input give the harness's closed loop on
+    the floor's samples held over each step, and each other's."""
+    from fmpy.ssp.simulation import simulate_ssp
+
+    out, unpacked = floor_package
+    ns = {"ssd": ssp.SSD}
+    root = etree.parse(str(unpacked / "SystemStructure.ssd"))
+    assert not [c for c in root.iterfind("ssd:System/ssd:Connectors/ssd:Connector", ns) if c.get("kind") == "input"]
+    validate(unpacked / "SystemStructure.ssd", "SystemStructureDescription.xsd")
+    validate(unpacked / "resources" / "floor.ssv", "SystemStructureParameterValues.xsd")
+    cosim, a = run_libcosim(unpacked, drive=False)
+    assert_same("libcosim, floor FMU", cosim, a)
+    result = simulate_ssp(str(out), stop_time=DURATION - DT / 2, step_size=DT, parameter_set=bound_parameters(out))
+    assert len(result) == N
+    got = {n: result[n] for n in OUTPUTS}
+    assert_same("fmpy.ssp, floor FMU", got, a)
+    span = np.ptp(cosim["a_seat"])
+    assert np.abs(got["a_seat"] - cosim["a_seat"]).max() <= 1e-8 * span

@@ -47,7 +47,8 @@ def fmu_path(rebuild: bool = False, fmi_version: int = 2) -> Path:
         built = BUILD_DIR / name
         # the presets too: the FMU ships them in its resources/
         inputs = [CHECKOUT / "modelDescription.xml", CHECKOUT / "build_fmu.py", *(CHECKOUT / "fmu_src").iterdir(),
-                  *(CHECKOUT / "controller_src").iterdir(), *(PACKAGE_DIR / "fmu" / "presets").glob("*.ssv")]
+                  *(CHECKOUT / "controller_src").iterdir(), *(CHECKOUT / "floor_src").iterdir(),
+                  *(PACKAGE_DIR / "fmu" / "presets").glob("*.ssv")]
         newest = max(p.stat().st_mtime for p in inputs)
         if rebuild or not built.exists() or built.stat().st_mtime < newest:
             _load_build_script().build(out_dir=built.parent, quiet=True)
@@ -67,6 +68,18 @@ def controller_path(rebuild: bool = False) -> Path:
     built = fmu_path(rebuild).parent / CONTROLLER_NAME
     if not built.exists():
         raise FileNotFoundError(f"{CONTROLLER_NAME} is not installed with seatfmu; reinstall the package (pip install .)")
+    return built
+
+
+FLOOR_NAME = "SeatFloor.fmu"
+
+
+def floor_path(rebuild: bool = False) -> Path:
+    """Path of SeatFloor.fmu, a floor acceleration signal (a sum of sines) for
+    the SSP packages of seatfmu ssp (built with SeatSuspension.fmu)."""
+    built = fmu_path(rebuild).parent / FLOOR_NAME
+    if not built.exists():
+        raise FileNotFoundError(f"{FLOOR_NAME} is not installed with seatfmu; reinstall the package (pip install .)")
     return built
 
 

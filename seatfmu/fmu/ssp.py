@@ -32,6 +32,12 @@ name, every seat command input from the controller output of that name. Both
 SSDs carry these connections (libcosim takes connections between
 components); the floor input stays the system's (SystemStructure.ssd) or an
 override of ``seat.a_floor`` (libcosim.ssd), as without a controller.
+
+With a ``floor`` (sine components), the floor input is a third component,
+``floor`` (SeatFloor.fmu, a sum of up to four sines, its parameters in
+``resources/floor.ssv``), connected to ``seat.a_floor`` in both SSDs: every
+master then feeds the seat the same input, the floor's value at each
+communication point held over the step, and the system has no input connector.
 """
 
 from __future__ import annotations
@@ -52,6 +58,8 @@ SSC = ssv.SSC
 OSP = "http://opensimulationplatform.com/SSP/OSPAnnotations"  # libcosim's SSP annotations
 COMPONENT = "seat"
 CONTROLLER = "controller"
+FLOOR = "floor"
+FLOOR_COMPONENTS = 4  # SeatFloor.fmu's sines
 SYSTEM = "SeatSystem"
 INPUT = "a_floor"
 _TYPES = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean"}
@@ -84,11 +92,13 @@ def _component(elements, name: str, md, fmu_name: str, ssv_name: str) -> None:
 
 
 def system_structure(md, ssv_name: str, fmu_name: str, stop_time: float, step_size: float,
-                     description: str = "", system_connectors: bool = True, controller=None) -> bytes:
+                     description: str = "", system_connectors: bool = True, controller=None, floor=None) -> bytes:
     """The text of an SSD for the FMU's model description ``md``; with
     ``system_connectors`` the system exposes the input and the outputs;
     ``controller``: (its model description, FMU file name, parameter file
-    name, sensors, commands), a second component connected to the seat."""
+    name, sensors, commands), a second component connected to the seat;
+    ``floor``: (its model description, FMU file name, parameter file name),
+    the component whose a_floor drives the seat's."""
     root = etree.Element(f"{{{SSD}}}SystemStructureDescription", nsmap={"ssd": SSD, "ssc": SSC, "osp": OSP})
     root.set("version", "1.0")
     root.set("name", md.modelName)
@@ -100,7 +110,8 @@ def system_structure(md, ssv_name: str, fmu_name: str, stop_time: float, step_si
     outputs = [v for v in variables if v.causality == "output"]
     if system_connectors:
         exposed = etree.SubElement(system, f"{{{SSD}}}Connectors")
-        _connector(exposed, INPUT, "input", "Real")
+        if floor is None:
+            _connector(exposed, INPUT, "input", "Real")
         for v in outputs:
             _connector(exposed, v.name, "output", _TYPES[v.type])
     elements = etree.SubElement(system, f"{{{SSD}}}Elements")
@@ -108,11 +119,17 @@ def system_structure(md, ssv_name: str, fmu_name: str, stop_time: float, step_si
     if controller is not None:
         c_md, c_fmu, c_ssv, _, _ = controller
         _component(elements, CONTROLLER, c_md, c_fmu, c_ssv)
-    if system_connectors or controller is not None:
+    if floor is not None:
+        _component(elements, FLOOR, *floor)
+    if system_connectors or controller is not None or floor is not None:
         connections = etree.SubElement(system, f"{{{SSD}}}Connections")
-    if system_connectors:  # no startElement/endElement: the system's own connector
+    if floor is not None:
+        etree.SubElement(connections, f"{{{SSD}}}Connection", startElement=FLOOR, startConnector=INPUT,
+                         endElement=COMPONENT, endConnector=INPUT)
+    elif system_connectors:  # no startElement/endElement: the system's own connector
         etree.SubElement(connections, f"{{{SSD}}}Connection", startConnector=INPUT, endElement=COMPONENT,
                          endConnector=INPUT)
+    if system_connectors:
         for v in outputs:
             etree.SubElement(connections, f"{{{SSD}}}Connection", startElement=COMPONENT, startConnector=v.name,
                              endConnector=v.name)
@@ -133,12 +150,14 @@ def system_structure(md, ssv_name: str, fmu_name: str, stop_time: float, step_si
 
 
 def write(path, params: dict, name: str = "parameters", description: str = "", fmu=None,
-          stop_time: float = 10.0, step_size: float = 1e-3, controller=None) -> Path:
+          stop_time: float = 10.0, step_size: float = 1e-3, controller=None, floor=None) -> Path:
     """Write an SSP 1.0 package of the FMU (``fmu``: its path, default the
     package's) with ``params`` (completed with the FMU's start values, so
     that the package states every parameter) as the parameter set ``name``;
     with ``controller`` (a seatfmu.fmu.closed_loop.Controller) the controller
-    FMU beside it, connected (see the module)."""
+    FMU beside it, connected (see the module); with ``floor``, a list of
+    (amplitude m/s2, frequency Hz, phase rad) sines, SeatFloor.fmu drives the
+    seat's a_floor."""
     from .slave import fmu_path
 
     target, path = path, Path(path)  # the target as given: a trailing / means a directory, refused
@@ -168,17 +187,36 @@ def write(path, params: dict, name: str = "parameters", description: str = "", f
             c_file = ssv.write(Path(tmp) / c_ssv, resolve(controller.params, c_fmu), CONTROLLER,
                                f"{c_fmu.name} in the loop", fmu=c_fmu)
             second = (c_md, c_fmu.name, c_ssv, sensors, commands)
+        third = None
+        if floor is not None:
+            from .slave import floor_path
+
+            if not 1 <= len(floor) <= FLOOR_COMPONENTS:
+                raise SSPError(f"{path}: the floor FMU sums 1 to {FLOOR_COMPONENTS} sines, not {len(floor)}")
+            f_fmu = floor_path()
+            values = {}
+            for i, (amplitude, frequency, phase) in enumerate(floor, 1):
+                values.update({f"amplitude_{i}": amplitude, f"frequency_{i}": frequency, f"phase_{i}": phase})
+            try:
+                f_file = ssv.write(Path(tmp) / f"{FLOOR}.ssv", resolve(values, f_fmu), FLOOR,
+                                   "the floor acceleration: a sum of sines", fmu=f_fmu)
+            except ssv.SSVError as exc:
+                raise SSPError(str(exc).replace(str(Path(tmp) / f"{FLOOR}.ssv"), "the floor")) from None
+            third = (model_description(f_fmu), f_fmu.name, f"{FLOOR}.ssv")
 
         def package(partial):
             with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
                 for ssd_name, system_connectors in ssds.items():
                     zf.writestr(ssd_name, system_structure(md, ssv_name, fmu.name, stop_time, step_size, description,
-                                                           system_connectors, second))
+                                                           system_connectors, second, third))
                 zf.write(fmu, f"resources/{fmu.name}")
                 zf.write(parameter_file, f"resources/{ssv_name}")
                 if second is not None:
                     zf.write(controller.path, f"resources/{second[1]}")
                     zf.write(c_file, f"resources/{c_ssv}")
+                if third is not None:
+                    zf.write(f_fmu, f"resources/{f_fmu.name}")
+                    zf.write(f_file, f"resources/{FLOOR}.ssv")
 
         # the package whole or the target untouched; never over a directory, device or FIFO
         return results.write_file(target, package)
