@@ -135,6 +135,10 @@ def run(args) -> int:
         from ..fmu.mapping import file_sha256
 
         identity["mapping"] = {"path": mapping.path, "sha256": file_sha256(mapping.path)}
+    if prob.controller is not None:  # a changed controller FMU: not the same trials
+        from ..fmu.mapping import file_sha256
+
+        identity["controller"] = {**identity["controller"], "sha256": file_sha256(prob.controller.path)}
     cp = values.checkpoint(args, out, "optimize", {"problem": identity, "trials": args.trials,
                                                    "screen_trials": args.screen_trials,
                                                    "robust_seeds": args.robust_seeds, "batch": opt.BATCH,

@@ -28,6 +28,7 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
+    from ..fmu.mapping import file_sha256
     from ..lab.sweep import SweepSettings, planned_work, summary_table, sweep, write_sweep
 
     amplitudes = values.amplitudes(args.amplitudes_pp, "--amplitudes-pp")
@@ -45,7 +46,8 @@ def run(args) -> int:
           f"refinement runs, each at most {work['max_steps_per_run']} FMU steps", file=sys.stderr)
     identity = {"params": params, "amplitudes": amplitudes, "frequencies": frequencies,
                 "vehicle_frequency": vehicle, "settings": SweepSettings().__dict__,
-                **({"controller": controller.describe()} if controller is not None else {})}
+                **({"controller": {**controller.describe(), "sha256": file_sha256(controller.path)}}
+                   if controller is not None else {})}
     cp = values.checkpoint(args, out, "sweep", identity, mapping)
     result = sweep(params, amplitudes, frequencies, vehicle, workers=args.workers, checkpoint=cp, mapping=mapping,
                    controller=controller)
