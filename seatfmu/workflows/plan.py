@@ -45,7 +45,11 @@ RANDOM_METRICS = (
     "seat_rms_wk_corrected", "input_psd_deviation",
     # with a controller in the loop (the test's `controller`): its saturated commands and the actuator's power
     "command_saturated_steps", "actuator_mean_power_w",
+    # and `without_controller = true`: the value with the controller over the value with it off (RATIO_METRICS)
+    "seat_value_ratio", "vdv_seat_ratio", "travel_rms_ratio",
 )
+# a *_ratio metric -> the metric it is the ratio of
+RATIO_METRICS = {"seat_value_ratio": "seat_value", "vdv_seat_ratio": "vdv_seat", "travel_rms_ratio": "travel_rms_m"}
 SWEEP_METRICS = (
     "peak_seat", "peak_seat_frequency_hz", "peak_suspension", "peak_suspension_frequency_hz",
     "seat_at_vehicle_frequency", "suspension_at_vehicle_frequency", "breakaway_frequency_hz", "max_abs_travel_m",
@@ -104,6 +108,7 @@ class Test:
     at: tuple = ()  # ((frequency_hz, {"seat": Limit, "suspension": Limit}), ...)
     description: str = ""
     controller: object = None  # a seatfmu.fmu.closed_loop.Controller in the loop (the test's `controller` table)
+    without_controller: bool = False  # a random test also run with the controller off: the *_ratio metrics
 
 
 @dataclass(frozen=True)
@@ -352,8 +357,8 @@ def _test(t: dict, index: int, loads: tuple, base: Path, where: str) -> Test:
     kind = t.get("kind")
     if kind not in _TEST_KEYS:
         raise PlanError(f"{where}.kind: {kind!r} is not one of {', '.join(_TEST_KEYS)}")
-    _unknown(t, _COMMON_TEST_KEYS | _TEST_KEYS[kind] | ({"controller"} if kind in _CONTROLLED_KINDS else set()),
-             where)
+    _unknown(t, _COMMON_TEST_KEYS | _TEST_KEYS[kind] | ({"controller"} if kind in _CONTROLLED_KINDS else set())
+             | ({"without_controller"} if kind == "random" else set()), where)
     settings = _random_settings(t, base, where) if kind == "random" else _exposure_settings(t, base, where) \
         if kind == "exposure" else _sweep_settings(t, where, kind)
     names = [ld.name for ld in loads]
@@ -377,8 +382,16 @@ def _test(t: dict, index: int, loads: tuple, base: Path, where: str) -> Test:
     ctrl = _controller(t["controller"], base, f"{where}.controller") if "controller" in t else None
     if ctrl is None and {"command_saturated_steps", "actuator_mean_power_w"} & set(limits):
         raise PlanError(f"{where}.limits: command_saturated_steps and actuator_mean_power_w need a 'controller'")
+    off = t.get("without_controller", False)
+    if not isinstance(off, bool):
+        raise PlanError(f"{where}.without_controller: expected true or false, got {off!r}")
+    if off and ctrl is None:
+        raise PlanError(f"{where}.without_controller: needs a 'controller' to switch off")
+    ratios = sorted(set(RATIO_METRICS) & set(limits))
+    if ratios and not off:
+        raise PlanError(f"{where}.limits.{ratios[0]}: needs 'without_controller = true'")
     return Test(name=name, kind=kind, loads=tuple(names), limits=limits, settings=settings, at=at,
-                description=str(t.get("description", "")), controller=ctrl)
+                description=str(t.get("description", "")), controller=ctrl, without_controller=off)
 
 
 def _controller(value, base: Path, where: str):

@@ -324,9 +324,10 @@ def run_repeated_random(test, params: dict, info: FMUInfo):
             m, c, extra = plan_random(fmu, params, {**s, "seed": s["seed"] + k})
             extra.pop("notes")
             runs.append((m, c, extra, random_notes(m, params, s["input_tolerance"], lowest_hz(c))))
+    off = _without_controller(test, params, info) if getattr(test, "without_controller", False) else None
     metrics, curves, extra, notes = runs[0]
     if len(runs) == 1:
-        return metrics, curves, extra, notes, []
+        return (_with_ratios(metrics, off[0], extra) if off else metrics), curves, extra, notes, []
     metrics = dict(metrics)
     for key, v in runs[0][0].items():
         if isinstance(v, bool) or not isinstance(v, (int, float)):
@@ -346,7 +347,32 @@ def run_repeated_random(test, params: dict, info: FMUInfo):
     extra = {**extra, "repeats": {"seeds": [s["seed"] + k for k in range(len(runs))], "metrics": repeats}}
     notes = list(dict.fromkeys(f"seed {s['seed'] + k}: {n}" for k, r in enumerate(runs) for n in r[3]))
     metrics["repeats"] = len(runs)
+    if off:
+        metrics = _with_ratios(metrics, {k: sum(r[k] for r in off) / len(off) for k in off[0]}, extra)
     return metrics, curves, extra, notes, checks
+
+
+def _without_controller(test, params: dict, info: FMUInfo) -> list[dict]:
+    """The metrics of each repeat's record with the controller off: the same
+    seat and damper model, its command inputs at their start values (0)."""
+    from .plan import RATIO_METRICS
+
+    s = test.settings
+    out = []
+    with open_fmu(info) as fmu:
+        for k in range(s["repeats"]):
+            m, _, _ = plan_random(fmu, params, {**s, "seed": s["seed"] + k})
+            out.append({key: m[key] for key in RATIO_METRICS.values()})
+    return out
+
+
+def _with_ratios(metrics: dict, off: dict, extra: dict) -> dict:
+    """``metrics`` with each *_ratio (with the controller over without); the values without go to ``extra``."""
+    from .plan import RATIO_METRICS
+
+    extra["without_controller"] = dict(off)
+    return {**metrics, **{ratio: metrics[key] / off[key] if off[key] else math.inf
+                          for ratio, key in RATIO_METRICS.items()}}
 
 
 def run_exposure(test, params: dict, info: FMUInfo) -> tuple[dict, dict, dict]:
