@@ -337,9 +337,6 @@ def sweep(
 
     if controller is not None and mapping is not None and not mapping.native:
         raise ValueError("a controller runs in the loop with this project's seat FMU only")
-    stack = contextlib.ExitStack()
-    local = None if controller is None else \
-        stack.enter_context(unpacked(controller)) if scheduler is None and client is None else controller
 
     foreign = mapping is not None and not mapping.native
     params = dict(params or ({} if foreign else presets.parameters()))
@@ -352,6 +349,10 @@ def sweep(
         raise ValueError("frequencies and amplitudes must be positive")
     tasks = [(params, f, a, settings) for a in amps for f in freqs]
     extra = [(params, vehicle_frequency_hz, a, settings) for a in amps if vehicle_frequency_hz not in freqs]
+    # the controller unpacked once for every local worker (a Dask worker loads the file where it runs)
+    stack = contextlib.ExitStack()
+    local = None if controller is None else \
+        stack.enter_context(unpacked(controller)) if scheduler is None and client is None else controller
     with stack, Executor(min(workers, len(tasks + extra)), fmu_file=fmu_file, mapping=mapping, scheduler=scheduler,
                          client=client) as runner:
         rows = _run_all(runner, tasks + extra, checkpoint, progress, local)

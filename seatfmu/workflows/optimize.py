@@ -555,6 +555,18 @@ def optimize(problem: Problem, trials: int = 48, screen_trials: int = 200, worke
     takes the kept results)."""
     from ..report import progress_bar
 
+    if problem.controller is not None and scheduler is None and client is None \
+            and not Path(problem.controller.path).is_dir():
+        # one unpacked copy of the controller for every local worker (a forked worker could not remove one of
+        # its own); the result names the problem as given
+        from dataclasses import replace
+
+        from ..fmu.closed_loop import unpacked
+
+        with unpacked(problem.controller) as local:
+            result = optimize(replace(problem, controller=local), trials, screen_trials, workers, scheduler,
+                              checkpoint, robust_seeds, light_heavy, curves, progress, client)
+        return replace(result, problem=problem)
     t0 = time.perf_counter()
     counts = {"screen": 0, "fmu": 0, "fmu_resumed": 0, "robustness": 0}
     result_warnings = []
