@@ -19,6 +19,7 @@ import pytest
 
 from seatfmu.cli import main
 from seatfmu.fmu import controller_path, presets
+from seatfmu.fmu import fmu_path as seatfmu_path
 from seatfmu.fmu.closed_loop import ClosedLoopFMU, controller
 from seatfmu.fmu.parameters import resolve
 
@@ -143,3 +144,57 @@ def test_a_controller_that_cannot_run_is_one_line(command, argv, needle, tmp_pat
     assert err.startswith("seatfmu: error: ") and len(err.splitlines()) == 1, err
     assert needle in err, err
     assert not (tmp_path / "out").exists()
+
+
+def test_a_discarded_step_is_retried_in_halves_with_the_command_held():
+    """The stiff seat of tests/test_discard.py (every 10 ms step beyond its
+    internal-step budget, every 5 ms one within it) with the actuator and the
+    force skyhook, on steps of 5, 5, 5, 10, 5 and 10 ms: the harness retries
+    each 10 ms step in two halves (after repeating, the seat alone, the steps
+    since the segment's start), the controller's command held over them and
+    the controller stepped once, bit for bit a multirate Jacobi master written
+    here on the plain FMI calls (the seat's 10 ms steps in halves, the
+    controller's whole), on the native loop and on the Python loop."""
+    from fmpy.fmi2 import fmi2Integer, fmi2Real, fmi2ValueReference
+
+    from closed_loop import Slave  # the example's, imported with test_closed_loop
+
+    t = np.array([0.0, 0.005, 0.01, 0.015, 0.025, 0.03, 0.04])
+    n = len(t) - 1
+    seat_params = presets.parameters("isri", "two_dof", {"Kc": 1e9, "m0": 1e-3, "max_internal_steps": 3000,
+                                                         "damper_model": 3})
+    law = {"law": 5, "c_sky": 800.0}
+    a = 3.0 * np.sin(2 * np.pi * 3.0 * t)
+    slope = np.diff(a) / np.diff(t)
+
+    seat = Slave(seatfmu_path(), "SeatSuspension", {k: v for k, v in seat_params.items()})
+    ctrl = Slave(controller_path(), "SeatController", law)
+    sensors, commands = ["v_seat", "travel_velocity", "v_floor"], ["damper_command", "actuator_force"]
+    order, der = (fmi2Integer * 1)(1), (fmi2Real * 1)()
+    vr_in = (fmi2ValueReference * 1)(seat.vr["a_floor"])
+    reference = []
+    try:
+        for k in range(n):
+            measured, command = seat.get(sensors), ctrl.get(commands)
+            ctrl.set(sensors, measured)
+            seat.set(commands, command)
+            t0, t1 = t[k], t[k + 1]
+            parts = ((t0, t0 + (t1 - t0) / 2), (t0 + (t1 - t0) / 2, t1)) if t1 - t0 > 0.006 else ((t0, t1),)
+            for ts, te in parts:
+                seat.set(["a_floor"], [a[k] + slope[k] * (ts - t0)])
+                der[0] = slope[k]
+                seat.fmu.dll.fmi2SetRealInputDerivatives(seat.fmu.component, vr_in, 1, order, der)
+                seat.fmu.doStep(ts, te - ts)
+            ctrl.fmu.doStep(t0, t1 - t0)
+            reference.append(seat.get(["a_seat", "actuator_power"]))
+    finally:
+        seat.close()
+        ctrl.close()
+    reference = np.array(reference)
+    for native in (None, False):
+        with ClosedLoopFMU(controller_spec=controller(None, law), native=native) as fmu:
+            fmu.start(seat_params, float(a[0]), 0.0, ("a_seat", "actuator_power"), resolved=True)
+            out = fmu.advance(t, a[:-1], slope)
+        assert np.array_equal(out["a_seat"], reference[:, 0]), native
+        assert np.array_equal(out["actuator_power"], reference[:, 1]), native
+    assert np.abs(reference[:, 1]).max() > 0  # the actuator acted

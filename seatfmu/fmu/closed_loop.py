@@ -17,9 +17,12 @@ among them. The steps run on the native loop (seat_closed_loop in
 native_loop.c) where it builds, else on the Python loop: the same calls,
 in the same order, as the example's master, so the same results.
 
-A step the seat discards is not retried in halves in closed loop: the
-controller cannot restore its state (SeatController.fmu has no
-fmi2GetFMUstate), so the step is an FMIError.
+A step the seat discards is retried in halves as SeatFMU.advance retries
+it, the controller's command held over the halves (a Jacobi master's
+multirate step): the seat alone goes back to its state saved at the
+segment's start and repeats the steps to the failed one with the commands
+recorded for them, so the controller, which cannot restore its state
+(SeatController.fmu has no fmi2GetFMUstate), steps each step once.
 """
 
 from __future__ import annotations
@@ -32,6 +35,8 @@ import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 
 from ..errors import UsageError
 from .slave import DEFAULT_OUTPUTS, SeatFMU, controller_path
@@ -39,10 +44,6 @@ from .slave import DEFAULT_OUTPUTS, SeatFMU, controller_path
 PREFIX = "controller."  # a controller parameter's name on the command line and in a plan: controller.law
 # the command each damper model takes (damper_model 1, passive, takes none)
 COMMAND = {2: "damper_command", 3: "actuator_force"}
-
-
-# a seat step that failed: not named "fmi2DoStep", which SeatFMU.advance would retry in halves
-_NOT_RETRIED = "fmi2DoStep (closed loop: a discarded step is not retried)"
 
 
 class ControllerError(UsageError, ValueError):
@@ -200,6 +201,7 @@ class ClosedLoopFMU(SeatFMU):
         self._sensor_seat, self._sensor_ctrl = refs(self, self.sensors), refs(c, self.sensors)
         self._command_ctrl, self._command_seat = refs(c, self.commands), refs(self, self.commands)
         self._sensor_buf, self._command_buf = (fmi2Real * len(self.sensors))(), (fmi2Real * len(self.commands))()
+        self._retry_at = None  # the step a discard is being retried at (see the module)
         if self._closed_loop is not None:
             from .native import Controller as Native, address
 
@@ -207,8 +209,48 @@ class ClosedLoopFMU(SeatFMU):
                 comp, address(dll, "fmi2GetReal"), address(dll, "fmi2SetReal"), address(dll, "fmi2DoStep"),
                 *(ctypes.addressof(x) for x in (self._sensor_seat, self._sensor_ctrl)), len(self.sensors),
                 *(ctypes.addressof(x) for x in (self._command_ctrl, self._command_seat)), len(self.commands),
-                ctypes.addressof(self._sensor_buf), ctypes.addressof(self._command_buf))
+                ctypes.addressof(self._sensor_buf), ctypes.addressof(self._command_buf), None)
         return initial
+
+    def advance(self, t, a_floor, a_floor_slope=None) -> dict:
+        # each step's commands, to repeat the steps before one the seat discards
+        self._record = np.empty((max(len(t) - 1, 0), len(self.commands)))
+        try:
+            return super().advance(t, a_floor, a_floor_slope)
+        finally:
+            self._retry_at = None
+
+    def _replay(self, t, a, slope, k0: int, k1: int, stores) -> None:
+        """The seat alone over steps k0..k1-1 with the commands recorded for them (the same calls)."""
+        from fmpy.fmi2 import fmi2Real
+
+        comp, dll = self.component, self.dll
+        commands = (fmi2Real * len(self.commands))()
+        for k in range(k0, k1):
+            commands[:] = self._record[k].tolist()
+            self._check("fmi2SetReal (commands)", dll.fmi2SetReal(comp, self._command_seat, len(commands), commands))
+            self._value_in[0] = a[k]
+            self._check("fmi2SetReal", dll.fmi2SetReal(comp, self._vr_in, 1, self._value_in))
+            if slope is not None:
+                self._value_der[0] = slope[k]
+                self._check("fmi2SetRealInputDerivatives",
+                            dll.fmi2SetRealInputDerivatives(comp, self._vr_in, 1, self._order, self._value_der))
+            self._check("fmi2DoStep", dll.fmi2DoStep(comp, t[k], t[k + 1] - t[k], 1))
+            for (names, getter, vrs, buf), store in zip(self._groups, stores):
+                self._check(getter.__name__, getter(comp, vrs, len(names), buf))
+                store[k] = buf
+
+    def _retry_in_halves(self, t, a, slope, k: int, stores) -> None:
+        """SeatFMU._retry_in_halves with step k's command held, then the controller's step k."""
+        from fmpy.fmi2 import fmi2Real
+
+        commands = (fmi2Real * len(self.commands))(*self._record[k].tolist())
+        self._check("fmi2SetReal (commands)",
+                    self.dll.fmi2SetReal(self.component, self._command_seat, len(commands), commands))
+        super()._retry_in_halves(t, a, slope, k, stores)
+        c = self.controller_fmu
+        self._check("fmi2DoStep (controller)", c.dll.fmi2DoStep(c.component, t[k], t[k + 1] - t[k], 1))
+        self._retry_at = None
 
     def _segment_native(self, t, a, slope, k0: int, k1: int, stores):
         """SeatFMU._segment_native on seat_closed_loop, the same calls as :meth:`_run_segment`."""
@@ -216,6 +258,7 @@ class ClosedLoopFMU(SeatFMU):
 
         kinds = {"fmi2GetReal": "Real", "fmi2GetInteger": "Integer", "fmi2GetBoolean": "Boolean"}
         vrs = {kinds[getter.__name__]: list(refs) for _, getter, refs, _ in self._groups}
+        self._native_controller.record = self._record.ctypes.data + k0 * self._record.strides[0]
         out, status, k, call = native.step(self._closed_loop, self.dll, self.component, self._vr_in[0],
                                            t[k0:k1 + 1], a[k0:k1], None if slope is None else slope[k0:k1], vrs,
                                            self._native_controller)
@@ -223,11 +266,15 @@ class ClosedLoopFMU(SeatFMU):
         for (names, getter, _, _), store in zip(self._groups, stores):
             store[k0:k0 + done] = out[kinds[getter.__name__]][:done].astype(float)
         if status > 1 and call == "fmi2DoStep":
-            call = _NOT_RETRIED
+            self._retry_at = k0 + k
         return (status, k0 + k, call) if status > 1 else None
 
     def _run_segment(self, t, a, slope, k0: int, k1: int, stores):
-        """SeatFMU._run_segment with the controller: the Jacobi step of the module."""
+        """SeatFMU._run_segment with the controller: the Jacobi step of the module
+        (advance's repeat of the steps before a discarded one: the seat alone)."""
+        if self._retry_at is not None and k1 == self._retry_at:
+            self._replay(t, a, slope, k0, k1, stores)
+            return None
         if self._closed_loop is not None:
             return self._segment_native(t, a, slope, k0, k1, stores)
         comp, cdll, ccomp = self.component, self.controller_fmu.dll, self.controller_fmu.component
@@ -239,6 +286,7 @@ class ClosedLoopFMU(SeatFMU):
         c_ctrl, c_seat, cbuf, nc = self._command_ctrl, self._command_seat, self._command_buf, len(self.commands)
         groups = [(getter, vrs, len(names), buf, store)
                   for (names, getter, vrs, buf), store in zip(self._groups, stores)]
+        record = self._record
         for k in range(k0, k1):
             # every input from the outputs at t[k], then both FMUs step from t[k]
             status = get_real(comp, s_seat, ns, sbuf)
@@ -247,6 +295,7 @@ class ClosedLoopFMU(SeatFMU):
             status = c_get(ccomp, c_ctrl, nc, cbuf)
             if status > 1:
                 return status, k, "fmi2GetReal (controller)"
+            record[k] = cbuf
             status = c_set(ccomp, s_ctrl, ns, sbuf)
             if status > 1:
                 return status, k, "fmi2SetReal (controller)"
@@ -264,8 +313,8 @@ class ClosedLoopFMU(SeatFMU):
                     return status, k, "fmi2SetRealInputDerivatives"
             status = do_step(comp, t[k], t[k + 1] - t[k], 1)
             if status > 1:
-                # (not "fmi2DoStep": advance would retry it in halves, which the controller cannot follow)
-                return status, k, _NOT_RETRIED
+                self._retry_at = k  # advance retries it in halves (see the module)
+                return status, k, "fmi2DoStep"
             status = c_step(ccomp, t[k], t[k + 1] - t[k], 1)
             if status > 1:
                 return status, k, "fmi2DoStep (controller)"

@@ -36,7 +36,8 @@ class Controller(ctypes.Structure):
                 ("do_step", ctypes.c_void_p), ("vr_sensor_seat", ctypes.c_void_p),
                 ("vr_sensor_controller", ctypes.c_void_p), ("n_sensor", ctypes.c_size_t),
                 ("vr_command_controller", ctypes.c_void_p), ("vr_command_seat", ctypes.c_void_p),
-                ("n_command", ctypes.c_size_t), ("sensor", ctypes.c_void_p), ("command", ctypes.c_void_p)]
+                ("n_command", ctypes.c_size_t), ("sensor", ctypes.c_void_p), ("command", ctypes.c_void_p),
+                ("record", ctypes.c_void_p)]
 
 
 def compile_library(output: Path, cc: str | None = None) -> Path:

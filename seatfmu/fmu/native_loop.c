@@ -13,6 +13,7 @@
  * spelled out as the FMI 2.0 headers define them (fmi2ValueReference is an
  * unsigned int, fmi2Integer and fmi2Boolean are int, fmi2Status an enum). */
 #include <stddef.h>
+#include <string.h>
 
 typedef int (*SetRealFn)(void *, const unsigned int *, size_t, const double *);
 typedef int (*SetRealInputDerivativesFn)(void *, const unsigned int *, size_t, const int *, const double *);
@@ -39,6 +40,7 @@ typedef struct {
     const unsigned int *vr_command_controller, *vr_command_seat;
     size_t n_command;
     double *sensor, *command; /* n_sensor and n_command values of work space */
+    double *record;           /* NULL, or n_steps x n_command: each step's commands, to repeat a step */
 } Controller;
 
 #if defined(_WIN32)
@@ -78,6 +80,7 @@ static int loop(void *component, SetRealFn set_real, SetRealInputDerivativesFn s
                  CALL_CONTROLLER_GET_REAL)
             CALL(c->set_real(c->component, c->vr_sensor_controller, c->n_sensor, c->sensor), CALL_CONTROLLER_SET_REAL)
             CALL(set_real(component, c->vr_command_seat, c->n_command, c->command), CALL_SET_COMMANDS)
+            if (!call && c->record) memcpy(c->record + k * c->n_command, c->command, c->n_command * sizeof(double));
         }
         if (call) {
         } else if ((status = set_real(component, &vr_in, 1, &a[k])) > 1) call = CALL_SET_REAL;
