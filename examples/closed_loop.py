@@ -8,7 +8,9 @@ point, then both step), as libcosim's and fmpy.ssp's masters step them.
 runs the ISRI seat with the rigid 56.2 kg load on a 2 Hz floor sine with
 four dampers (passive; MR with on-off skyhook; MR with continuous skyhook;
 actuator with the force-tracking skyhook) and prints the seat's
-acceleration and travel for each. ``closed_loop`` is the loop to copy.
+acceleration and travel for each. ``closed_loop`` is the loop to copy. The
+harness steps the same loop, bit for bit (seatfmu.fmu.closed_loop;
+``seatfmu random|sweep --controller``).
 """
 
 from __future__ import annotations
