@@ -101,12 +101,7 @@ def problem(args):
         seat.fmu_check([base] + [{**base, **dict(o)} for _, o in loads] + corners,
                        ["parameters"] + [f"--plan load {n!r}" for n, _ in loads] +
                        ["--free: every lower bound", "--free: every upper bound"])
-    if controller is not None:  # the baseline of a free controller parameter: its value in the loop
-        from ..fmu.closed_loop import PREFIX
-        from ..fmu.parameters import resolve
-
-        given = resolve(controller.params, controller.path)
-        base = {**base, **{f.name: given[f.name[len(PREFIX):]] for f in free if f.name.startswith(PREFIX)}}
+    base = opt.controller_baseline(base, free, controller)
     found = opt.Problem(base=base, free=tuple(free), objective=args.objective, constraints=tuple(constraints),
                         spectra=tuple(spectra), loads=tuple(loads), combine=args.combine, duration_s=duration,
                         seed=args.seed, amplitude_pp=amplitude, frequencies_hz=tuple(frequencies),
@@ -130,14 +125,12 @@ def run(args) -> int:
     print(f"optimize: {0 if foreign or prob.controller else args.screen_trials} linearised screen trials, then {args.trials} FMU "
           f"trials ({len(prob.loads)} loads x {len(prob.spectra)} spectra, {prob.duration_s:g} s records) and the "
           "robustness check", file=sys.stderr)
+    from ..fmu.mapping import file_sha256
+
     identity = {k: v for k, v in asdict(prob).items() if k != "mapping" or v is not None}
     if mapping is not None:  # another FMU: its trials are not ours
-        from ..fmu.mapping import file_sha256
-
         identity["mapping"] = {"path": mapping.path, "sha256": file_sha256(mapping.path)}
     if prob.controller is not None:  # a changed controller FMU: not the same trials
-        from ..fmu.mapping import file_sha256
-
         identity["controller"] = {**identity["controller"], "sha256": file_sha256(prob.controller.path)}
     cp = values.checkpoint(args, out, "optimize", {"problem": identity, "trials": args.trials,
                                                    "screen_trials": args.screen_trials,

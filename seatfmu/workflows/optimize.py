@@ -242,6 +242,19 @@ def _needs_sine(metrics) -> bool:
     return any(m in SINE_METRICS for m in metrics)
 
 
+def controller_baseline(base: dict, free, controller) -> dict:
+    """``base`` with each free controller parameter's value in the loop
+    (``controller.NAME``: as the controller's parameters give it, else its
+    start value): the baseline of a controller's search."""
+    if controller is None:
+        return base
+    from ..fmu.closed_loop import PREFIX
+    from ..fmu.parameters import resolve
+
+    given = resolve(controller.params, controller.path)
+    return {**base, **{f.name: given[f.name[len(PREFIX):]] for f in free if f.name.startswith(PREFIX)}}
+
+
 def _fmu(fmu_file: str, problem: Problem, params: dict):
     """(the worker's FMU, the seat's parameters) of a design: with a controller,
     the closed loop with the design's controller parameters (``controller.NAME``)."""
