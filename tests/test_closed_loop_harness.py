@@ -133,17 +133,18 @@ def _renamed_controller(tmp_path: Path, old: str, new: str) -> Path:
     (["--set", "controller.law=2"], "--set controller.law: a controller parameter needs --controller"),
     (["--set", "damper_model=mr", "--controller", "{missing}"], "no such file"),
 ])
-@pytest.mark.parametrize("command", ["random", "sweep"])
-def test_a_controller_that_cannot_run_is_one_line(command, argv, needle, tmp_path, capsys):
+def test_a_controller_that_cannot_run_is_one_line(argv, needle, tmp_path, capsys):
     files = {"lacks_command": _renamed_controller(tmp_path, "damper_command", "valve_command"),
              "lacks_sensor": _renamed_controller(tmp_path, "v_seat", "seat_speed"),
              "missing": tmp_path / "nowhere.fmu"}
     argv = [a.format(**{k: str(v) for k, v in files.items()}) for a in argv]
-    assert main([command, *argv, "--out", str(tmp_path / "out")]) == 2
-    err = capsys.readouterr().err.strip()
-    assert err.startswith("seatfmu: error: ") and len(err.splitlines()) == 1, err
-    assert needle in err, err
-    assert not (tmp_path / "out").exists()
+    for command in ("random", "sweep", "ssp"):  # the one check (seatfmu.cli.seat.controller) of every command
+        out = tmp_path / ("out.ssp" if command == "ssp" else "out")
+        assert main([command, *argv, "--out", str(out)]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith("seatfmu: error: ") and len(err.splitlines()) == 1, (command, err)
+        assert needle in err, (command, err)
+        assert not out.exists()
 
 
 def test_a_discarded_step_is_retried_in_halves_with_the_command_held():

@@ -65,10 +65,14 @@ controller = { law = "force_skyhook" }
 """
 
 
-def test_a_plans_controller_runs_in_the_loop(tmp_path):
-    plan = tmp_path / "plan.toml"
+@pytest.fixture(scope="module")
+def result(tmp_path_factory):
+    plan = tmp_path_factory.mktemp("plan") / "plan.toml"
     plan.write_text(PLAN)
-    result = verify.run_plan(plan, workers=1)
+    return verify.run_plan(plan, workers=1)
+
+
+def test_a_plans_controller_runs_in_the_loop(result):
     by_name = {t["name"]: t for t in result["tests"]}
     mr, active, damping = (by_name[n] for n in ("class II, skyhook", "class II, force skyhook",
                                                 "damping, force skyhook"))
@@ -90,13 +94,10 @@ def test_a_plans_controller_runs_in_the_loop(tmp_path):
     assert abs(damping["metrics"]["peak_seat"] - next(iter(passive.summary.values()))["peak_seat"]) > 0.05
 
 
-def test_a_plan_judges_what_the_controller_buys(tmp_path):
+def test_a_plan_judges_what_the_controller_buys(result):
     """seat_value_ratio: the mean over the repeats with the controller over the
     mean with it off (the same actuator seat, its force command at 0), each
     the lab's random test on the same records."""
-    plan = tmp_path / "plan.toml"
-    plan.write_text(PLAN)
-    result = verify.run_plan(plan, workers=1)
     test, = [t for t in result["tests"] if t["name"] == "what the skyhook buys"]
     params = presets.parameters("isri", "rigid", {"damper_model": 3})
     spec = controller(None, {"law": "force_skyhook"})
