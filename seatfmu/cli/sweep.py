@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 
+from ..errors import UsageError
 from . import options, seat, values
 
 NAME = "sweep"
@@ -20,7 +21,7 @@ def add_arguments(p) -> None:
                    metavar="START:STOP:STEP", help="frequency grid (Hz), inclusive, or a comma-separated list")
     p.add_argument("--vehicle-frequency", type=float, default=DEFAULT_VEHICLE_FREQUENCY_HZ, metavar="HZ",
                    help="frequency at which to report the transmissibility (Hz)")
-    options.workers(p)
+    options.workers(p, scheduler=True)
     options.max_runs(p, options.DEFAULT_MAX_RUNS, "runs (one per amplitude and frequency)")
     options.resume(p, "sweep", "runs")
     options.fmu(p)
@@ -35,6 +36,7 @@ def run(args) -> int:
     frequencies = values.frequencies(args.frequencies, args.max_runs)
     vehicle = values.frequency(args.vehicle_frequency, "--vehicle-frequency")
     values.workers(args.workers)
+    scheduler = values.scheduler(args.scheduler)
     work = planned_work(amplitudes, frequencies, vehicle)
     values.count(work["runs"], args.max_runs, f"sweep: {work['runs']} runs ({len(amplitudes)} amplitudes x "
                                               f"{len(frequencies)} frequencies)")
@@ -49,8 +51,13 @@ def run(args) -> int:
                 **({"controller": {**controller.describe(), "sha256": file_sha256(controller.path)}}
                    if controller is not None else {})}
     cp = values.checkpoint(args, out, "sweep", identity, mapping)
-    result = sweep(params, amplitudes, frequencies, vehicle, workers=args.workers, checkpoint=cp, mapping=mapping,
-                   controller=controller)
+    try:
+        result = sweep(params, amplitudes, frequencies, vehicle, workers=args.workers, checkpoint=cp,
+                       mapping=mapping, controller=controller, scheduler=scheduler)
+    except (OSError, TimeoutError) as exc:  # e.g. no scheduler at that address
+        if scheduler is None:
+            raise
+        raise UsageError(f"--scheduler {args.scheduler}: {exc}") from None
     title = seat.title(args, params, mapping, foreign, controller)
     files = write_sweep(result, out, title=title)
     cp.remove()

@@ -178,6 +178,8 @@ CASES = [
     # -- files that are no plan or preset, however they fail
     (["verify", "deep.toml"], "deep.toml"),
     (SWEEP + ["--preset", "~nosuchuser/x.ssv"] + OUT, "~nosuchuser"),
+    # -- --scheduler wherever --workers is taken: an address, checked before anything runs
+    *[(argv + ["--scheduler", "not an address"] + OUT, "--scheduler") for argv in (SWEEP, STUDY, CROSS)],
     # -- resume of something else
     (SWEEP + ["--resume", "--out", "other_run"], "--resume"),
     # -- verify's generic arguments
