@@ -154,6 +154,11 @@ def _check_owned(out: Path, command: str, flag: str, known: tuple[str, ...], kee
     if (out / MANIFEST).exists() and manifest is None:
         raise OutputError(f"{flag} {out}: {MANIFEST} is unreadable; not a seatfmu result to replace "
                           "(remove it or choose another directory)")
+    if manifest is not None and not isinstance(manifest.get("command"), str):
+        # e.g. an older seatfmu's verify directory (its manifest listed finished jobs, not files)
+        raise OutputError(f"{flag} {out}: its {MANIFEST} names no seatfmu command (an older seatfmu's result, "
+                          f"or not seatfmu's); `seatfmu {command}` will not replace it (remove it or choose "
+                          "another directory)")
     if manifest is not None and manifest.get("command") != command:
         raise OutputError(f"{flag} {out}: holds a result of `seatfmu {manifest.get('command')}`; "
                           f"`seatfmu {command}` will not replace it (choose another directory)")
@@ -168,12 +173,10 @@ def _check_owned(out: Path, command: str, flag: str, known: tuple[str, ...], kee
                           "choose an empty or new directory")
 
 
-def write_file(target, produce, flag: str = "--out") -> Path:
-    """Write a one-file result: ``produce(path)`` writes it at a hidden
-    temporary name beside ``target``, which is then renamed over it, so the
-    target is the whole new file or untouched (the temporary file goes on
-    failure). ``target`` must be absent or a regular file: a directory, a
-    device node, a FIFO or a socket there is refused, naming it."""
+def check_file(target, flag: str = "--out") -> Path:
+    """A one-file result's target checked before any work: a file name in an
+    existing directory, absent or a regular file (a directory, a device node,
+    a FIFO or a socket there is refused, naming it)."""
     text = "" if target is None else os.fspath(target)
     if not text.strip() or text.endswith(("/", os.sep)):
         raise OutputError(f"{flag} {text!r}: give a file name, not a directory")
@@ -185,17 +188,28 @@ def write_file(target, produce, flag: str = "--out") -> Path:
     except OSError as exc:
         raise OutputError(f"{flag} {text}: {exc.strerror or exc}") from None
     if mode is not None and stat.S_ISDIR(mode):
-        raise OutputError(f"{flag} {text}: is a directory (give a file name)")
+        raise OutputError(f"{flag} {text}: is a directory; give a file name, not a directory")
     if mode is not None and not stat.S_ISREG(mode):
         raise OutputError(f"{flag} {text}: exists and is not a regular file (a device, FIFO, socket or link); "
                           "seatfmu writes only over its own kind of file")
     if not path.parent.is_dir():
         raise OutputError(f"{flag} {text}: no such directory {path.parent}")
+    if not os.access(path.parent, os.W_OK):
+        raise OutputError(f"{flag} {text}: directory {path.parent} is not writable")
+    return path
+
+
+def write_file(target, produce, flag: str = "--out") -> Path:
+    """Write a one-file result: ``produce(path)`` writes it at a hidden
+    temporary name beside ``target``, which is then renamed over it, so the
+    target is the whole new file or untouched (the temporary file goes on
+    failure). ``target`` must be absent or a regular file (:func:`check_file`)."""
+    path = check_file(target, flag)
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".partial", dir=path.parent)
         os.close(fd)
     except OSError as exc:
-        raise OutputError(f"{flag} {text}: cannot write in {path.parent} ({exc.strerror or exc})") from None
+        raise OutputError(f"{flag} {target}: cannot write in {path.parent} ({exc.strerror or exc})") from None
     try:
         produce(Path(tmp))
         _sync(Path(tmp))
@@ -222,9 +236,10 @@ def _sync(path: Path) -> None:
 def read_manifest(out) -> dict | None:
     """The manifest of a result directory, or None if there is none (or it is unreadable)."""
     try:
-        return json.loads((Path(out) / MANIFEST).read_text())
+        manifest = json.loads((Path(out) / MANIFEST).read_text())
     except (OSError, ValueError):
         return None
+    return manifest if isinstance(manifest, dict) else None
 
 
 def verify(out) -> list[str]:

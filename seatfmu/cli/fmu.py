@@ -4,9 +4,6 @@ it into build/; an installed package carries a prebuilt one inside."""
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-
 from ..errors import UsageError
 from . import options
 
@@ -26,24 +23,10 @@ def add_arguments(p) -> None:
                         "Co-Simulation from the same core, for importers that take FMI 3.0)")
 
 
-def target(text) -> Path | None:
-    """--out FILE: a file name in a writable directory (None: print the path)."""
-    if text is None:
-        return None
-    path = Path(os.path.expanduser(str(text).strip())) if str(text).strip() else None
-    if path is None or path.is_dir() or str(text).endswith(("/", os.sep)):
-        raise UsageError(f"--out {text!r}: give a file name (e.g. SeatSuspension.fmu), not a directory")
-    if not path.parent.is_dir():
-        raise UsageError(f"--out {text}: no such directory {path.parent}")
-    if not os.access(path.parent, os.W_OK):
-        raise UsageError(f"--out {text}: directory {path.parent} is not writable")
-    return path
-
-
 def run(args) -> int:
     import shutil
-    import tempfile
 
+    from .. import results
     from ..fmu import fmu_path
     from ..locations import in_checkout
 
@@ -52,20 +35,16 @@ def run(args) -> int:
                          f"({fmu_path()}); nothing here to rebuild it from: reinstall the package to rebuild "
                          "(pip install --force-reinstall PATH-TO-CHECKOUT), or install a checkout editable "
                          "(pip install -e .), where --rebuild works")
-    copy = target(args.out)
+    if args.out is not None:
+        results.check_file(args.out)  # before a build: a target we may not write is refused at once
     path = fmu_path(rebuild=args.rebuild, fmi_version=args.fmi)
-    if copy is None:
+    if args.out is None:
         print(path)
         return 0
-    # a temporary name beside the target, then one rename: the target is the whole FMU or untouched
-    fd, tmp = tempfile.mkstemp(prefix=f".{copy.name}.", suffix=".tmp", dir=copy.parent)
-    os.close(fd)
-    try:
+
+    def copy(tmp):  # the whole FMU or the target untouched; never over a device, FIFO or directory
         shutil.copyfile(path, tmp)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, copy)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-    print(copy)
+        tmp.chmod(0o644)
+
+    print(results.write_file(args.out, copy))
     return 0
