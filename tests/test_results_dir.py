@@ -182,13 +182,14 @@ def test_a_second_run_on_the_same_directory_is_refused_while_the_first_writes(tm
     assert results.verify(out) == [] and sorted(p.name for p in out.iterdir()) == ["a.csv", "manifest.json"]
 
 
+@pytest.mark.parametrize("command", ["ssp", "fmu"])
 @pytest.mark.parametrize("target", ["fifo", "newdir/", "."])
-def test_ssp_out_is_a_file_it_may_replace(tmp_path, capsys, monkeypatch, target):
+def test_ssp_and_fmu_out_is_a_file_they_may_replace(tmp_path, capsys, monkeypatch, command, target):
     import os
 
     monkeypatch.chdir(tmp_path)
     os.mkfifo("fifo")
-    assert main(["ssp", "--out", target]) == 2
+    assert main([command, "--out", target]) == 2
     err = capsys.readouterr().err.strip().split("\n")
     assert len(err) == 1 and err[0].startswith("seatfmu: error: --out") and target.rstrip("/") in err[0]
     assert sorted(os.listdir()) == ["fifo"]
@@ -238,3 +239,81 @@ def test_a_sweep_into_a_directory_of_user_files_deletes_nothing(tmp_path, capsys
     err = capsys.readouterr().err.strip().split("\n")
     assert err[-1].startswith("seatfmu: error: --out") and "summary.json" in err[-1]
     assert [p.name for p in out.iterdir()] == ["summary.json"] and (out / "summary.json").read_text() == "the user's own summary"
+
+
+# --- verify claims its --out like every other command ---
+
+VERIFY_PLAN = """
+title = "one point"
+[[test]]
+name = "isolation"
+kind = "sweep"
+amplitude_pp_m = 0.025
+frequencies_hz = [2.0]
+"""
+
+
+def _tree(path):
+    return sorted((str(p.relative_to(path)), p.read_bytes() if p.is_file() else None) for p in path.rglob("*"))
+
+
+@pytest.mark.parametrize("case", ["older seatfmu", "user file", "other command"])
+def test_verify_refuses_an_out_it_did_not_write_and_deletes_nothing(tmp_path, capsys, case):
+    plan = tmp_path / "plan.toml"
+    plan.write_text(VERIFY_PLAN)
+    out = tmp_path / "out"
+    out.mkdir()
+    if case == "older seatfmu":  # verify before the one writer: its manifest listed finished jobs
+        (out / "manifest.json").write_text(json.dumps({"plan_sha256": "0" * 64, "fmu_sha256": "1" * 64,
+                                                       "finished": ["0-0"]}))
+        (out / "jobs").mkdir()
+        (out / "jobs" / "0-0.json").write_text("{}")
+        (out / "results.json").write_text("{}")
+        words = "names no seatfmu command"
+    elif case == "user file":
+        (out / "notes.txt").write_text("the user's own notes")
+        words = "notes.txt"
+    else:
+        results.write(out, "random", _writer(["summary.json"]))
+        words = "seatfmu random"
+    before = _tree(out)
+    assert main(["verify", str(plan), "--out", str(out), "--workers", "1"]) == 2
+    err = capsys.readouterr().err.strip().split("\n")
+    assert len(err) == 1 and err[0].startswith(f"seatfmu: error: --out {out}") and words in err[0], err
+    assert "None" not in err[0]
+    assert _tree(out) == before
+
+
+def test_verify_refuses_an_out_another_run_is_writing(tmp_path, capsys):
+    import subprocess
+    import sys
+
+    plan = tmp_path / "plan.toml"
+    plan.write_text(VERIFY_PLAN)
+    out = tmp_path / "out"
+    out.mkdir()
+    holder = subprocess.Popen([sys.executable, "-c", "import sys; from seatfmu import results; "
+                               f"results.check_out({str(out)!r}, command='verify'); print('held', flush=True); "
+                               "sys.stdin.read()"], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline() == "held\n"
+        assert main(["verify", str(plan), "--out", str(out), "--workers", "1"]) == 2
+        err = capsys.readouterr().err.strip().split("\n")
+        assert len(err) == 1 and "another seatfmu run is writing there" in err[0]
+    finally:
+        holder.communicate("")
+    assert main(["verify", str(plan), "--out", str(out), "--workers", "1"]) == 0  # the first run ended
+    assert results.verify(out) == [] and results.read_manifest(out)["command"] == "verify"
+    assert sorted(p.name for p in out.iterdir()) == ["junit.xml", "manifest.json", "parameters.ssv",
+                                                     "report.html", "results.json"]
+
+
+def test_fmu_out_replaces_its_own_kind_of_file_whole(tmp_path, capsys):
+    target = tmp_path / "x.fmu"
+    target.write_bytes(b"an older copy")
+    assert main(["fmu", "--out", str(target)]) == 0
+    import zipfile
+
+    with zipfile.ZipFile(target) as zf:
+        assert "modelDescription.xml" in zf.namelist()
+    assert [p.name for p in tmp_path.iterdir()] == ["x.fmu"]  # no temporary file left beside it

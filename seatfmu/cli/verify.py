@@ -25,6 +25,9 @@ def add_arguments(p) -> None:
     p.add_argument("--baseline", default=None, metavar="DIR",
                    help="a previous --out (its results.json) to compare against: a drift fails (default: none)")
     options.resume(p, "run", None)
+    p.add_argument("--step-timeout", type=float, default=None, metavar="S",
+                   help="seconds one FMU call may take before the FMU is called hung and its worker stopped "
+                        "(default: 60, which no correct seat FMU meets)")
 
 
 def run(args) -> int:
@@ -33,9 +36,11 @@ def run(args) -> int:
 
     plan = resolve_plan(args.plan)  # a file, or a shipped plan's name
     values.workers(args.workers)
+    if args.step_timeout is not None:
+        values.number(args.step_timeout, "--step-timeout", 0.0, 86400.0)
     if args.out is None:
         args.out = f"verify-{plan.stem}"
-    out = values.out(args, claim=False)  # before any computation; verify keeps its own result directory
+    out = values.out(args)  # before any computation: made, writable, locked, holding only a verify result
     if args.baseline is not None and not Path(args.baseline).is_dir():
         raise UsageError(f"--baseline {args.baseline}: no such directory")
     if args.fmu is not None and not Path(args.fmu).exists():
@@ -43,7 +48,8 @@ def run(args) -> int:
     if args.mapping is not None:
         plan = verify.with_mapping(load_plan(plan), args.mapping)
     summary = verify.run_plan(plan, fmu=args.fmu, out=out, workers=args.workers,
-                              baseline=args.baseline, resume=args.resume, progress=False)
+                              baseline=args.baseline, resume=args.resume, progress=False,
+                              step_timeout=args.step_timeout)
     print(verify.verdict_table(summary))
     for note in summary["fmu"]["notes"]:
         print(f"note: {note}")

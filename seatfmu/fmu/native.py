@@ -72,7 +72,7 @@ def _load():
     P = ctypes.c_void_p
     fn.argtypes = [P, P, P, P, P, P, P, ctypes.c_uint, P, P, P, ctypes.c_size_t,
                    P, ctypes.c_size_t, P, P, ctypes.c_size_t, P, P, ctypes.c_size_t, P,
-                   ctypes.POINTER(ctypes.c_size_t), ctypes.POINTER(ctypes.c_int)]
+                   ctypes.POINTER(ctypes.c_size_t), ctypes.POINTER(ctypes.c_int), P]
     return fn
 
 
@@ -85,7 +85,7 @@ def _address(dll, name: str) -> int:
     return ctypes.cast(getattr(dll, name), ctypes.c_void_p).value
 
 
-def step(loop, dll, component, vr_in: int, t, a, slope, vrs: dict[str, list[int]]):
+def step(loop, dll, component, vr_in: int, t, a, slope, vrs: dict[str, list[int]], beat=None):
     """Run ``len(t) - 1`` steps with ``loop`` (from :func:`library`) on the
     FMU instance ``component`` of the loaded library ``dll``.
 
@@ -93,7 +93,8 @@ def step(loop, dll, component, vr_in: int, t, a, slope, vrs: dict[str, list[int]
     after each step. Returns ``(outputs, status, failed_step, failed_call)``:
     outputs maps each type to an array (steps x variables) whose rows up to
     the failed step are filled; failed_call names the FMI function that
-    stopped the loop, or is None.
+    stopped the loop, or is None. ``beat``: a seatfmu.fmu.watchdog.Beat the
+    loop updates before each call (None: no watchdog).
     """
     import numpy as np
 
@@ -112,6 +113,7 @@ def step(loop, dll, component, vr_in: int, t, a, slope, vrs: dict[str, list[int]
                   ptr(refs["Real"]), len(refs["Real"]), ptr(out["Real"]),
                   ptr(refs["Integer"]), len(refs["Integer"]), ptr(out["Integer"]),
                   ptr(refs["Boolean"]), len(refs["Boolean"]), ptr(out["Boolean"]),
-                  ctypes.byref(failed_step), ctypes.byref(failed_call))
+                  ctypes.byref(failed_step), ctypes.byref(failed_call),
+                  None if beat is None else ctypes.addressof(beat))
     call = CALLS.get(failed_call.value) if status > 1 else None
     return out, status, int(failed_step.value), call

@@ -23,6 +23,17 @@ typedef int (*GetIntegerFn)(void *, const unsigned int *, size_t, int *);
 /* Which call stopped the loop (reported through *failed_call). */
 enum { CALL_SET_REAL = 1, CALL_SET_DERIVATIVE, CALL_DO_STEP, CALL_GET_REAL, CALL_GET_INTEGER, CALL_GET_BOOLEAN };
 
+/* Where a watchdog looks (seatfmu.fmu.watchdog.Beat, the same layout): the
+ * call in progress and its time, written before each call, and a count that
+ * grows with every call. NULL: no watchdog. */
+typedef struct {
+    volatile unsigned long long count;
+    volatile int call;
+    volatile double t;
+} Beat;
+
+#define BEAT(c, time) do { if (beat) { beat->call = (c); beat->t = (time); beat->count++; } } while (0)
+
 #if defined(_WIN32)
 #define EXPORT __declspec(dllexport)
 #else
@@ -34,39 +45,46 @@ enum { CALL_SET_REAL = 1, CALL_SET_DERIVATIVE, CALL_DO_STEP, CALL_GET_REAL, CALL
  * After step k the outputs go to row k of out_real (n_steps x n_real),
  * out_int (n_steps x n_int) and out_bool (n_steps x n_bool). Returns the
  * worst status seen (0 ok, 1 warning, or the status that stopped the loop);
- * on a stop, *failed_step is the step index and *failed_call the CALL_*. */
+ * on a stop, *failed_step is the step index and *failed_call the CALL_*.
+ * beat: see Beat (NULL for none). */
 EXPORT int seat_native_loop(void *component, SetRealFn set_real, SetRealInputDerivativesFn set_derivative,
                             DoStepFn do_step, GetRealFn get_real, GetIntegerFn get_integer,
                             GetIntegerFn get_boolean, unsigned int vr_in, const double *t, const double *a,
                             const double *slope, size_t n_steps, const unsigned int *vr_real, size_t n_real,
                             double *out_real, const unsigned int *vr_int, size_t n_int, int *out_int,
                             const unsigned int *vr_bool, size_t n_bool, int *out_bool, size_t *failed_step,
-                            int *failed_call)
+                            int *failed_call, Beat *beat)
 {
     const int order = 1;
     int worst = 0;
     for (size_t k = 0; k < n_steps; k++) {
         int call = 0, status;
+        BEAT(CALL_SET_REAL, t[k]);
         if ((status = set_real(component, &vr_in, 1, &a[k])) > 1) call = CALL_SET_REAL;
         else if (status > worst) worst = status;
         if (!call && slope) {
+            BEAT(CALL_SET_DERIVATIVE, t[k]);
             if ((status = set_derivative(component, &vr_in, 1, &order, &slope[k])) > 1) call = CALL_SET_DERIVATIVE;
             else if (status > worst) worst = status;
         }
         if (!call) {
             /* noSetFMUStatePriorToCurrentPoint = fmi2True, as the Python loop passes */
+            BEAT(CALL_DO_STEP, t[k]);
             if ((status = do_step(component, t[k], t[k + 1] - t[k], 1)) > 1) call = CALL_DO_STEP;
             else if (status > worst) worst = status;
         }
         if (!call && n_real) {
+            BEAT(CALL_GET_REAL, t[k + 1]);
             if ((status = get_real(component, vr_real, n_real, out_real + k * n_real)) > 1) call = CALL_GET_REAL;
             else if (status > worst) worst = status;
         }
         if (!call && n_int) {
+            BEAT(CALL_GET_INTEGER, t[k + 1]);
             if ((status = get_integer(component, vr_int, n_int, out_int + k * n_int)) > 1) call = CALL_GET_INTEGER;
             else if (status > worst) worst = status;
         }
         if (!call && n_bool) {
+            BEAT(CALL_GET_BOOLEAN, t[k + 1]);
             if ((status = get_boolean(component, vr_bool, n_bool, out_bool + k * n_bool)) > 1)
                 call = CALL_GET_BOOLEAN;
             else if (status > worst) worst = status;

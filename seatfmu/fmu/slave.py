@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import RunError
+from . import watchdog
 from ..locations import BUILD_DIR, CHECKOUT, FMU3_NAME, FMU_NAME, FMU_NAMES, PACKAGE_DIR, in_checkout  # noqa: F401
 
 
@@ -104,7 +105,9 @@ class FMIError(RunError, RuntimeError):
 def _release(slave, unzip_dir: str, owns_dir: bool, callbacks=None, log_key: int = 0) -> None:
     """Free an FMU instance and remove its unzipped copy (when close() is
     called, or when the SeatFMU is collected or the interpreter exits)."""
+    watchdog.calling("fmi2FreeInstance")
     slave.freeInstance()
+    watchdog.idle()
     _LOG_SINKS.pop(log_key, None)
     if owns_dir:
         shutil.rmtree(unzip_dir, ignore_errors=True)
@@ -222,6 +225,7 @@ class SeatFMU:
         self._callbacks.freeMemory = defaultCallbacks.freeMemory
         addLoggerProxy(ctypes.byref(self._callbacks))  # fmpy's native proxy formats the printf-style message
 
+        watchdog.calling("fmi2Instantiate")  # loading the library runs its code too
         try:
             self._slave = FMU2Slave(
                 guid=self.model_description.guid,
@@ -235,6 +239,7 @@ class SeatFMU:
             if self._owns_dir:
                 shutil.rmtree(self._unzip_dir, ignore_errors=True)
             raise
+        watchdog.idle()
         self.dll = self._slave.dll
         self.component = self._slave.component
         self._fresh = True
@@ -408,10 +413,12 @@ class SeatFMU:
 
         dll, comp = self.dll, self.component
         if not self._fresh:
+            watchdog.calling("fmi2Reset")
             self._check("fmi2Reset", dll.fmi2Reset(comp))
         self._fresh = False
         self.messages.clear()
         if params:
+            watchdog.calling("parameters")
             self.set_parameters(params, resolved)
         name_in, scale_in = self._lab("a_floor")
         self._in_scale = scale_in  # FMU input x scale = SI: the FMU gets SI / scale
@@ -422,12 +429,16 @@ class SeatFMU:
         self._value_in = (fmi2Real * 1)(a_floor)
         self._value_der = (fmi2Real * 1)(0.0)
         self._order = (fmi2Integer * 1)(1)
+        watchdog.calling("fmi2SetReal", start_time)
         self._check("fmi2SetReal", dll.fmi2SetReal(comp, self._vr_in, 1, self._value_in))
+        watchdog.calling("fmi2SetupExperiment")
         self._check(
             "fmi2SetupExperiment",
             dll.fmi2SetupExperiment(comp, tolerance is not None, tolerance or 0.0, start_time, False, 0.0),
         )
+        watchdog.calling("fmi2EnterInitializationMode")
         self._check("fmi2EnterInitializationMode", dll.fmi2EnterInitializationMode(comp))
+        watchdog.calling("fmi2ExitInitializationMode")
         self._check("fmi2ExitInitializationMode", dll.fmi2ExitInitializationMode(comp))
         self.time = float(start_time)
 
@@ -449,8 +460,10 @@ class SeatFMU:
                 self._groups.append((names, getter, vrs, (ctype * len(names))()))
         initial = dict.fromkeys(self._missing, 0.0)
         for names, getter, vrs, buf in self._groups:
+            watchdog.calling(getter.__name__, start_time)
             self._check(getter.__name__, getter(comp, vrs, len(names), buf))
             initial.update(zip(names, buf))
+        watchdog.idle()
         for n, sc in self._scales.items():
             initial[n] = initial[n] * sc
         return initial
@@ -482,6 +495,22 @@ class SeatFMU:
             slope = None if slope is None else slope / self._in_scale
         stores = [np.empty((n_steps, len(names))) for names, *_ in self._groups]
         can_retry = bool(getattr(self.model_description.coSimulation, "canGetAndSetFMUstate", False))
+        try:
+            self._advance(t, a, slope, n_steps, stores, can_retry)
+        finally:
+            watchdog.idle()
+        self.time = float(t[-1])
+        result = {}
+        for (names, *_), store in zip(self._groups, stores):
+            for j, name in enumerate(names):
+                result[name] = store[:, j].copy()
+        for name, sc in self._scales.items():
+            result[name] *= sc
+        for name in self._missing:
+            result[name] = np.zeros(n_steps)
+        return result
+
+    def _advance(self, t, a, slope, n_steps: int, stores, can_retry: bool) -> None:
         k0 = 0
         while k0 < n_steps:
             # The state at the segment's start, so that a discarded step can be
@@ -502,16 +531,6 @@ class SeatFMU:
                 raise RuntimeError(f"repeating the steps from t = {t[k0]:.6g} s to {t[k]:.6g} s did not repeat them")
             self._retry_in_halves(t, a, slope, k, stores)
             k0 = k + 1
-        self.time = float(t[-1])
-        result = {}
-        for (names, *_), store in zip(self._groups, stores):
-            for j, name in enumerate(names):
-                result[name] = store[:, j].copy()
-        for name, sc in self._scales.items():
-            result[name] *= sc
-        for name in self._missing:
-            result[name] = np.zeros(n_steps)
-        return result
 
     def _save_state(self, slot: str) -> None:
         state = getattr(self, slot, None)
@@ -519,9 +538,11 @@ class SeatFMU:
             state = ctypes.c_void_p()
             setattr(self, slot, state)
         # into the same handle each time (FMI 2.0: an existing state is overwritten)
+        watchdog.calling("fmi2GetFMUstate", self.time)
         self._check("fmi2GetFMUstate", self.dll.fmi2GetFMUstate(self.component, ctypes.byref(state)))
 
     def _restore_state(self, slot: str) -> None:
+        watchdog.calling("fmi2SetFMUstate", self.time)
         self._check("fmi2SetFMUstate", self.dll.fmi2SetFMUstate(self.component, getattr(self, slot)))
 
     def _run_segment(self, t, a, slope, k0: int, k1: int, stores):
@@ -534,7 +555,10 @@ class SeatFMU:
         set_real, set_der, do_step = self.dll.fmi2SetReal, self.dll.fmi2SetRealInputDerivatives, self.dll.fmi2DoStep
         groups = [(getter, vrs, len(names), buf, store)
                   for (names, getter, vrs, buf), store in zip(self._groups, stores)]
+        beat = watchdog.current()
         for k in range(k0, k1):
+            if beat is not None:  # the native loop's Beat, written from here (no cost without a watchdog)
+                beat.call, beat.t, beat.count = 3, t[k], beat.count + 1
             value_in[0] = a[k]
             status = set_real(comp, vr_in, 1, value_in)
             if status > 1:
@@ -561,7 +585,8 @@ class SeatFMU:
         kinds = {"fmi2GetReal": "Real", "fmi2GetInteger": "Integer", "fmi2GetBoolean": "Boolean"}
         vrs = {kinds[getter.__name__]: list(refs) for _, getter, refs, _ in self._groups}
         out, status, k, call = native.step(self._native_loop, self.dll, self.component, self._vr_in[0],
-                                           t[k0:k1 + 1], a[k0:k1], None if slope is None else slope[k0:k1], vrs)
+                                           t[k0:k1 + 1], a[k0:k1], None if slope is None else slope[k0:k1], vrs,
+                                           watchdog.current())
         done = k if status > 1 else k1 - k0  # rows filled
         for (names, getter, _, _), store in zip(self._groups, stores):
             store[k0:k0 + done] = out[kinds[getter.__name__]][:done].astype(float)  # as the Python loop stores them
@@ -587,6 +612,7 @@ class SeatFMU:
                 der[0] = slope[k]
                 self._check(f"fmi2SetRealInputDerivatives at t = {ts:.6g} s",
                             dll.fmi2SetRealInputDerivatives(comp, self._vr_in, 1, self._order, der))
+            watchdog.calling("fmi2DoStep", ts)
             status = dll.fmi2DoStep(comp, ts, te - ts, 0)
             if status == 2:
                 if level == self.MAX_HALVINGS:

@@ -38,6 +38,7 @@ import zipfile
 from collections import OrderedDict
 
 from ..errors import RunError
+from ..fmu import watchdog
 
 _local = threading.local()
 _CACHED_FMUS = 8  # FMUs kept loaded per worker thread (a study of one FMU needs one)
@@ -63,16 +64,30 @@ def worker_fmu(fmu_file: str, mapping=None):
     return cache[key]
 
 
-def _process_init(fmu_file: str | None, mapping) -> None:
+def _process_init(fmu_file: str | None, mapping, scratch: str | None = None) -> None:
     import signal
+    from multiprocessing.util import Finalize
 
     # The parent alone handles Ctrl-C (the terminal sends it to every process
     # of the group) and stops its workers; a worker told to terminate just
     # ends (a forked worker inherits the parent's handlers).
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if scratch is not None:
+        # the worker's temporary files go into the run's directory, which the parent removes
+        # even after a worker was killed; its beat goes beside them
+        tempfile.tempdir = os.path.join(scratch, "tmp")
+        watchdog.start(os.path.join(scratch, "beats"))
+    Finalize(None, _close_fmus, exitpriority=10)  # a worker ending normally frees its FMUs
     if fmu_file is not None:  # warm before the first job: the start-up is not in any batch
         worker_fmu(fmu_file, mapping)
+
+
+def _close_fmus() -> None:
+    cache = getattr(_local, "fmus", None)
+    if cache is not None and _local.pid == os.getpid():
+        while cache:
+            cache.popitem()[1].close()
 
 
 def _log_to(path) -> list:
@@ -109,13 +124,17 @@ class Executor:
     logging goes to that file, not stderr, while the executor is open."""
 
     def __init__(self, workers: int | None = None, *, fmu: bool = True, fmu_file=None, mapping=None,
-                 scheduler: str | None = None, client=None, inline: bool | None = None, log_file=None):
+                 scheduler: str | None = None, client=None, inline: bool | None = None, log_file=None,
+                 step_timeout: float | None = None):
         self.workers = max(1, int(workers or os.cpu_count() or 1))
         self._want_fmu, self._source, self._mapping = fmu, fmu_file, mapping
         self._scheduler, self._given_client, self._log_file = scheduler, client, log_file
         self._inline = (self.workers == 1) if inline is None else inline
         self.kind = self.client = self.fmu_file = self.mapping = None
-        self._pool = self._unzip_dir = self._own_client = self._old_handlers = None
+        self._pool = self._scratch = self._own_client = self._old_handlers = None
+        self.step_timeout = watchdog.STEP_TIMEOUT_S if step_timeout is None else float(step_timeout)
+        self._watch = None  # the workers' beats (seatfmu.fmu.watchdog), in a process pool
+        self._seen_workers: dict = {}  # pid -> process, kept to name one that died
 
     # -- opening and closing ------------------------------------------------------
 
@@ -137,12 +156,19 @@ class Executor:
                 self.kind, self.fmu_file = "inline", source
             else:
                 self.kind = "processes"
+                # one directory for the run's files: the unpacked FMU, the workers' beats and their
+                # temporary files (an FMU a job unpacks itself), removed however the workers end
+                self._scratch = tempfile.mkdtemp(prefix="seatfmu-workers-")
+                for sub in ("beats", "tmp"):
+                    os.mkdir(os.path.join(self._scratch, sub))
                 self.fmu_file = self._unpack(source) if source is not None else None
                 self.mapping = None if mapping is None else mapping.at(self.fmu_file or mapping.path)
                 from concurrent.futures import ProcessPoolExecutor
 
+                self._watch = watchdog.Watch(os.path.join(self._scratch, "beats"), self.step_timeout)
                 self._pool = ProcessPoolExecutor(self.workers, mp_context=fmu_worker.context(),
-                                                 initializer=_process_init, initargs=(self.fmu_file, self.mapping))
+                                                 initializer=_process_init,
+                                                 initargs=(self.fmu_file, self.mapping, self._scratch))
             if self.kind != "processes":
                 self.mapping = None if mapping is None else mapping.at(self.fmu_file or mapping.path)
         except BaseException:
@@ -158,10 +184,10 @@ class Executor:
         at the end could not remove a copy of its own)."""
         if os.path.isdir(source):
             return source
-        self._unzip_dir = tempfile.mkdtemp(prefix="seatfmu-workers-")
+        unzip_dir = os.path.join(self._scratch, "fmu")
         with zipfile.ZipFile(source) as zf:
-            zf.extractall(self._unzip_dir)
-        return self._unzip_dir
+            zf.extractall(unzip_dir)
+        return unzip_dir
 
     def _open_dask(self) -> None:
         if self._given_client is not None:
@@ -192,9 +218,9 @@ class Executor:
                 self._own_client.close()
                 self._own_client = None
         finally:
-            if self._unzip_dir is not None:
-                shutil.rmtree(self._unzip_dir, ignore_errors=True)
-                self._unzip_dir = None
+            if self._scratch is not None:
+                shutil.rmtree(self._scratch, ignore_errors=True)
+                self._scratch = None
             if self._old_handlers is not None:
                 _restore_log(self._old_handlers)
                 self._old_handlers = None
@@ -230,29 +256,76 @@ class Executor:
                     f.cancel()
                 raise
             return
-        from concurrent.futures import as_completed
+        from concurrent.futures import FIRST_COMPLETED, wait
 
         futures = {self._pool.submit(fn, item, *args): i for i, item in enumerate(items)}
+        self._seen_workers.update(self._workers())
+        pending = set(futures)
+        poll = min(1.0, self.step_timeout / 4)
         try:
-            for future in as_completed(futures):
-                yield futures[future], self._outcome(future.result, return_exceptions)
+            while pending:
+                finished, pending = wait(pending, timeout=poll, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    yield futures[future], self._outcome(future.result, return_exceptions)
+                self._seen_workers.update(self._workers())
+                if pending and not finished:
+                    self._check_hang()
         except BaseException:
             for f in futures:
                 f.cancel()
             raise
 
-    @staticmethod
-    def _outcome(result, return_exceptions: bool):
+    def _workers(self) -> dict:
+        """pid -> process of the pool's workers (ProcessPoolExecutor keeps them in _processes)."""
+        return dict(getattr(self._pool, "_processes", None) or {})
+
+    def _fmu_name(self) -> str:
+        source = self._source or (self._mapping.path if self._mapping is not None else None)
+        return os.path.basename(str(source)) if source is not None else "the FMU"
+
+    def _check_hang(self) -> None:
+        """A worker stuck in one FMU call for step_timeout seconds: killed, and named."""
+        import signal
+
+        hung = self._watch.hung(self._workers())
+        if hung is None:
+            return
+        pid, call, t = hung
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        raise RunError(f"{self._fmu_name()}: {watchdog.describe(call, t)} did not return within "
+                       f"{self.step_timeout:g} s (--step-timeout); its worker process was stopped")
+
+    def _outcome(self, result, return_exceptions: bool):
         from concurrent.futures.process import BrokenProcessPool
 
         try:
             return result()
         except BrokenProcessPool:
-            raise RunError("a worker process died while running the FMU (did the FMU crash?)") from None
+            raise RunError(self._death()) from None
         except Exception as exc:
             if not return_exceptions:
                 raise
             return exc
+
+    def _death(self) -> str:
+        """What a worker's death says: the FMU, the call it was in, the signal."""
+        import signal
+
+        for p in self._seen_workers.values():
+            p.join(1)  # the pool is broken: its workers are ending, the dead one ended
+        # the one that died first, not those the broken pool terminated after it
+        dead = sorted(((pid, p.exitcode) for pid, p in self._seen_workers.items() if p.exitcode not in (None, 0)),
+                      key=lambda d: d[1] == -signal.SIGTERM)
+        for pid, code in dead:
+            beat = self._watch.read(pid) if self._watch is not None else None
+            if beat is not None and beat[1]:
+                return (f"{self._fmu_name()}: the worker process running it died in "
+                        f"{watchdog.describe(beat[1], beat[2])} ({watchdog.exit_reason(code)})")
+            return f"a worker process died outside any FMU call ({watchdog.exit_reason(code)})"
+        return "a worker process died while running the FMU (did the FMU crash?)"
 
     def map(self, fn, items, *args, on_done=None) -> list:
         """[fn(item, *args) for item in items] on the workers, in item order.

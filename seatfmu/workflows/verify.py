@@ -477,7 +477,8 @@ def regression_checks(result: dict, baseline: dict, rtol: float) -> list[dict]:
 # -- the plan --------------------------------------------------------------------
 
 def run_plan(plan, fmu=None, out=None, workers: int | None = None, baseline=None, resume: bool = False,
-             progress: bool = False, scheduler: str | None = None, client=None) -> dict:
+             progress: bool = False, scheduler: str | None = None, client=None,
+             step_timeout: float | None = None) -> dict:
     """Run every test of ``plan`` (a Plan or a path) for each of its loads.
 
     ``fmu``: an FMU path instead of the plan's; ``out``: directory for
@@ -485,17 +486,25 @@ def run_plan(plan, fmu=None, out=None, workers: int | None = None, baseline=None
     (seatfmu.results.write), and the finished tests (a
     seatfmu.results.Checkpoint) that ``resume`` continues from; ``workers``,
     ``scheduler``, ``client``: where the tests run (seatfmu.lab.executor); ``baseline``: a
-    previous ``out`` to compare against with the plan's [regression] rtol.
-    Raises PlanError when the plan or the FMU cannot be used."""
+    previous ``out`` to compare against with the plan's [regression] rtol;
+    ``step_timeout``: seconds an FMU call in a worker process may take
+    (default seatfmu.fmu.watchdog.STEP_TIMEOUT_S).
+    Raises PlanError when the plan or the FMU cannot be used (it crashed, or hung in a call)."""
     plan = plan if not isinstance(plan, (str, Path)) else load_plan(plan)
     try:
-        return _run_plan(plan, fmu, out, workers, baseline, resume, progress, scheduler, client)
+        return _run_plan(plan, fmu, out, workers, baseline, resume, progress, scheduler, client, step_timeout)
     except PlanError as exc:
         msg = str(exc)
         raise PlanError(msg if msg.startswith(str(plan.path)) else f"{plan.path}: {msg}") from None
+    finally:
+        if out is not None:  # a run that failed before writing gives its claim on ``out`` up
+            from ..results import release
+
+            release(out)
 
 
-def _run_plan(plan, fmu, out, workers, baseline, resume, progress, scheduler=None, client=None) -> dict:
+def _run_plan(plan, fmu, out, workers, baseline, resume, progress, scheduler=None, client=None,
+              step_timeout=None) -> dict:
     info = inspect_fmu(plan, fmu)
     params = load_parameters(plan, info)
     base = None
@@ -512,15 +521,16 @@ def _run_plan(plan, fmu, out, workers, baseline, resume, progress, scheduler=Non
     todo = [j for j in jobs if j[0] not in done]
     workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
     # each job opens the plan's FMU itself; another exporter's always in a worker process
-    with Executor(workers, fmu=False, mapping=info.mapping, scheduler=scheduler, client=client) as pool:
+    with Executor(workers, fmu=False, mapping=info.mapping, scheduler=scheduler, client=client,
+                  step_timeout=step_timeout) as pool:
         try:
             for _, answer in pool.as_completed(_worker, todo):
                 key, result = _collect(answer)
                 done[key] = result
                 if checkpoint is not None:
                     checkpoint.put(key, plain(result))
-        except RunError:  # the FMU cannot be used: the plan's verdict is no verdict
-            raise PlanError("a worker process died while running a test (did the FMU crash?)") from None
+        except RunError as exc:  # the FMU crashed or hung: the plan's verdict is no verdict
+            raise PlanError(str(exc)) from None
     results = [done[j[0]] for j in jobs]
     for r in results:
         r["checks"] = [c for c in r["checks"] if not c["metric"].startswith("baseline ")]
@@ -560,7 +570,8 @@ def _checkpoint(plan, info, out: Path, resume: bool):
     of an earlier run of the same plan on the same FMU when resuming."""
     from ..results import Checkpoint, ResumeError, check_out
 
-    check_out(out)
+    # before any test runs: this run's directory (locked, holding nothing but an earlier verify result)
+    check_out(out, command="verify", known=VERIFY_FILES)
     try:
         return Checkpoint(out, "verify", _fingerprint(plan, info), resume=resume)
     except ResumeError:
