@@ -106,3 +106,27 @@ def test_an_interrupted_study_resumes_to_the_same_files(tmp_path, monkeypatch, c
     assert main(argv + ["--resume", "--out", str(tmp_path / "part")]) == 0
     assert "resuming: 5 finished points" in capsys.readouterr().err
     assert _files(tmp_path / "part") == _files(tmp_path / "whole")
+
+
+def test_workers_die_with_their_parent_even_on_sigkill(tmp_path):
+    """SIGKILL leaves the parent no chance to stop its workers: the kernel
+    does (PR_SET_PDEATHSIG in each worker, Linux)."""
+    if not sys.platform.startswith("linux"):
+        pytest.skip("PR_SET_PDEATHSIG is Linux's")
+    proc = _start(SWEEP, tmp_path / "o", tmp_path)
+    _wait_for_points(proc, tmp_path / "o", "sweep", 1)
+    workers = psutil.Process(proc.pid).children(recursive=True)
+    assert len(workers) >= 2
+    proc.kill()
+    proc.communicate(timeout=30)
+
+    def running(p):
+        try:
+            return p.status() != psutil.STATUS_ZOMBIE  # an orphan's zombie waits for its new parent to reap it
+        except psutil.NoSuchProcess:
+            return False
+
+    deadline = time.monotonic() + 5
+    while any(running(p) for p in workers) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not [p for p in workers if running(p)]

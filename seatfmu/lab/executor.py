@@ -73,6 +73,7 @@ def _process_init(fmu_file: str | None, mapping, scratch: str | None = None) -> 
     # ends (a forked worker inherits the parent's handlers).
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _die_with_parent()
     if scratch is not None:
         # the worker's temporary files go into the run's directory, which the parent removes
         # even after a worker was killed; its beat goes beside them
@@ -81,6 +82,28 @@ def _process_init(fmu_file: str | None, mapping, scratch: str | None = None) -> 
     Finalize(None, _close_fmus, exitpriority=10)  # a worker ending normally frees its FMUs
     if fmu_file is not None:  # warm before the first job: the start-up is not in any batch
         worker_fmu(fmu_file, mapping)
+
+
+def _die_with_parent() -> None:
+    """On Linux the kernel kills this worker when its parent dies, however it
+    dies (SIGKILL included: no worker is left running a sweep for nobody)."""
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+    import multiprocessing
+    import signal
+
+    PR_SET_PDEATHSIG = 1
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    except (OSError, AttributeError):
+        return
+    parent = multiprocessing.parent_process()
+    if parent is not None and os.getppid() != parent.pid:  # it died before the prctl: go now
+        os._exit(1)
 
 
 def _close_fmus() -> None:
