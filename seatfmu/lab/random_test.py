@@ -488,6 +488,10 @@ def default_settle_s(record_s: float) -> float:
     return min(5.0, 0.1 * record_s)
 
 
+def _isolated(arguments: tuple) -> "RandomResult":
+    return random_test(*arguments)
+
+
 def random_test(params: dict | None = None, spectrum="class2", duration: float = 120.0, fs: float = 1000.0,
                 seed: int = 0, floor_csv=None, method: str = "sines", phi_max: float | None = None,
                 settle_s: float | None = None, fmu=None, chunk_s: float = 60.0, excerpt_s: float = 10.0,
@@ -507,9 +511,13 @@ def random_test(params: dict | None = None, spectrum="class2", duration: float =
     from ..report import progress_bar
 
     if fmu is None and mapping is not None and not mapping.native and not fmu_worker.in_worker():
-        # another exporter's FMU: in a worker process, so that its crash cannot take this one down
-        return fmu_worker.run_isolated(random_test, params, spectrum, duration, fs, seed, floor_csv, method,
-                                       phi_max, settle_s, None, chunk_s, excerpt_s, False, mapping, input_scale)
+        # another exporter's FMU: in a worker process of the one executor, so that its crash cannot
+        # take this one down and its hang meets the watchdog
+        from .executor import Executor
+
+        with Executor(1, fmu=False, mapping=mapping) as pool:
+            return pool.map(_isolated, [(params, spectrum, duration, fs, seed, floor_csv, method, phi_max,
+                                         settle_s, None, chunk_s, excerpt_s, False, mapping, input_scale)])[0]
     own = fmu is None
     fmu = fmu or SeatFMU(instance_name="random", mapping=mapping)
     foreign = getattr(fmu, "foreign", False)
