@@ -102,3 +102,38 @@ def test_step_timeout_is_a_positive_number(tmp_path, capsys):
     plan.write_text(PLAN.format(fault=0))
     assert main(["verify", str(plan), "--out", str(tmp_path / "o"), "--step-timeout", "0"]) == 2
     assert "--step-timeout" in capsys.readouterr().err
+
+
+MAPPING = DATA / "linear_seat_mapping.toml"
+
+
+@pytest.mark.parametrize("argv", [
+    ["random", "--duration", "4"],
+    ["sweep", "--frequencies", "2.0,3.0", "--workers", "2"],
+    ["sweep", "--frequencies", "2.0", "--workers", "1"],
+], ids=["random", "sweep 2 workers", "sweep 1 worker"])
+def test_a_crash_in_any_command_names_the_call_and_leaves_tmpdir_as_it_was(faulty_fmu, tmp_path, tmpdir_env,
+                                                                           capsys, argv):
+    code = main([*argv, "--fmu", str(faulty_fmu), "--mapping", str(MAPPING), "--set", "fault=1",
+                 "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip().split("\n")
+    errors = [line for line in err if line.startswith("seatfmu: error:")]
+    assert code == 1 and errors == [err[-1]] and "Traceback" not in "".join(err), err
+    assert "FaultySeat.fmu" in err[-1] and "fmi2DoStep at t = 0.5" in err[-1], err
+    assert list(tmpdir_env.iterdir()) == [] and _no_workers_left()
+    assert not (tmp_path / "out" / "manifest.json").exists()
+
+
+def test_a_study_leaves_no_scratch_space(tmp_path, tmpdir_env):
+    """No dask-scratch-space/ (nor anything else) in the working directory or $TMPDIR after a normal
+    study on 2 workers (a command of its own: this process keeps FMUs it opened until it exits)."""
+    import os
+
+    work = tmp_path / "work"
+    work.mkdir()
+    run = subprocess.run([sys.executable, "-m", "seatfmu.cli", "study", "--vary", "Kc=x2", "--method", "fmu",
+                          "--workers", "2", "--out", "st"], cwd=work, env={**os.environ, "TMPDIR": str(tmpdir_env)},
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    assert sorted(p.name for p in work.iterdir()) == ["st"]
+    assert list(tmpdir_env.iterdir()) == []
