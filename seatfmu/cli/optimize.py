@@ -91,7 +91,7 @@ def problem(args):
     if args.plan is not None:
         from ..workflows.plan import load_plan
 
-        loads = [(ld.name, tuple(sorted(ld.parameters.items()))) for ld in load_plan(args.plan).loads]
+        loads = opt.plan_loads(load_plan(args.plan), mapping if foreign else None)
     out = values.out(args)
     corners = [{**base, **{f.name: getattr(f, side) for f in free}} for side in ("lo", "hi")]
     if not foreign:

@@ -10,10 +10,11 @@ import argparse
 
 from ..errors import UsageError
 from ..fmu import presets
+from ..lab import ranges
 
-DEFAULT_MAX_RUNS = 5000  # sweep and crosscheck runs (one per amplitude and frequency)
+DEFAULT_MAX_RUNS = ranges.MAX_RUNS  # sweep and crosscheck runs (one per amplitude and frequency)
 DEFAULT_MAX_CASES = 1000  # study cases
-DEFAULT_MAX_DURATION_S = 24 * 3600.0  # random test: the ISO 2631 (1985) table ends at 24 h
+DEFAULT_MAX_DURATION_S = ranges.MAX_DURATION_S  # random test: the ISO 2631 (1985) table ends at 24 h
 MAX_WORKERS = 256
 
 

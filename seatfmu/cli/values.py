@@ -15,7 +15,7 @@ from ..lab import frequencies as grids
 from ..lab.frequencies import MAX_FREQUENCY_HZ, MIN_FREQUENCY_HZ  # noqa: F401  (the commands' range)
 from .options import MAX_WORKERS
 
-MAX_AMPLITUDE_PP_M = 1.0  # a seat laboratory's shaker; beyond it the floor input is absurd
+from ..lab.ranges import MAX_AMPLITUDE_PP_M, MIN_DURATION_S  # noqa: E402,F401  (the one set of ranges)
 
 CREATED: list = []  # output directories this command made (seatfmu.cli.main removes them again if left empty)
 
@@ -71,8 +71,8 @@ def spectrum_name(text: str, files: bool = False) -> str:
 def duration(text, what: str = "--duration", hi: float = float("inf")) -> float:
     """A random record's length: at least 2 s."""
     value = number(text, what, 0.0, hi)
-    if value < 2.0:
-        raise UsageError(f"{what} {text:g}: a random test needs at least 2 s")
+    if value < MIN_DURATION_S:
+        raise UsageError(f"{what} {text:g}: a random test needs at least {MIN_DURATION_S:g} s")
     return value
 
 

@@ -16,8 +16,9 @@ from __future__ import annotations
 import math
 
 from ..errors import UsageError
+from .ranges import FREQUENCY_HZ
 
-MIN_FREQUENCY_HZ, MAX_FREQUENCY_HZ = 0.01, 1000.0
+MIN_FREQUENCY_HZ, MAX_FREQUENCY_HZ = FREQUENCY_HZ  # (seatfmu.lab.ranges: the one set of ranges)
 
 
 class GridError(UsageError, ValueError):

@@ -21,6 +21,9 @@ import numpy as np
 
 from ..fmu import presets
 from . import excitation, iso2631
+from .ranges import MAX_ACCELERATION as MAX_ABS_FLOOR  # m/s2, about 100 g: beyond any cab floor or shaker
+from .ranges import MAX_SAMPLE_RATE_HZ, MIN_SAMPLE_RATE_HZ
+from .ranges import MIN_DURATION_S as MIN_RECORD_S  # a PSD needs whole segments after the settling time
 
 # Read at every step (one fmi2GetReal); the stop-impact counter once a chunk.
 RANDOM_OUTPUTS = ("a_seat", "a_suspension", "travel")
@@ -46,10 +49,8 @@ class RandomResult:
 # weighting reaches 80 Hz (its band-limiting low-pass sits at 100 Hz, so the
 # sample rate must be well above 200 Hz), and a sample rate far above what the
 # seat can respond to only multiplies the work.
-MIN_SAMPLE_RATE_HZ, MAX_SAMPLE_RATE_HZ = 250.0, 100_000.0
+# (their values: seatfmu.lab.ranges, the one set of ranges, imported above)
 SYNTHESIS_BAND_HZ = (0.2, 40.0)  # a synthesised record's components lie in this band
-MIN_RECORD_S = 2.0  # a PSD needs whole segments after the settling time
-MAX_ABS_FLOOR = 1000.0  # m/s2, about 100 g: beyond any cab floor or shaker
 _BLOCK = 65536  # components or samples handled at once: constant working memory
 # Up to this many samples a period (35 min at 1 kHz) a sum of sines comes from
 # one inverse FFT, exactly as sum_of_sines computes it; above, in pieces (the

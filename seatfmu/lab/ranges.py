@@ -10,7 +10,13 @@ MAX_TRANSMISSIBILITY = 1000.0
 MAX_ACCELERATION = 1000.0  # m/s2, about 100 g: no seat test's floor or seat
 MAX_TRAVEL_M = 1.0  # a seat suspension's stroke is a tenth of it
 MAX_DURATION_S = 24 * 3600.0  # a record: the ISO 2631 (1985) exposure table ends at 24 h
+MIN_DURATION_S = 2.0  # a random record: a PSD needs whole segments after the settling time
 MAX_SAMPLE_RATE_HZ = 1e5  # a record's sampling: a hundred times what a seat responds to
+# ISO 2631-1's Wk reaches 80 Hz and its band limit sits at 100 Hz: a record sampled below this cannot be assessed
+MIN_SAMPLE_RATE_HZ = 250.0
+# FMU runs of one command or plan (a sine run per amplitude, frequency and load; a random record per load
+# and repeat): beyond it a grid step or a count is a typo (the CLI's --max-runs default)
+MAX_RUNS = 5000
 
 
 def out_of_range(name: str, value: float) -> str | None:

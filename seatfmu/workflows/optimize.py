@@ -194,6 +194,31 @@ def check_outputs(problem: "Problem") -> None:
             raise ProblemError(f"{m}: the FMU {Path(problem.mapping.path).name} has no {need} output")
 
 
+def plan_loads(plan, mapping=None) -> list[tuple[str, tuple]]:
+    """A verification plan's loads as (name, overrides): each load's
+    parameters on top of the plan's [fmu] parameter_file (read strictly,
+    against ``mapping``'s FMU or ours) and [fmu] parameters, as ``seatfmu
+    verify`` layers them. The FMU itself (path, variables, scale) comes from
+    --fmu and --mapping, not the plan: a plan that names one is refused
+    rather than ignored (PlanError naming the keys)."""
+    from ..fmu import ssv
+    from .plan import PlanError
+
+    spec = plan.fmu
+    named = (["path"] if spec.path is not None else []) + sorted(spec.mapped) + (["scale"] if spec.scale else [])
+    if named:
+        raise PlanError(f"{plan.path}: [fmu] {', '.join(named)}: optimize runs on the FMU of --fmu and --mapping, "
+                        "not on a plan's; give them there (the plan's loads and [fmu] parameters are used)")
+    common = {}
+    if spec.parameter_file is not None:
+        try:  # the strict reader, as verify reads it
+            common.update(ssv.read(spec.parameter_file, fmu=None if mapping is None else mapping.path))
+        except ssv.SSVError as exc:
+            raise PlanError(f"{plan.path}: [fmu] parameter_file: {exc}") from None
+    common.update(spec.parameters)
+    return [(ld.name, tuple(sorted({**common, **ld.parameters}.items()))) for ld in plan.loads]
+
+
 def light_heavy_loads(base: dict) -> list[tuple[str, tuple]]:
     """The light and heavy loads the driver model offers, as (label, overrides):
     a rigid load of the seated share of a 55 kg and a 98 kg person, or the

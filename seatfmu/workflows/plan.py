@@ -25,7 +25,7 @@ from ..textfiles import parse_toml
 # ROLES, DEFAULT_NAMES and FMUSpec keep their old import paths here
 from ..fmu.mapping import DEFAULT_NAMES, ROLES, MappingError, parse_mapping  # noqa: F401
 from ..fmu.mapping import MappingSpec as FMUSpec
-from ..lab import frequencies, limits
+from ..lab import frequencies, limits, ranges
 from ..lab.limits import Limit
 
 
@@ -146,6 +146,18 @@ def _number(value, where: str, positive: bool = False, minimum: float | None = N
     return float(value)
 
 
+def _ranged(value, where: str, low: float, high: float, unit: str) -> float:
+    """A number in [low, high] (seatfmu.lab.ranges), else PlanError naming the key and the range."""
+    value = _number(value, where, positive=True)
+    if not low <= value <= high:
+        raise PlanError(f"{where}: {value:g} is outside {low:g} to {high:g} {unit}".rstrip())
+    return value
+
+
+def _frequency(value, where: str) -> float:
+    return _ranged(value, where, *ranges.FREQUENCY_HZ, "Hz")
+
+
 def _integer(value, where: str) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
         raise PlanError(f"{where}: expected an integer, got {value!r}")
@@ -186,9 +198,10 @@ def _body(value, base: Path, where: str) -> dict:
         raise PlanError(f"{where}: {exc}") from None
 
 
-def frequency_grid(value, where: str) -> list[float]:
+def frequency_grid(value, where: str, max_count: int | None = None) -> list[float]:
     """A list of frequencies, or ``{start, stop, step}`` (stop included), by
-    the one grid rule (seatfmu.lab.frequencies)."""
+    the one grid rule (seatfmu.lab.frequencies); more than ``max_count``
+    frequencies is refused before the grid is made."""
     if isinstance(value, list):
         values = [_number(v, where, positive=True) for v in value]
         if not values:
@@ -201,7 +214,8 @@ def frequency_grid(value, where: str) -> list[float]:
             raise PlanError(f"{where}: missing key {sorted(missing)[0]!r}")
         start, stop, step = (_number(table[k], f"{where}.{k}", positive=True) for k in ("start", "stop", "step"))
     try:
-        return frequencies.checked(values) if isinstance(value, list) else frequencies.grid(start, stop, step)
+        return frequencies.checked(values, max_count) if isinstance(value, list) \
+            else frequencies.grid(start, stop, step, max_count)
     except frequencies.GridError as exc:
         raise PlanError(f"{where}: {exc}", key=where) from None
 
@@ -244,11 +258,12 @@ def _random_settings(t: dict, base: Path, where: str) -> dict:
     if "duration_s" in t:
         if s["floor_csv"]:
             raise PlanError(f"{where}.duration_s: a measured floor_csv has its own duration")
-        s["duration_s"] = _number(t["duration_s"], f"{where}.duration_s", positive=True)
+        s["duration_s"] = _ranged(t["duration_s"], f"{where}.duration_s", ranges.MIN_DURATION_S,
+                                  ranges.MAX_DURATION_S, "s")
     if "seed" in t:
         s["seed"] = _integer(t["seed"], f"{where}.seed")
     if "fs_hz" in t:
-        s["fs_hz"] = _number(t["fs_hz"], f"{where}.fs_hz", positive=True)
+        s["fs_hz"] = _ranged(t["fs_hz"], f"{where}.fs_hz", ranges.MIN_SAMPLE_RATE_HZ, ranges.MAX_SAMPLE_RATE_HZ, "Hz")
     if "method" in t:
         if t["method"] not in ("sines", "gaussian"):
             raise PlanError(f"{where}.method: {t['method']!r} is not 'sines' or 'gaussian'")
@@ -305,7 +320,8 @@ def _exposure_settings(t: dict, base: Path, where: str) -> dict:
         tasks = parse_tasks(t.get("tasks"), base, f"{where}.tasks")
     except DutyError as exc:
         raise PlanError(f"{where}: {exc}" if not str(exc).startswith(where) else str(exc)) from None
-    fs = _number(t["fs_hz"], f"{where}.fs_hz", positive=True) if "fs_hz" in t else RANDOM_DEFAULTS["fs_hz"]
+    fs = _ranged(t["fs_hz"], f"{where}.fs_hz", ranges.MIN_SAMPLE_RATE_HZ, ranges.MAX_SAMPLE_RATE_HZ, "Hz") \
+        if "fs_hz" in t else RANDOM_DEFAULTS["fs_hz"]
     return {"tasks": tasks, "fs_hz": fs}
 
 
@@ -313,11 +329,12 @@ def _sweep_settings(t: dict, where: str, kind: str) -> dict:
     for key in ("amplitude_pp_m", "frequencies_hz"):
         if key not in t:
             raise PlanError(f"{where}: a {kind} test needs {key!r}")
-    s = {"amplitude_pp_m": _number(t["amplitude_pp_m"], f"{where}.amplitude_pp_m", positive=True),
-         "frequencies_hz": frequency_grid(t["frequencies_hz"], f"{where}.frequencies_hz"),
+    s = {"amplitude_pp_m": _ranged(t["amplitude_pp_m"], f"{where}.amplitude_pp_m", 0.0,
+                                   ranges.MAX_AMPLITUDE_PP_M, "m peak to peak"),
+         "frequencies_hz": frequency_grid(t["frequencies_hz"], f"{where}.frequencies_hz", ranges.MAX_RUNS),
          "vehicle_frequency_hz": 2.6}
     if "vehicle_frequency_hz" in t:
-        s["vehicle_frequency_hz"] = _number(t["vehicle_frequency_hz"], f"{where}.vehicle_frequency_hz", positive=True)
+        s["vehicle_frequency_hz"] = _frequency(t["vehicle_frequency_hz"], f"{where}.vehicle_frequency_hz")
     return s
 
 
@@ -334,7 +351,7 @@ def _at(value, where: str) -> tuple:
         limits = {k: parse_limit(point[k], f"{w}.{k}") for k in ("seat", "suspension") if k in point}
         if not limits:
             raise PlanError(f"{w}: give a 'seat' or 'suspension' limit")
-        out.append((_number(point["frequency_hz"], f"{w}.frequency_hz", positive=True), limits))
+        out.append((_frequency(point["frequency_hz"], f"{w}.frequency_hz"), limits))
     return tuple(out)
 
 
@@ -370,6 +387,14 @@ def _test(t: dict, index: int, loads: tuple, base: Path, where: str) -> Test:
     at = _at(t["at"], f"{where}.at") if "at" in t else ()
     return Test(name=name, kind=kind, loads=tuple(names), limits=limits, settings=settings, at=at,
                 description=str(t.get("description", "")))
+
+
+def _runs(test: Test) -> int:
+    """The FMU runs of a test: a sine run per load and frequency, a record per load and repeat (or task)."""
+    s = test.settings
+    per_load = len(s["frequencies_hz"]) if "frequencies_hz" in s else len(s["tasks"]) if "tasks" in s \
+        else s.get("repeats", 1)
+    return len(test.loads) * per_load
 
 
 def shipped_plans() -> dict[str, Path]:
@@ -436,12 +461,18 @@ def _plan(data: dict, path: Path, raw: bytes, text: str) -> Plan:
     raw_tests = data.get("test")
     if not isinstance(raw_tests, list) or not raw_tests:
         raise PlanError("no [[test]]: a plan needs at least one test")
-    tests = []
+    tests, runs, names = [], 0, set()
     for i, t in enumerate(raw_tests):
         test = _test(t, i, tuple(loads), base, f"[[test]] {i + 1}")
-        if any(x.name == test.name for x in tests):
+        if test.name in names:
             raise PlanError(f"test {test.name!r}: a second test with this name")
+        names.add(test.name)
         tests.append(test)
+        runs += _runs(test)
+        if runs > ranges.MAX_RUNS:  # the work, bounded before any test runs (and before the rest is read)
+            raise PlanError(f"plan: {len(raw_tests)} tests make more than {ranges.MAX_RUNS} FMU runs ({runs} in the "
+                            f"first {i + 1}: a sine run per load and frequency, a record per load and repeat); "
+                            "split the plan")
     rtol = 0.02
     if "regression" in data:
         reg = _table(data["regression"], "[regression]")
