@@ -57,6 +57,12 @@ def drawn(fig) -> list[str]:
     return out
 
 
+def literal(text: str) -> str:
+    """A plan's name as matplotlib draws it literally: a ``$`` would start mathtext
+    (``$\\frac{1}{$`` is a parse error, not a title)."""
+    return str(text).replace("$", r"\$")
+
+
 def _png(fig) -> tuple[str, list]:
     """A figure as base64 PNG, 1100 px wide for an 11-inch figure (the
     page's width), and what it draws."""
@@ -73,9 +79,9 @@ def plot_transmissibility(runs: list[dict], limits: list[tuple]) -> str:
     """The sweep or resonance runs of a test (one curve per load), with its limits drawn."""
     from .report import transmissibility_figure
 
-    curves = [(r["load"], r["curves"]["transmissibility"]["frequency_hz"],
+    curves = [(literal(r["load"]), r["curves"]["transmissibility"]["frequency_hz"],
                {k: v for k, v in r["curves"]["transmissibility"].items() if k != "frequency_hz"}) for r in runs]
-    breakaway = {r["load"]: r["metrics"].get("breakaway_frequency_hz") for r in runs}
+    breakaway = {literal(r["load"]): r["metrics"].get("breakaway_frequency_hz") for r in runs}
     vehicle = runs[0]["metrics"].get("vehicle_frequency_hz")
     return _png(transmissibility_figure(curves, vehicle, breakaway, limits=limits))
 
@@ -88,7 +94,7 @@ def plot_psd(run: dict) -> str:
     f = np.asarray(c["frequency_hz"], float)
     curves = {"floor (Welch)": np.asarray(c["floor"], float), "seat (Welch)": np.asarray(c["seat"], float)}
     check = run["curves"].get("input")
-    return _png(psd_figure(f, curves, title=f"{run['name']}, {run['load']}", input_check=check))
+    return _png(psd_figure(f, curves, title=literal(f"{run['name']}, {run['load']}"), input_check=check))
 
 
 def plot_event(run: dict, beta: float | None) -> str:
@@ -97,7 +103,7 @@ def plot_event(run: dict, beta: float | None) -> str:
 
     e = run["curves"]["event"]
     return _png(time_history_figure(e["time_s"], {"floor": e["a_floor"], "seat": e["a_seat"]}, e.get("travel"),
-                                    beta, title=f"{run['name']}, {run['load']}", mark="seat"))
+                                    beta, title=literal(f"{run['name']}, {run['load']}"), mark="seat"))
 
 
 def _exposure_tasks(run: dict) -> str:
@@ -263,7 +269,7 @@ def render(summary: dict) -> str:
                            f"VDV {_fmt(day['vdv'])} m/s¹·⁷⁵, {e(day['vdv_verdict'])} (Directive 2002/44/EC; "
                            "vertical axis only, a lower bound).</p>")
                 out.append(_exposure_tasks(r))
-                out.append(_img(_png(exposure_figure(r["curves"]["exposure"]["day"], f"{name}, {r['load']}")),
+                out.append(_img(_png(exposure_figure(r["curves"]["exposure"]["day"], literal(f"{name}, {r['load']}"))),
                                 f"daily exposure, {name}, {r['load']}"))
         else:
             out.append(_img(plot_transmissibility(runs, _limits_drawn(runs, runs[0]["kind"])),

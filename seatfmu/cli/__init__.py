@@ -70,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     on stderr (SEATFMU_DEBUG=1 adds the traceback of an unexpected one)."""
     previous = signal.signal(signal.SIGTERM, _on_sigterm) if _main_thread() else None
     CREATED.clear()
-    code = None
+    code = args = None
     try:
         args = build_parser().parse_args(argv)
         code = args.func(args)
@@ -78,13 +78,9 @@ def main(argv: list[str] | None = None) -> int:
     except SeatfmuError as exc:  # the library's and the arguments': each knows its exit status
         return _fail(exc, exc.exit_status)
     except KeyboardInterrupt:
-        print("seatfmu: error: interrupted (finished points are kept: rerun with --resume to continue)",
-              file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _fail(f"interrupted{_kept(args)}", EXIT_INTERRUPTED)
     except Terminated:
-        print("seatfmu: error: terminated (finished points are kept: rerun with --resume to continue)",
-              file=sys.stderr)
-        return EXIT_TERMINATED
+        return _fail(f"terminated{_kept(args)}", EXIT_TERMINATED)
     except BrokenPipeError:  # the reader stopped reading (seatfmu params | head): nothing to report
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_BROKEN_PIPE
@@ -115,6 +111,13 @@ def main(argv: list[str] | None = None) -> int:
                     path.rmdir()
                 except OSError:
                     pass
+
+
+def _kept(args) -> str:
+    """What an interrupted command keeps: finished points for --resume where it takes --resume."""
+    if args is not None and hasattr(args, "resume"):
+        return " (finished points are kept: rerun with --resume to continue)"
+    return " (no result written)" if args is not None and hasattr(args, "out") else ""
 
 
 def _fail(message, code: int) -> int:

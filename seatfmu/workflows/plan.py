@@ -131,8 +131,13 @@ def _table(value, where: str) -> dict:
 
 
 def _string(value, where: str) -> str:
+    """A one-line name or value: no control character (a test's name becomes a
+    JUnit testcase, an HTML heading and a plot title)."""
     if not isinstance(value, str) or not value.strip():
         raise PlanError(f"{where}: expected a non-empty string, got {value!r}")
+    bad = next((ch for ch in value if ord(ch) < 0x20 or 0x7f <= ord(ch) < 0xa0), None)
+    if bad is not None:
+        raise PlanError(f"{where}: {value!r} holds a control character ({bad!r}); give a one-line text")
     return value
 
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -441,6 +442,41 @@ def _worker(job: tuple) -> tuple:
 REGRESSION_CURVES = {"transmissibility": ("seat", "suspension"), "psd": ("floor", "seat")}
 
 
+def check_baseline(base, path, runs: list[tuple[str, str]]) -> None:
+    """A baseline (a verify results.json) the plan's ``runs`` (test name,
+    load) can be compared with: the shape regression_checks reads, and at
+    least one of the runs in it (a baseline of another plan would pass with
+    no check at all). PlanError naming the file and what is wrong."""
+    where = f"--baseline {path}"
+    if not isinstance(base, dict) or not isinstance(base.get("tests"), list):
+        raise PlanError(f"{where}: not a seatfmu verify result (no list of tests)")
+    have = set()
+    for i, t in enumerate(base["tests"]):
+        if not (isinstance(t, dict) and isinstance(t.get("name"), str) and isinstance(t.get("load"), str)
+                and isinstance(t.get("metrics"), dict) and isinstance(t.get("curves", {}), dict)):
+            raise PlanError(f"{where}: tests[{i}] is not a verify test result (name, load, metrics, curves)")
+        for curve, columns in REGRESSION_CURVES.items():
+            c = t.get("curves", {}).get(curve)
+            if c is not None and not _columns(c, ("frequency_hz", *columns)):
+                raise PlanError(f"{where}: tests[{i}] ({t['name']!r}, {t['load']!r}): curve {curve!r} is not "
+                                "columns of numbers of one length")
+        have.add((t["name"], t["load"]))
+    if not have & set(runs):
+        raise PlanError(f"{where}: holds none of this plan's tests and loads (it has "
+                        f"{', '.join(sorted(f'{n!r} / {ld!r}' for n, ld in have)[:3]) or 'none'}): "
+                        "a baseline of another plan compares nothing")
+
+
+def _columns(curve, names) -> bool:
+    """``curve`` is {name: [number or null, ...]} with every present column of one, non-zero length."""
+    if not isinstance(curve, dict):
+        return False
+    cols = [curve[k] for k in names if k in curve]
+    return all(isinstance(c, list) and c and len(c) == len(cols[0])
+               and all(v is None or (isinstance(v, (int, float)) and not isinstance(v, bool)) for v in c)
+               for c in cols)
+
+
 def regression_checks(result: dict, baseline: dict, rtol: float) -> list[dict]:
     """Every numeric metric within rtol of the baseline's (relative), every
     curve within rtol of the baseline curve's peak at every point."""
@@ -516,6 +552,8 @@ def _run_plan(plan, fmu, out, workers, baseline, resume, progress, scheduler=Non
             raise PlanError(f"{bpath}: not a readable baseline ({exc})") from None
     jobs = [(f"{ti}-{li}", test, ld, params[ld], info) for ti, test in enumerate(plan.tests)
             for li, ld in enumerate(test.loads)]
+    if base is not None:  # before any test runs: a baseline that cannot be compared is refused, not passed
+        check_baseline(base, bpath, [(j[1].name, j[2]) for j in jobs])
     checkpoint = _checkpoint(plan, info, Path(out), resume) if out is not None else None
     done = dict(checkpoint.done) if checkpoint is not None else {}
     todo = [j for j in jobs if j[0] not in done]
@@ -626,8 +664,19 @@ def write_junit(summary: dict, path: Path) -> Path:
                 failure.text = check_text(c)
             if r.get("notes"):  # what the tester writes in the margin, on every case of the run
                 ET.SubElement(case, "system-out").text = "\n".join(f"note: {n}" for n in r["notes"])
+    for element in root.iter():  # what XML 1.0 cannot hold (a control character from the Python API's names)
+        element.text = _xml_text(element.text)
+        for key, value in element.attrib.items():
+            element.set(key, _xml_text(value))
     ET.ElementTree(root).write(path, encoding="utf-8", xml_declaration=True)
     return path
+
+
+_XML_ILLEGAL = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff]")
+
+
+def _xml_text(text):
+    return text if text is None else _XML_ILLEGAL.sub("\ufffd", text)
 
 
 def case_time(run: dict) -> float:
