@@ -380,20 +380,43 @@ _PEAK_CHILD = ("import sys\nfrom seatfmu.cli import main\nrc = main(sys.argv[1:]
                "print('VmHWM', hwm)\nsys.exit(rc)\n")
 
 
+def _peak_rss(argv, tmp):
+    """(peak resident MB, wall s) of one seatfmu command (``argv``, run in ``tmp``) in its own child process."""
+    cmd = [sys.executable, "-c", _PEAK_CHILD, *argv]
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp)
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd[3:])} failed: {proc.stderr[-500:]}")
+    kb = [line.split()[1] for line in proc.stdout.splitlines() if line.startswith("VmHWM ")][-1]
+    return int(kb) / 1024, wall
+
+
 def _random_peak_rss(duration, method, out):
     """(peak resident MB, wall s) of one `seatfmu random` run in its own child process."""
     import tempfile
 
     with tempfile.TemporaryDirectory(dir=HERE) as tmp:
-        cmd = [sys.executable, "-c", _PEAK_CHILD, "random", "--spectrum", "class2", "--duration", str(duration),
-               "--method", method, "--out", str(Path(tmp) / out)]
-        t0 = time.perf_counter()
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        wall = time.perf_counter() - t0
-        if proc.returncode != 0:
-            raise RuntimeError(f"{' '.join(cmd[3:])} failed: {proc.stderr[-500:]}")
-    kb = [line.split()[1] for line in proc.stdout.splitlines() if line.startswith("VmHWM ")][-1]
-    return int(kb) / 1024, wall
+        return _peak_rss(["random", "--spectrum", "class2", "--duration", str(duration), "--method", method,
+                          "--out", str(Path(tmp) / out)], tmp)
+
+
+def bench_verify_memory(duration=2400.0):
+    """Peak resident memory of `seatfmu verify` on a plan of one random test
+    (class II, 1 kHz, ``duration``, on one worker: in its own process)
+    against `seatfmu random` on the same record: the plan's test streams
+    the record as the command does, its input check holding no more."""
+    import tempfile
+
+    plan = (f'title = "memory"\n[[test]]\nname = "ride"\nkind = "random"\nspectrum = "class2"\n'
+            f"duration_s = {duration:g}\nfs_hz = 1000\n")
+    with tempfile.TemporaryDirectory(dir=HERE) as tmp:
+        (Path(tmp) / "plan.toml").write_text(plan)
+        random_mb, random_s = _peak_rss(["random", "--spectrum", "class2", "--duration", f"{duration:g}",
+                                         "--out", "random"], tmp)
+        verify_mb, verify_s = _peak_rss(["verify", "plan.toml", "--workers", "1", "--out", "verify"], tmp)
+    return {"duration_s": duration, "random_peak_rss_mb": random_mb, "verify_peak_rss_mb": verify_mb,
+            "ratio": verify_mb / random_mb, "random_wall_s": random_s, "verify_wall_s": verify_s}
 
 
 def bench_memory(duration=3600.0):
@@ -584,6 +607,7 @@ def main(argv=None):
     optim = bench_optimize(quick, smoke)
     eff = bench_efficiency(smoke)
     memory = None if args.skip_memory else bench_memory(60.0 if smoke else 3600.0)
+    verify_memory = None if args.skip_memory else bench_verify_memory(60.0 if smoke else 2400.0)
 
     results = {
         "fmu_vs_reference_speedup": ref["speedup_c"],
@@ -602,9 +626,11 @@ def main(argv=None):
         "peak_rss_mb_4h": (memory["runs"]["sines_14400s"]["peak_rss_mb"]
                            if memory and memory["duration_s"] == 3600.0 else None),
         "memory_growth_mb_per_hour": memory["growth_mb_per_hour"] if memory else None,
+        "verify_vs_random_peak_rss": verify_memory["ratio"] if verify_memory else None,
         "details": {"fmu_vs_reference": ref, "harness": harness, "parallel_scaling": scaling,
                     "random_command": random_cmd, "verify": plans, "linearized": lin, "study": study, "fit": fit,
-                    "real_time_factor": rtf, "memory_1h": memory, "runaway": runaway},
+                    "real_time_factor": rtf, "memory_1h": memory, "runaway": runaway,
+                    "verify_memory": verify_memory},
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version(),
                     "processor": platform.processor()},
         "quick": quick, "smoke": smoke,
@@ -664,6 +690,11 @@ def main(argv=None):
                          "<= 40 MB" if m == "sines" else "flat",
                          f"peak {r1['peak_rss_mb']:.0f} MB at {d / 3600:g} h, {r4['peak_rss_mb']:.0f} MB at "
                          f"{4 * d / 3600:g} h"))
+    if verify_memory:
+        vm = verify_memory
+        rows.append((f"verify vs random, peak memory, {vm['duration_s'] / 60:.0f}-minute random test",
+                     f"{vm['ratio']:.2f}x", "<= 1.10x",
+                     f"{vm['verify_peak_rss_mb']:.0f} MB vs {vm['random_peak_rss_mb']:.0f} MB (one worker, 1 kHz)"))
     for name, v in plans.items():
         rows.append((f"verify {name}", f"{v['serial_s']:.1f} s", "", f"{v['two_workers_s']:.1f} s on 2 workers"))
     rows.append((f"optimize, FMU trials per second ({optim['duration_s']:g} s records)",

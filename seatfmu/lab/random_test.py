@@ -77,6 +77,12 @@ class FloorRecord:
     def whole(self) -> tuple[np.ndarray, np.ndarray]:
         return self.times(0, self.n - 1), self.values(0, self.n - 1)
 
+    def samples(self, n: int) -> np.ndarray:
+        """a[0..n-1] (the values :meth:`whole` gives) as an array the caller
+        may overwrite: one array, for a check of the whole record that holds
+        no more than the record itself."""
+        return self.values(0, self.n - 1)[:n]
+
 
 class _SinesRecord(FloorRecord):
     """Sum of sines with random phases, the components and phases of
@@ -139,6 +145,13 @@ class _SinesRecord(FloorRecord):
                 spec[k] = 0.5 * self.amp[b:b + _BLOCK] * np.exp(1j * (self.phi[b:b + _BLOCK] - math.pi / 2 + turn))
             np.fft.irfft(spec, n=size, norm="forward", out=period[r::pieces])
         return period
+
+    def samples(self, n: int) -> np.ndarray:
+        if self._period_args is not None and n == self._period_args[0]:
+            # exactly one period: the period itself, given away (read again, it would be made again)
+            period, self._period_cache = self.period, None
+            return period
+        return self.values(0, n - 1)
 
     def values(self, i, j):
         period = self.period
@@ -228,6 +241,9 @@ class _MeasuredRecord(FloorRecord):
 
     def values(self, i, j):
         return self.a[i:j + 1]
+
+    def samples(self, n: int) -> np.ndarray:
+        return self.a[:n].copy()  # the record's own array stays as read
 
 
 def _check_band_power(psd, f_min: float, f_max: float, what) -> None:

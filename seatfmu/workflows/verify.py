@@ -152,7 +152,41 @@ def _band_average(x: np.ndarray, n: int) -> np.ndarray:
     return x[: k * n].reshape(k, n).mean(axis=1)
 
 
-def input_check(a: np.ndarray, fs: float, target, tolerance: float | None, band, resolution_hz: float) -> dict:
+class _Spectrum:
+    """The DFT X[j] = sum_k x[k] exp(-2 pi i j k / n) of a real record x
+    (j = 0..n/2), computed in x's own memory: an even-length record is read
+    as n/2 complex samples z[k] = x[2k] + i x[2k+1], transformed in place,
+    and X taken from Z a block of bins at a time,
+    X[j] = (Z[j] + conj Z[m-j]) / 2 - i exp(-2 pi i j / n) (Z[j] - conj Z[m-j]) / 2
+    with m = n/2: the whole record's spectrum with no copy of it (numpy's
+    rfft holds the record, a copy and the spectrum, three times its size).
+    An odd-length record takes numpy's rfft."""
+
+    def __init__(self, x: np.ndarray):
+        self.n = len(x)
+        if self.n % 2:
+            self.full = np.fft.rfft(x)
+            return
+        self.full = None
+        z = x.view(np.complex128)
+        try:  # numpy >= 2.0: in place, and no plan of the record's length kept afterwards
+            self.z = np.fft.fft(z, out=z)
+        except TypeError:  # older numpy: scipy's, in place as well
+            import scipy.fft
+
+            self.z = scipy.fft.fft(z, overwrite_x=True, workers=1)
+
+    def bins(self, j0: int, j1: int) -> np.ndarray:
+        if self.full is not None:
+            return self.full[j0:j1]
+        m = self.z.size
+        j = np.arange(j0, j1)
+        zj, zc = self.z[j % m], np.conj(self.z[(m - j) % m])
+        return 0.5 * (zj + zc) - 0.5j * np.exp(-2j * np.pi * j / self.n) * (zj - zc)
+
+
+def input_check(a: np.ndarray, fs: float, target, tolerance: float | None, band, resolution_hz: float,
+                overwrite: bool = False) -> dict:
     """The floor PSD the FMU received against the target.
 
     The estimate is the periodogram of the whole record, averaged over bands
@@ -161,16 +195,28 @@ def input_check(a: np.ndarray, fs: float, target, tolerance: float | None, band,
     exactly, with none of the statistical scatter (about +-20 % at 0.1 Hz
     from 2 minutes) a Welch estimate of a random-phase signal has. The
     deviation is max |PSD - target| over the band, relative to the target's
-    peak there. ``band`` None: where the target exceeds 1 % of its peak."""
-    x = a - a.mean()
+    peak there. ``band`` None: where the target exceeds 1 % of its peak.
+    ``overwrite``: ``a`` may be changed (its mean removed in place). The
+    bands are formed a block at a time: besides ``a`` only its spectrum is
+    held whole."""
+    x = np.ascontiguousarray(a, dtype=float) if overwrite else np.array(a, dtype=float)
+    x -= x.mean()
     n = len(x)
-    spec = np.fft.rfft(x) / n
-    f = np.fft.rfftfreq(n, 1.0 / fs)
-    df = f[1] - f[0]
-    p = 2.0 * np.abs(spec) ** 2 / df
+    spectrum = _Spectrum(x)  # the record's DFT, computed in x's own memory
+    step = 1.0 / (n * (1.0 / fs))  # np.fft.rfftfreq's bin spacing
+    df = step  # f[1] - f[0]
     nb = max(1, int(round(resolution_hz / df)))
-    fb, pb = _band_average(f[1:], nb), _band_average(p[1:], nb)
-    tb = _band_average(np.asarray(target(f[1:]), dtype=float), nb)
+    bands = (n // 2) // nb
+    fb, pb, tb = np.empty(bands), np.empty(bands), np.empty(bands)
+    per_block = max(1, (1 << 16) // nb)  # bands a block: constant working memory
+    for b0 in range(0, bands, per_block):
+        b1 = min(bands, b0 + per_block)
+        j0, j1 = 1 + b0 * nb, 1 + b1 * nb  # the bins of bands b0..b1-1 (bin 0, the mean, left out)
+        f = np.arange(j0, j1) * step
+        fb[b0:b1] = _band_average(f, nb)
+        pb[b0:b1] = _band_average(2.0 * np.abs(spectrum.bins(j0, j1) / n) ** 2 / df, nb)
+        tb[b0:b1] = _band_average(np.asarray(target(f), dtype=float), nb)
+    del spectrum, x
     if band is None:
         above = np.nonzero(tb >= 0.01 * tb.max())[0]
         band = [float(fb[above[0]]), float(fb[above[-1]])]
@@ -203,10 +249,13 @@ def plan_random(fmu, params: dict, s: dict) -> tuple[dict, dict, dict]:
     """A plan's random test: the lab's random_test on the open ``fmu`` with the
     test's settings ``s``; returns its metrics, curves and notes about the input."""
     from ..lab import excitation
-    from ..lab.random_test import floor_input, random_test
+    from ..lab.random_test import random_test
 
     reference = s["reference_weighted_input"]
     scale = reference_scale(s) if reference is not None and not s["floor_csv"] else 1.0
+    # the input check first: it holds the whole record and its spectrum, which then are
+    # gone before the test streams the record again (the two peaks do not add up)
+    check = received_input_check(s, scale) if s["spectrum"] is not None else None
     result = random_test(params, s["spectrum"], s["duration_s"], s["fs_hz"], s["seed"], s["floor_csv"], s["method"],
                          s["phi_max"], s["settle_s"], fmu=fmu, excerpt_s=5.0, input_scale=scale)
     metrics = dict(result.metrics)
@@ -225,20 +274,7 @@ def plan_random(fmu, params: dict, s: dict) -> tuple[dict, dict, dict]:
     shown = f <= 20.0
     curves = {"psd": {"frequency_hz": f[shown], "floor": result.psd["floor"][shown],
                       "seat": result.psd["seat"][shown]}}
-    if s["spectrum"] is not None:
-        name = excitation.read_psd_csv(s["spectrum"]) if str(s["spectrum"]).lower().endswith(".csv") \
-            else s["spectrum"]
-        kw = {"phi_max": s["phi_max"]} if s["phi_max"] is not None else {}
-        level = scale ** 2
-
-        def target(x):
-            return level * excitation.spectrum_psd(x, name, **kw)
-
-        # the record the FMU received, whole (the test streamed it)
-        _, a, _, _ = floor_input(s["spectrum"], s["duration_s"], fs, s["seed"], s["floor_csv"], s["method"],
-                                 s["phi_max"])
-        record = a if s["floor_csv"] else a[:int(round(s["duration_s"] * fs))] * scale
-        check = input_check(record, fs, target, s["input_tolerance"], s["input_band_hz"], s["input_resolution_hz"])
+    if check is not None:
         metrics["input_psd_deviation"] = check["deviation"]
         curves["input"] = check
     # the worst event: 5 s around the largest seat acceleration after settling
@@ -248,6 +284,31 @@ def plan_random(fmu, params: dict, s: dict) -> tuple[dict, dict, dict]:
         curves["event"]["travel"] = ex["travel"]
     info["notes"] = list(result.notes)
     return metrics, curves, info
+
+
+def received_input_check(s: dict, scale: float) -> dict:
+    """:func:`input_check` of the record a random test with settings ``s``
+    gives the FMU (times ``scale``), against the spectrum's target: the record
+    made once more, as one array checked in place."""
+    from ..lab import excitation
+    from ..lab.random_test import floor_record
+
+    name = excitation.read_psd_csv(s["spectrum"]) if str(s["spectrum"]).lower().endswith(".csv") else s["spectrum"]
+    kw = {"phi_max": s["phi_max"]} if s["phi_max"] is not None else {}
+    level = scale ** 2
+
+    def target(x):
+        return level * excitation.spectrum_psd(x, name, **kw)
+
+    floor = floor_record(s["spectrum"], s["duration_s"], s["fs_hz"], s["seed"], s["floor_csv"], s["method"],
+                         s["phi_max"])
+    fs = floor.fs
+    received = floor.samples(floor.n if s["floor_csv"] else int(round(s["duration_s"] * fs)))
+    del floor
+    if not s["floor_csv"]:
+        received *= scale
+    return input_check(received, fs, target, s["input_tolerance"], s["input_band_hz"], s["input_resolution_hz"],
+                       overwrite=True)
 
 
 def run_sweep(test, params: dict, info: FMUInfo) -> tuple[dict, dict, dict]:
@@ -570,6 +631,7 @@ def _run_plan(plan, fmu, out, workers, baseline, resume, progress, scheduler=Non
         except RunError as exc:  # the FMU crashed or hung: the plan's verdict is no verdict
             raise PlanError(str(exc)) from None
     results = [done[j[0]] for j in jobs]
+    _release_heap()
     for r in results:
         r["checks"] = [c for c in r["checks"] if not c["metric"].startswith("baseline ")]
         if base is not None:
@@ -590,6 +652,20 @@ def _run_plan(plan, fmu, out, workers, baseline, resume, progress, scheduler=Non
         write_outputs(summary, Path(out), common_parameters(plan, info))
         checkpoint.remove()
     return summary
+
+
+def _release_heap() -> None:
+    """Give the memory the tests freed back to the system before the report is
+    drawn (glibc keeps a streamed test's freed chunks in its heap; the report's
+    figures would otherwise add to them, not reuse them)."""
+    import ctypes
+    import sys
+
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL(None).malloc_trim(0)
+        except (OSError, AttributeError):  # not glibc
+            pass
 
 
 def _collect(answer: tuple) -> tuple:
