@@ -631,7 +631,6 @@ def _run_plan(plan, fmu, out, workers, baseline, resume, progress, scheduler=Non
         except RunError as exc:  # the FMU crashed or hung: the plan's verdict is no verdict
             raise PlanError(str(exc)) from None
     results = [done[j[0]] for j in jobs]
-    _release_heap()
     for r in results:
         r["checks"] = [c for c in r["checks"] if not c["metric"].startswith("baseline ")]
         if base is not None:
@@ -652,20 +651,6 @@ def _run_plan(plan, fmu, out, workers, baseline, resume, progress, scheduler=Non
         write_outputs(summary, Path(out), common_parameters(plan, info))
         checkpoint.remove()
     return summary
-
-
-def _release_heap() -> None:
-    """Give the memory the tests freed back to the system before the report is
-    drawn (glibc keeps a streamed test's freed chunks in its heap; the report's
-    figures would otherwise add to them, not reuse them)."""
-    import ctypes
-    import sys
-
-    if sys.platform.startswith("linux"):
-        try:
-            ctypes.CDLL(None).malloc_trim(0)
-        except (OSError, AttributeError):  # not glibc
-            pass
 
 
 def _collect(answer: tuple) -> tuple:
