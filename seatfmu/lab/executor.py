@@ -20,6 +20,14 @@ An FMU of another exporter (``mapping`` not our own) never runs in the
 caller's process: it gets a worker process even for one job (so that its
 crash cannot take ours down), unless this process is a worker already.
 
+In a process pool every FMU call runs under a watchdog (seatfmu.fmu.watchdog):
+a worker stuck in one call for ``step_timeout`` seconds is killed, and a
+worker that dies is named by the FMU, the call and its time (a RunError
+either way). Each worker dies with this process however it ends
+(PR_SET_PDEATHSIG, Linux), and its temporary files (an FMU a job unpacks)
+go into the pool's own directory, removed when the block ends. On Dask the
+scheduler's workers are their own: no watchdog there.
+
 A job is ``fn(item, *args)``, a module-level function; it finds its FMU with
 ``worker_fmu(executor.fmu_file, executor.mapping)``, which loads it once per
 worker (and once per process when inline) and reuses it. ``map`` returns the
@@ -291,7 +299,7 @@ class Executor:
                 for future in finished:
                     yield futures[future], self._outcome(future.result, return_exceptions)
                 self._seen_workers.update(self._workers())
-                if pending and not finished:
+                if pending:  # also while other workers finish jobs: one of them may hang meanwhile
                     self._check_hang()
         except BaseException:
             for f in futures:
