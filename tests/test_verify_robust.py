@@ -129,3 +129,59 @@ def test_an_interruption_mentions_resume_only_where_the_command_takes_it(tmp_pat
     err = capsys.readouterr().err.strip().split("\n")
     assert len(err) == 1 and err[0].startswith("seatfmu: error: interrupted"), err
     assert ("--resume" in err[0]) == resumable, err
+
+
+RESUMED = """
+title = "small"
+[[load]]
+name = "56 kg"
+[[load]]
+name = "80 kg"
+parameters = { m0 = 80.0 }
+[[test]]
+name = "ride"
+kind = "random"
+spectrum = "class2"
+duration_s = 10
+fs_hz = 500
+seed = 2
+[[test]]
+name = "isolation"
+kind = "sweep"
+amplitude_pp_m = 0.025
+frequencies_hz = [2.6]
+"""
+
+
+def _without_run_facts(out):
+    """A verify result's files with its documented run facts taken out: each test's
+    time_s and the resumed list (results.json), the time attributes (junit.xml)."""
+    res = json.loads((out / "results.json").read_text())
+    res.pop("resumed")
+    for t in res["tests"]:
+        t.pop("time_s")
+    junit = ET.parse(out / "junit.xml").getroot()
+    for element in junit.iter():
+        element.attrib.pop("time", None)
+    return res, ET.tostring(junit), (out / "report.html").read_bytes(), (out / "parameters.ssv").read_bytes()
+
+
+def test_a_resumed_result_is_the_uninterrupted_one_but_for_its_run_facts(tmp_path, monkeypatch):
+    from seatfmu import results
+
+    plan = tmp_path / "plan.toml"
+    plan.write_text(RESUMED)
+    verify.run_plan(plan, out=tmp_path / "whole", workers=1)
+    put = results.Checkpoint.put
+
+    def interrupted(self, key, value):
+        put(self, key, value)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(results.Checkpoint, "put", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        verify.run_plan(plan, out=tmp_path / "part", workers=1)
+    monkeypatch.setattr(results.Checkpoint, "put", put)
+    resumed = verify.run_plan(plan, out=tmp_path / "part", workers=1, resume=True)
+    assert resumed["resumed"] == ["0-0"]
+    assert _without_run_facts(tmp_path / "part") == _without_run_facts(tmp_path / "whole")
