@@ -137,3 +137,17 @@ def test_a_study_leaves_no_scratch_space(tmp_path, tmpdir_env):
     assert run.returncode == 0, run.stderr
     assert sorted(p.name for p in work.iterdir()) == ["st"]
     assert list(tmpdir_env.iterdir()) == []
+
+
+def test_step_timeout_reaches_every_command_on_another_fmu(faulty_fmu, tmp_path, tmpdir_env, capsys):
+    """sweep's --step-timeout is its pool's watchdog (a hang stopped after it, not after the default minute)."""
+    start = time.monotonic()
+    code = main(["sweep", "--frequencies", "2.0", "--workers", "1", "--fmu", str(faulty_fmu), "--mapping",
+                 str(MAPPING), "--set", "fault=2", "--step-timeout", "1.5", "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip().split("\n")
+    assert code == 1 and "fmi2DoStep at t = 0.5" in err[-1] and "within 1.5 s" in err[-1], err
+    assert time.monotonic() - start < 30
+    assert list(tmpdir_env.iterdir()) == [] and _no_workers_left()
+    from seatfmu.fmu import watchdog
+
+    assert watchdog.step_timeout() == watchdog.STEP_TIMEOUT_S  # the command's own, not this process's after it

@@ -103,8 +103,10 @@ def main(argv: list[str] | None = None) -> int:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
         from .. import results
+        from ..fmu import watchdog
 
         results.release_all()  # a run that failed before writing leaves no lock behind
+        watchdog.set_step_timeout(None)  # --step-timeout was this command's
         if code is None:
             for path in CREATED:  # made by this command and left empty: remove it again
                 try:

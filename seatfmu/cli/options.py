@@ -110,7 +110,11 @@ def max_runs(p: argparse.ArgumentParser, default: int, what: str) -> None:
 
 def fmu(p: argparse.ArgumentParser, plan: bool = False) -> None:
     """--fmu, --mapping: any seat FMU instead of this project's (read by seatfmu.cli.seat.mapped); with
-    ``plan``, instead of a verification plan's own [fmu] path and table."""
+    ``plan``, instead of a verification plan's own [fmu] path and table. And --step-timeout, the
+    watchdog of the FMU's calls in worker processes (seatfmu.cli.values.step_timeout)."""
+    p.add_argument("--step-timeout", type=float, default=None, metavar="S",
+                   help="seconds one FMU call in a worker process may take before the FMU is called hung and "
+                        "its worker stopped (default: 60, which no correct seat FMU meets)")
     if plan:
         p.add_argument("--fmu", default=None, metavar="PATH",
                        help="FMU to verify instead of the plan's [fmu] path (default: that path, or this project's "

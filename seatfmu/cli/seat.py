@@ -140,6 +140,9 @@ def foreign_params(args, spec, mapping) -> dict:
 def run_params(args):
     """(params, mapping, foreign) of a command that runs a seat: our parameter
     set for our FMU (checked by the FMU), another FMU's own for another."""
+    from . import values
+
+    values.step_timeout(args)
     spec, mapping = mapped(args)
     if mapping is None or mapping.native:
         found = params(args)

@@ -95,6 +95,18 @@ def frequencies(text: str, max_count: int | None = None, flag: str = "--frequenc
         raise exc.at(flag=flag) from None
 
 
+def step_timeout(args) -> float | None:
+    """--step-timeout S (a positive number of seconds, at most a day), made this
+    process's default for every pool of worker processes (seatfmu.fmu.watchdog)."""
+    from ..fmu import watchdog
+
+    value = getattr(args, "step_timeout", None)
+    if value is not None:
+        value = number(value, "--step-timeout", 0.0, 86400.0)
+    watchdog.set_step_timeout(value)
+    return value
+
+
 def workers(value) -> int | None:
     if value is not None and not 1 <= value <= MAX_WORKERS:
         raise UsageError(f"--workers {value}: must be between 1 and {MAX_WORKERS}")

@@ -25,9 +25,6 @@ def add_arguments(p) -> None:
     p.add_argument("--baseline", default=None, metavar="DIR",
                    help="a previous --out (its results.json) to compare against: a drift fails (default: none)")
     options.resume(p, "run", None)
-    p.add_argument("--step-timeout", type=float, default=None, metavar="S",
-                   help="seconds one FMU call may take before the FMU is called hung and its worker stopped "
-                        "(default: 60, which no correct seat FMU meets)")
 
 
 def run(args) -> int:
@@ -36,8 +33,7 @@ def run(args) -> int:
 
     plan = resolve_plan(args.plan)  # a file, or a shipped plan's name
     values.workers(args.workers)
-    if args.step_timeout is not None:
-        values.number(args.step_timeout, "--step-timeout", 0.0, 86400.0)
+    values.step_timeout(args)
     if args.out is None:
         args.out = f"verify-{plan.stem}"
     out = values.out(args)  # before any computation: made, writable, locked, holding only a verify result

@@ -27,6 +27,18 @@ import time
 from pathlib import Path
 
 STEP_TIMEOUT_S = 60.0  # no FMU call of a correct seat model takes a minute; a hang is detected within it
+_step_timeout: float | None = None  # this process's default, when set (the command line's --step-timeout)
+
+
+def step_timeout() -> float:
+    """The step timeout a pool takes when given none: set_step_timeout's, else STEP_TIMEOUT_S."""
+    return STEP_TIMEOUT_S if _step_timeout is None else _step_timeout
+
+
+def set_step_timeout(seconds: float | None) -> None:
+    """This process's default step timeout (None: STEP_TIMEOUT_S again)."""
+    global _step_timeout
+    _step_timeout = None if seconds is None else float(seconds)
 
 # the native loop's calls (seatfmu.fmu.native.CALLS: 1..6) and those the Python side makes
 CALLS = {1: "fmi2SetReal", 2: "fmi2SetRealInputDerivatives", 3: "fmi2DoStep", 4: "fmi2GetReal",

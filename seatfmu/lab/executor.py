@@ -163,7 +163,7 @@ class Executor:
         self._inline = (self.workers == 1) if inline is None else inline
         self.kind = self.client = self.fmu_file = self.mapping = None
         self._pool = self._scratch = self._own_client = self._old_handlers = None
-        self.step_timeout = watchdog.STEP_TIMEOUT_S if step_timeout is None else float(step_timeout)
+        self.step_timeout = watchdog.step_timeout() if step_timeout is None else float(step_timeout)
         self._watch = None  # the workers' beats (seatfmu.fmu.watchdog), in a process pool
         self._seen_workers: dict = {}  # pid -> process, kept to name one that died
 
