@@ -345,8 +345,14 @@ class Executor:
         """What a worker's death says: the FMU, the call it was in, the signal."""
         import signal
 
+        import time
+
+        # The pool is broken: its workers are ending, the dead one ended. The pool's own thread reaps
+        # them too, and a join that loses that race reads no exit code for a moment: ask again.
+        deadline = time.monotonic() + 5.0
         for p in self._seen_workers.values():
-            p.join(1)  # the pool is broken: its workers are ending, the dead one ended
+            while p.exitcode is None and time.monotonic() < deadline:
+                p.join(0.05)
         # the one that died first, not those the broken pool terminated after it
         dead = sorted(((pid, p.exitcode) for pid, p in self._seen_workers.items() if p.exitcode not in (None, 0)),
                       key=lambda d: d[1] == -signal.SIGTERM)
