@@ -22,8 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import RunError
-from . import watchdog
 from ..locations import BUILD_DIR, CHECKOUT, FMU3_NAME, FMU_NAME, FMU_NAMES, PACKAGE_DIR, in_checkout  # noqa: F401
+from . import watchdog
 
 
 DEFAULT_OUTPUTS = ("a_seat", "a_suspension", "travel")
@@ -555,10 +555,10 @@ class SeatFMU:
         set_real, set_der, do_step = self.dll.fmi2SetReal, self.dll.fmi2SetRealInputDerivatives, self.dll.fmi2DoStep
         groups = [(getter, vrs, len(names), buf, store)
                   for (names, getter, vrs, buf), store in zip(self._groups, stores)]
-        beat = watchdog.current()
+        beat, do_step_code = watchdog.current(), watchdog.CODES["fmi2DoStep"]
         for k in range(k0, k1):
-            if beat is not None:  # the native loop's Beat, written from here (no cost without a watchdog)
-                beat.call, beat.t, beat.count = 3, t[k], beat.count + 1
+            if beat is not None:  # the step in progress, as the native loop writes it (nothing without a watchdog)
+                beat.call, beat.t, beat.count = do_step_code, t[k], beat.count + 1
             value_in[0] = a[k]
             status = set_real(comp, vr_in, 1, value_in)
             if status > 1:

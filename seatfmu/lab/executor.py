@@ -118,7 +118,10 @@ def _close_fmus() -> None:
     cache = getattr(_local, "fmus", None)
     if cache is not None and _local.pid == os.getpid():
         while cache:
-            cache.popitem()[1].close()
+            try:
+                cache.popitem()[1].close()
+            except Exception:  # a worker's exit is no place to report an FMU that fails to free itself
+                pass
 
 
 def _log_to(path) -> list:
@@ -312,6 +315,10 @@ class Executor:
 
     def _fmu_name(self) -> str:
         source = self._source or (self._mapping.path if self._mapping is not None else None)
+        if source is None and self._want_fmu:
+            from ..fmu import fmu_path
+
+            source = fmu_path()
         return os.path.basename(str(source)) if source is not None else "the FMU"
 
     def _check_hang(self) -> None:
@@ -344,7 +351,6 @@ class Executor:
     def _death(self) -> str:
         """What a worker's death says: the FMU, the call it was in, the signal."""
         import signal
-
         import time
 
         # The pool is broken: its workers are ending, the dead one ended. The pool's own thread reaps
