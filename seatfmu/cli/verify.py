@@ -33,9 +33,10 @@ def run(args) -> int:
 
     plan = resolve_plan(args.plan)  # a file, or a shipped plan's name
     values.workers(args.workers)
+    values.step_timeout(args)
     if args.out is None:
         args.out = f"verify-{plan.stem}"
-    out = values.out(args, claim=False)  # before any computation; verify keeps its own result directory
+    out = values.out(args)  # before any computation: made, writable, locked, holding only a verify result
     if args.baseline is not None and not Path(args.baseline).is_dir():
         raise UsageError(f"--baseline {args.baseline}: no such directory")
     if args.fmu is not None and not Path(args.fmu).exists():
@@ -43,7 +44,8 @@ def run(args) -> int:
     if args.mapping is not None:
         plan = verify.with_mapping(load_plan(plan), args.mapping)
     summary = verify.run_plan(plan, fmu=args.fmu, out=out, workers=args.workers,
-                              baseline=args.baseline, resume=args.resume, progress=False)
+                              baseline=args.baseline, resume=args.resume, progress=False,
+                              step_timeout=args.step_timeout)
     print(verify.verdict_table(summary))
     for note in summary["fmu"]["notes"]:
         print(f"note: {note}")

@@ -254,14 +254,14 @@ class ClosedLoopFMU(SeatFMU):
 
     def _segment_native(self, t, a, slope, k0: int, k1: int, stores):
         """SeatFMU._segment_native on seat_closed_loop, the same calls as :meth:`_run_segment`."""
-        from . import native
+        from . import native, watchdog
 
         kinds = {"fmi2GetReal": "Real", "fmi2GetInteger": "Integer", "fmi2GetBoolean": "Boolean"}
         vrs = {kinds[getter.__name__]: list(refs) for _, getter, refs, _ in self._groups}
         self._native_controller.record = self._record.ctypes.data + k0 * self._record.strides[0]
         out, status, k, call = native.step(self._closed_loop, self.dll, self.component, self._vr_in[0],
                                            t[k0:k1 + 1], a[k0:k1], None if slope is None else slope[k0:k1], vrs,
-                                           self._native_controller)
+                                           controller=self._native_controller, beat=watchdog.current())
         done = k if status > 1 else k1 - k0
         for (names, getter, _, _), store in zip(self._groups, stores):
             store[k0:k0 + done] = out[kinds[getter.__name__]][:done].astype(float)

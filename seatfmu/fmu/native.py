@@ -84,7 +84,7 @@ def _load():
     P = ctypes.c_void_p
     args = [P, P, P, P, P, P, P, ctypes.c_uint, P, P, P, ctypes.c_size_t,
             P, ctypes.c_size_t, P, P, ctypes.c_size_t, P, P, ctypes.c_size_t, P]
-    tail = [ctypes.POINTER(ctypes.c_size_t), ctypes.POINTER(ctypes.c_int)]
+    tail = [ctypes.POINTER(ctypes.c_size_t), ctypes.POINTER(ctypes.c_int), P]  # failed step, call; the beat
     fn, closed = lib.seat_native_loop, lib.seat_closed_loop
     fn.restype = closed.restype = ctypes.c_int
     fn.argtypes = args + tail
@@ -108,7 +108,7 @@ def address(dll, name: str) -> int:
     return ctypes.cast(getattr(dll, name), ctypes.c_void_p).value
 
 
-def step(loop, dll, component, vr_in: int, t, a, slope, vrs: dict[str, list[int]], controller=None):
+def step(loop, dll, component, vr_in: int, t, a, slope, vrs: dict[str, list[int]], controller=None, beat=None):
     """Run ``len(t) - 1`` steps with ``loop`` (from :func:`library`) on the
     FMU instance ``component`` of the loaded library ``dll``.
 
@@ -117,7 +117,8 @@ def step(loop, dll, component, vr_in: int, t, a, slope, vrs: dict[str, list[int]
     outputs maps each type to an array (steps x variables) whose rows up to
     the failed step are filled; failed_call names the FMI function that
     stopped the loop, or is None. ``controller``: a :class:`Controller`, for
-    ``loop`` from :func:`closed_loop_library`.
+    ``loop`` from :func:`closed_loop_library`. ``beat``: a seatfmu.fmu.watchdog.Beat the
+    loop updates before each call (None: no watchdog).
     """
     import numpy as np
 
@@ -137,6 +138,7 @@ def step(loop, dll, component, vr_in: int, t, a, slope, vrs: dict[str, list[int]
                   ptr(refs["Integer"]), len(refs["Integer"]), ptr(out["Integer"]),
                   ptr(refs["Boolean"]), len(refs["Boolean"]), ptr(out["Boolean"]),
                   *(() if controller is None else (ctypes.byref(controller),)),
-                  ctypes.byref(failed_step), ctypes.byref(failed_call))
+                  ctypes.byref(failed_step), ctypes.byref(failed_call),
+                  None if beat is None else ctypes.addressof(beat))
     call = CALLS.get(failed_call.value) if status > 1 else None
     return out, status, int(failed_step.value), call

@@ -21,6 +21,9 @@ import numpy as np
 
 from ..fmu import presets
 from . import excitation, iso2631
+from .ranges import MAX_ACCELERATION as MAX_ABS_FLOOR  # m/s2, about 100 g: beyond any cab floor or shaker
+from .ranges import MAX_SAMPLE_RATE_HZ, MIN_SAMPLE_RATE_HZ
+from .ranges import MIN_DURATION_S as MIN_RECORD_S  # a PSD needs whole segments after the settling time
 
 # Read at every step (one fmi2GetReal); the stop-impact counter once a chunk.
 RANDOM_OUTPUTS = ("a_seat", "a_suspension", "travel")
@@ -47,10 +50,8 @@ class RandomResult:
 # weighting reaches 80 Hz (its band-limiting low-pass sits at 100 Hz, so the
 # sample rate must be well above 200 Hz), and a sample rate far above what the
 # seat can respond to only multiplies the work.
-MIN_SAMPLE_RATE_HZ, MAX_SAMPLE_RATE_HZ = 250.0, 100_000.0
+# (their values: seatfmu.lab.ranges, the one set of ranges, imported above)
 SYNTHESIS_BAND_HZ = (0.2, 40.0)  # a synthesised record's components lie in this band
-MIN_RECORD_S = 2.0  # a PSD needs whole segments after the settling time
-MAX_ABS_FLOOR = 1000.0  # m/s2, about 100 g: beyond any cab floor or shaker
 _BLOCK = 65536  # components or samples handled at once: constant working memory
 # Up to this many samples a period (35 min at 1 kHz) a sum of sines comes from
 # one inverse FFT, exactly as sum_of_sines computes it; above, in pieces (the
@@ -76,6 +77,12 @@ class FloorRecord:
 
     def whole(self) -> tuple[np.ndarray, np.ndarray]:
         return self.times(0, self.n - 1), self.values(0, self.n - 1)
+
+    def samples(self, n: int) -> np.ndarray:
+        """a[0..n-1] (the values :meth:`whole` gives) as an array the caller
+        may overwrite: one array, for a check of the whole record that holds
+        no more than the record itself."""
+        return self.values(0, self.n - 1)[:n]
 
 
 class _SinesRecord(FloorRecord):
@@ -139,6 +146,13 @@ class _SinesRecord(FloorRecord):
                 spec[k] = 0.5 * self.amp[b:b + _BLOCK] * np.exp(1j * (self.phi[b:b + _BLOCK] - math.pi / 2 + turn))
             np.fft.irfft(spec, n=size, norm="forward", out=period[r::pieces])
         return period
+
+    def samples(self, n: int) -> np.ndarray:
+        if self._period_args is not None and n == self._period_args[0]:
+            # exactly one period: the period itself, given away (read again, it would be made again)
+            period, self._period_cache = self.period, None
+            return period
+        return self.values(0, n - 1)
 
     def values(self, i, j):
         period = self.period
@@ -228,6 +242,9 @@ class _MeasuredRecord(FloorRecord):
 
     def values(self, i, j):
         return self.a[i:j + 1]
+
+    def samples(self, n: int) -> np.ndarray:
+        return self.a[:n].copy()  # the record's own array stays as read
 
 
 def _check_band_power(psd, f_min: float, f_max: float, what) -> None:
@@ -489,6 +506,10 @@ def default_settle_s(record_s: float) -> float:
     return min(5.0, 0.1 * record_s)
 
 
+def _isolated(arguments: tuple) -> "RandomResult":
+    return random_test(*arguments)
+
+
 def random_test(params: dict | None = None, spectrum="class2", duration: float = 120.0, fs: float = 1000.0,
                 seed: int = 0, floor_csv=None, method: str = "sines", phi_max: float | None = None,
                 settle_s: float | None = None, fmu=None, chunk_s: float = 60.0, excerpt_s: float = 10.0,
@@ -511,9 +532,13 @@ def random_test(params: dict | None = None, spectrum="class2", duration: float =
     from ..report import progress_bar
 
     if fmu is None and mapping is not None and not mapping.native and not fmu_worker.in_worker():
-        # another exporter's FMU: in a worker process, so that its crash cannot take this one down
-        return fmu_worker.run_isolated(random_test, params, spectrum, duration, fs, seed, floor_csv, method,
-                                       phi_max, settle_s, None, chunk_s, excerpt_s, False, mapping, input_scale)
+        # another exporter's FMU: in a worker process of the one executor, so that its crash cannot
+        # take this one down and its hang meets the watchdog
+        from .executor import Executor
+
+        with Executor(1, fmu=False, mapping=mapping) as pool:
+            return pool.map(_isolated, [(params, spectrum, duration, fs, seed, floor_csv, method, phi_max,
+                                         settle_s, None, chunk_s, excerpt_s, False, mapping, input_scale)])[0]
     own = fmu is None
     if fmu is None and controller is not None:
         from ..fmu.closed_loop import ClosedLoopFMU

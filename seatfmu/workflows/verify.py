@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -167,7 +168,41 @@ def _band_average(x: np.ndarray, n: int) -> np.ndarray:
     return x[: k * n].reshape(k, n).mean(axis=1)
 
 
-def input_check(a: np.ndarray, fs: float, target, tolerance: float | None, band, resolution_hz: float) -> dict:
+class _Spectrum:
+    """The DFT X[j] = sum_k x[k] exp(-2 pi i j k / n) of a real record x
+    (j = 0..n/2), computed in x's own memory: an even-length record is read
+    as n/2 complex samples z[k] = x[2k] + i x[2k+1], transformed in place,
+    and X taken from Z a block of bins at a time,
+    X[j] = (Z[j] + conj Z[m-j]) / 2 - i exp(-2 pi i j / n) (Z[j] - conj Z[m-j]) / 2
+    with m = n/2: the whole record's spectrum with no copy of it (numpy's
+    rfft holds the record, a copy and the spectrum, three times its size).
+    An odd-length record takes numpy's rfft."""
+
+    def __init__(self, x: np.ndarray):
+        self.n = len(x)
+        if self.n % 2:
+            self.full = np.fft.rfft(x)
+            return
+        self.full = None
+        z = x.view(np.complex128)
+        try:  # numpy >= 2.0: in place, and no plan of the record's length kept afterwards
+            self.z = np.fft.fft(z, out=z)
+        except TypeError:  # older numpy: scipy's, in place as well
+            import scipy.fft
+
+            self.z = scipy.fft.fft(z, overwrite_x=True, workers=1)
+
+    def bins(self, j0: int, j1: int) -> np.ndarray:
+        if self.full is not None:
+            return self.full[j0:j1]
+        m = self.z.size
+        j = np.arange(j0, j1)
+        zj, zc = self.z[j % m], np.conj(self.z[(m - j) % m])
+        return 0.5 * (zj + zc) - 0.5j * np.exp(-2j * np.pi * j / self.n) * (zj - zc)
+
+
+def input_check(a: np.ndarray, fs: float, target, tolerance: float | None, band, resolution_hz: float,
+                overwrite: bool = False) -> dict:
     """The floor PSD the FMU received against the target.
 
     The estimate is the periodogram of the whole record, averaged over bands
@@ -176,16 +211,28 @@ def input_check(a: np.ndarray, fs: float, target, tolerance: float | None, band,
     exactly, with none of the statistical scatter (about +-20 % at 0.1 Hz
     from 2 minutes) a Welch estimate of a random-phase signal has. The
     deviation is max |PSD - target| over the band, relative to the target's
-    peak there. ``band`` None: where the target exceeds 1 % of its peak."""
-    x = a - a.mean()
+    peak there. ``band`` None: where the target exceeds 1 % of its peak.
+    ``overwrite``: ``a`` may be changed (its mean removed in place). The
+    bands are formed a block at a time: besides ``a`` only its spectrum is
+    held whole."""
+    x = np.ascontiguousarray(a, dtype=float) if overwrite else np.array(a, dtype=float)
+    x -= x.mean()
     n = len(x)
-    spec = np.fft.rfft(x) / n
-    f = np.fft.rfftfreq(n, 1.0 / fs)
-    df = f[1] - f[0]
-    p = 2.0 * np.abs(spec) ** 2 / df
+    spectrum = _Spectrum(x)  # the record's DFT, computed in x's own memory
+    step = 1.0 / (n * (1.0 / fs))  # np.fft.rfftfreq's bin spacing
+    df = step  # f[1] - f[0]
     nb = max(1, int(round(resolution_hz / df)))
-    fb, pb = _band_average(f[1:], nb), _band_average(p[1:], nb)
-    tb = _band_average(np.asarray(target(f[1:]), dtype=float), nb)
+    bands = (n // 2) // nb
+    fb, pb, tb = np.empty(bands), np.empty(bands), np.empty(bands)
+    per_block = max(1, (1 << 16) // nb)  # bands a block: constant working memory
+    for b0 in range(0, bands, per_block):
+        b1 = min(bands, b0 + per_block)
+        j0, j1 = 1 + b0 * nb, 1 + b1 * nb  # the bins of bands b0..b1-1 (bin 0, the mean, left out)
+        f = np.arange(j0, j1) * step
+        fb[b0:b1] = _band_average(f, nb)
+        pb[b0:b1] = _band_average(2.0 * np.abs(spectrum.bins(j0, j1) / n) ** 2 / df, nb)
+        tb[b0:b1] = _band_average(np.asarray(target(f), dtype=float), nb)
+    del spectrum, x
     if band is None:
         above = np.nonzero(tb >= 0.01 * tb.max())[0]
         band = [float(fb[above[0]]), float(fb[above[-1]])]
@@ -218,10 +265,13 @@ def plan_random(fmu, params: dict, s: dict) -> tuple[dict, dict, dict]:
     """A plan's random test: the lab's random_test on the open ``fmu`` with the
     test's settings ``s``; returns its metrics, curves and notes about the input."""
     from ..lab import excitation
-    from ..lab.random_test import floor_input, random_test
+    from ..lab.random_test import random_test
 
     reference = s["reference_weighted_input"]
     scale = reference_scale(s) if reference is not None and not s["floor_csv"] else 1.0
+    # the input check first: it holds the whole record and its spectrum, which then are
+    # gone before the test streams the record again (the two peaks do not add up)
+    check = received_input_check(s, scale) if s["spectrum"] is not None else None
     result = random_test(params, s["spectrum"], s["duration_s"], s["fs_hz"], s["seed"], s["floor_csv"], s["method"],
                          s["phi_max"], s["settle_s"], fmu=fmu, excerpt_s=5.0, input_scale=scale)
     metrics = dict(result.metrics)
@@ -240,20 +290,7 @@ def plan_random(fmu, params: dict, s: dict) -> tuple[dict, dict, dict]:
     shown = f <= 20.0
     curves = {"psd": {"frequency_hz": f[shown], "floor": result.psd["floor"][shown],
                       "seat": result.psd["seat"][shown]}}
-    if s["spectrum"] is not None:
-        name = excitation.read_psd_csv(s["spectrum"]) if str(s["spectrum"]).lower().endswith(".csv") \
-            else s["spectrum"]
-        kw = {"phi_max": s["phi_max"]} if s["phi_max"] is not None else {}
-        level = scale ** 2
-
-        def target(x):
-            return level * excitation.spectrum_psd(x, name, **kw)
-
-        # the record the FMU received, whole (the test streamed it)
-        _, a, _, _ = floor_input(s["spectrum"], s["duration_s"], fs, s["seed"], s["floor_csv"], s["method"],
-                                 s["phi_max"])
-        record = a if s["floor_csv"] else a[:int(round(s["duration_s"] * fs))] * scale
-        check = input_check(record, fs, target, s["input_tolerance"], s["input_band_hz"], s["input_resolution_hz"])
+    if check is not None:
         metrics["input_psd_deviation"] = check["deviation"]
         curves["input"] = check
     # the worst event: 5 s around the largest seat acceleration after settling
@@ -263,6 +300,31 @@ def plan_random(fmu, params: dict, s: dict) -> tuple[dict, dict, dict]:
         curves["event"]["travel"] = ex["travel"]
     info["notes"] = list(result.notes)
     return metrics, curves, info
+
+
+def received_input_check(s: dict, scale: float) -> dict:
+    """:func:`input_check` of the record a random test with settings ``s``
+    gives the FMU (times ``scale``), against the spectrum's target: the record
+    made once more, as one array checked in place."""
+    from ..lab import excitation
+    from ..lab.random_test import floor_record
+
+    name = excitation.read_psd_csv(s["spectrum"]) if str(s["spectrum"]).lower().endswith(".csv") else s["spectrum"]
+    kw = {"phi_max": s["phi_max"]} if s["phi_max"] is not None else {}
+    level = scale ** 2
+
+    def target(x):
+        return level * excitation.spectrum_psd(x, name, **kw)
+
+    floor = floor_record(s["spectrum"], s["duration_s"], s["fs_hz"], s["seed"], s["floor_csv"], s["method"],
+                         s["phi_max"])
+    fs = floor.fs
+    received = floor.samples(floor.n if s["floor_csv"] else int(round(s["duration_s"] * fs)))
+    del floor
+    if not s["floor_csv"]:
+        received *= scale
+    return input_check(received, fs, target, s["input_tolerance"], s["input_band_hz"], s["input_resolution_hz"],
+                       overwrite=True)
 
 
 def run_sweep(test, params: dict, info: FMUInfo) -> tuple[dict, dict, dict]:
@@ -485,6 +547,41 @@ def _worker(job: tuple) -> tuple:
 REGRESSION_CURVES = {"transmissibility": ("seat", "suspension"), "psd": ("floor", "seat")}
 
 
+def check_baseline(base, path, runs: list[tuple[str, str]]) -> None:
+    """A baseline (a verify results.json) the plan's ``runs`` (test name,
+    load) can be compared with: the shape regression_checks reads, and at
+    least one of the runs in it (a baseline of another plan would pass with
+    no check at all). PlanError naming the file and what is wrong."""
+    where = f"--baseline {path}"
+    if not isinstance(base, dict) or not isinstance(base.get("tests"), list):
+        raise PlanError(f"{where}: not a seatfmu verify result (no list of tests)")
+    have = set()
+    for i, t in enumerate(base["tests"]):
+        if not (isinstance(t, dict) and isinstance(t.get("name"), str) and isinstance(t.get("load"), str)
+                and isinstance(t.get("metrics"), dict) and isinstance(t.get("curves", {}), dict)):
+            raise PlanError(f"{where}: tests[{i}] is not a verify test result (name, load, metrics, curves)")
+        for curve, columns in REGRESSION_CURVES.items():
+            c = t.get("curves", {}).get(curve)
+            if c is not None and not _columns(c, ("frequency_hz", *columns)):
+                raise PlanError(f"{where}: tests[{i}] ({t['name']!r}, {t['load']!r}): curve {curve!r} is not "
+                                "columns of numbers of one length")
+        have.add((t["name"], t["load"]))
+    if not have & set(runs):
+        raise PlanError(f"{where}: holds none of this plan's tests and loads (it has "
+                        f"{', '.join(sorted(f'{n!r} / {ld!r}' for n, ld in have)[:3]) or 'none'}): "
+                        "a baseline of another plan compares nothing")
+
+
+def _columns(curve, names) -> bool:
+    """``curve`` is {name: [number or null, ...]} with every present column of one, non-zero length."""
+    if not isinstance(curve, dict):
+        return False
+    cols = [curve[k] for k in names if k in curve]
+    return all(isinstance(c, list) and c and len(c) == len(cols[0])
+               and all(v is None or (isinstance(v, (int, float)) and not isinstance(v, bool)) for v in c)
+               for c in cols)
+
+
 def regression_checks(result: dict, baseline: dict, rtol: float) -> list[dict]:
     """Every numeric metric within rtol of the baseline's (relative), every
     curve within rtol of the baseline curve's peak at every point."""
@@ -521,7 +618,8 @@ def regression_checks(result: dict, baseline: dict, rtol: float) -> list[dict]:
 # -- the plan --------------------------------------------------------------------
 
 def run_plan(plan, fmu=None, out=None, workers: int | None = None, baseline=None, resume: bool = False,
-             progress: bool = False, scheduler: str | None = None, client=None) -> dict:
+             progress: bool = False, scheduler: str | None = None, client=None,
+             step_timeout: float | None = None) -> dict:
     """Run every test of ``plan`` (a Plan or a path) for each of its loads.
 
     ``fmu``: an FMU path instead of the plan's; ``out``: directory for
@@ -529,17 +627,25 @@ def run_plan(plan, fmu=None, out=None, workers: int | None = None, baseline=None
     (seatfmu.results.write), and the finished tests (a
     seatfmu.results.Checkpoint) that ``resume`` continues from; ``workers``,
     ``scheduler``, ``client``: where the tests run (seatfmu.lab.executor); ``baseline``: a
-    previous ``out`` to compare against with the plan's [regression] rtol.
-    Raises PlanError when the plan or the FMU cannot be used."""
+    previous ``out`` to compare against with the plan's [regression] rtol;
+    ``step_timeout``: seconds an FMU call in a worker process may take
+    (default seatfmu.fmu.watchdog.STEP_TIMEOUT_S).
+    Raises PlanError when the plan or the FMU cannot be used (it crashed, or hung in a call)."""
     plan = plan if not isinstance(plan, (str, Path)) else load_plan(plan)
     try:
-        return _run_plan(plan, fmu, out, workers, baseline, resume, progress, scheduler, client)
+        return _run_plan(plan, fmu, out, workers, baseline, resume, progress, scheduler, client, step_timeout)
     except PlanError as exc:
         msg = str(exc)
         raise PlanError(msg if msg.startswith(str(plan.path)) else f"{plan.path}: {msg}") from None
+    finally:
+        if out is not None:  # a run that failed before writing gives its claim on ``out`` up
+            from ..results import release
+
+            release(out)
 
 
-def _run_plan(plan, fmu, out, workers, baseline, resume, progress, scheduler=None, client=None) -> dict:
+def _run_plan(plan, fmu, out, workers, baseline, resume, progress, scheduler=None, client=None,
+              step_timeout=None) -> dict:
     info = inspect_fmu(plan, fmu)
     params = load_parameters(plan, info)
     base = None
@@ -551,20 +657,23 @@ def _run_plan(plan, fmu, out, workers, baseline, resume, progress, scheduler=Non
             raise PlanError(f"{bpath}: not a readable baseline ({exc})") from None
     jobs = [(f"{ti}-{li}", test, ld, params[ld], info) for ti, test in enumerate(plan.tests)
             for li, ld in enumerate(test.loads)]
+    if base is not None:  # before any test runs: a baseline that cannot be compared is refused, not passed
+        check_baseline(base, bpath, [(j[1].name, j[2]) for j in jobs])
     checkpoint = _checkpoint(plan, info, Path(out), resume) if out is not None else None
     done = dict(checkpoint.done) if checkpoint is not None else {}
     todo = [j for j in jobs if j[0] not in done]
     workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
     # each job opens the plan's FMU itself; another exporter's always in a worker process
-    with Executor(workers, fmu=False, mapping=info.mapping, scheduler=scheduler, client=client) as pool:
+    with Executor(workers, fmu=False, mapping=info.mapping, scheduler=scheduler, client=client,
+                  step_timeout=step_timeout) as pool:
         try:
             for _, answer in pool.as_completed(_worker, todo):
                 key, result = _collect(answer)
                 done[key] = result
                 if checkpoint is not None:
                     checkpoint.put(key, plain(result))
-        except RunError:  # the FMU cannot be used: the plan's verdict is no verdict
-            raise PlanError("a worker process died while running a test (did the FMU crash?)") from None
+        except RunError as exc:  # the FMU crashed or hung: the plan's verdict is no verdict
+            raise PlanError(str(exc)) from None
     results = [done[j[0]] for j in jobs]
     for r in results:
         r["checks"] = [c for c in r["checks"] if not c["metric"].startswith("baseline ")]
@@ -604,7 +713,8 @@ def _checkpoint(plan, info, out: Path, resume: bool):
     of an earlier run of the same plan on the same FMU when resuming."""
     from ..results import Checkpoint, ResumeError, check_out
 
-    check_out(out)
+    # before any test runs: this run's directory (locked, holding nothing but an earlier verify result)
+    check_out(out, command="verify", known=VERIFY_FILES)
     try:
         return Checkpoint(out, "verify", _fingerprint(plan, info), resume=resume)
     except ResumeError:
@@ -659,8 +769,19 @@ def write_junit(summary: dict, path: Path) -> Path:
                 failure.text = check_text(c)
             if r.get("notes"):  # what the tester writes in the margin, on every case of the run
                 ET.SubElement(case, "system-out").text = "\n".join(f"note: {n}" for n in r["notes"])
+    for element in root.iter():  # what XML 1.0 cannot hold (a control character from the Python API's names)
+        element.text = _xml_text(element.text)
+        for key, value in element.attrib.items():
+            element.set(key, _xml_text(value))
     ET.ElementTree(root).write(path, encoding="utf-8", xml_declaration=True)
     return path
+
+
+_XML_ILLEGAL = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff]")
+
+
+def _xml_text(text):
+    return text if text is None else _XML_ILLEGAL.sub("\ufffd", text)
 
 
 def case_time(run: dict) -> float:
