@@ -21,7 +21,7 @@ def add_arguments(p) -> None:
     options.fmu(p, plan=True)
     options.out(p, "directory for results.json, junit.xml, report.html (default: verify-<plan name>)",
                 required=False)
-    options.workers(p)
+    options.workers(p, scheduler=True)
     p.add_argument("--baseline", default=None, metavar="DIR",
                    help="a previous --out (its results.json) to compare against: a drift fails (default: none)")
     options.resume(p, "run", None)
@@ -33,6 +33,7 @@ def run(args) -> int:
 
     plan = resolve_plan(args.plan)  # a file, or a shipped plan's name
     values.workers(args.workers)
+    scheduler = values.scheduler(args.scheduler)
     values.step_timeout(args)
     if args.out is None:
         args.out = f"verify-{plan.stem}"
@@ -43,9 +44,14 @@ def run(args) -> int:
         raise UsageError(f"--fmu {args.fmu}: no such file")
     if args.mapping is not None:
         plan = verify.with_mapping(load_plan(plan), args.mapping)
-    summary = verify.run_plan(plan, fmu=args.fmu, out=out, workers=args.workers,
-                              baseline=args.baseline, resume=args.resume, progress=False,
-                              step_timeout=args.step_timeout)
+    try:
+        summary = verify.run_plan(plan, fmu=args.fmu, out=out, workers=args.workers, scheduler=scheduler,
+                                  baseline=args.baseline, resume=args.resume, progress=False,
+                                  step_timeout=args.step_timeout)
+    except (OSError, TimeoutError) as exc:  # e.g. no scheduler at that address
+        if scheduler is None:
+            raise
+        raise UsageError(f"--scheduler {args.scheduler}: {exc}") from None
     print(verify.verdict_table(summary))
     for note in summary["fmu"]["notes"]:
         print(f"note: {note}")

@@ -180,6 +180,7 @@ CASES = [
     (SWEEP + ["--preset", "~nosuchuser/x.ssv"] + OUT, "~nosuchuser"),
     # -- --scheduler wherever --workers is taken: an address, checked before anything runs
     *[(argv + ["--scheduler", "not an address"] + OUT, "--scheduler") for argv in (SWEEP, STUDY, CROSS)],
+    (["verify", "a_file", "--scheduler", "not an address"], "--scheduler"),
     # -- resume of something else
     (SWEEP + ["--resume", "--out", "other_run"], "--resume"),
     # -- verify's generic arguments
