@@ -13,7 +13,6 @@
  * spelled out as the FMI 2.0 headers define them (fmi2ValueReference is an
  * unsigned int, fmi2Integer and fmi2Boolean are int, fmi2Status an enum). */
 #include <stddef.h>
-#include <string.h>
 
 typedef int (*SetRealFn)(void *, const unsigned int *, size_t, const double *);
 typedef int (*SetRealInputDerivativesFn)(void *, const unsigned int *, size_t, const int *, const double *);
@@ -94,7 +93,9 @@ static int loop(void *component, SetRealFn set_real, SetRealInputDerivativesFn s
             CALL(c->set_real(c->component, c->vr_sensor_controller, c->n_sensor, c->sensor), CALL_CONTROLLER_SET_REAL,
                  t[k])
             CALL(set_real(component, c->vr_command_seat, c->n_command, c->command), CALL_SET_COMMANDS, t[k])
-            if (!call && c->record) memcpy(c->record + k * c->n_command, c->command, c->n_command * sizeof(double));
+            /* copied by hand: the loop needs nothing of libc (memcpy would bind GLIBC_2.14) */
+            if (!call && c->record)
+                for (size_t i = 0; i < c->n_command; i++) c->record[k * c->n_command + i] = c->command[i];
         }
         CALL(set_real(component, &vr_in, 1, &a[k]), CALL_SET_REAL, t[k])
         if (!call && slope) {

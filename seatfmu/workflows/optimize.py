@@ -182,7 +182,7 @@ def parse_free(text: str, base: dict, fmu=None, controller=None) -> list[Free]:
 
     seat, ctrl = split_parameters(parse(text))
     if ctrl and controller is None:
-        raise ProblemError(f"{PREFIX}{next(iter(ctrl))}: a controller parameter needs --controller",
+        raise ProblemError(f"{PREFIX}{next(iter(ctrl))}: a controller parameter needs a controller FMU in the loop",
                            key=PREFIX + next(iter(ctrl)))
     free = check_free(seat, fmu)
     if ctrl:
