@@ -342,7 +342,7 @@ class Executor:
         except ProcessLookupError:
             pass
         raise RunError(f"{self._fmu_name()}: {watchdog.describe(call, t)} did not return within "
-                       f"{self.step_timeout:g} s (--step-timeout); its worker process was stopped")
+                       f"{self.step_timeout:g} s (the step timeout); its worker process was stopped")
 
     def _outcome(self, result, return_exceptions: bool):
         from concurrent.futures.process import BrokenProcessPool

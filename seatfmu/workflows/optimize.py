@@ -228,8 +228,8 @@ def plan_loads(plan, mapping=None) -> list[tuple[str, tuple]]:
     spec = plan.fmu
     named = (["path"] if spec.path is not None else []) + sorted(spec.mapped) + (["scale"] if spec.scale else [])
     if named:
-        raise PlanError(f"{plan.path}: [fmu] {', '.join(named)}: optimize runs on the FMU of --fmu and --mapping, "
-                        "not on a plan's; give them there (the plan's loads and [fmu] parameters are used)")
+        raise PlanError(f"{plan.path}: [fmu] {', '.join(named)}: optimize runs on the FMU and mapping it is given, "
+                        "not on a plan's; give them to it (the plan's loads and [fmu] parameters are used)")
     common = {}
     if spec.parameter_file is not None:
         try:  # the strict reader, as verify reads it
