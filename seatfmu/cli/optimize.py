@@ -91,9 +91,14 @@ def problem(args):
         raise exc.at(flag="--constraint") from None
     loads = [("base", ())]
     if args.plan is not None:
-        from ..workflows.plan import load_plan
+        from ..workflows.plan import PlanError, load_plan
 
-        loads = opt.plan_loads(load_plan(args.plan), mapping if foreign else None)
+        try:
+            loads = opt.plan_loads(load_plan(args.plan), mapping if foreign else None)
+        except PlanError as exc:
+            if exc.key != "fmu":
+                raise
+            raise UsageError(f"{exc}: --fmu and --mapping") from None
     out = values.out(args)
     corners = [{**base, **{f.name: getattr(f, side) for f in free if not f.name.startswith("controller.")}}
                for side in ("lo", "hi")]

@@ -229,7 +229,8 @@ def plan_loads(plan, mapping=None) -> list[tuple[str, tuple]]:
     named = (["path"] if spec.path is not None else []) + sorted(spec.mapped) + (["scale"] if spec.scale else [])
     if named:
         raise PlanError(f"{plan.path}: [fmu] {', '.join(named)}: optimize runs on the FMU and mapping it is given, "
-                        "not on a plan's; give them to it (the plan's loads and [fmu] parameters are used)")
+                        "not on a plan's; give them to it (the plan's loads and [fmu] parameters are used)",
+                        file=str(plan.path), key="fmu")
     common = {}
     if spec.parameter_file is not None:
         try:  # the strict reader, as verify reads it
