@@ -119,10 +119,6 @@ def problem(args):
 
 
 def run(args) -> int:
-    from dataclasses import asdict
-
-    import optuna
-
     from ..workflows import optimize as opt
 
     prob, foreign, out = problem(args)
@@ -130,17 +126,8 @@ def run(args) -> int:
     print(f"optimize: {0 if foreign or prob.controller else args.screen_trials} linearised screen trials, then {args.trials} FMU "
           f"trials ({len(prob.loads)} loads x {len(prob.spectra)} spectra, {prob.duration_s:g} s records) and the "
           "robustness check", file=sys.stderr)
-    from ..fmu.mapping import file_sha256
-
-    identity = {k: v for k, v in asdict(prob).items() if k != "mapping" or v is not None}
-    if mapping is not None:  # another FMU: its trials are not ours
-        identity["mapping"] = {"path": mapping.path, "sha256": file_sha256(mapping.path)}
-    if prob.controller is not None:  # a changed controller FMU: not the same trials
-        identity["controller"] = {**identity["controller"], "sha256": file_sha256(prob.controller.path)}
-    cp = values.checkpoint(args, out, "optimize", {"problem": identity, "trials": args.trials,
-                                                   "screen_trials": args.screen_trials,
-                                                   "robust_seeds": args.robust_seeds, "batch": opt.BATCH,
-                                                   "optuna": optuna.__version__})
+    cp = values.checkpoint(args, out, "optimize",
+                           opt.run_identity(prob, args.trials, args.screen_trials, args.robust_seeds))
     try:
         res = opt.optimize(prob, trials=args.trials, screen_trials=args.screen_trials, workers=args.workers,
                            scheduler=values.scheduler(args.scheduler), checkpoint=cp, robust_seeds=args.robust_seeds,

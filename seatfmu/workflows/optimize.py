@@ -583,6 +583,26 @@ def _key(label) -> str:
     return str(label)
 
 
+
+def run_identity(problem: Problem, trials: int, screen_trials: int, robust_seeds: int) -> dict:
+    """Everything that decides an optimisation's trials, for its checkpoint's
+    fingerprint: the problem (another FMU and a controller FMU by their
+    checksums too), the trial counts, the batch and Optuna's version."""
+    from dataclasses import asdict
+
+    import optuna
+
+    from ..fmu.mapping import file_sha256
+
+    identity = {k: v for k, v in asdict(problem).items() if k != "mapping" or v is not None}
+    if problem.mapping is not None:  # another FMU: its trials are not ours
+        identity["mapping"] = {"path": problem.mapping.path, "sha256": file_sha256(problem.mapping.path)}
+    if problem.controller is not None:  # a changed controller FMU: not the same trials
+        identity["controller"] = {**identity["controller"], "sha256": file_sha256(problem.controller.path)}
+    return {"problem": identity, "trials": trials, "screen_trials": screen_trials, "robust_seeds": robust_seeds,
+            "batch": BATCH, "optuna": optuna.__version__}
+
+
 def optimize(problem: Problem, trials: int = 48, screen_trials: int = 200, workers: int | None = 1,
              scheduler: str | None = None, checkpoint=None, robust_seeds: int = 3, light_heavy: bool = True,
              curves: bool = True, progress: bool = False, client=None) -> OptimizeResult:
