@@ -84,6 +84,8 @@ def problem(args):
     try:
         free = opt.parse_free(args.free, base, mapping.path if foreign else None, controller)
     except UsageError as exc:
+        if controller is None and str(exc.key).startswith("controller."):  # the library's: no controller given
+            raise UsageError(f"--free {exc.key}: a controller parameter needs --controller") from None
         raise exc.at(flag="--free") from None
     try:
         constraints = [opt.parse_constraint(c) for c in args.constraint]
